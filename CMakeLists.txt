@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.16)
+project(lifelong_mapping CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+set(ROS_DEPS roscpp std_msgs geometry_msgs sensor_msgs nav_msgs visualization_msgs tf2 tf2_ros tf2_msgs rosbag)
+find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS} message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(mrpt-obs QUIET)
+
+add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg)
+add_service_files(FILES RelativeCovariance.srv SaveMap.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES lifelong_mapping_core
+  CATKIN_DEPENDS ${ROS_DEPS} message_runtime)
+
+# Where the shared datasets live (tests and benchmarks skip cleanly when it is absent).
+get_filename_component(LM_REAL_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
+get_filename_component(LM_SHARED_DIR "${LM_REAL_SOURCE_DIR}/../shared" ABSOLUTE)
+
+# ---- core library: no ROS headers -------------------------------------------------------------
+file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cc)
+add_library(lifelong_mapping_core ${CORE_SOURCES})
+target_include_directories(lifelong_mapping_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
+target_link_libraries(lifelong_mapping_core PUBLIC Ceres::ceres ${OpenCV_LIBS})
+target_compile_definitions(lifelong_mapping_core PUBLIC LM_DEFAULT_SHARED_DIR="${LM_SHARED_DIR}")
+
+# MRPT rawlog reading (Debian's libmrpt-obs-dev) in its own small library.
+if(mrpt-obs_FOUND)
+  add_library(lifelong_mapping_mrpt src/mrpt/rawlog_reader.cc)
+  target_include_directories(lifelong_mapping_mrpt PUBLIC include)
+  target_link_libraries(lifelong_mapping_mrpt PUBLIC lifelong_mapping_core mrpt::obs)
+endif()
+
+# ---- ROS layer ------------------------------------------------------------------------------
+include_directories(include ${catkin_INCLUDE_DIRS})
+add_library(lifelong_mapping_ros src/ros/conversions.cc)
+target_link_libraries(lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
+add_dependencies(lifelong_mapping_ros ${PROJECT_NAME}_generate_messages_cpp)
+
+add_executable(slam_graph_node src/nodes/slam_graph_node.cc)
+target_link_libraries(slam_graph_node lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
+
+# ---- tools ------------------------------------------------------------------------------
+add_executable(carmen_to_bag tools/carmen_to_bag.cc)
+target_link_libraries(carmen_to_bag lifelong_mapping_ros ${catkin_LIBRARIES})
+add_executable(offline_slam tools/offline_slam.cc)
+target_link_libraries(offline_slam lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
+add_executable(bench_slam tools/bench_slam.cc)
+target_link_libraries(bench_slam lifelong_mapping_core)
+add_executable(bench_graph tools/bench_graph.cc)
+target_link_libraries(bench_graph lifelong_mapping_core)
+if(mrpt-obs_FOUND)
+  add_executable(rawlog_to_bag tools/rawlog_to_bag.cc)
+  target_link_libraries(rawlog_to_bag lifelong_mapping_mrpt lifelong_mapping_ros ${catkin_LIBRARIES})
+  add_executable(carmen_to_rawlog tools/carmen_to_rawlog.cc)
+  target_link_libraries(carmen_to_rawlog lifelong_mapping_mrpt)
+endif()
+
+install(TARGETS slam_graph_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---- tests ------------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  file(GLOB CORE_TESTS CONFIGURE_DEPENDS test/core/*_test.cc)
+  catkin_add_gtest(core_tests ${CORE_TESTS})
+  target_link_libraries(core_tests lifelong_mapping_core)
+  if(mrpt-obs_FOUND)
+    target_link_libraries(core_tests lifelong_mapping_mrpt)
+    target_compile_definitions(core_tests PRIVATE LM_HAVE_MRPT=1)
+  endif()
+  add_rostest_gtest(slam_graph_node_test test/nodes/slam_graph_node.test test/nodes/slam_graph_node_test.cc)
+  target_link_libraries(slam_graph_node_test lifelong_mapping_ros ${catkin_LIBRARIES})
+  add_dependencies(slam_graph_node_test slam_graph_node ${PROJECT_NAME}_generate_messages_cpp)
+endif()

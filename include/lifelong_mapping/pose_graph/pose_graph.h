@@ -1,0 +1,69 @@
+// The SLAM pose graph: nodes are robot poses (one per keyframe), edges are relative-pose
+// constraints with a 3x3 information matrix. Local maps (seed 000 Sec. III-A) are anchored to
+// its nodes, so every consumer reads node poses from here after each optimization.
+#ifndef LIFELONG_MAPPING_POSE_GRAPH_POSE_GRAPH_H_
+#define LIFELONG_MAPPING_POSE_GRAPH_POSE_GRAPH_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/geometry/pose2.h"
+
+namespace lifelong_mapping {
+namespace pose_graph {
+
+using NodeId = int64_t;
+
+enum class EdgeType : uint8_t { kOdometry = 0, kScanMatch = 1, kLoopClosure = 2, kPrior = 3 };
+const char* EdgeTypeName(EdgeType type);
+
+struct Node {
+  NodeId id = 0;
+  int32_t session = 0;
+  double stamp = 0.0;  // seconds
+  geometry::Pose2 pose;
+  bool fixed = false;  // held constant by the optimizer (gauge)
+};
+
+struct Edge {
+  NodeId from = 0;
+  NodeId to = 0;
+  geometry::Pose2 measurement;  // pose of `to` in the frame of `from`
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+  EdgeType type = EdgeType::kOdometry;
+
+  Eigen::Matrix3d Covariance() const;
+};
+
+// Nodes by id (ordered) and edges in insertion order, with an adjacency index for graph search.
+class PoseGraph {
+ public:
+  // Adds a node; its id must be new. The first node added is fixed unless one already is.
+  void AddNode(const Node& node);
+  // Adds an edge between existing nodes; throws std::invalid_argument otherwise or if the
+  // information matrix is not symmetric positive definite.
+  void AddEdge(const Edge& edge);
+
+  bool HasNode(NodeId id) const { return nodes_.count(id) > 0; }
+  const Node& node(NodeId id) const;
+  Node& mutable_node(NodeId id);
+  const std::map<NodeId, Node>& nodes() const { return nodes_; }
+  const std::vector<Edge>& edges() const { return edges_; }
+  // Indices into edges() of the edges touching `id`.
+  const std::vector<size_t>& EdgesOf(NodeId id) const;
+  size_t NumLoopClosures() const;
+  void Clear();
+
+ private:
+  std::map<NodeId, Node> nodes_;
+  std::vector<Edge> edges_;
+  std::map<NodeId, std::vector<size_t>> adjacency_;
+};
+
+}  // namespace pose_graph
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_POSE_GRAPH_POSE_GRAPH_H_

@@ -1,0 +1,51 @@
+// Relative uncertainty Σ(a, b) between any two nodes of the pose graph: the covariance of the
+// pose of b expressed in the frame of a. Seed 000 (Eq. 7) defines it as the covariance compounded
+// along the "shortest" path of the graph; we use the path of least trace, found by a Dijkstra
+// search whose label is the compounded covariance (documented in docs/design.md). The exact
+// first-order marginal from ceres::Covariance is available as a check.
+#ifndef LIFELONG_MAPPING_POSE_GRAPH_RELATIVE_COVARIANCE_H_
+#define LIFELONG_MAPPING_POSE_GRAPH_RELATIVE_COVARIANCE_H_
+
+#include <Eigen/Core>
+#include <limits>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "lifelong_mapping/geometry/pose2.h"
+#include "lifelong_mapping/pose_graph/pose_graph.h"
+
+namespace lifelong_mapping {
+namespace pose_graph {
+
+struct RelativeUncertainty {
+  NodeId to = 0;
+  geometry::UncertainPose2 relative;  // pose of `to` in the frame of the source, with Σ
+  double trace = 0.0;                 // tr(Σ)
+  std::vector<NodeId> path;           // source ... to (filled only when requested)
+};
+
+struct PathCovarianceOptions {
+  // Stop expanding labels whose trace exceeds this (the search is bounded by the gate).
+  double max_trace = std::numeric_limits<double>::infinity();
+  bool record_paths = false;
+};
+
+// Single-source search (seed 000 Eq. 7): for every node reachable from `source` with
+// tr(Σ) ≤ max_trace, the relative pose compounded from edge measurements along the least-trace
+// path and its covariance. O(E log V) per call.
+std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, NodeId source,
+                                                      const PathCovarianceOptions& options = {});
+
+// Σ(a, b) along the least-trace path; nullopt if b is unreachable from a.
+std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId a, NodeId b);
+
+// Exact first-order marginal covariance of the pose of b in the frame of a at the graph's current
+// (optimized) estimate, from the joint covariance of ceres::Covariance with the fixed nodes as
+// gauge. Meant as a test oracle: it factors the whole problem.
+std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b);
+
+}  // namespace pose_graph
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_POSE_GRAPH_RELATIVE_COVARIANCE_H_

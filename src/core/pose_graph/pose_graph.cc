@@ -1,0 +1,82 @@
+#include "lifelong_mapping/pose_graph/pose_graph.h"
+
+#include <Eigen/Cholesky>
+#include <stdexcept>
+
+namespace lifelong_mapping {
+namespace pose_graph {
+
+const char* EdgeTypeName(EdgeType type) {
+  switch (type) {
+    case EdgeType::kOdometry: return "odometry";
+    case EdgeType::kScanMatch: return "scan_match";
+    case EdgeType::kLoopClosure: return "loop_closure";
+    case EdgeType::kPrior: return "prior";
+  }
+  return "unknown";
+}
+
+Eigen::Matrix3d Edge::Covariance() const { return information.inverse(); }
+
+void PoseGraph::AddNode(const Node& node) {
+  if (nodes_.count(node.id)) {
+    throw std::invalid_argument("pose graph: node " + std::to_string(node.id) + " exists already");
+  }
+  Node added = node;
+  if (nodes_.empty()) added.fixed = true;
+  nodes_.emplace(node.id, added);
+  adjacency_[node.id];
+}
+
+void PoseGraph::AddEdge(const Edge& edge) {
+  if (!HasNode(edge.from) || !HasNode(edge.to)) {
+    throw std::invalid_argument("pose graph: edge " + std::to_string(edge.from) + "->" +
+                                std::to_string(edge.to) + " names an unknown node");
+  }
+  if (edge.from == edge.to) {
+    throw std::invalid_argument("pose graph: self edge on node " + std::to_string(edge.from));
+  }
+  const Eigen::Matrix3d& info = edge.information;
+  if (!info.allFinite() || (info - info.transpose()).cwiseAbs().maxCoeff() > 1e-6 * (1.0 + info.cwiseAbs().maxCoeff()) ||
+      Eigen::LLT<Eigen::Matrix3d>(info).info() != Eigen::Success) {
+    throw std::invalid_argument("pose graph: edge " + std::to_string(edge.from) + "->" +
+                                std::to_string(edge.to) +
+                                " has an information matrix that is not symmetric positive definite");
+  }
+  adjacency_[edge.from].push_back(edges_.size());
+  adjacency_[edge.to].push_back(edges_.size());
+  edges_.push_back(edge);
+}
+
+const Node& PoseGraph::node(NodeId id) const {
+  auto it = nodes_.find(id);
+  if (it == nodes_.end()) throw std::out_of_range("pose graph: no node " + std::to_string(id));
+  return it->second;
+}
+
+Node& PoseGraph::mutable_node(NodeId id) {
+  auto it = nodes_.find(id);
+  if (it == nodes_.end()) throw std::out_of_range("pose graph: no node " + std::to_string(id));
+  return it->second;
+}
+
+const std::vector<size_t>& PoseGraph::EdgesOf(NodeId id) const {
+  static const std::vector<size_t> kEmpty;
+  auto it = adjacency_.find(id);
+  return it == adjacency_.end() ? kEmpty : it->second;
+}
+
+size_t PoseGraph::NumLoopClosures() const {
+  size_t count = 0;
+  for (const Edge& e : edges_) count += e.type == EdgeType::kLoopClosure;
+  return count;
+}
+
+void PoseGraph::Clear() {
+  nodes_.clear();
+  edges_.clear();
+  adjacency_.clear();
+}
+
+}  // namespace pose_graph
+}  // namespace lifelong_mapping

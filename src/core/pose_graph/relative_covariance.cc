@@ -1,0 +1,125 @@
+#include "lifelong_mapping/pose_graph/relative_covariance.h"
+
+#include <ceres/ceres.h>
+
+#include <queue>
+
+#include "lifelong_mapping/pose_graph/internal/cost_functions.h"
+
+namespace lifelong_mapping {
+namespace pose_graph {
+
+using geometry::UncertainPose2;
+
+std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, NodeId source,
+                                                      const PathCovarianceOptions& options) {
+  std::map<NodeId, RelativeUncertainty> settled;
+  if (!graph.HasNode(source)) return settled;
+  std::map<NodeId, RelativeUncertainty> best;   // tentative labels
+  std::map<NodeId, NodeId> parent;
+  using Entry = std::pair<double, NodeId>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  RelativeUncertainty start;
+  start.to = source;
+  best[source] = start;
+  queue.push({0.0, source});
+  while (!queue.empty()) {
+    const auto [trace, id] = queue.top();
+    queue.pop();
+    if (settled.count(id)) continue;
+    const RelativeUncertainty& label = best[id];
+    if (label.trace != trace) continue;  // stale queue entry
+    settled[id] = label;
+    for (size_t edge_index : graph.EdgesOf(id)) {
+      const Edge& edge = graph.edges()[edge_index];
+      // The edge as a relative pose out of `id`, reversed (⊖z, J Σ Jᵀ) when traversed backwards.
+      UncertainPose2 step{edge.measurement, edge.Covariance()};
+      NodeId next = edge.to;
+      if (edge.to == id) {
+        step = geometry::Inverse(step);
+        next = edge.from;
+      }
+      if (settled.count(next)) continue;
+      const UncertainPose2 compounded = geometry::Compose(label.relative, step);
+      const double next_trace = compounded.covariance.trace();
+      if (next_trace > options.max_trace) continue;
+      auto it = best.find(next);
+      if (it != best.end() && it->second.trace <= next_trace) continue;
+      RelativeUncertainty candidate;
+      candidate.to = next;
+      candidate.relative = compounded;
+      candidate.trace = next_trace;
+      best[next] = candidate;
+      parent[next] = id;
+      queue.push({next_trace, next});
+    }
+  }
+  if (options.record_paths) {
+    for (auto& [id, label] : settled) {
+      for (NodeId n = id;; n = parent.at(n)) {
+        label.path.insert(label.path.begin(), n);
+        if (n == source) break;
+      }
+    }
+  }
+  return settled;
+}
+
+std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId a, NodeId b) {
+  PathCovarianceOptions options;
+  options.record_paths = true;
+  auto all = PathCovariances(graph, a, options);
+  auto it = all.find(b);
+  if (it == all.end()) return std::nullopt;
+  return it->second;
+}
+
+std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b) {
+  if (!graph.HasNode(a) || !graph.HasNode(b)) return std::nullopt;
+  ceres::Problem problem;
+  std::map<NodeId, Eigen::Vector3d> values;
+  for (const auto& [id, node] : graph.nodes()) values[id] = node.pose.vector();
+  for (const Edge& edge : graph.edges()) {
+    problem.AddResidualBlock(internal::MahalanobisEdgeCost::Create(edge.measurement, edge.information),
+                             nullptr, values[edge.from].data(), values[edge.to].data());
+  }
+  for (const auto& [id, node] : graph.nodes()) {
+    if (node.fixed && problem.HasParameterBlock(values[id].data())) {
+      problem.SetParameterBlockConstant(values[id].data());
+    }
+  }
+  if (!problem.HasParameterBlock(values[a].data()) || !problem.HasParameterBlock(values[b].data())) {
+    return std::nullopt;
+  }
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.null_space_rank = -1;
+  ceres::Covariance covariance(covariance_options);
+  double* pa = values[a].data();
+  double* pb = values[b].data();
+  std::vector<std::pair<const double*, const double*>> blocks = {{pa, pa}, {pb, pb}};
+  if (a != b) blocks.push_back({pa, pb});
+  if (!covariance.Compute(blocks, &problem)) return std::nullopt;
+  Eigen::Matrix<double, 6, 6> joint = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 3, 3, Eigen::RowMajor> block;
+  covariance.GetCovarianceBlock(pa, pa, block.data());
+  joint.topLeftCorner<3, 3>() = block;
+  covariance.GetCovarianceBlock(pb, pb, block.data());
+  joint.bottomRightCorner<3, 3>() = block;
+  if (a != b) {
+    covariance.GetCovarianceBlock(pa, pb, block.data());
+    joint.topRightCorner<3, 3>() = block;
+    joint.bottomLeftCorner<3, 3>() = block.transpose();
+  }
+  // Σ_rel = J Σ_joint Jᵀ with J the Jacobian of Between(a, b) = ⊖a ⊕ b.
+  const geometry::Pose2 pose_a = geometry::Pose2::FromVector(values[a]);
+  const geometry::Pose2 pose_b = geometry::Pose2::FromVector(values[b]);
+  const geometry::Pose2 inv_a = geometry::Inverse(pose_a);
+  Eigen::Matrix<double, 3, 6> j;
+  j.leftCols<3>() = geometry::ComposeJacobianFirst(inv_a, pose_b) * geometry::InverseJacobian(pose_a);
+  j.rightCols<3>() = geometry::ComposeJacobianSecond(inv_a, pose_b);
+  return Eigen::Matrix3d(j * joint * j.transpose());
+}
+
+}  // namespace pose_graph
+}  // namespace lifelong_mapping

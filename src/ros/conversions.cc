@@ -1,0 +1,154 @@
+#include "lifelong_mapping/ros/conversions.h"
+
+#include <cmath>
+#include <limits>
+
+namespace lifelong_mapping {
+namespace ros_conversions {
+
+geometry_msgs::Pose2D ToPose2D(const geometry::Pose2& pose) {
+  geometry_msgs::Pose2D msg;
+  msg.x = pose.x;
+  msg.y = pose.y;
+  msg.theta = pose.theta;
+  return msg;
+}
+
+geometry::Pose2 FromPose2D(const geometry_msgs::Pose2D& pose) { return {pose.x, pose.y, pose.theta}; }
+
+namespace {
+double YawOf(double x, double y, double z, double w) {
+  return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
+}
+}  // namespace
+
+geometry_msgs::Pose ToPose(const geometry::Pose2& pose) {
+  geometry_msgs::Pose msg;
+  msg.position.x = pose.x;
+  msg.position.y = pose.y;
+  msg.orientation.z = std::sin(pose.theta / 2.0);
+  msg.orientation.w = std::cos(pose.theta / 2.0);
+  return msg;
+}
+
+geometry::Pose2 FromPose(const geometry_msgs::Pose& pose) {
+  const auto& q = pose.orientation;
+  return {pose.position.x, pose.position.y, YawOf(q.x, q.y, q.z, q.w)};
+}
+
+geometry_msgs::Transform ToTransform(const geometry::Pose2& pose) {
+  geometry_msgs::Transform msg;
+  msg.translation.x = pose.x;
+  msg.translation.y = pose.y;
+  msg.rotation.z = std::sin(pose.theta / 2.0);
+  msg.rotation.w = std::cos(pose.theta / 2.0);
+  return msg;
+}
+
+geometry::Pose2 FromTransform(const geometry_msgs::Transform& t) {
+  const auto& q = t.rotation;
+  return {t.translation.x, t.translation.y, YawOf(q.x, q.y, q.z, q.w)};
+}
+
+ros::Time ToRosTime(double seconds) {
+  if (!(seconds > 1e-9)) return ros::Time(0, 1);
+  if (seconds > static_cast<double>(std::numeric_limits<uint32_t>::max())) {
+    return ros::Time(std::numeric_limits<uint32_t>::max(), 0);
+  }
+  return ros::Time(seconds);
+}
+
+sensor_msgs::LaserScan ToLaserScanMsg(const sensor::LaserScan& scan, const std::string& frame_id) {
+  sensor_msgs::LaserScan msg;
+  msg.header.stamp = ToRosTime(scan.stamp);
+  msg.header.frame_id = frame_id;
+  msg.angle_min = scan.angle_min;
+  msg.angle_increment = scan.angle_increment;
+  msg.angle_max = scan.angle_min + scan.angle_increment * static_cast<float>(scan.ranges.empty() ? 0 : scan.ranges.size() - 1);
+  msg.range_min = scan.range_min;
+  msg.range_max = scan.range_max;
+  msg.ranges = scan.ranges;
+  return msg;
+}
+
+sensor::LaserScan FromLaserScanMsg(const sensor_msgs::LaserScan& msg) {
+  sensor::LaserScan scan;
+  scan.stamp = msg.header.stamp.toSec();
+  scan.frame_id = msg.header.frame_id;
+  scan.angle_min = msg.angle_min;
+  scan.angle_increment = msg.angle_increment;
+  scan.range_min = msg.range_min;
+  scan.range_max = msg.range_max;
+  scan.ranges = msg.ranges;
+  return scan;
+}
+
+nav_msgs::Odometry ToOdometryMsg(double stamp, const geometry::Pose2& pose, double v, double w,
+                                 const std::string& odom_frame, const std::string& base_frame) {
+  nav_msgs::Odometry msg;
+  msg.header.stamp = ToRosTime(stamp);
+  msg.header.frame_id = odom_frame;
+  msg.child_frame_id = base_frame;
+  msg.pose.pose = ToPose(pose);
+  msg.twist.twist.linear.x = v;
+  msg.twist.twist.angular.z = w;
+  return msg;
+}
+
+lifelong_mapping::PoseGraph ToPoseGraphMsg(const pose_graph::PoseGraph& graph, const std::string& frame_id,
+                                           const ros::Time& stamp) {
+  lifelong_mapping::PoseGraph msg;
+  msg.header.frame_id = frame_id;
+  msg.header.stamp = stamp;
+  msg.nodes.reserve(graph.nodes().size());
+  for (const auto& [id, node] : graph.nodes()) {
+    lifelong_mapping::PoseGraphNode n;
+    n.id = id;
+    n.session = node.session;
+    n.stamp = ToRosTime(node.stamp);
+    n.pose = ToPose2D(node.pose);
+    msg.nodes.push_back(n);
+  }
+  msg.edges.reserve(graph.edges().size());
+  for (const auto& edge : graph.edges()) {
+    lifelong_mapping::PoseGraphEdge e;
+    e.from_id = edge.from;
+    e.to_id = edge.to;
+    e.relative_pose = ToPose2D(edge.measurement);
+    const Eigen::Matrix3d cov = edge.Covariance();
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) e.covariance[3 * r + c] = cov(r, c);
+    e.type = static_cast<uint8_t>(edge.type);
+    msg.edges.push_back(e);
+  }
+  return msg;
+}
+
+pose_graph::PoseGraph FromPoseGraphMsg(const lifelong_mapping::PoseGraph& msg) {
+  pose_graph::PoseGraph graph;
+  for (const auto& n : msg.nodes) {
+    pose_graph::Node node;
+    node.id = n.id;
+    node.session = n.session;
+    node.stamp = n.stamp.toSec();
+    node.pose = FromPose2D(n.pose);
+    graph.AddNode(node);
+  }
+  for (const auto& e : msg.edges) {
+    pose_graph::Edge edge;
+    edge.from = e.from_id;
+    edge.to = e.to_id;
+    edge.measurement = FromPose2D(e.relative_pose);
+    Eigen::Matrix3d cov;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) cov(r, c) = e.covariance[3 * r + c];
+    edge.information = cov.inverse();
+    edge.information = 0.5 * (edge.information + edge.information.transpose());
+    edge.type = static_cast<pose_graph::EdgeType>(e.type);
+    graph.AddEdge(edge);
+  }
+  return graph;
+}
+
+}  // namespace ros_conversions
+}  // namespace lifelong_mapping
