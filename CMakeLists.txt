@@ -14,6 +14,7 @@ find_package(Eigen3 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(BZip2 REQUIRED)
+find_package(yaml-cpp REQUIRED)
 find_package(mrpt-obs QUIET)
 
 add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg)
@@ -45,7 +46,7 @@ endif()
 
 # ---- ROS layer ------------------------------------------------------------------------------
 include_directories(include ${catkin_INCLUDE_DIRS})
-add_library(lifelong_mapping_ros src/ros/conversions.cc)
+add_library(lifelong_mapping_ros src/ros/conversions.cc src/ros/bag_scan_reader.cc)
 target_link_libraries(lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
 add_dependencies(lifelong_mapping_ros ${PROJECT_NAME}_generate_messages_cpp)
 
@@ -56,7 +57,7 @@ target_link_libraries(slam_graph_node lifelong_mapping_ros lifelong_mapping_core
 add_executable(carmen_to_bag tools/carmen_to_bag.cc)
 target_link_libraries(carmen_to_bag lifelong_mapping_ros ${catkin_LIBRARIES})
 add_executable(offline_slam tools/offline_slam.cc)
-target_link_libraries(offline_slam lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
+target_link_libraries(offline_slam lifelong_mapping_ros lifelong_mapping_core yaml-cpp ${catkin_LIBRARIES})
 add_executable(eval_relations tools/eval_relations.cc)
 target_link_libraries(eval_relations lifelong_mapping_core)
 add_executable(bench_graph tools/bench_graph.cc)

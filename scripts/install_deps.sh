@@ -12,6 +12,7 @@ PACKAGES=(
   python3-rosnode python3-rostopic python3-rosservice python3-rosmsg
   libgtest-dev googletest libeigen3-dev libceres-dev libopencv-dev libsqlite3-dev liboctomap-dev
   mrpt-common mrpt-apps libmrpt-obs-dev
+  libyaml-cpp-dev
   python3-numpy python3-matplotlib python3-yaml
   rviz xvfb imagemagick
 )

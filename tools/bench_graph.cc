@@ -1,3 +1,90 @@
-// PLACEHOLDER: replaced by its owner before landing.
+// bench_graph FILE...: reads each 2D pose graph (g2o or TORO), optimizes it with the SE-Sync cost
+// model and prints "graph=NAME cost=X iterations=N wall_s=X", so that the optimizer can be checked
+// against the published optima (SE-Sync, Rosen et al. 2019, Table 1).
+//   --init file|chordal   initial guess: the file's vertices (missing ones chained along the
+//                         odometry) or the chordal initialization SE-Sync uses (default: chordal)
+//   --max-iterations N    Levenberg-Marquardt iteration budget (default 200)
+//   --dogleg              Powell's dog leg instead of Levenberg-Marquardt
+#include <chrono>
 #include <cstdio>
-int main() { std::fprintf(stderr, "not built yet\n"); return 1; }
+#include <cstdlib>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/io/graph_file.h"
+#include "lifelong_mapping/pose_graph/initialization.h"
+#include "lifelong_mapping/pose_graph/optimizer.h"
+
+namespace {
+
+using namespace lifelong_mapping;
+
+std::string Stem(const std::string& path) {
+  const size_t slash = path.find_last_of('/');
+  std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
+  const size_t dot = name.find_last_of('.');
+  return dot == std::string::npos || dot == 0 ? name : name.substr(0, dot);
+}
+
+int Usage() {
+  std::fprintf(stderr, "usage: bench_graph [--init file|chordal] [--max-iterations N] [--dogleg] FILE...\n");
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string init = "chordal";
+  int max_iterations = 200;
+  bool dogleg = false;
+  std::vector<std::string> files;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--init" && i + 1 < argc) {
+      init = argv[++i];
+      if (init != "file" && init != "chordal") return Usage();
+    } else if (arg == "--max-iterations" && i + 1 < argc) {
+      max_iterations = std::atoi(argv[++i]);
+    } else if (arg == "--dogleg") {
+      dogleg = true;
+    } else if (!arg.empty() && arg[0] == '-') {
+      return Usage();
+    } else {
+      files.push_back(arg);
+    }
+  }
+  if (files.empty()) return Usage();
+  int status = 0;
+  for (const std::string& file : files) {
+    try {
+      const auto start = std::chrono::steady_clock::now();
+      io::GraphFileInfo info;
+      pose_graph::PoseGraph graph = io::ReadPoseGraph(file, &info);
+      if (init == "chordal" && !pose_graph::InitializeChordal(&graph)) {
+        std::fprintf(stderr, "bench_graph: %s: chordal initialization failed, using the file's poses\n",
+                     file.c_str());
+      }
+      pose_graph::OptimizerOptions options;
+      options.cost_model = pose_graph::CostModel::kSeSync;
+      options.loop_closure_huber_scale = 0.0;  // the published objective has no robust loss
+      options.max_iterations = max_iterations;
+      options.function_tolerance = 1e-12;
+      options.gradient_tolerance = 1e-12;
+      options.parameter_tolerance = 1e-12;
+      options.use_dogleg = dogleg;
+      const pose_graph::OptimizerSummary summary = pose_graph::Optimize(options, &graph);
+      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::printf("graph=%s cost=%.4f iterations=%d wall_s=%.3f\n", Stem(file).c_str(), summary.final_cost,
+                  summary.iterations, wall);
+      std::fflush(stdout);
+      std::fprintf(stderr, "bench_graph: %s: %s, %zu nodes, %zu edges, init=%s, initial cost %.6g, %s\n",
+                   file.c_str(), io::GraphFormatName(info.format), graph.nodes().size(), graph.edges().size(),
+                   init.c_str(), summary.initial_cost, summary.report.c_str());
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "bench_graph: %s\n", error.what());
+      status = 2;
+    }
+  }
+  return status;
+}

@@ -1,5 +1,6 @@
 #include "lifelong_mapping/ros/conversions.h"
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <limits>
 

@@ -1,6 +1,7 @@
 #include "lifelong_mapping/pose_graph/pose_graph.h"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <stdexcept>
 
 namespace lifelong_mapping {

@@ -1,0 +1,46 @@
+// Branch-and-bound correlative scan matching for loop closure over large windows (Hess et al.,
+// "Real-Time Loop Closure in 2D LIDAR SLAM", ICRA 2016, Algorithm 3 with the precomputed grids of
+// Sec. V-C): the same optimum as the exhaustive search, found by bounding whole blocks of
+// translations with sliding-window maxima of the likelihood field (cv::dilate computes them).
+#ifndef LIFELONG_MAPPING_SCAN_MATCHING_BRANCH_AND_BOUND_MATCHER_H_
+#define LIFELONG_MAPPING_SCAN_MATCHING_BRANCH_AND_BOUND_MATCHER_H_
+
+#include <memory>
+#include <vector>
+
+#include "lifelong_mapping/scan_matching/likelihood_field.h"
+#include "lifelong_mapping/scan_matching/scan_match_result.h"
+
+namespace lifelong_mapping {
+namespace scan_matching {
+
+class BranchAndBoundMatcher {
+ public:
+  // Keeps a reference to `field`, which must outlive the matcher. O(depth · cells) to build.
+  BranchAndBoundMatcher(std::shared_ptr<const LikelihoodField> field, int depth);
+
+  // Best pose within `window` of `initial` whose score is at least `min_score`; success=false if
+  // none. The covariance is not computed here (refine with the Ceres matcher).
+  ScanMatchResult Match(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& initial,
+                        const SearchWindow& window, double min_score) const;
+
+  const LikelihoodField& field() const { return *field_; }
+
+ private:
+  struct Candidate {
+    int angle_index;
+    int dx;  // offset in cells from the initial translation
+    int dy;
+    double score;
+  };
+  double ScoreAt(int level, const std::vector<Eigen::Vector2i>& cells, int dx, int dy) const;
+
+  std::shared_ptr<const LikelihoodField> field_;
+  int depth_;
+  std::vector<cv::Mat> levels_;  // levels_[h](r, c) = max of the field over [r, r+2^h) × [c, c+2^h)
+};
+
+}  // namespace scan_matching
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_SCAN_MATCHING_BRANCH_AND_BOUND_MATCHER_H_

@@ -1,0 +1,30 @@
+// Sub-cell refinement of a scan pose against a likelihood field with Ceres: minimizes
+// Σ (1 − L(T·p))² over the points with L bicubically interpolated (ceres::BiCubicInterpolator),
+// plus weak priors that keep the pose near the initial guess (as Cartographer's 2D matcher). The
+// covariance is the inverse Gauss-Newton Hessian scaled by the residual variance, with floors.
+#ifndef LIFELONG_MAPPING_SCAN_MATCHING_CERES_SCAN_MATCHER_H_
+#define LIFELONG_MAPPING_SCAN_MATCHING_CERES_SCAN_MATCHER_H_
+
+#include <vector>
+
+#include "lifelong_mapping/scan_matching/likelihood_field.h"
+#include "lifelong_mapping/scan_matching/scan_match_result.h"
+
+namespace lifelong_mapping {
+namespace scan_matching {
+
+struct CeresScanMatcherOptions {
+  double translation_weight = 2.0;  // prior weight on the translation from the initial guess
+  double rotation_weight = 2.0;     // prior weight on the rotation from the initial guess
+  int max_iterations = 20;
+  double min_translation_stddev = 0.01;  // m, covariance floor
+  double min_rotation_stddev = 0.004;    // rad, covariance floor
+};
+
+ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eigen::Vector2d>& points,
+                            const geometry::Pose2& initial, const CeresScanMatcherOptions& options);
+
+}  // namespace scan_matching
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_SCAN_MATCHING_CERES_SCAN_MATCHER_H_

@@ -1,0 +1,49 @@
+// A likelihood field (Thrun et al., Probabilistic Robotics Sec. 6.4) over a set of scan points:
+// each cell holds exp(-d²/2σ²) with d the distance to the nearest point, computed with OpenCV's
+// exact Euclidean distance transform. It is what the correlative, branch-and-bound and Ceres scan
+// matchers score a scan against.
+#ifndef LIFELONG_MAPPING_SCAN_MATCHING_LIKELIHOOD_FIELD_H_
+#define LIFELONG_MAPPING_SCAN_MATCHING_LIKELIHOOD_FIELD_H_
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace lifelong_mapping {
+namespace scan_matching {
+
+class LikelihoodField {
+ public:
+  LikelihoodField() = default;
+  // Covers the bounding box of `points` plus `margin` metres on every side. O(cells).
+  LikelihoodField(const std::vector<Eigen::Vector2d>& points, double resolution, double sigma, double margin);
+
+  double resolution() const { return resolution_; }
+  const Eigen::Vector2d& origin() const { return origin_; }  // world position of cell (0, 0)'s corner
+  int width() const { return values_.cols; }
+  int height() const { return values_.rows; }
+  const cv::Mat& values() const { return values_; }  // CV_32F, row = y index, col = x index
+  bool empty() const { return values_.empty(); }
+
+  // Continuous cell coordinates of a world point (cell centres at integers).
+  double ColOf(double x) const { return (x - origin_.x()) / resolution_ - 0.5; }
+  double RowOf(double y) const { return (y - origin_.y()) / resolution_ - 0.5; }
+  // Value of the cell containing (x, y); 0 outside.
+  float At(double x, double y) const;
+  float AtCell(int col, int row) const {
+    if (col < 0 || row < 0 || col >= values_.cols || row >= values_.rows) return 0.0f;
+    return values_.at<float>(row, col);
+  }
+  // Mean cell value of the points, each transformed by (x, y, theta).
+  double Score(const std::vector<Eigen::Vector2d>& points, double x, double y, double theta) const;
+
+ private:
+  double resolution_ = 0.05;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  cv::Mat values_;
+};
+
+}  // namespace scan_matching
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_SCAN_MATCHING_LIKELIHOOD_FIELD_H_

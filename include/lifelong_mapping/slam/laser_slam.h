@@ -1,0 +1,113 @@
+// Graph-based 2D laser SLAM (the "SLAM system" of seed 000 Sec. III-A): scans with odometry in,
+// a pose graph of keyframes out. Local scan-to-submap matching (correlative search + Ceres
+// refinement) corrects odometry; loop closures are searched inside the gate given by the relative
+// uncertainty Σ(a, b) (seed 000 Eq. 7), matched by branch and bound, refined, and the graph is
+// optimized by Ceres with a robust loss. Every scan keeps its pose relative to a keyframe, so the
+// trajectory of all scans follows the optimized graph.
+#ifndef LIFELONG_MAPPING_SLAM_LASER_SLAM_H_
+#define LIFELONG_MAPPING_SLAM_LASER_SLAM_H_
+
+#include <list>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "lifelong_mapping/pose_graph/pose_graph.h"
+#include "lifelong_mapping/scan_matching/branch_and_bound_matcher.h"
+#include "lifelong_mapping/scan_matching/likelihood_field.h"
+#include "lifelong_mapping/sensor/laser_scan.h"
+#include "lifelong_mapping/slam/laser_slam_options.h"
+
+namespace lifelong_mapping {
+namespace slam {
+
+struct AddScanResult {
+  bool accepted = false;      // false: skipped (the reason says why)
+  std::string reason;
+  bool keyframe = false;
+  bool matched = false;       // local scan matching succeeded
+  int loop_closures = 0;      // loop closures found for this scan
+  geometry::Pose2 pose;       // map-frame pose of the robot at the scan
+};
+
+struct LaserSlamStats {
+  size_t scans = 0, skipped = 0, keyframes = 0, local_match_failures = 0;
+  size_t loop_queries = 0, loop_matches_tried = 0, loop_closures = 0, optimizations = 0;
+  double local_seconds = 0, loop_seconds = 0, optimize_seconds = 0;
+};
+
+struct Keyframe {
+  pose_graph::NodeId id = 0;
+  double stamp = 0.0;
+  std::vector<Eigen::Vector2d> points;  // robot frame
+  sensor::LaserScan scan;               // the full scan, for map rendering
+};
+
+class LaserSlam {
+ public:
+  explicit LaserSlam(const LaserSlamOptions& options, int session = 0);
+
+  AddScanResult AddScan(const sensor::LaserScan& scan);
+  // Optimizes the whole graph now.
+  void Optimize();
+  // Ends the run: final optimization (if enabled).
+  void Finish();
+
+  const pose_graph::PoseGraph& graph() const { return graph_; }
+  const std::map<pose_graph::NodeId, Keyframe>& keyframes() const { return keyframes_; }
+  // The map-frame pose of every accepted scan (original stamp, pose) at the current graph estimate.
+  std::vector<std::pair<double, geometry::Pose2>> Trajectory() const;
+  geometry::Pose2 CurrentPose() const { return current_pose_; }
+  // map → odom at the latest scan: CurrentPose() ⊕ ⊖odometry.
+  geometry::Pose2 MapToOdom() const;
+  const LaserSlamStats& stats() const { return stats_; }
+  const LaserSlamOptions& options() const { return options_; }
+
+ private:
+  struct ScanRecord {
+    double stamp;
+    pose_graph::NodeId keyframe;
+    geometry::Pose2 relative;  // robot pose in the keyframe's frame
+  };
+  struct Submap {
+    pose_graph::NodeId anchor = 0;
+    pose_graph::NodeId first = 0, last = 0;
+    std::shared_ptr<scan_matching::LikelihoodField> field;  // in the anchor's frame
+  };
+
+  pose_graph::Edge OdometryEdge(pose_graph::NodeId from, pose_graph::NodeId to, const geometry::Pose2& delta) const;
+  void RebuildLocalField();
+  void MaybeCloseSubmap();
+  int SearchLoopClosures(pose_graph::NodeId query);
+  const scan_matching::BranchAndBoundMatcher& MatcherFor(size_t submap_index);
+  void AfterOptimization();
+
+  LaserSlamOptions options_;
+  int session_;
+  pose_graph::PoseGraph graph_;
+  std::map<pose_graph::NodeId, Keyframe> keyframes_;
+  std::vector<ScanRecord> scans_;
+  std::vector<Submap> submaps_;
+  std::list<std::pair<size_t, std::unique_ptr<scan_matching::BranchAndBoundMatcher>>> matcher_cache_;
+
+  bool initialized_ = false;
+  double last_stamp_ = 0.0;
+  geometry::Pose2 last_odometry_;
+  geometry::Pose2 current_pose_;
+  pose_graph::NodeId last_keyframe_ = -1;
+  pose_graph::NodeId next_id_ = 0;
+  pose_graph::NodeId next_submap_start_ = 0;
+  int loops_since_optimization_ = 0;
+  bool local_field_dirty_ = true;
+  bool keyframe_matched_since_last_ = true;
+  Eigen::Matrix3d local_match_covariance_ = Eigen::Matrix3d::Identity() * 1e-4;
+  scan_matching::LikelihoodField local_field_;
+  LaserSlamStats stats_;
+};
+
+}  // namespace slam
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_SLAM_LASER_SLAM_H_

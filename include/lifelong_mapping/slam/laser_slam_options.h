@@ -1,0 +1,84 @@
+// Every parameter of the laser SLAM front end and back end, gathered in one struct (read from YAML
+// by the node and the offline runner in one place: config/slam.yaml documents each).
+#ifndef LIFELONG_MAPPING_SLAM_LASER_SLAM_OPTIONS_H_
+#define LIFELONG_MAPPING_SLAM_LASER_SLAM_OPTIONS_H_
+
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/pose_graph/optimizer.h"
+#include "lifelong_mapping/scan_matching/ceres_scan_matcher.h"
+
+namespace lifelong_mapping {
+namespace slam {
+
+struct LaserSlamOptions {
+  // Scans.
+  double max_range = 20.0;     // m, returns beyond are ignored for matching
+  int min_points = 20;         // scans with fewer valid returns are skipped
+  double max_time_jitter = 1.0;  // s, a stamp this far before the previous one is refused
+
+  // Keyframes (pose-graph nodes).
+  double keyframe_distance = 0.25;  // m travelled since the last keyframe
+  double keyframe_angle = 0.2;      // rad turned since the last keyframe
+
+  // Local scan matching against the recent keyframes.
+  double resolution = 0.05;          // m, likelihood field cells
+  double field_sigma = 0.05;         // m, likelihood field spread
+  int local_keyframes = 20;          // keyframes in the local submap
+  double local_window_linear = 0.15; // m, correlative search window
+  double local_window_angular = 0.1; // rad
+  double local_good_score = 0.55;    // Ceres-only result accepted above this, else correlative first
+  double local_min_score = 0.25;     // below: the match is refused and odometry is used
+  scan_matching::CeresScanMatcherOptions ceres;
+
+  // Odometry motion model: σ_trans = a·d + b·|Δθ|, σ_rot = c·|Δθ| + e·d (plus floors).
+  double odom_trans_per_m = 0.05;
+  double odom_trans_per_rad = 0.02;
+  double odom_rot_per_rad = 0.05;
+  double odom_rot_per_m = 0.02;
+  double odom_min_trans_stddev = 0.005;
+  double odom_min_rot_stddev = 0.002;
+  // Sequential scan-match edges: their covariance is the match covariance times this factor.
+  double scan_match_covariance_scale = 1.0;
+
+  // Loop closure.
+  bool loop_closure = true;
+  int submap_keyframes = 15;             // keyframes per loop-closure submap
+  int loop_min_keyframe_gap = 30;        // a submap must end this many keyframes before the query
+  double loop_max_trace = 25.0;          // gate: tr(Σ) of the relative covariance (m² + rad²)
+  double loop_sigma_multiplier = 3.0;    // window = multiplier · σ, clamped below
+  double loop_min_window_linear = 0.5;   // m
+  double loop_max_window_linear = 4.0;   // m
+  double loop_min_window_angular = 0.15; // rad
+  double loop_max_window_angular = 0.6;  // rad
+  double loop_max_distance = 8.0;        // m between query and submap anchor (predicted)
+  double loop_min_score = 0.55;          // branch-and-bound and refined score to accept
+  int loop_max_candidates = 4;           // submaps tried per query keyframe
+  int loop_query_every = 1;              // try loop closure every Nth keyframe
+  int branch_and_bound_depth = 6;
+  double loop_covariance_scale = 1.0;
+  int matcher_cache_size = 40;           // branch-and-bound matchers kept in memory
+
+  pose_graph::OptimizerOptions optimizer;
+  int optimize_every_loops = 1;          // optimize after this many new loop closures
+  bool final_optimization = true;
+};
+
+}  // namespace slam
+}  // namespace lifelong_mapping
+
+
+namespace lifelong_mapping {
+namespace slam {
+
+// The options by name, as config/slam.yaml spells them: the one place where parameters are read.
+// SetOption returns false for an unknown name; booleans and integers take a double.
+bool SetOption(const std::string& name, double value, LaserSlamOptions* options);
+double GetOption(const std::string& name, const LaserSlamOptions& options);
+std::vector<std::string> OptionNames();
+
+}  // namespace slam
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_SLAM_LASER_SLAM_OPTIONS_H_

@@ -1,0 +1,119 @@
+#include "lifelong_mapping/grid/occupancy_grid.h"
+
+#include <cmath>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace lifelong_mapping {
+namespace grid {
+
+OccupancyGrid::OccupancyGrid(const Eigen::Vector2d& origin, double resolution, int width, int height)
+    : origin_(origin), resolution_(resolution), log_odds_(std::max(1, height), std::max(1, width), CV_32F, cv::Scalar(0)) {}
+
+OccupancyGrid OccupancyGrid::Covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double resolution,
+                                      double margin) {
+  const Eigen::Vector2d origin = lo - Eigen::Vector2d(margin, margin);
+  const int width = static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin) / resolution)) + 1;
+  const int height = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin) / resolution)) + 1;
+  return OccupancyGrid(origin, resolution, width, height);
+}
+
+void OccupancyGrid::InsertScan(const geometry::Pose2& robot_pose, const sensor::LaserScan& scan,
+                               const RayCastOptions& options) {
+  const geometry::Pose2 sensor = geometry::Compose(robot_pose, scan.sensor_pose);
+  const cv::Point start(static_cast<int>(std::floor((sensor.x - origin_.x()) / resolution_)),
+                        static_cast<int>(std::floor((sensor.y - origin_.y()) / resolution_)));
+  const cv::Rect bounds(0, 0, log_odds_.cols, log_odds_.rows);
+  const double limit = std::min<double>(options.max_range, scan.range_max);
+  for (size_t i = 0; i < scan.ranges.size(); ++i) {
+    const float r = scan.ranges[i];
+    if (std::isnan(r) || r <= scan.range_min) continue;
+    const bool hit = std::isfinite(r) && r < limit;
+    const double length = hit ? r : options.no_return_free_range;
+    if (length <= 0.0) continue;
+    const double a = sensor.theta + scan.angle_min + scan.angle_increment * static_cast<double>(i);
+    const double ex = sensor.x + length * std::cos(a), ey = sensor.y + length * std::sin(a);
+    const cv::Point end(static_cast<int>(std::floor((ex - origin_.x()) / resolution_)),
+                        static_cast<int>(std::floor((ey - origin_.y()) / resolution_)));
+    cv::Point p0 = start, p1 = end;
+    if (!cv::clipLine(bounds, p0, p1)) continue;
+    cv::LineIterator it(log_odds_, start, end, 8);
+    for (int k = 0; k < it.count; ++k, ++it) {
+      const cv::Point cell = it.pos();
+      if (cell == end) break;
+      float& v = log_odds_.at<float>(cell.y, cell.x);
+      v = std::max(options.min_log_odds, v + options.miss_log_odds);
+    }
+    if (hit && bounds.contains(end)) {
+      float& v = log_odds_.at<float>(end.y, end.x);
+      v = std::min(options.max_log_odds, v + options.hit_log_odds);
+    }
+  }
+}
+
+CellState OccupancyGrid::State(int col, int row, const RayCastOptions& options) const {
+  const float v = log_odds_.at<float>(row, col);
+  if (v > options.occupied_threshold) return CellState::kOccupied;
+  if (v < options.free_threshold) return CellState::kFree;
+  return CellState::kUnknown;
+}
+
+cv::Mat OccupancyGrid::ToImage(const RayCastOptions& options) const {
+  cv::Mat image(log_odds_.rows, log_odds_.cols, CV_8U, cv::Scalar(205));
+  for (int r = 0; r < log_odds_.rows; ++r) {
+    uint8_t* out = image.ptr<uint8_t>(log_odds_.rows - 1 - r);
+    for (int c = 0; c < log_odds_.cols; ++c) {
+      const CellState s = State(c, r, options);
+      out[c] = s == CellState::kOccupied ? 0 : (s == CellState::kFree ? 254 : 205);
+    }
+  }
+  return image;
+}
+
+std::vector<int8_t> OccupancyGrid::ToOccupancyData(const RayCastOptions& options) const {
+  std::vector<int8_t> data(static_cast<size_t>(log_odds_.rows) * log_odds_.cols);
+  size_t i = 0;
+  for (int r = 0; r < log_odds_.rows; ++r)
+    for (int c = 0; c < log_odds_.cols; ++c) data[i++] = static_cast<int8_t>(State(c, r, options));
+  return data;
+}
+
+size_t OccupancyGrid::CountCells(CellState state, const RayCastOptions& options) const {
+  size_t count = 0;
+  for (int r = 0; r < log_odds_.rows; ++r)
+    for (int c = 0; c < log_odds_.cols; ++c) count += State(c, r, options) == state;
+  return count;
+}
+
+std::vector<std::string> WriteMapFiles(const std::string& prefix, const OccupancyGrid& grid,
+                                       const RayCastOptions& options) {
+  const cv::Mat image = grid.ToImage(options);
+  const std::string pgm = prefix + ".pgm", png = prefix + ".png", yaml = prefix + ".yaml";
+  if (!cv::imwrite(pgm, image)) throw std::runtime_error("cannot write " + pgm);
+  if (!cv::imwrite(png, image)) throw std::runtime_error("cannot write " + png);
+  std::ofstream out(yaml);
+  if (!out) throw std::runtime_error("cannot write " + yaml);
+  const std::string base = pgm.substr(pgm.find_last_of('/') + 1);
+  out << "image: " << base << "\nresolution: " << grid.resolution() << "\norigin: [" << grid.origin().x() << ", "
+      << grid.origin().y() << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  if (!out) throw std::runtime_error("cannot write " + yaml);
+  return {pgm, yaml, png};
+}
+
+OccupancyGrid BuildGrid(const std::vector<std::pair<geometry::Pose2, const sensor::LaserScan*>>& scans,
+                        double resolution, const RayCastOptions& options) {
+  Eigen::Vector2d lo(1e18, 1e18), hi(-1e18, -1e18);
+  for (const auto& [pose, scan] : scans) {
+    lo = lo.cwiseMin(pose.translation());
+    hi = hi.cwiseMax(pose.translation());
+  }
+  if (scans.empty()) lo = hi = Eigen::Vector2d::Zero();
+  OccupancyGrid grid = OccupancyGrid::Covering(lo, hi, resolution, options.max_range + 1.0);
+  for (const auto& [pose, scan] : scans) grid.InsertScan(pose, *scan, options);
+  return grid;
+}
+
+}  // namespace grid
+}  // namespace lifelong_mapping

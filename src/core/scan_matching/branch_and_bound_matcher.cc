@@ -1,0 +1,120 @@
+#include "lifelong_mapping/scan_matching/branch_and_bound_matcher.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <opencv2/imgproc.hpp>
+
+namespace lifelong_mapping {
+namespace scan_matching {
+
+namespace {
+int Padding(int depth) { return 1 << (depth - 1); }
+}  // namespace
+
+BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodField> field, int depth)
+    : field_(std::move(field)), depth_(std::max(1, depth)) {
+  // Pad so that a block starting left of / above the field still bounds the part of it inside.
+  const int pad = Padding(depth_);
+  cv::Mat padded;
+  cv::copyMakeBorder(field_->values(), padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+  levels_.push_back(padded);
+  for (int h = 1; h < depth_; ++h) {
+    const int size = 1 << h;
+    cv::Mat level;
+    // Anchor (0, 0): level(r, c) = max over padded[r .. r+size) × [c .. c+size).
+    cv::dilate(padded, level, cv::Mat::ones(size, size, CV_8U), cv::Point(0, 0), 1, cv::BORDER_CONSTANT,
+               cv::Scalar(0));
+    levels_.push_back(level);
+  }
+}
+
+double BranchAndBoundMatcher::ScoreAt(int level, const std::vector<Eigen::Vector2i>& cells, int dx, int dy) const {
+  const cv::Mat& grid = levels_[level];
+  const int pad = Padding(depth_);
+  double sum = 0.0;
+  for (const auto& cell : cells) {
+    const int c = cell.x() + dx + pad, r = cell.y() + dy + pad;
+    if (c >= 0 && r >= 0 && c < grid.cols && r < grid.rows) sum += grid.at<float>(r, c);
+  }
+  return sum / static_cast<double>(cells.size());
+}
+
+ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>& points,
+                                             const geometry::Pose2& initial, const SearchWindow& window,
+                                             double min_score) const {
+  ScanMatchResult result;
+  if (points.empty() || field_->empty()) return result;
+  double max_range = 0.0;
+  for (const auto& p : points) max_range = std::max(max_range, p.norm());
+  const double res = field_->resolution();
+  const double step = AngularStep(res, max_range);
+  const int n_angles = static_cast<int>(std::ceil(window.angular / step));
+  const int n_lin = static_cast<int>(std::ceil(window.linear / res));
+  std::vector<std::vector<Eigen::Vector2i>> rotated(2 * n_angles + 1);
+  for (int a = -n_angles; a <= n_angles; ++a) {
+    const double theta = initial.theta + a * step;
+    const double c = std::cos(theta), s = std::sin(theta);
+    auto& cells = rotated[a + n_angles];
+    cells.reserve(points.size());
+    for (const auto& p : points) {
+      const double x = c * p.x() - s * p.y() + initial.x, y = s * p.x() + c * p.y() + initial.y;
+      cells.emplace_back(static_cast<int>(std::floor((x - field_->origin().x()) / res)),
+                         static_cast<int>(std::floor((y - field_->origin().y()) / res)));
+    }
+  }
+  // Hess et al. 2016, Algorithm 3: depth-first branch and bound, best child first.
+  const int top = depth_ - 1;
+  const int top_size = 1 << top;
+  std::vector<Candidate> candidates;
+  for (size_t a = 0; a < rotated.size(); ++a) {
+    for (int dy = -n_lin; dy <= n_lin; dy += top_size) {
+      for (int dx = -n_lin; dx <= n_lin; dx += top_size) {
+        candidates.push_back({static_cast<int>(a), dx, dy, ScoreAt(top, rotated[a], dx, dy)});
+      }
+    }
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& l, const Candidate& r) { return l.score > r.score; });
+  Candidate best{0, 0, 0, min_score};
+  bool found = false;
+  std::function<void(const Candidate&, int)> search = [&](const Candidate& candidate, int level) {
+    if (candidate.score <= best.score) return;
+    if (level == 0) {
+      best = candidate;
+      found = true;
+      return;
+    }
+    const int half = 1 << (level - 1);
+    std::vector<Candidate> children;
+    children.reserve(4);
+    for (int oy : {0, half}) {
+      for (int ox : {0, half}) {
+        const int dx = candidate.dx + ox, dy = candidate.dy + oy;
+        if (dx > n_lin || dy > n_lin) continue;
+        children.push_back({candidate.angle_index, dx, dy, ScoreAt(level - 1, rotated[candidate.angle_index], dx, dy)});
+      }
+    }
+    std::sort(children.begin(), children.end(),
+              [](const Candidate& l, const Candidate& r) { return l.score > r.score; });
+    for (const Candidate& child : children) {
+      if (child.score <= best.score) break;
+      search(child, level - 1);
+    }
+  };
+  for (const Candidate& candidate : candidates) {
+    if (candidate.score <= best.score) break;
+    search(candidate, top);
+  }
+  if (!found) return result;
+  result.success = true;
+  result.score = best.score;
+  result.pose = geometry::Pose2(initial.x + best.dx * res, initial.y + best.dy * res,
+                                initial.theta + (best.angle_index - n_angles) * step);
+  const double lin = res * res / 12.0, ang = step * step / 12.0;
+  result.covariance = Eigen::Vector3d(lin, lin, ang).asDiagonal();
+  return result;
+}
+
+}  // namespace scan_matching
+}  // namespace lifelong_mapping

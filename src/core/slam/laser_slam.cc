@@ -1,0 +1,297 @@
+#include "lifelong_mapping/slam/laser_slam.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "lifelong_mapping/pose_graph/relative_covariance.h"
+#include "lifelong_mapping/scan_matching/ceres_scan_matcher.h"
+#include "lifelong_mapping/scan_matching/correlative_scan_matcher.h"
+
+namespace lifelong_mapping {
+namespace slam {
+
+using geometry::Pose2;
+using pose_graph::Edge;
+using pose_graph::EdgeType;
+using pose_graph::NodeId;
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Covariance of a map-frame pose error expressed in the frame of a pose with heading theta.
+Eigen::Matrix3d RotateCovarianceInto(const Eigen::Matrix3d& covariance, double theta) {
+  Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
+  r.topLeftCorner<2, 2>() = Pose2(0, 0, theta).rotation().transpose();
+  return r * covariance * r.transpose();
+}
+
+Eigen::Matrix3d SymmetricInverse(const Eigen::Matrix3d& m) {
+  Eigen::Matrix3d inv = m.inverse();
+  return 0.5 * (inv + inv.transpose());
+}
+
+}  // namespace
+
+LaserSlam::LaserSlam(const LaserSlamOptions& options, int session) : options_(options), session_(session) {}
+
+Edge LaserSlam::OdometryEdge(NodeId from, NodeId to, const Pose2& delta) const {
+  // Motion model: translational and rotational noise grow with distance and turn.
+  const double d = delta.translation().norm(), a = std::abs(delta.theta);
+  const double st = std::max(options_.odom_min_trans_stddev, options_.odom_trans_per_m * d + options_.odom_trans_per_rad * a);
+  const double sr = std::max(options_.odom_min_rot_stddev, options_.odom_rot_per_rad * a + options_.odom_rot_per_m * d);
+  Edge edge;
+  edge.from = from;
+  edge.to = to;
+  edge.measurement = delta;
+  edge.information = Eigen::Vector3d(1.0 / (st * st), 1.0 / (st * st), 1.0 / (sr * sr)).asDiagonal();
+  edge.type = EdgeType::kOdometry;
+  return edge;
+}
+
+AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
+  AddScanResult result;
+  ++stats_.scans;
+  const std::string invalid = sensor::ValidateScan(scan);
+  if (!invalid.empty() || !scan.has_odometry || !std::isfinite(scan.stamp)) {
+    result.reason = !invalid.empty() ? invalid : (!scan.has_odometry ? "scan without odometry" : "invalid stamp");
+    ++stats_.skipped;
+    return result;
+  }
+  if (initialized_ && scan.stamp < last_stamp_ - options_.max_time_jitter) {
+    result.reason = "time went backwards by " + std::to_string(last_stamp_ - scan.stamp) + " s";
+    ++stats_.skipped;
+    return result;
+  }
+  std::vector<Eigen::Vector2d> points = sensor::ScanToRobotFramePoints(scan, options_.max_range);
+  if (static_cast<int>(points.size()) < options_.min_points) {
+    result.reason = "only " + std::to_string(points.size()) + " valid returns";
+    ++stats_.skipped;
+    return result;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  Pose2 pose;
+  if (initialized_) {
+    const Pose2 predicted = geometry::Compose(current_pose_, geometry::Between(last_odometry_, scan.odometry));
+    pose = predicted;
+    if (local_field_dirty_) RebuildLocalField();
+    if (!local_field_.empty()) {
+      scan_matching::ScanMatchResult best = scan_matching::CeresRefine(local_field_, points, predicted, options_.ceres);
+      if (best.score < options_.local_good_score) {
+        const scan_matching::ScanMatchResult coarse = scan_matching::CorrelativeMatch(
+            local_field_, points, predicted, {options_.local_window_linear, options_.local_window_angular});
+        const scan_matching::ScanMatchResult fine =
+            scan_matching::CeresRefine(local_field_, points, coarse.pose, options_.ceres);
+        if (fine.score > best.score) best = fine;
+      }
+      if (best.success && best.score >= options_.local_min_score) {
+        pose = best.pose;
+        result.matched = true;
+        // Remember the match covariance for the next keyframe edge.
+        if (last_keyframe_ >= 0) {
+          result.pose = pose;
+        }
+        local_match_covariance_ = best.covariance;
+      } else {
+        ++stats_.local_match_failures;
+      }
+    }
+  }
+  stats_.local_seconds += SecondsSince(start);
+
+  bool make_keyframe = !initialized_;
+  if (initialized_) {
+    const Pose2 since = geometry::Between(graph_.node(last_keyframe_).pose, pose);
+    make_keyframe = since.translation().norm() >= options_.keyframe_distance ||
+                    std::abs(since.theta) >= options_.keyframe_angle;
+  }
+  if (make_keyframe) {
+    pose_graph::Node node;
+    node.id = next_id_++;
+    node.session = session_;
+    node.stamp = scan.stamp;
+    node.pose = pose;
+    graph_.AddNode(node);
+    if (last_keyframe_ >= 0) {
+      const Pose2& from_pose = graph_.node(last_keyframe_).pose;
+      const Pose2 delta = geometry::Between(from_pose, pose);
+      Edge edge = OdometryEdge(last_keyframe_, node.id, delta);
+      if (keyframe_matched_since_last_) {
+        const Eigen::Matrix3d covariance =
+            options_.scan_match_covariance_scale * RotateCovarianceInto(local_match_covariance_, from_pose.theta);
+        edge.information = SymmetricInverse(covariance + edge.Covariance() * 0.1);
+        edge.type = EdgeType::kScanMatch;
+      }
+      graph_.AddEdge(edge);
+    }
+    Keyframe keyframe;
+    keyframe.id = node.id;
+    keyframe.stamp = scan.stamp;
+    keyframe.points = std::move(points);
+    keyframe.scan = scan;
+    keyframes_.emplace(node.id, std::move(keyframe));
+    last_keyframe_ = node.id;
+    ++stats_.keyframes;
+    local_field_dirty_ = true;
+    result.keyframe = true;
+    keyframe_matched_since_last_ = true;
+    MaybeCloseSubmap();
+    if (options_.loop_closure && node.id % std::max(1, options_.loop_query_every) == 0) {
+      const auto loop_start = std::chrono::steady_clock::now();
+      result.loop_closures = SearchLoopClosures(node.id);
+      stats_.loop_seconds += SecondsSince(loop_start);
+      loops_since_optimization_ += result.loop_closures;
+      if (result.loop_closures > 0 && loops_since_optimization_ >= options_.optimize_every_loops) {
+        Optimize();
+      }
+    }
+  }
+  if (!result.matched && initialized_) keyframe_matched_since_last_ = false;
+  ScanRecord record;
+  record.stamp = scan.stamp;
+  record.keyframe = last_keyframe_;
+  record.relative = geometry::Between(graph_.node(last_keyframe_).pose, pose);
+  if (result.keyframe) record.relative = Pose2();
+  scans_.push_back(record);
+  current_pose_ = geometry::Compose(graph_.node(last_keyframe_).pose, record.relative);
+  last_odometry_ = scan.odometry;
+  last_stamp_ = initialized_ ? std::max(last_stamp_, scan.stamp) : scan.stamp;
+  initialized_ = true;
+  result.accepted = true;
+  result.pose = current_pose_;
+  return result;
+}
+
+void LaserSlam::RebuildLocalField() {
+  std::vector<Eigen::Vector2d> points;
+  int count = 0;
+  for (auto it = keyframes_.rbegin(); it != keyframes_.rend() && count < options_.local_keyframes; ++it, ++count) {
+    const Pose2& pose = graph_.node(it->first).pose;
+    for (const auto& p : it->second.points) points.push_back(pose * p);
+  }
+  local_field_ = scan_matching::LikelihoodField(points, options_.resolution, options_.field_sigma, 1.0);
+  local_field_dirty_ = false;
+}
+
+void LaserSlam::MaybeCloseSubmap() {
+  const int length = std::max(2, options_.submap_keyframes);
+  if (last_keyframe_ - next_submap_start_ + 1 < length) return;
+  Submap submap;
+  submap.first = next_submap_start_;
+  submap.last = last_keyframe_;
+  submap.anchor = submap.first + (submap.last - submap.first) / 2;
+  const Pose2& anchor = graph_.node(submap.anchor).pose;
+  std::vector<Eigen::Vector2d> points;
+  for (NodeId id = submap.first; id <= submap.last; ++id) {
+    const Pose2 relative = geometry::Between(anchor, graph_.node(id).pose);
+    for (const auto& p : keyframes_.at(id).points) points.push_back(relative * p);
+  }
+  submap.field = std::make_shared<scan_matching::LikelihoodField>(points, options_.resolution, options_.field_sigma, 0.5);
+  submaps_.push_back(std::move(submap));
+  next_submap_start_ += std::max(1, length / 2);
+}
+
+const scan_matching::BranchAndBoundMatcher& LaserSlam::MatcherFor(size_t submap_index) {
+  for (auto it = matcher_cache_.begin(); it != matcher_cache_.end(); ++it) {
+    if (it->first == submap_index) {
+      matcher_cache_.splice(matcher_cache_.begin(), matcher_cache_, it);
+      return *matcher_cache_.front().second;
+    }
+  }
+  matcher_cache_.emplace_front(submap_index, std::make_unique<scan_matching::BranchAndBoundMatcher>(
+                                                 submaps_[submap_index].field, options_.branch_and_bound_depth));
+  while (static_cast<int>(matcher_cache_.size()) > std::max(1, options_.matcher_cache_size)) matcher_cache_.pop_back();
+  return *matcher_cache_.front().second;
+}
+
+int LaserSlam::SearchLoopClosures(NodeId query) {
+  ++stats_.loop_queries;
+  pose_graph::PathCovarianceOptions gate;
+  gate.max_trace = options_.loop_max_trace;
+  const auto reachable = pose_graph::PathCovariances(graph_, query, gate);
+  const Pose2& query_pose = graph_.node(query).pose;
+  struct Candidate {
+    double distance;
+    size_t submap;
+  };
+  std::vector<Candidate> candidates;
+  for (size_t i = 0; i < submaps_.size(); ++i) {
+    const Submap& submap = submaps_[i];
+    if (submap.last > query - options_.loop_min_keyframe_gap) continue;
+    if (!reachable.count(submap.anchor)) continue;  // outside the uncertainty gate
+    const double distance = geometry::Between(graph_.node(submap.anchor).pose, query_pose).translation().norm();
+    if (distance > options_.loop_max_distance) continue;
+    candidates.push_back({distance, i});
+  }
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
+  if (static_cast<int>(candidates.size()) > options_.loop_max_candidates) candidates.resize(options_.loop_max_candidates);
+  const std::vector<Eigen::Vector2d>& points = keyframes_.at(query).points;
+  int found = 0;
+  for (const Candidate& candidate : candidates) {
+    const Submap& submap = submaps_[candidate.submap];
+    ++stats_.loop_matches_tried;
+    // Σ of the query in the anchor's frame (the search gives the anchor in the query's frame).
+    const geometry::UncertainPose2 anchor_in_query = reachable.at(submap.anchor).relative;
+    const geometry::UncertainPose2 query_in_anchor = geometry::Inverse(anchor_in_query);
+    const Eigen::Matrix3d& cov = query_in_anchor.covariance;
+    scan_matching::SearchWindow window;
+    window.linear = std::clamp(options_.loop_sigma_multiplier * std::sqrt(std::max(cov(0, 0), cov(1, 1))),
+                               options_.loop_min_window_linear, options_.loop_max_window_linear);
+    window.angular = std::clamp(options_.loop_sigma_multiplier * std::sqrt(cov(2, 2)),
+                                options_.loop_min_window_angular, options_.loop_max_window_angular);
+    const Pose2 predicted = geometry::Between(graph_.node(submap.anchor).pose, query_pose);
+    const scan_matching::BranchAndBoundMatcher& matcher = MatcherFor(candidate.submap);
+    const scan_matching::ScanMatchResult coarse = matcher.Match(points, predicted, window, options_.loop_min_score);
+    if (!coarse.success) continue;
+    const scan_matching::ScanMatchResult fine = scan_matching::CeresRefine(*submap.field, points, coarse.pose, options_.ceres);
+    if (!fine.success || fine.score < options_.loop_min_score) continue;
+    Edge edge;
+    edge.from = submap.anchor;
+    edge.to = query;
+    edge.measurement = fine.pose;
+    edge.information = SymmetricInverse(options_.loop_covariance_scale * fine.covariance);
+    edge.type = EdgeType::kLoopClosure;
+    graph_.AddEdge(edge);
+    ++found;
+    ++stats_.loop_closures;
+  }
+  return found;
+}
+
+void LaserSlam::Optimize() {
+  if (graph_.edges().empty()) return;
+  const auto start = std::chrono::steady_clock::now();
+  pose_graph::Optimize(options_.optimizer, &graph_);
+  stats_.optimize_seconds += SecondsSince(start);
+  ++stats_.optimizations;
+  loops_since_optimization_ = 0;
+  AfterOptimization();
+}
+
+void LaserSlam::AfterOptimization() {
+  if (!scans_.empty()) current_pose_ = geometry::Compose(graph_.node(scans_.back().keyframe).pose, scans_.back().relative);
+  local_field_dirty_ = true;
+}
+
+void LaserSlam::Finish() {
+  if (options_.final_optimization) Optimize();
+}
+
+std::vector<std::pair<double, Pose2>> LaserSlam::Trajectory() const {
+  std::vector<std::pair<double, Pose2>> trajectory;
+  trajectory.reserve(scans_.size());
+  for (const ScanRecord& record : scans_) {
+    trajectory.emplace_back(record.stamp, geometry::Compose(graph_.node(record.keyframe).pose, record.relative));
+  }
+  return trajectory;
+}
+
+Pose2 LaserSlam::MapToOdom() const { return geometry::Compose(current_pose_, geometry::Inverse(last_odometry_)); }
+
+}  // namespace slam
+}  // namespace lifelong_mapping

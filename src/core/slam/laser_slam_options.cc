@@ -1,0 +1,109 @@
+#include "lifelong_mapping/slam/laser_slam_options.h"
+
+#include <functional>
+#include <map>
+
+namespace lifelong_mapping {
+namespace slam {
+namespace {
+
+// name → accessor of the field it sets.
+using Accessor = std::function<void(LaserSlamOptions*, double*, bool set)>;
+
+template <typename T>
+Accessor Field(T LaserSlamOptions::*member) {
+  return [member](LaserSlamOptions* o, double* v, bool set) {
+    if (set) {
+      o->*member = static_cast<T>(*v);
+    } else {
+      *v = static_cast<double>(o->*member);
+    }
+  };
+}
+
+template <typename T, typename S>
+Accessor Nested(S LaserSlamOptions::*outer, T S::*member) {
+  return [outer, member](LaserSlamOptions* o, double* v, bool set) {
+    if (set) {
+      (o->*outer).*member = static_cast<T>(*v);
+    } else {
+      *v = static_cast<double>((o->*outer).*member);
+    }
+  };
+}
+
+const std::map<std::string, Accessor>& Table() {
+  static const std::map<std::string, Accessor> table = {
+      {"max_range", Field(&LaserSlamOptions::max_range)},
+      {"min_points", Field(&LaserSlamOptions::min_points)},
+      {"max_time_jitter", Field(&LaserSlamOptions::max_time_jitter)},
+      {"keyframe_distance", Field(&LaserSlamOptions::keyframe_distance)},
+      {"keyframe_angle", Field(&LaserSlamOptions::keyframe_angle)},
+      {"resolution", Field(&LaserSlamOptions::resolution)},
+      {"field_sigma", Field(&LaserSlamOptions::field_sigma)},
+      {"local_keyframes", Field(&LaserSlamOptions::local_keyframes)},
+      {"local_window_linear", Field(&LaserSlamOptions::local_window_linear)},
+      {"local_window_angular", Field(&LaserSlamOptions::local_window_angular)},
+      {"local_good_score", Field(&LaserSlamOptions::local_good_score)},
+      {"local_min_score", Field(&LaserSlamOptions::local_min_score)},
+      {"ceres_translation_weight", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::translation_weight)},
+      {"ceres_rotation_weight", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::rotation_weight)},
+      {"ceres_max_iterations", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::max_iterations)},
+      {"ceres_min_translation_stddev", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::min_translation_stddev)},
+      {"ceres_min_rotation_stddev", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::min_rotation_stddev)},
+      {"odom_trans_per_m", Field(&LaserSlamOptions::odom_trans_per_m)},
+      {"odom_trans_per_rad", Field(&LaserSlamOptions::odom_trans_per_rad)},
+      {"odom_rot_per_rad", Field(&LaserSlamOptions::odom_rot_per_rad)},
+      {"odom_rot_per_m", Field(&LaserSlamOptions::odom_rot_per_m)},
+      {"odom_min_trans_stddev", Field(&LaserSlamOptions::odom_min_trans_stddev)},
+      {"odom_min_rot_stddev", Field(&LaserSlamOptions::odom_min_rot_stddev)},
+      {"scan_match_covariance_scale", Field(&LaserSlamOptions::scan_match_covariance_scale)},
+      {"loop_closure", Field(&LaserSlamOptions::loop_closure)},
+      {"submap_keyframes", Field(&LaserSlamOptions::submap_keyframes)},
+      {"loop_min_keyframe_gap", Field(&LaserSlamOptions::loop_min_keyframe_gap)},
+      {"loop_max_trace", Field(&LaserSlamOptions::loop_max_trace)},
+      {"loop_sigma_multiplier", Field(&LaserSlamOptions::loop_sigma_multiplier)},
+      {"loop_min_window_linear", Field(&LaserSlamOptions::loop_min_window_linear)},
+      {"loop_max_window_linear", Field(&LaserSlamOptions::loop_max_window_linear)},
+      {"loop_min_window_angular", Field(&LaserSlamOptions::loop_min_window_angular)},
+      {"loop_max_window_angular", Field(&LaserSlamOptions::loop_max_window_angular)},
+      {"loop_max_distance", Field(&LaserSlamOptions::loop_max_distance)},
+      {"loop_min_score", Field(&LaserSlamOptions::loop_min_score)},
+      {"loop_max_candidates", Field(&LaserSlamOptions::loop_max_candidates)},
+      {"loop_query_every", Field(&LaserSlamOptions::loop_query_every)},
+      {"branch_and_bound_depth", Field(&LaserSlamOptions::branch_and_bound_depth)},
+      {"loop_covariance_scale", Field(&LaserSlamOptions::loop_covariance_scale)},
+      {"matcher_cache_size", Field(&LaserSlamOptions::matcher_cache_size)},
+      {"optimizer_huber_scale", Nested(&LaserSlamOptions::optimizer, &pose_graph::OptimizerOptions::loop_closure_huber_scale)},
+      {"optimizer_max_iterations", Nested(&LaserSlamOptions::optimizer, &pose_graph::OptimizerOptions::max_iterations)},
+      {"optimize_every_loops", Field(&LaserSlamOptions::optimize_every_loops)},
+      {"final_optimization", Field(&LaserSlamOptions::final_optimization)},
+  };
+  return table;
+}
+
+}  // namespace
+
+bool SetOption(const std::string& name, double value, LaserSlamOptions* options) {
+  auto it = Table().find(name);
+  if (it == Table().end()) return false;
+  it->second(options, &value, true);
+  return true;
+}
+
+double GetOption(const std::string& name, const LaserSlamOptions& options) {
+  double value = 0.0;
+  LaserSlamOptions copy = options;
+  auto it = Table().find(name);
+  if (it != Table().end()) it->second(&copy, &value, false);
+  return value;
+}
+
+std::vector<std::string> OptionNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, accessor] : Table()) names.push_back(name);
+  return names;
+}
+
+}  // namespace slam
+}  // namespace lifelong_mapping
