@@ -1,3 +1,76 @@
-// PLACEHOLDER: replaced by its owner before landing.
+// eval_relations --trajectory FILE --relations FILE --name NAME [--data-seconds X --wall-seconds X]
+// Scores a trajectory ("stamp x y theta" per line) against the ground-truth relations of the
+// Freiburg SLAM benchmark (Kümmerle et al. 2009) and prints one line:
+//   dataset=NAME trans_mean_m=X trans_std_m=X rot_mean_deg=X rot_std_deg=X relations=N data_s=X wall_s=X
+// Errors go to stderr with exit status 2.
 #include <cstdio>
-int main() { std::fprintf(stderr, "not built yet\n"); return 1; }
+#include <cstdlib>
+#include <exception>
+#include <string>
+
+#include "lifelong_mapping/evaluation/relations_metric.h"
+#include "lifelong_mapping/io/relations.h"
+
+namespace {
+
+int Usage(const char* why) {
+  std::fprintf(stderr, "eval_relations: %s\nusage: eval_relations --trajectory FILE --relations FILE --name NAME "
+                       "[--data-seconds X --wall-seconds X]\n", why);
+  return 2;
+}
+
+bool ParseSeconds(const char* text, double* value) {
+  char* end = nullptr;
+  *value = std::strtod(text, &end);
+  return end != text && *end == '\0';
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace lifelong_mapping;
+  std::string trajectory_path, relations_path, name;
+  double data_seconds = 0.0, wall_seconds = 0.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) return Usage(("missing value after " + arg).c_str());
+    const char* value = argv[++i];
+    if (arg == "--trajectory") {
+      trajectory_path = value;
+    } else if (arg == "--relations") {
+      relations_path = value;
+    } else if (arg == "--name") {
+      name = value;
+    } else if (arg == "--data-seconds") {
+      if (!ParseSeconds(value, &data_seconds)) return Usage("--data-seconds needs a number");
+    } else if (arg == "--wall-seconds") {
+      if (!ParseSeconds(value, &wall_seconds)) return Usage("--wall-seconds needs a number");
+    } else {
+      return Usage(("unknown argument " + arg).c_str());
+    }
+  }
+  if (trajectory_path.empty() || relations_path.empty() || name.empty()) {
+    return Usage("--trajectory, --relations and --name are required");
+  }
+  try {
+    const evaluation::Trajectory trajectory = evaluation::ReadTrajectory(trajectory_path);
+    const std::vector<io::Relation> relations = io::ReadRelations(relations_path);
+    const evaluation::RelationsMetric m = evaluation::EvaluateRelations(trajectory, relations);
+    if (m.relations_missing > 0) {
+      std::fprintf(stderr, "eval_relations: %zu of %zu relations have a stamp not in the trajectory (left out)\n",
+                   m.relations_missing, relations.size());
+    }
+    if (m.relations_used == 0) {
+      std::fprintf(stderr, "eval_relations: no relation matches the trajectory's stamps\n");
+      return 2;
+    }
+    std::printf("dataset=%s trans_mean_m=%.4f trans_std_m=%.4f rot_mean_deg=%.3f rot_std_deg=%.3f relations=%zu "
+                "data_s=%.1f wall_s=%.1f\n",
+                name.c_str(), m.trans_mean, m.trans_std, m.rot_mean_deg, m.rot_std_deg, m.relations_used,
+                data_seconds, wall_seconds);
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "eval_relations: %s\n", error.what());
+    return 2;
+  }
+  return 0;
+}

@@ -119,6 +119,9 @@ int main(int argc, char** argv) {
       scans = std::move(log.scans);
       warnings = std::move(log.warnings);
     }
+    if (const char* inc = std::getenv("LM_EXPERIMENT_INC_DIV")) {
+      for (auto& sc : scans) sc.angle_increment = static_cast<float>(M_PI / std::atof(inc));
+    }
     for (const auto& w : warnings) std::cerr << "offline_slam: warning: " << w << "\n";
     if (scans.empty()) throw std::runtime_error("no usable scan in " + input);
     const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

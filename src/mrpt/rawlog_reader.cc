@@ -113,7 +113,7 @@ class Reader {
         break;
       } catch (const std::exception& e) {
         Fail("corrupt or not an MRPT rawlog: cannot read object #" + std::to_string(objects + 1) + " at byte " +
-             std::to_string(before) + " of the uncompressed stream: " + FirstLine(e.what()));
+             std::to_string(before) + " of the uncompressed stream: " + Brief(e.what()));
       }
       ++objects;
       Dispatch(obj);
@@ -128,7 +128,15 @@ class Reader {
     throw std::runtime_error("ReadRawlog: '" + path_ + "': " + what);
   }
 
-  static std::string FirstLine(const std::string& s) {
+  // MRPT exceptions are nested reports with backtraces; keep the innermost "Message:" line.
+  static std::string Brief(const std::string& s) {
+    std::istringstream lines(s);
+    std::string line, message;
+    while (std::getline(lines, line)) {
+      const size_t at = line.find("Message:");
+      if (at != std::string::npos) message = line.substr(line.find_first_not_of(' ', at + 8));
+    }
+    if (!message.empty()) return message;
     const size_t nl = s.find('\n');
     return nl == std::string::npos ? s : s.substr(0, nl);
   }

@@ -1,6 +1,7 @@
 // SE(2) compounding, inverse and first-order covariance propagation against numeric Jacobians.
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <random>
 
 #include "lifelong_mapping/geometry/pose2.h"
