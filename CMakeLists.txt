@@ -27,7 +27,8 @@ catkin_package(
   CATKIN_DEPENDS ${ROS_DEPS} message_runtime)
 
 # Where the shared datasets live (tests and benchmarks skip cleanly when it is absent).
-get_filename_component(LM_REAL_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}" REALPATH)
+get_filename_component(LM_PACKAGE_XML "${CMAKE_CURRENT_SOURCE_DIR}/package.xml" REALPATH)
+get_filename_component(LM_REAL_SOURCE_DIR "${LM_PACKAGE_XML}" DIRECTORY)
 get_filename_component(LM_SHARED_DIR "${LM_REAL_SOURCE_DIR}/../shared" ABSOLUTE)
 
 # ---- core library: no ROS headers -------------------------------------------------------------

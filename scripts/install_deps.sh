@@ -4,7 +4,7 @@
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 PACKAGES=(
-  build-essential cmake pkg-config bzip2 libbz2-dev
+  build-essential cmake pkg-config bzip2 libbz2-dev bc
   catkin python3-catkin-pkg ros-base-dev ros-message-generation ros-message-runtime
   libroscpp-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev
   libvisualization-msgs-dev libtf2-dev libtf2-ros-dev libtf2-msgs-dev libtf2-geometry-msgs-dev

@@ -1,8 +1,9 @@
 // bench_graph FILE...: reads each 2D pose graph (g2o or TORO), optimizes it with the SE-Sync cost
 // model and prints "graph=NAME cost=X iterations=N wall_s=X", so that the optimizer can be checked
 // against the published optima (SE-Sync, Rosen et al. 2019, Table 1).
-//   --init file|chordal   initial guess: the file's vertices (missing ones chained along the
-//                         odometry) or the chordal initialization SE-Sync uses (default: chordal)
+//   --init file|chordal   initial guess: the file's vertices, missing ones chained along the
+//                         odometry (default; reaches the published optimum on all five SE-Sync
+//                         graphs), or the chordal initialization SE-Sync uses (fewer iterations)
 //   --max-iterations N    Levenberg-Marquardt iteration budget (default 200)
 //   --dogleg              Powell's dog leg instead of Levenberg-Marquardt
 #include <chrono>
@@ -35,7 +36,7 @@ int Usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string init = "chordal";
+  std::string init = "file";
   int max_iterations = 200;
   bool dogleg = false;
   std::vector<std::string> files;

@@ -1,3 +1,349 @@
-// PLACEHOLDER: replaced by its owner before landing.
-#include <cstdio>
-int main() { std::fprintf(stderr, "not built yet\n"); return 1; }
+// slam_graph_node: the ROS adapter of slam::LaserSlam. Scans arrive on /scan, the odometry pose at
+// each scan's stamp comes from TF (odom → base_link), the laser's mounting from TF too. A worker
+// thread runs the SLAM core (matching, loop closure, Ceres optimization) so the callbacks never
+// block; the node publishes ~graph, ~path, ~markers, ~map and TF map → odom, and serves
+// ~relative_covariance and ~save_map. Parameters: config/slam.yaml (core) and the ones below.
+#include <geometry_msgs/TransformStamped.h>
+#include <lifelong_mapping/PoseGraph.h>
+#include <lifelong_mapping/RelativeCovariance.h>
+#include <lifelong_mapping/SaveMap.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <nav_msgs/Path.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <condition_variable>
+#include <deque>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "lifelong_mapping/evaluation/relations_metric.h"
+#include "lifelong_mapping/grid/occupancy_grid.h"
+#include "lifelong_mapping/io/graph_file.h"
+#include "lifelong_mapping/pose_graph/relative_covariance.h"
+#include "lifelong_mapping/ros/conversions.h"
+#include "lifelong_mapping/slam/laser_slam.h"
+
+namespace lm = lifelong_mapping;
+namespace conv = lifelong_mapping::ros_conversions;
+
+namespace {
+
+class SlamGraphNode {
+ public:
+  SlamGraphNode() : private_nh_("~"), tf_listener_(tf_buffer_) {
+    lm::slam::LaserSlamOptions options;
+    for (const std::string& name : lm::slam::OptionNames()) {
+      double value = lm::slam::GetOption(name, options);
+      bool flag = false;
+      if (private_nh_.getParam(name, value)) {
+        lm::slam::SetOption(name, value, &options);
+      } else if (private_nh_.getParam(name, flag)) {
+        lm::slam::SetOption(name, flag ? 1.0 : 0.0, &options);
+      } else {
+        int integer = 0;
+        if (private_nh_.getParam(name, integer)) lm::slam::SetOption(name, integer, &options);
+      }
+    }
+    private_nh_.param<std::string>("map_frame", map_frame_, "map");
+    private_nh_.param<std::string>("odom_frame", odom_frame_, "odom");
+    private_nh_.param<std::string>("base_frame", base_frame_, "base_link");
+    private_nh_.param("map_resolution", map_resolution_, 0.05);
+    private_nh_.param("map_publish_period", map_publish_period_, 5.0);
+    private_nh_.param("tf_publish_period", tf_publish_period_, 0.05);
+    private_nh_.param("transform_tolerance", transform_tolerance_, 0.1);
+    private_nh_.param("tf_wait", tf_wait_, 0.2);
+    private_nh_.param("queue_size", queue_size_, 1000);
+    private_nh_.param("session", session_, 0);
+    ray_.max_range = options.max_range;
+    slam_ = std::make_unique<lm::slam::LaserSlam>(options, session_);
+
+    graph_pub_ = private_nh_.advertise<lifelong_mapping::PoseGraph>("graph", 1, true);
+    path_pub_ = private_nh_.advertise<nav_msgs::Path>("path", 1, true);
+    markers_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("markers", 1, true);
+    map_pub_ = private_nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
+    scan_sub_ = nh_.subscribe("scan", 200, &SlamGraphNode::OnScan, this);
+    covariance_srv_ = private_nh_.advertiseService("relative_covariance", &SlamGraphNode::OnRelativeCovariance, this);
+    save_srv_ = private_nh_.advertiseService("save_map", &SlamGraphNode::OnSaveMap, this);
+    tf_timer_ = nh_.createWallTimer(ros::WallDuration(tf_publish_period_), &SlamGraphNode::PublishTf, this);
+    map_timer_ = nh_.createWallTimer(ros::WallDuration(map_publish_period_), &SlamGraphNode::OnMapTimer, this);
+    worker_ = std::thread(&SlamGraphNode::Work, this);
+    ROS_INFO("slam_graph_node: frames %s -> %s -> %s, %zu parameters", map_frame_.c_str(), odom_frame_.c_str(),
+             base_frame_.c_str(), lm::slam::OptionNames().size());
+  }
+
+  ~SlamGraphNode() {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      stop_ = true;
+    }
+    queue_cv_.notify_all();
+    if (worker_.joinable()) worker_.join();
+  }
+
+ private:
+  // Turns a message into a core scan (mounting and odometry from TF) or says why it cannot.
+  bool ToCoreScan(const sensor_msgs::LaserScan& msg, lm::sensor::LaserScan* scan, std::string* why) {
+    *scan = conv::FromLaserScanMsg(msg);
+    const std::string invalid = lm::sensor::ValidateScan(*scan);
+    if (!invalid.empty()) {
+      *why = invalid;
+      return false;
+    }
+    if (msg.header.frame_id.empty()) {
+      *why = "scan without frame_id";
+      return false;
+    }
+    try {
+      if (msg.header.frame_id != base_frame_) {
+        auto it = mounts_.find(msg.header.frame_id);
+        if (it == mounts_.end()) {
+          const auto t = tf_buffer_.lookupTransform(base_frame_, msg.header.frame_id, ros::Time(0), ros::Duration(tf_wait_));
+          it = mounts_.emplace(msg.header.frame_id, conv::FromTransform(t.transform)).first;
+        }
+        scan->sensor_pose = it->second;
+      }
+      const auto odom = tf_buffer_.lookupTransform(odom_frame_, base_frame_, msg.header.stamp, ros::Duration(tf_wait_));
+      scan->odometry = conv::FromTransform(odom.transform);
+      scan->has_odometry = true;
+    } catch (const tf2::TransformException& e) {
+      *why = std::string("no transform: ") + e.what();
+      return false;
+    }
+    return true;
+  }
+
+  void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+    lm::sensor::LaserScan scan;
+    std::string why;
+    if (!ToCoreScan(*msg, &scan, &why)) {
+      ROS_WARN_THROTTLE(2.0, "slam_graph_node: skipping scan at %.3f from '%s': %s", msg->header.stamp.toSec(),
+                        msg->header.frame_id.c_str(), why.c_str());
+      return;
+    }
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    if (static_cast<int>(queue_.size()) >= queue_size_) {
+      ROS_WARN_THROTTLE(2.0, "slam_graph_node: falling behind, dropping the oldest queued scan");
+      queue_.pop_front();
+    }
+    queue_.push_back(std::move(scan));
+    queue_cv_.notify_one();
+  }
+
+  void Work() {
+    while (true) {
+      lm::sensor::LaserScan scan;
+      {
+        std::unique_lock<std::mutex> lock(queue_mutex_);
+        queue_cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+        if (stop_) return;
+        scan = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      std::lock_guard<std::mutex> lock(slam_mutex_);
+      const lm::slam::AddScanResult result = slam_->AddScan(scan);
+      if (!result.accepted) {
+        ROS_WARN_THROTTLE(2.0, "slam_graph_node: scan at %.3f refused: %s", scan.stamp, result.reason.c_str());
+        continue;
+      }
+      map_to_odom_ = slam_->MapToOdom();
+      last_stamp_ = conv::ToRosTime(scan.stamp);
+      have_map_to_odom_ = true;
+      if (result.keyframe) PublishGraph();
+      if (result.loop_closures > 0) {
+        ROS_INFO("slam_graph_node: %d loop closure(s) at node %ld, %zu in all", result.loop_closures,
+                 static_cast<long>(slam_->graph().nodes().rbegin()->first), slam_->stats().loop_closures);
+      }
+    }
+  }
+
+  // Called with slam_mutex_ held.
+  void PublishGraph() {
+    const ros::Time stamp = last_stamp_;
+    graph_pub_.publish(conv::ToPoseGraphMsg(slam_->graph(), map_frame_, stamp));
+    nav_msgs::Path path;
+    path.header.frame_id = map_frame_;
+    path.header.stamp = stamp;
+    visualization_msgs::MarkerArray markers;
+    visualization_msgs::Marker nodes, odometry, loops;
+    for (auto* m : {&nodes, &odometry, &loops}) {
+      m->header = path.header;
+      m->ns = m == &nodes ? "nodes" : (m == &odometry ? "sequential_edges" : "loop_closures");
+      m->id = 0;
+      m->action = visualization_msgs::Marker::ADD;
+      m->pose.orientation.w = 1.0;
+      m->color.a = 1.0;
+    }
+    nodes.type = visualization_msgs::Marker::POINTS;
+    nodes.scale.x = nodes.scale.y = 0.08;
+    nodes.color.b = 1.0;
+    odometry.type = loops.type = visualization_msgs::Marker::LINE_LIST;
+    odometry.scale.x = 0.02;
+    odometry.color.g = 0.7;
+    loops.scale.x = 0.02;
+    loops.color.r = 1.0;
+    for (const auto& [id, node] : slam_->graph().nodes()) {
+      geometry_msgs::PoseStamped pose;
+      pose.header = path.header;
+      pose.pose = conv::ToPose(node.pose);
+      path.poses.push_back(pose);
+      nodes.points.push_back(pose.pose.position);
+    }
+    for (const auto& edge : slam_->graph().edges()) {
+      auto& m = edge.type == lm::pose_graph::EdgeType::kLoopClosure ? loops : odometry;
+      m.points.push_back(conv::ToPose(slam_->graph().node(edge.from).pose).position);
+      m.points.push_back(conv::ToPose(slam_->graph().node(edge.to).pose).position);
+    }
+    markers.markers = {nodes, odometry, loops};
+    path_pub_.publish(path);
+    markers_pub_.publish(markers);
+  }
+
+  void PublishTf(const ros::WallTimerEvent&) {
+    geometry_msgs::TransformStamped t;
+    {
+      std::lock_guard<std::mutex> lock(slam_mutex_);
+      if (!have_map_to_odom_) return;
+      t.transform = conv::ToTransform(map_to_odom_);
+      t.header.stamp = last_stamp_ + ros::Duration(transform_tolerance_);
+    }
+    t.header.frame_id = map_frame_;
+    t.child_frame_id = odom_frame_;
+    tf_broadcaster_.sendTransform(t);
+  }
+
+  // Called with slam_mutex_ held.
+  lm::grid::OccupancyGrid RenderMap() const {
+    std::vector<std::pair<lm::geometry::Pose2, const lm::sensor::LaserScan*>> scans;
+    for (const auto& [id, keyframe] : slam_->keyframes()) scans.emplace_back(slam_->graph().node(id).pose, &keyframe.scan);
+    return lm::grid::BuildGrid(scans, map_resolution_, ray_);
+  }
+
+  void OnMapTimer(const ros::WallTimerEvent&) {
+    std::unique_lock<std::mutex> lock(slam_mutex_);
+    if (slam_->keyframes().size() == rendered_keyframes_ && slam_->stats().optimizations == rendered_optimizations_) return;
+    rendered_keyframes_ = slam_->keyframes().size();
+    rendered_optimizations_ = slam_->stats().optimizations;
+    const lm::grid::OccupancyGrid grid = RenderMap();
+    const ros::Time stamp = last_stamp_;
+    lock.unlock();
+    nav_msgs::OccupancyGrid msg;
+    msg.header.frame_id = map_frame_;
+    msg.header.stamp = stamp;
+    msg.info.resolution = static_cast<float>(grid.resolution());
+    msg.info.width = grid.width();
+    msg.info.height = grid.height();
+    msg.info.origin.position.x = grid.origin().x();
+    msg.info.origin.position.y = grid.origin().y();
+    msg.info.origin.orientation.w = 1.0;
+    msg.data = grid.ToOccupancyData(ray_);
+    map_pub_.publish(msg);
+  }
+
+  bool OnRelativeCovariance(lifelong_mapping::RelativeCovariance::Request& req,
+                            lifelong_mapping::RelativeCovariance::Response& res) {
+    std::lock_guard<std::mutex> lock(slam_mutex_);
+    const auto& graph = slam_->graph();
+    if (!graph.HasNode(req.from_id) || !graph.HasNode(req.to_id)) {
+      res.success = false;
+      res.message = "unknown node id: the graph has nodes " +
+                    (graph.nodes().empty() ? std::string("(none)")
+                                           : std::to_string(graph.nodes().begin()->first) + ".." +
+                                                 std::to_string(graph.nodes().rbegin()->first));
+      return true;
+    }
+    Eigen::Matrix3d covariance;
+    lm::geometry::Pose2 relative = lm::geometry::Between(graph.node(req.from_id).pose, graph.node(req.to_id).pose);
+    if (req.exact) {
+      const auto exact = lm::pose_graph::ExactRelativeCovariance(graph, req.from_id, req.to_id);
+      if (!exact) {
+        res.success = false;
+        res.message = "the exact marginal could not be computed (graph not connected?)";
+        return true;
+      }
+      covariance = *exact;
+    } else {
+      const auto path = lm::pose_graph::PathCovariance(graph, req.from_id, req.to_id);
+      if (!path) {
+        res.success = false;
+        res.message = "no path between the nodes";
+        return true;
+      }
+      covariance = path->relative.covariance;
+      res.path.assign(path->path.begin(), path->path.end());
+    }
+    res.success = true;
+    res.relative_pose = conv::ToPose2D(relative);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) res.covariance[3 * r + c] = covariance(r, c);
+    res.trace = covariance.trace();
+    return true;
+  }
+
+  bool OnSaveMap(lifelong_mapping::SaveMap::Request& req, lifelong_mapping::SaveMap::Response& res) {
+    try {
+      if (req.directory.empty()) throw std::runtime_error("directory is empty");
+      std::filesystem::create_directories(req.directory);
+      std::lock_guard<std::mutex> lock(slam_mutex_);
+      if (slam_->keyframes().empty()) throw std::runtime_error("no scan has been mapped yet");
+      const std::string dir = req.directory;
+      lm::io::WriteG2o(dir + "/graph.g2o", slam_->graph());
+      lm::evaluation::Trajectory trajectory;
+      for (const auto& [stamp, pose] : slam_->Trajectory()) trajectory.push_back({stamp, pose});
+      lm::evaluation::WriteTrajectory(dir + "/trajectory.txt", trajectory);
+      res.files = {dir + "/graph.g2o", dir + "/trajectory.txt"};
+      for (const auto& f : lm::grid::WriteMapFiles(dir + "/map", RenderMap(), ray_)) res.files.push_back(f);
+      res.success = true;
+      res.message = "saved " + std::to_string(slam_->keyframes().size()) + " keyframes, " +
+                    std::to_string(slam_->graph().NumLoopClosures()) + " loop closures";
+    } catch (const std::exception& e) {
+      res.success = false;
+      res.message = e.what();
+    }
+    return true;
+  }
+
+  ros::NodeHandle nh_, private_nh_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  ros::Publisher graph_pub_, path_pub_, markers_pub_, map_pub_;
+  ros::Subscriber scan_sub_;
+  ros::ServiceServer covariance_srv_, save_srv_;
+  ros::WallTimer tf_timer_, map_timer_;
+  std::string map_frame_, odom_frame_, base_frame_;
+  double map_resolution_ = 0.05, map_publish_period_ = 5.0, tf_publish_period_ = 0.05, transform_tolerance_ = 0.1;
+  double tf_wait_ = 0.2;
+  int queue_size_ = 1000, session_ = 0;
+  lm::grid::RayCastOptions ray_;
+  std::map<std::string, lm::geometry::Pose2> mounts_;
+
+  std::mutex queue_mutex_;
+  std::condition_variable queue_cv_;
+  std::deque<lm::sensor::LaserScan> queue_;
+  bool stop_ = false;
+  std::thread worker_;
+
+  std::mutex slam_mutex_;
+  std::unique_ptr<lm::slam::LaserSlam> slam_;
+  lm::geometry::Pose2 map_to_odom_;
+  ros::Time last_stamp_;
+  bool have_map_to_odom_ = false;
+  size_t rendered_keyframes_ = 0, rendered_optimizations_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "slam_graph_node");
+  SlamGraphNode node;
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  ros::waitForShutdown();
+  return 0;
+}

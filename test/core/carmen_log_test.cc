@@ -60,7 +60,11 @@ std::string FlaserLine(int n, double stamp, double first_range = 1.0) {
   std::ostringstream s;
   s << "FLASER " << n;
   for (int i = 0; i < n; ++i) s << " " << first_range + 0.01 * i;
-  s << " 1.5 2.0 0.5 1.0 2.0 0.5 " << std::fixed << stamp << " nohost 0.123";
+  // Laser 0.5 m ahead of the robot at odometry pose (1, 2, 0.5).
+  s.precision(17);
+  s << " " << 1.0 + 0.5 * std::cos(0.5) << " " << 2.0 + 0.5 * std::sin(0.5) << " 0.5 1.0 2.0 0.5 ";
+  s.precision(6);
+  s << std::fixed << stamp << " nohost 0.123";
   return s.str();
 }
 
@@ -93,7 +97,6 @@ TEST(CarmenLog, ParsesFlaser) {
   EXPECT_DOUBLE_EQ(scan.odometry.x, 1.0);
   EXPECT_DOUBLE_EQ(scan.odometry.y, 2.0);
   EXPECT_DOUBLE_EQ(scan.odometry.theta, 0.5);
-  // Laser pose (1.5, 2.0, 0.5) seen from the odometry pose (1, 2, 0.5): 0.5 m ahead.
   EXPECT_NEAR(scan.sensor_pose.x, 0.5, 1e-12);
   EXPECT_NEAR(scan.sensor_pose.y, 0.0, 1e-12);
   EXPECT_NEAR(scan.sensor_pose.theta, 0.0, 1e-12);

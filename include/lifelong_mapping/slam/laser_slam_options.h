@@ -54,14 +54,14 @@ struct LaserSlamOptions {
   double loop_max_window_angular = 0.6;  // rad
   double loop_max_distance = 8.0;        // m between query and submap anchor (predicted)
   double loop_min_score = 0.55;          // branch-and-bound and refined score to accept
-  int loop_max_candidates = 4;           // submaps tried per query keyframe
-  int loop_query_every = 1;              // try loop closure every Nth keyframe
+  int loop_max_candidates = 3;           // submaps tried per query keyframe
+  int loop_query_every = 2;              // try loop closure every Nth keyframe
   int branch_and_bound_depth = 6;
   double loop_covariance_scale = 1.0;
   int matcher_cache_size = 40;           // branch-and-bound matchers kept in memory
 
   pose_graph::OptimizerOptions optimizer;
-  int optimize_every_loops = 1;          // optimize after this many new loop closures
+  int optimize_every_loops = 20;         // optimize after this many new loop closures
   bool final_optimization = true;
 };
 

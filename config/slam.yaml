@@ -1,0 +1,58 @@
+# Parameters of the laser SLAM core (slam::LaserSlamOptions), loaded into slam_graph_node's private
+# namespace and read by tools/offline_slam --config. Units: metres, radians, seconds.
+
+# --- scans ---
+max_range: 20.0            # returns farther than this are ignored for matching and mapping
+min_points: 20             # scans with fewer valid returns are skipped with a warning
+max_time_jitter: 1.0       # a scan stamped more than this before the latest one is refused (bag loop, clock jump)
+
+# --- keyframes: one pose-graph node every ... ---
+keyframe_distance: 0.25    # ... metres travelled
+keyframe_angle: 0.2        # ... or radians turned
+
+# --- local scan matching against the last keyframes ---
+resolution: 0.05           # likelihood-field cell size
+field_sigma: 0.05          # spread of the likelihood field around each point
+local_keyframes: 20        # keyframes that make the local submap
+local_window_linear: 0.15  # correlative search window (± m) when the Ceres-only match is poor
+local_window_angular: 0.1  # correlative search window (± rad)
+local_good_score: 0.55     # mean likelihood above which the Ceres-only match is accepted directly
+local_min_score: 0.25      # below: the match is refused and odometry is used (an odometry edge)
+ceres_translation_weight: 2.0   # prior keeping the refined pose near the prediction (translation)
+ceres_rotation_weight: 2.0      # same for rotation
+ceres_max_iterations: 20
+ceres_min_translation_stddev: 0.01  # floor of a match's translational standard deviation (m)
+ceres_min_rotation_stddev: 0.004    # floor of a match's rotational standard deviation (rad)
+
+# --- odometry motion model (edges when matching fails): sigma_t = a*d + b*|dtheta|, sigma_r = c*|dtheta| + e*d ---
+odom_trans_per_m: 0.05
+odom_trans_per_rad: 0.02
+odom_rot_per_rad: 0.05
+odom_rot_per_m: 0.02
+odom_min_trans_stddev: 0.005
+odom_min_rot_stddev: 0.002
+scan_match_covariance_scale: 1.0   # scales the covariance of sequential scan-match edges
+
+# --- loop closure ---
+loop_closure: true
+submap_keyframes: 15           # keyframes per loop-closure submap (submaps overlap by half)
+loop_min_keyframe_gap: 30      # a submap must end this many keyframes before the query keyframe
+loop_max_trace: 25.0           # gate: only anchors with tr(Sigma(query, anchor)) below this (seed 000 Eq. 7)
+loop_sigma_multiplier: 3.0     # search window = this many standard deviations of Sigma ...
+loop_min_window_linear: 0.5    # ... but at least (m)
+loop_max_window_linear: 4.0    # ... and at most (m)
+loop_min_window_angular: 0.15  # (rad)
+loop_max_window_angular: 0.6   # (rad)
+loop_max_distance: 8.0         # predicted distance between query and submap anchor (m)
+loop_min_score: 0.55           # branch-and-bound and refined score needed to accept a closure
+loop_max_candidates: 3         # submaps tried per query, nearest first
+loop_query_every: 2            # try loop closure at every Nth keyframe
+branch_and_bound_depth: 6      # precomputed levels: the coarsest block is 2^(depth-1) cells
+loop_covariance_scale: 1.0     # scales the covariance of loop-closure edges
+matcher_cache_size: 40         # branch-and-bound matchers kept in memory
+
+# --- optimization (Ceres, Huber loss on loop closures) ---
+optimizer_huber_scale: 1.0     # in whitened units; 0 disables the robust loss
+optimizer_max_iterations: 100
+optimize_every_loops: 20       # optimize after this many new loop closures
+final_optimization: true       # optimize once more at the end of a run

@@ -1,0 +1,16 @@
+<!-- Playback of a recorded run: roslaunch lifelong_mapping bag.launch bag:=/path/run.bag [rate:=1] [rviz:=true]
+     The bag holds /scan, /tf (odom -> base_link) and /tf_static (base_link -> laser), as tools/*_to_bag write them. -->
+<launch>
+  <arg name="bag"/>
+  <arg name="rate" default="1.0"/>
+  <arg name="start_delay" default="2.0"/>
+  <arg name="rviz" default="false"/>
+  <arg name="config" default="$(find lifelong_mapping)/config/slam.yaml"/>
+  <param name="use_sim_time" value="true"/>
+  <include file="$(find lifelong_mapping)/launch/slam.launch">
+    <arg name="config" value="$(arg config)"/>
+  </include>
+  <node pkg="rosbag" type="play" name="player" output="log"
+        args="--clock --quiet -r $(arg rate) -d $(arg start_delay) $(arg bag)"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>
+</launch>

@@ -1,0 +1,10 @@
+<!-- On a robot: a laser on scan_topic and odometry as TF odom -> base_link (REP-105). -->
+<launch>
+  <arg name="scan_topic" default="scan"/>
+  <arg name="rviz" default="false"/>
+  <param name="use_sim_time" value="false"/>
+  <include file="$(find lifelong_mapping)/launch/slam.launch">
+    <arg name="scan_topic" value="$(arg scan_topic)"/>
+  </include>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>
+</launch>

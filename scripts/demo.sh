@@ -1,0 +1,57 @@
+#!/bin/bash
+# make demo: the full node pipeline on a real log that Debian ships (mrpt-common's SENA Telecom
+# Faculty one-loop log): rawlog -> rosbag, roslaunch bag.launch (rosbag play --clock into
+# slam_graph_node), ~save_map, an rviz screenshot under Xvfb, and a summary. Output folder: out/demo.
+set -euo pipefail
+source "$(dirname "$0")/env.sh"
+lm_source_ws
+RAWLOG="/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog"
+OUT="$LM_OUT/demo"
+RATE="${DEMO_RATE:-3}"
+BIN="$LM_WS/devel/lib/lifelong_mapping"
+[ -f "$RAWLOG" ] || { echo "demo: $RAWLOG is missing (package mrpt-common)"; exit 1; }
+rm -rf "$OUT"; mkdir -p "$OUT"
+echo "demo: output folder $OUT"
+
+echo "demo: converting the MRPT rawlog into a rosbag"
+"$BIN/rawlog_to_bag" "$RAWLOG" "$OUT/sena.bag" 2>&1 | tail -1
+
+export ROS_MASTER_URI="http://localhost:${DEMO_ROS_PORT:-11412}"
+export DISPLAY="${DEMO_DISPLAY:-:93}"
+cleanup() {
+  [ -n "${LAUNCH_PID:-}" ] && kill -INT "$LAUNCH_PID" 2>/dev/null && wait "$LAUNCH_PID" 2>/dev/null || true
+  [ -n "${XVFB_PID:-}" ] && kill "$XVFB_PID" 2>/dev/null || true
+}
+trap cleanup EXIT
+Xvfb "$DISPLAY" -screen 0 1280x960x24 >/dev/null 2>&1 &
+XVFB_PID=$!
+
+echo "demo: roslaunch lifelong_mapping bag.launch (rate $RATE) with rviz under Xvfb"
+START=$(date +%s.%N)
+roslaunch -p "${DEMO_ROS_PORT:-11412}" lifelong_mapping bag.launch bag:="$OUT/sena.bag" rate:="$RATE" rviz:=true \
+  > "$OUT/roslaunch.log" 2>&1 </dev/null &
+LAUNCH_PID=$!
+# Wait for the player to start, then to finish.
+for _ in $(seq 60); do rosnode list 2>/dev/null | grep -q /player && break; sleep 1; done
+rosnode list 2>/dev/null | grep -q /player || { echo "demo: the bag player did not start; see $OUT/roslaunch.log"; tail -20 "$OUT/roslaunch.log"; exit 1; }
+while rosnode list 2>/dev/null | grep -q /player; do sleep 1; done
+sleep 6   # the node drains its queue and the map timer renders once more
+END=$(date +%s.%N)
+
+echo "demo: rosservice call /slam_graph_node/save_map"
+rosservice call /slam_graph_node/save_map "directory: '$OUT'" | tee "$OUT/save_map.txt"
+grep -q "success: True" "$OUT/save_map.txt" || { echo "demo: save_map failed"; exit 1; }
+sleep 2
+import -window root "$OUT/rviz.png" 2>/dev/null || echo "demo: no screenshot (imagemagick import failed)"
+GRAPH_NODES=$(grep -c ^VERTEX_SE2 "$OUT/graph.g2o" || true)
+LOOPS=$(awk '$1=="EDGE_SE2" && ($3-$2>1 || $2-$3>1)' "$OUT/graph.g2o" | wc -l)
+{
+  echo "lifelong_mapping demo — $(date -u +%Y-%m-%dT%H:%M:%SZ)"
+  echo "log: $RAWLOG (Debian mrpt-common)"
+  echo "pipeline: rawlog_to_bag -> roslaunch bag.launch (rosbag play --clock -r $RATE) -> slam_graph_node -> ~save_map"
+  echo "graph nodes: $GRAPH_NODES, loop-closure edges: $LOOPS"
+  echo "wall time of the playback: $(echo "$END - $START" | bc) s"
+  grep -o 'message: .*' "$OUT/save_map.txt" || true
+  echo "files:"; ls -1 "$OUT" | sed 's/^/  /'
+} | tee "$OUT/summary.txt"
+echo "demo: map in $OUT/map.pgm (+ map.yaml for map_server, map.png), rviz screenshot $OUT/rviz.png"
