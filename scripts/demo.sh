@@ -32,9 +32,10 @@ roslaunch -p "${DEMO_ROS_PORT:-11412}" lifelong_mapping bag.launch bag:="$OUT/se
   > "$OUT/roslaunch.log" 2>&1 </dev/null &
 LAUNCH_PID=$!
 # Wait for the player to start, then to finish.
-for _ in $(seq 60); do rosnode list 2>/dev/null | grep -q /player && break; sleep 1; done
-rosnode list 2>/dev/null | grep -q /player || { echo "demo: the bag player did not start; see $OUT/roslaunch.log"; tail -20 "$OUT/roslaunch.log"; exit 1; }
-while rosnode list 2>/dev/null | grep -q /player; do sleep 1; done
+player_running() { pgrep -f "rosbag/play .*$OUT/sena.bag" >/dev/null; }
+for _ in $(seq 60); do player_running && break; sleep 1; done
+player_running || { echo "demo: the bag player did not start; see $OUT/roslaunch.log"; tail -20 "$OUT/roslaunch.log"; exit 1; }
+while player_running; do sleep 1; done
 sleep 6   # the node drains its queue and the map timer renders once more
 END=$(date +%s.%N)
 

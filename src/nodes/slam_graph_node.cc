@@ -210,8 +210,12 @@ class SlamGraphNode {
       std::lock_guard<std::mutex> lock(slam_mutex_);
       if (!have_map_to_odom_) return;
       t.transform = conv::ToTransform(map_to_odom_);
-      t.header.stamp = last_stamp_ + ros::Duration(transform_tolerance_);
     }
+    // Stamped ahead by the tolerance (as gmapping and slam_toolbox do); never twice the same stamp.
+    const ros::Time now = ros::Time::now();
+    if (now <= last_tf_time_) return;
+    last_tf_time_ = now;
+    t.header.stamp = now + ros::Duration(transform_tolerance_);
     t.header.frame_id = map_frame_;
     t.child_frame_id = odom_frame_;
     tf_broadcaster_.sendTransform(t);
@@ -333,6 +337,7 @@ class SlamGraphNode {
   std::unique_ptr<lm::slam::LaserSlam> slam_;
   lm::geometry::Pose2 map_to_odom_;
   ros::Time last_stamp_;
+  ros::Time last_tf_time_;
   bool have_map_to_odom_ = false;
   size_t rendered_keyframes_ = 0, rendered_optimizations_ = 0;
 };
