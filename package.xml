@@ -24,6 +24,7 @@
   <depend>tf2_ros</depend>
   <depend>tf2_msgs</depend>
   <depend>rosbag</depend>
+  <test_depend>rosgraph_msgs</test_depend>
   <depend>eigen</depend>
   <depend>ceres-solver</depend>
   <depend>libopencv-dev</depend>

@@ -20,6 +20,7 @@ local_good_score: 0.55     # mean likelihood above which the Ceres-only match is
 local_min_score: 0.25      # below: the match is refused and odometry is used (an odometry edge)
 ceres_translation_weight: 2.0   # prior keeping the refined pose near the prediction (translation)
 ceres_rotation_weight: 2.0      # same for rotation
+ceres_distance_residuals: false # true: residual = distance to the nearest point; false: 1 - likelihood (steadier in corridors)
 ceres_max_iterations: 20
 ceres_min_translation_stddev: 0.01  # floor of a match's translational standard deviation (m)
 ceres_min_rotation_stddev: 0.004    # floor of a match's rotational standard deviation (rad)

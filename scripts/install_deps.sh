@@ -6,7 +6,7 @@ source "$(dirname "$0")/env.sh"
 PACKAGES=(
   build-essential cmake pkg-config bzip2 libbz2-dev bc
   catkin python3-catkin-pkg ros-base-dev ros-message-generation ros-message-runtime
-  libroscpp-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev
+  libroscpp-dev libros-rosgraph-msgs-dev libstd-msgs-dev libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev
   libvisualization-msgs-dev libtf2-dev libtf2-ros-dev libtf2-msgs-dev libtf2-geometry-msgs-dev
   librosbag-dev python3-rosbag python3-rostest librostest-dev python3-roslaunch rosbash
   python3-rosnode python3-rostopic python3-rosservice python3-rosmsg

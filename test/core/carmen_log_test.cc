@@ -5,6 +5,8 @@
 
 #include <bzlib.h>
 #include <gtest/gtest.h>
+
+#include "test_data.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -18,12 +20,7 @@ namespace lifelong_mapping {
 namespace io {
 namespace {
 
-std::string SharedDir() {
-  const char* env = std::getenv("LM_SHARED_DIR");
-  return env != nullptr && *env != '\0' ? env : LM_DEFAULT_SHARED_DIR;
-}
-
-std::string DatasetPath(const std::string& relative) { return SharedDir() + "/datasets/" + relative; }
+using testing_data::DatasetPath;
 
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }
 

@@ -5,6 +5,8 @@
 #include "lifelong_mapping/io/graph_file.h"
 
 #include <gtest/gtest.h>
+
+#include "test_data.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -25,12 +27,7 @@ using geometry::Pose2;
 using pose_graph::EdgeType;
 using pose_graph::PoseGraph;
 
-std::string SharedDir() {
-  const char* env = std::getenv("LM_SHARED_DIR");
-  return env != nullptr && *env != '\0' ? env : LM_DEFAULT_SHARED_DIR;
-}
-
-std::string DatasetPath(const std::string& relative) { return SharedDir() + "/datasets/" + relative; }
+using testing_data::DatasetPath;
 
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }
 

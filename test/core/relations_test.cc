@@ -1,6 +1,8 @@
 // Relations reader, the Kümmerle et al. 2009 metric (exact errors on a synthetic trajectory, stamp
 // matching) and trajectory text I/O; on real data, the raw Intel odometry against intel.relations.
 #include <gtest/gtest.h>
+
+#include "test_data.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -19,12 +21,7 @@ namespace {
 
 using geometry::Pose2;
 
-std::string SharedDir() {
-  const char* env = std::getenv("LM_SHARED_DIR");
-  return env != nullptr && *env != '\0' ? env : LM_DEFAULT_SHARED_DIR;
-}
-
-std::string DatasetPath(const std::string& relative) { return SharedDir() + "/datasets/" + relative; }
+using testing_data::DatasetPath;
 
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }
 

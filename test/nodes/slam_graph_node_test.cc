@@ -1,5 +1,168 @@
-// PLACEHOLDER: replaced by its owner before landing.
+// rostest of slam_graph_node on a real bag: the graph gets a loop closure, TF map → odom exists,
+// ~relative_covariance and ~save_map answer (and refuse bad requests clearly), and scans with NaN
+// ranges, no ranges, an unknown frame or an old stamp are skipped with a warning while the node
+// keeps mapping.
 #include <gtest/gtest.h>
+#include <lifelong_mapping/PoseGraph.h>
+#include <lifelong_mapping/RelativeCovariance.h>
+#include <lifelong_mapping/SaveMap.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
-TEST(Placeholder, Fails) { FAIL() << "not written yet"; }
-int main(int argc, char** argv) { testing::InitGoogleTest(&argc, argv); ros::init(argc, argv, "t"); return RUN_ALL_TESTS(); }
+#include <rosgraph_msgs/Log.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <filesystem>
+#include <limits>
+#include <mutex>
+
+namespace {
+
+struct Observed {
+  std::mutex mutex;
+  lifelong_mapping::PoseGraph graph;
+  size_t graphs = 0;
+  size_t maps = 0;
+  std::vector<std::string> warnings;
+};
+
+Observed observed;
+
+size_t LoopClosures(const lifelong_mapping::PoseGraph& g) {
+  size_t n = 0;
+  for (const auto& e : g.edges) n += e.type == lifelong_mapping::PoseGraphEdge::LOOP_CLOSURE;
+  return n;
+}
+
+// Spins until `done` or the wall-clock timeout.
+template <typename F>
+bool WaitFor(F done, double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::ok() && ros::WallTime::now() < end) {
+    if (done()) return true;
+    ros::WallDuration(0.05).sleep();
+  }
+  return done();
+}
+
+sensor_msgs::LaserScan BadScan(const std::string& frame, const ros::Time& stamp, size_t n, float value) {
+  sensor_msgs::LaserScan scan;
+  scan.header.frame_id = frame;
+  scan.header.stamp = stamp;
+  scan.angle_min = -1.5f;
+  scan.angle_increment = 0.01f;
+  scan.angle_max = scan.angle_min + scan.angle_increment * (n > 0 ? n - 1 : 0);
+  scan.range_min = 0.1f;
+  scan.range_max = 30.0f;
+  scan.ranges.assign(n, value);
+  return scan;
+}
+
+TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
+  ros::NodeHandle nh;
+  tf2_ros::Buffer tf_buffer;
+  tf2_ros::TransformListener listener(tf_buffer);
+  ros::Publisher scan_pub = nh.advertise<sensor_msgs::LaserScan>("scan", 10);
+
+  // Wait until the node has mapped part of the run.
+  ASSERT_TRUE(WaitFor([] { std::lock_guard<std::mutex> l(observed.mutex); return observed.graph.nodes.size() >= 20; }, 90.0))
+      << "no graph with 20 nodes on /slam_graph_node/graph";
+  // Bad input in the middle of the run: NaN ranges, an empty scan, an unknown frame, an old stamp.
+  const ros::Time now = ros::Time::now();
+  scan_pub.publish(BadScan("laser", now, 361, std::numeric_limits<float>::quiet_NaN()));
+  scan_pub.publish(BadScan("laser", now, 0, 1.0f));
+  scan_pub.publish(BadScan("no_such_frame", now, 361, 2.0f));
+  scan_pub.publish(BadScan("laser", now - ros::Duration(500.0), 361, 2.0f));
+  size_t nodes_after_bad_input = 0;
+  {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    nodes_after_bad_input = observed.graph.nodes.size();
+  }
+  // The run goes on and closes its loop.
+  ASSERT_TRUE(WaitFor([] { std::lock_guard<std::mutex> l(observed.mutex); return LoopClosures(observed.graph) > 0; }, 120.0))
+      << "no loop closure in the graph";
+  ASSERT_TRUE(WaitFor([&] { std::lock_guard<std::mutex> l(observed.mutex); return observed.graph.nodes.size() > nodes_after_bad_input + 20; }, 60.0))
+      << "the node stopped mapping after the bad scans";
+  EXPECT_TRUE(WaitFor([] { std::lock_guard<std::mutex> l(observed.mutex); return observed.warnings.size() >= 2; }, 10.0))
+      << "no warning for the bad scans";
+
+  // TF map → odom.
+  EXPECT_TRUE(tf_buffer.canTransform("map", "odom", ros::Time(0), ros::Duration(5.0)));
+  EXPECT_TRUE(tf_buffer.canTransform("map", "base_link", ros::Time(0), ros::Duration(5.0)));
+
+  lifelong_mapping::PoseGraph graph;
+  {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    graph = observed.graph;
+  }
+  for (const auto& e : graph.edges) {
+    EXPECT_GT(e.covariance[0], 0.0);
+    EXPECT_GT(e.covariance[8], 0.0);
+  }
+  // ~relative_covariance: first to last node, both ways of computing it, and unknown ids.
+  ros::ServiceClient covariance = nh.serviceClient<lifelong_mapping::RelativeCovariance>("slam_graph_node/relative_covariance");
+  ASSERT_TRUE(covariance.waitForExistence(ros::Duration(5.0)));
+  lifelong_mapping::RelativeCovariance srv;
+  srv.request.from_id = graph.nodes.front().id;
+  srv.request.to_id = graph.nodes.back().id;
+  ASSERT_TRUE(covariance.call(srv));
+  EXPECT_TRUE(srv.response.success) << srv.response.message;
+  EXPECT_GT(srv.response.trace, 0.0);
+  EXPECT_GE(srv.response.path.size(), 2u);
+  EXPECT_EQ(srv.response.path.front(), srv.request.from_id);
+  const double path_trace = srv.response.trace;
+  srv.request.exact = true;
+  ASSERT_TRUE(covariance.call(srv));
+  EXPECT_TRUE(srv.response.success) << srv.response.message;
+  EXPECT_GT(srv.response.trace, 0.0);
+  EXPECT_LE(srv.response.trace, path_trace * 1.0001);
+  srv.request.to_id = 1000000;
+  ASSERT_TRUE(covariance.call(srv));
+  EXPECT_FALSE(srv.response.success);
+  EXPECT_NE(srv.response.message.find("unknown node"), std::string::npos);
+
+  // ~save_map writes the graph, the trajectory and the map; a bad directory is refused.
+  ros::ServiceClient save = nh.serviceClient<lifelong_mapping::SaveMap>("slam_graph_node/save_map");
+  lifelong_mapping::SaveMap save_srv;
+  save_srv.request.directory = std::filesystem::temp_directory_path().string() + "/lm_rostest_map";
+  ASSERT_TRUE(save.call(save_srv));
+  EXPECT_TRUE(save_srv.response.success) << save_srv.response.message;
+  for (const auto& f : save_srv.response.files) EXPECT_TRUE(std::filesystem::exists(f)) << f;
+  EXPECT_EQ(save_srv.response.files.size(), 5u);
+  save_srv.request.directory = "";
+  ASSERT_TRUE(save.call(save_srv));
+  EXPECT_FALSE(save_srv.response.success);
+  std::lock_guard<std::mutex> l(observed.mutex);
+  EXPECT_GT(observed.maps, 0u) << "no map on ~map";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "slam_graph_node_test");
+  ros::NodeHandle nh;
+  ros::Subscriber graph_sub = nh.subscribe<lifelong_mapping::PoseGraph>(
+      "slam_graph_node/graph", 10, [](const lifelong_mapping::PoseGraph::ConstPtr& msg) {
+        std::lock_guard<std::mutex> l(observed.mutex);
+        observed.graph = *msg;
+        ++observed.graphs;
+      });
+  ros::Subscriber map_sub = nh.subscribe<nav_msgs::OccupancyGrid>(
+      "slam_graph_node/map", 1, [](const nav_msgs::OccupancyGrid::ConstPtr&) {
+        std::lock_guard<std::mutex> l(observed.mutex);
+        ++observed.maps;
+      });
+  ros::Subscriber log_sub = nh.subscribe<rosgraph_msgs::Log>("/rosout_agg", 100, [](const rosgraph_msgs::Log::ConstPtr& msg) {
+    if (msg->name == "/slam_graph_node" && msg->level == rosgraph_msgs::Log::WARN) {
+      std::lock_guard<std::mutex> l(observed.mutex);
+      observed.warnings.push_back(msg->msg);
+    }
+  });
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const int result = RUN_ALL_TESTS();
+  spinner.stop();
+  return result;
+}

@@ -1,5 +1,7 @@
 // Sub-cell refinement of a scan pose against a likelihood field with Ceres: minimizes
-// Σ (1 − L(T·p))² over the points with L bicubically interpolated (ceres::BiCubicInterpolator),
+// Σ d(T·p)² / σ² over the points, d the field's truncated distance to its nearest point,
+// bicubically interpolated (ceres::BiCubicInterpolator); distances rather than likelihoods because
+// 1 − L is flat at its minimum and would let the priors win. Then
 // plus weak priors that keep the pose near the initial guess (as Cartographer's 2D matcher). The
 // covariance is the inverse Gauss-Newton Hessian scaled by the residual variance, with floors.
 #ifndef LIFELONG_MAPPING_SCAN_MATCHING_CERES_SCAN_MATCHER_H_
@@ -14,6 +16,9 @@ namespace lifelong_mapping {
 namespace scan_matching {
 
 struct CeresScanMatcherOptions {
+  // true: residual d(T·p)/σ (truncated distance); false: 1 − L(T·p) (likelihood, flat at the optimum
+  // so the priors weigh more: steadier in corridors).
+  bool distance_residuals = false;
   double translation_weight = 2.0;  // prior weight on the translation from the initial guess
   double rotation_weight = 2.0;     // prior weight on the rotation from the initial guess
   int max_iterations = 20;

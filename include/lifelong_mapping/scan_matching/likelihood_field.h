@@ -1,7 +1,8 @@
 // A likelihood field (Thrun et al., Probabilistic Robotics Sec. 6.4) over a set of scan points:
-// each cell holds exp(-d²/2σ²) with d the distance to the nearest point, computed with OpenCV's
-// exact Euclidean distance transform. It is what the correlative, branch-and-bound and Ceres scan
-// matchers score a scan against.
+// each cell holds exp(-d²/2σ²) with d the exact distance from the cell centre to the nearest point
+// (zero beyond 4σ). Exact distances, not distances between rasterized cells, so that a wall's
+// points are not pulled to cell centres: the matchers reach sub-cell accuracy. It is what the
+// correlative, branch-and-bound and Ceres scan matchers score a scan against.
 #ifndef LIFELONG_MAPPING_SCAN_MATCHING_LIKELIHOOD_FIELD_H_
 #define LIFELONG_MAPPING_SCAN_MATCHING_LIKELIHOOD_FIELD_H_
 
@@ -23,6 +24,10 @@ class LikelihoodField {
   int width() const { return values_.cols; }
   int height() const { return values_.rows; }
   const cv::Mat& values() const { return values_; }  // CV_32F, row = y index, col = x index
+  // Distance from each cell centre to the nearest point, truncated at max_distance() (4σ): the
+  // Ceres matcher's residual, quadratic near the optimum where the likelihood is flat.
+  const cv::Mat& distances() const { return distances_; }
+  double max_distance() const { return max_distance_; }
   bool empty() const { return values_.empty(); }
 
   // Continuous cell coordinates of a world point (cell centres at integers).
@@ -41,6 +46,8 @@ class LikelihoodField {
   double resolution_ = 0.05;
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
   cv::Mat values_;
+  cv::Mat distances_;
+  double max_distance_ = 0.2;
 };
 
 }  // namespace scan_matching

@@ -13,11 +13,12 @@ namespace {
 using Grid = ceres::Grid2D<float, 1>;
 using Interpolator = ceres::BiCubicInterpolator<Grid>;
 
-// r = w (1 − L(R(θ) p + t)) for one scan point p.
+// r = w d(R(θ) p + t) for one scan point p, d the truncated distance to the field's points.
 class PointCost {
  public:
-  PointCost(const Interpolator& interpolator, const LikelihoodField& field, const Eigen::Vector2d& p, double weight)
-      : interpolator_(interpolator), field_(field), p_(p), weight_(weight) {}
+  PointCost(const Interpolator& interpolator, const LikelihoodField& field, const Eigen::Vector2d& p, double weight,
+            bool distance)
+      : interpolator_(interpolator), field_(field), p_(p), weight_(weight), distance_(distance) {}
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
     using std::cos;
@@ -28,7 +29,7 @@ class PointCost {
     const T row = (y - T(field_.origin().y())) / T(field_.resolution()) - T(0.5);
     T value;
     interpolator_.Evaluate(row, col, &value);
-    residual[0] = T(weight_) * (T(1.0) - value);
+    residual[0] = T(weight_) * (distance_ ? value : T(1.0) - value);
     return true;
   }
 
@@ -37,6 +38,7 @@ class PointCost {
   const LikelihoodField& field_;
   Eigen::Vector2d p_;
   double weight_;
+  bool distance_;
 };
 
 class PriorCost {
@@ -62,7 +64,7 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
                             const geometry::Pose2& initial, const CeresScanMatcherOptions& options) {
   ScanMatchResult result;
   if (field.empty() || points.empty()) return result;
-  const cv::Mat& values = field.values();
+  const cv::Mat& values = options.distance_residuals ? field.distances() : field.values();
   CV_Assert(values.isContinuous());
   Grid grid(values.ptr<float>(), 0, values.rows, 0, values.cols);
   Interpolator interpolator(grid);
@@ -70,12 +72,14 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  const double weight = 1.0 / std::sqrt(static_cast<double>(points.size()));
+  // Distances in units of σ (the truncation is 4σ), or 1 − L, averaged over the points.
+  const double weight = (options.distance_residuals ? 4.0 / field.max_distance() : 1.0) /
+                        std::sqrt(static_cast<double>(points.size()));
   std::vector<ceres::ResidualBlockId> point_blocks;
   point_blocks.reserve(points.size());
   for (const auto& p : points) {
     point_blocks.push_back(problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PointCost, 1, 3>(new PointCost(interpolator, field, p, weight)), nullptr,
+        new ceres::AutoDiffCostFunction<PointCost, 1, 3>(new PointCost(interpolator, field, p, weight, options.distance_residuals)), nullptr,
         pose));
   }
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(
@@ -91,7 +95,7 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
   result.pose = geometry::Pose2(pose[0], pose[1], pose[2]);
   result.score = field.Score(points, result.pose.x, result.pose.y, result.pose.theta);
   result.success = summary.IsSolutionUsable();
-  // Covariance: σ² (JᵀJ)⁻¹ of the unweighted point residuals, floored.
+  // Covariance: σ² (JᵀJ)⁻¹ of the point residuals in metres, floored.
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.residual_blocks = point_blocks;
   std::vector<double> residuals;
@@ -108,7 +112,7 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
     sum_sq += unweighted * unweighted;
   }
   const double dof = std::max(1.0, static_cast<double>(points.size()) - 3.0);
-  const double variance = std::max(sum_sq / dof, 1e-4);
+  const double variance = std::max(sum_sq / dof, 1e-6);
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
   if (Eigen::FullPivLU<Eigen::Matrix3d>(jtj).rank() == 3) covariance = variance * jtj.inverse();
   const double min_t = options.min_translation_stddev * options.min_translation_stddev;

@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <opencv2/imgproc.hpp>
 
 namespace lifelong_mapping {
 namespace scan_matching {
@@ -20,18 +19,32 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   origin_ = lo - Eigen::Vector2d(margin, margin);
   const int cols = static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin) / resolution)) + 1;
   const int rows = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin) / resolution)) + 1;
-  // distanceTransform measures the distance to the nearest zero pixel: points are zeros.
-  cv::Mat free_space(rows, cols, CV_8U, cv::Scalar(255));
+  // Every cell within 4σ of a point holds exp(−d²/2σ²) of its exact distance d to the nearest
+  // point (cell centre to the true point position, so there is no quantization bias). O(points · (8σ/res)²).
+  values_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
+  max_distance_ = 4.0 * sigma;
+  distances_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(static_cast<float>(max_distance_)));
+  const int radius = static_cast<int>(std::ceil(4.0 * sigma / resolution));
+  const double inv_two_sigma_sq = 1.0 / (2.0 * sigma * sigma);
   for (const auto& p : points) {
-    const int c = static_cast<int>(std::floor((p.x() - origin_.x()) / resolution));
-    const int r = static_cast<int>(std::floor((p.y() - origin_.y()) / resolution));
-    if (c >= 0 && r >= 0 && c < cols && r < rows) free_space.at<uint8_t>(r, c) = 0;
+    const double pc = (p.x() - origin_.x()) / resolution - 0.5;  // continuous cell coordinates
+    const double pr = (p.y() - origin_.y()) / resolution - 0.5;
+    const int c0 = static_cast<int>(std::lround(pc)), r0 = static_cast<int>(std::lround(pr));
+    for (int r = std::max(0, r0 - radius); r <= std::min(rows - 1, r0 + radius); ++r) {
+      float* row = values_.ptr<float>(r);
+      float* distance_row = distances_.ptr<float>(r);
+      const double dy = (r - pr) * resolution;
+      for (int c = std::max(0, c0 - radius); c <= std::min(cols - 1, c0 + radius); ++c) {
+        const double dx = (c - pc) * resolution;
+        const double d2 = dx * dx + dy * dy;
+        const float v = static_cast<float>(std::exp(-d2 * inv_two_sigma_sq));
+        if (v > row[c]) {
+          row[c] = v;
+          distance_row[c] = static_cast<float>(std::min(std::sqrt(d2), max_distance_));
+        }
+      }
+    }
   }
-  cv::Mat distance;
-  cv::distanceTransform(free_space, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
-  const double scale = resolution * resolution / (2.0 * sigma * sigma);
-  cv::Mat exponent = distance.mul(distance) * (-scale);
-  cv::exp(exponent, values_);
 }
 
 float LikelihoodField::At(double x, double y) const {

@@ -48,6 +48,7 @@ const std::map<std::string, Accessor>& Table() {
       {"local_min_score", Field(&LaserSlamOptions::local_min_score)},
       {"ceres_translation_weight", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::translation_weight)},
       {"ceres_rotation_weight", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::rotation_weight)},
+      {"ceres_distance_residuals", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::distance_residuals)},
       {"ceres_max_iterations", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::max_iterations)},
       {"ceres_min_translation_stddev", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::min_translation_stddev)},
       {"ceres_min_rotation_stddev", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::min_rotation_stddev)},

@@ -1,0 +1,134 @@
+// The laser SLAM on a synthetic office floor with drifting odometry: local matching and loop
+// closure bring the trajectory back to the truth; bad input is refused with a reason.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "lifelong_mapping/slam/laser_slam.h"
+#include "synthetic_world.h"
+
+namespace lifelong_mapping {
+namespace slam {
+namespace {
+
+using geometry::Pose2;
+
+// Two laps round the ring corridor of OfficeFloor(), 0.1 m per step.
+std::vector<Pose2> RingTrajectory() {
+  const std::vector<Eigen::Vector2d> corners = {{-10, -5}, {10, -5}, {10, 5}, {-10, 5}};
+  std::vector<Pose2> poses;
+  for (int lap = 0; lap < 2; ++lap) {
+    for (size_t c = 0; c < corners.size(); ++c) {
+      const Eigen::Vector2d a = corners[c], b = corners[(c + 1) % corners.size()];
+      const double heading = std::atan2(b.y() - a.y(), b.x() - a.x());
+      const int steps = static_cast<int>((b - a).norm() / 0.1);
+      for (int s = 0; s < steps; ++s) {
+        const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(s) / steps);
+        poses.emplace_back(p.x(), p.y(), heading);
+      }
+      // Turn on the spot at the corner.
+      const double next = std::atan2(corners[(c + 2) % 4].y() - b.y(), corners[(c + 2) % 4].x() - b.x());
+      for (int k = 1; k <= 8; ++k) poses.emplace_back(b.x(), b.y(), heading + geometry::NormalizeAngle(next - heading) * k / 8.0);
+    }
+  }
+  return poses;
+}
+
+struct Simulation {
+  std::vector<Pose2> truth;
+  std::vector<sensor::LaserScan> scans;
+  std::vector<Pose2> odometry;
+};
+
+Simulation Simulate() {
+  const testing_data::SyntheticWorld world = testing_data::OfficeFloor();
+  Simulation sim;
+  sim.truth = RingTrajectory();
+  std::mt19937 rng(42);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::normal_distribution<double> range_noise(0.0, 0.01);
+  Pose2 odom = sim.truth.front();
+  for (size_t i = 0; i < sim.truth.size(); ++i) {
+    if (i > 0) {
+      // Odometry: the true increment with 2 % scale error, a heading bias and noise.
+      const Pose2 step = geometry::Between(sim.truth[i - 1], sim.truth[i]);
+      const Pose2 noisy(step.x * 1.02 + 0.003 * noise(rng), step.y + 0.003 * noise(rng),
+                        step.theta + 0.004 * step.x + 0.002 * noise(rng));
+      odom = geometry::Compose(odom, noisy);
+    }
+    sensor::LaserScan scan = world.Scan(sim.truth[i], 361, M_PI * 1.5, 15.0);
+    for (float& r : scan.ranges) {
+      if (std::isfinite(r)) r += static_cast<float>(range_noise(rng));
+    }
+    scan.stamp = 100.0 + 0.1 * static_cast<double>(i);
+    scan.has_odometry = true;
+    scan.odometry = odom;
+    sim.scans.push_back(scan);
+    sim.odometry.push_back(odom);
+  }
+  return sim;
+}
+
+double MaxError(const std::vector<Pose2>& estimate, const std::vector<Pose2>& truth) {
+  double worst = 0.0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    // Both start at the same pose: compare in the frame of the first pose.
+    const Pose2 e = geometry::Between(estimate.front(), estimate[i]);
+    const Pose2 t = geometry::Between(truth.front(), truth[i]);
+    worst = std::max(worst, (e.translation() - t.translation()).norm());
+  }
+  return worst;
+}
+
+TEST(LaserSlam, ClosesTheLoopAndFollowsTheTruth) {
+  const Simulation sim = Simulate();
+  LaserSlam slam(LaserSlamOptions{});
+  for (const auto& scan : sim.scans) ASSERT_TRUE(slam.AddScan(scan).accepted);
+  slam.Finish();
+  std::vector<Pose2> estimate;
+  for (const auto& [stamp, pose] : slam.Trajectory()) estimate.push_back(pose);
+  ASSERT_EQ(estimate.size(), sim.truth.size());
+  const double odometry_error = MaxError(sim.odometry, sim.truth);
+  const double slam_error = MaxError(estimate, sim.truth);
+  EXPECT_GT(odometry_error, 2.0);  // the odometry alone is far off after two laps
+  EXPECT_LT(slam_error, 0.08) << "odometry error " << odometry_error;
+  EXPECT_GT(slam.stats().loop_closures, 5u);
+  EXPECT_GT(slam.graph().NumLoopClosures(), 5u);
+  EXPECT_EQ(slam.stats().keyframes, slam.graph().nodes().size());
+  // map → odom composes with the last odometry to the last pose.
+  const Pose2 last = geometry::Compose(slam.MapToOdom(), sim.odometry.back());
+  EXPECT_LT((last.translation() - estimate.back().translation()).norm(), 1e-9);
+}
+
+TEST(LaserSlam, RefusesBadInputWithAReason) {
+  const Simulation sim = Simulate();
+  LaserSlam slam(LaserSlamOptions{});
+  ASSERT_TRUE(slam.AddScan(sim.scans[0]).accepted);
+  sensor::LaserScan empty = sim.scans[1];
+  empty.ranges.clear();
+  EXPECT_FALSE(slam.AddScan(empty).accepted);
+  sensor::LaserScan nan = sim.scans[1];
+  for (float& r : nan.ranges) r = std::numeric_limits<float>::quiet_NaN();
+  const AddScanResult nan_result = slam.AddScan(nan);
+  EXPECT_FALSE(nan_result.accepted);
+  EXPECT_FALSE(nan_result.reason.empty());
+  sensor::LaserScan no_odometry = sim.scans[1];
+  no_odometry.has_odometry = false;
+  EXPECT_FALSE(slam.AddScan(no_odometry).accepted);
+  sensor::LaserScan backwards = sim.scans[1];
+  backwards.stamp = sim.scans[0].stamp - 5.0;
+  const AddScanResult back_result = slam.AddScan(backwards);
+  EXPECT_FALSE(back_result.accepted);
+  EXPECT_NE(back_result.reason.find("backwards"), std::string::npos);
+  // Some ranges NaN or Inf among good ones: accepted, the bad beams ignored.
+  sensor::LaserScan partly = sim.scans[1];
+  for (size_t i = 0; i < partly.ranges.size(); i += 3) partly.ranges[i] = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 1; i < partly.ranges.size(); i += 5) partly.ranges[i] = -std::numeric_limits<float>::infinity();
+  EXPECT_TRUE(slam.AddScan(partly).accepted);
+  EXPECT_EQ(slam.stats().skipped, 4u);
+  EXPECT_EQ(slam.Trajectory().size(), 2u);
+}
+
+}  // namespace
+}  // namespace slam
+}  // namespace lifelong_mapping

@@ -1,0 +1,182 @@
+// Pose graph: validation, Ceres optimization on synthetic graphs with known answers, and the
+// least-trace path covariance (seed 000 Eq. 7) against the exact marginals of ceres::Covariance.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "lifelong_mapping/pose_graph/optimizer.h"
+#include "lifelong_mapping/pose_graph/pose_graph.h"
+#include "lifelong_mapping/pose_graph/relative_covariance.h"
+
+namespace lifelong_mapping {
+namespace pose_graph {
+namespace {
+
+using geometry::Pose2;
+
+Edge MakeEdge(NodeId from, NodeId to, const Pose2& z, const Eigen::Vector3d& sigmas,
+              EdgeType type = EdgeType::kOdometry) {
+  Edge e;
+  e.from = from;
+  e.to = to;
+  e.measurement = z;
+  e.information = sigmas.cwiseInverse().cwiseAbs2().asDiagonal();
+  e.type = type;
+  return e;
+}
+
+void AddNodeAt(PoseGraph* g, NodeId id, const Pose2& pose) {
+  Node n;
+  n.id = id;
+  n.pose = pose;
+  g->AddNode(n);
+}
+
+double PoseError(const Pose2& a, const Pose2& b) {
+  return (a.translation() - b.translation()).norm() + std::abs(geometry::NormalizeAngle(a.theta - b.theta));
+}
+
+TEST(PoseGraph, RejectsBadEdges) {
+  PoseGraph g;
+  AddNodeAt(&g, 0, Pose2());
+  AddNodeAt(&g, 1, Pose2(1, 0, 0));
+  EXPECT_TRUE(g.node(0).fixed);
+  EXPECT_FALSE(g.node(1).fixed);
+  EXPECT_THROW(g.AddEdge(MakeEdge(0, 7, Pose2(), {1, 1, 1})), std::invalid_argument);
+  EXPECT_THROW(g.AddEdge(MakeEdge(1, 1, Pose2(), {1, 1, 1})), std::invalid_argument);
+  Edge bad = MakeEdge(0, 1, Pose2(), {1, 1, 1});
+  bad.information(0, 0) = -1.0;
+  EXPECT_THROW(g.AddEdge(bad), std::invalid_argument);
+  bad.information = Eigen::Matrix3d::Identity();
+  bad.information(0, 1) = 0.5;  // not symmetric
+  EXPECT_THROW(g.AddEdge(bad), std::invalid_argument);
+  EXPECT_THROW(AddNodeAt(&g, 1, Pose2()), std::invalid_argument);
+  EXPECT_TRUE(g.edges().empty());
+}
+
+TEST(Optimizer, RecoversASquareLoopFromNoisyInitialization) {
+  // Truth: a 2 m square driven counter-clockwise; consistent measurements, one loop closure.
+  const std::vector<Pose2> truth = {Pose2(0, 0, 0), Pose2(2, 0, M_PI / 2), Pose2(2, 2, M_PI), Pose2(0, 2, -M_PI / 2)};
+  PoseGraph g;
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const Pose2 init = i == 0 ? truth[0] : Pose2(truth[i].x + noise(rng), truth[i].y + noise(rng), truth[i].theta + noise(rng));
+    AddNodeAt(&g, static_cast<NodeId>(i), init);
+  }
+  for (size_t i = 0; i + 1 < truth.size(); ++i) {
+    g.AddEdge(MakeEdge(i, i + 1, geometry::Between(truth[i], truth[i + 1]), {0.05, 0.05, 0.01}));
+  }
+  g.AddEdge(MakeEdge(3, 0, geometry::Between(truth[3], truth[0]), {0.05, 0.05, 0.01}, EdgeType::kLoopClosure));
+  const OptimizerSummary summary = Optimize(OptimizerOptions(), &g);
+  EXPECT_GT(summary.initial_cost, 1.0);
+  EXPECT_LT(summary.final_cost, 1e-12);
+  for (size_t i = 0; i < truth.size(); ++i) EXPECT_LT(PoseError(g.node(i).pose, truth[i]), 1e-6) << "node " << i;
+  EXPECT_NEAR(EvaluateCost(CostModel::kMahalanobis, g), summary.final_cost, 1e-9);
+}
+
+TEST(Optimizer, AveragesConflictingMeasurementsByTheirInformation) {
+  // Two parallel x-measurements 1.0 (σ = 0.1) and 1.2 (σ = 0.1/√3): optimum x = (1·1.0 + 3·1.2) / 4.
+  PoseGraph g;
+  AddNodeAt(&g, 0, Pose2());
+  AddNodeAt(&g, 1, Pose2(0.5, 0.3, 0.2));
+  g.AddEdge(MakeEdge(0, 1, Pose2(1.0, 0, 0), {0.1, 0.1, 0.1}));
+  g.AddEdge(MakeEdge(0, 1, Pose2(1.2, 0, 0), {0.1 / std::sqrt(3.0), 0.1 / std::sqrt(3.0), 0.1}));
+  Optimize(OptimizerOptions(), &g);
+  EXPECT_NEAR(g.node(1).pose.x, 1.15, 1e-6);
+  EXPECT_NEAR(g.node(1).pose.y, 0.0, 1e-6);
+  // χ² at the optimum: 100·0.15² + 300·0.05² = 3.0.
+  EXPECT_NEAR(EvaluateCost(CostModel::kMahalanobis, g), 3.0, 1e-6);
+}
+
+TEST(Optimizer, RobustLossLimitsAWrongLoopClosure) {
+  // A straight 10-node chain; a wrong loop closure claims node 9 sits at node 0.
+  auto build = [](PoseGraph* g) {
+    for (int i = 0; i < 10; ++i) AddNodeAt(g, i, Pose2(i, 0, 0));
+    for (int i = 0; i + 1 < 10; ++i) g->AddEdge(MakeEdge(i, i + 1, Pose2(1, 0, 0), {0.02, 0.02, 0.005}));
+    g->AddEdge(MakeEdge(0, 9, Pose2(0, 0, 0), {0.02, 0.02, 0.005}, EdgeType::kLoopClosure));
+  };
+  PoseGraph robust, plain;
+  build(&robust);
+  build(&plain);
+  OptimizerOptions options;
+  Optimize(options, &robust);
+  options.loop_closure_huber_scale = 0.0;
+  Optimize(options, &plain);
+  const double robust_shift = std::abs(robust.node(9).pose.x - 9.0);
+  const double plain_shift = std::abs(plain.node(9).pose.x - 9.0);
+  EXPECT_GT(plain_shift, 3.0);          // least squares splits the difference
+  EXPECT_LT(robust_shift, plain_shift / 2);  // Huber pulls much less
+}
+
+// A chain 0 → 1 → ... → n with random relative poses (exact measurements).
+PoseGraph RandomChain(int n, std::mt19937* rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  PoseGraph g;
+  Pose2 pose;
+  AddNodeAt(&g, 0, pose);
+  for (int i = 1; i <= n; ++i) {
+    const Pose2 z(1.0 + 0.5 * u(*rng), 0.5 * u(*rng), 0.6 * u(*rng));
+    pose = geometry::Compose(pose, z);
+    AddNodeAt(&g, i, pose);
+    g.AddEdge(MakeEdge(i - 1, i, z, {0.05 + 0.02 * u(*rng), 0.04, 0.01 + 0.005 * u(*rng)}));
+  }
+  return g;
+}
+
+TEST(RelativeCovariance, ChainEqualsCompoundingAndExactMarginal) {
+  std::mt19937 rng(5);
+  const PoseGraph g = RandomChain(8, &rng);
+  // By hand: compound the edge covariances from node 2 to node 7.
+  geometry::UncertainPose2 compounded;
+  for (int i = 2; i < 7; ++i) {
+    const Edge& e = g.edges()[i];
+    compounded = geometry::Compose(compounded, geometry::UncertainPose2{e.measurement, e.Covariance()});
+  }
+  const auto path = PathCovariance(g, 2, 7);
+  ASSERT_TRUE(path.has_value());
+  EXPECT_EQ(path->path, (std::vector<NodeId>{2, 3, 4, 5, 6, 7}));
+  EXPECT_LT((path->relative.covariance - compounded.covariance).norm(), 1e-12);
+  EXPECT_LT(PoseError(path->relative.mean, geometry::Between(g.node(2).pose, g.node(7).pose)), 1e-9);
+  // On a tree the first-order exact marginal is the same matrix.
+  const auto exact = ExactRelativeCovariance(g, 2, 7);
+  ASSERT_TRUE(exact.has_value());
+  EXPECT_LT((*exact - compounded.covariance).norm() / compounded.covariance.norm(), 1e-6);
+  // And traversed backwards it is the inverse's covariance.
+  const auto back = PathCovariance(g, 7, 2);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_LT((back->relative.covariance - geometry::Inverse(compounded).covariance).norm(), 1e-10);
+}
+
+TEST(RelativeCovariance, LoopTakesTheLeastTracePathAndBoundsTheExactMarginal) {
+  std::mt19937 rng(9);
+  PoseGraph g = RandomChain(10, &rng);
+  // A precise loop closure 0 → 10 makes the short way round much more certain for nodes near 10.
+  Edge loop = MakeEdge(0, 10, geometry::Between(g.node(0).pose, g.node(10).pose), {0.01, 0.01, 0.002},
+                       EdgeType::kLoopClosure);
+  g.AddEdge(loop);
+  const auto path = PathCovariance(g, 0, 9);
+  ASSERT_TRUE(path.has_value());
+  EXPECT_EQ(path->path, (std::vector<NodeId>{0, 10, 9}));
+  const auto exact = ExactRelativeCovariance(g, 0, 9);
+  ASSERT_TRUE(exact.has_value());
+  // Fusing both ways round is more certain than any single path.
+  EXPECT_LT(exact->trace(), path->trace);
+  EXPECT_GT(exact->trace(), 0.3 * path->trace);
+  // The gate: with max_trace below node 9's trace it is not reported.
+  PathCovarianceOptions gate;
+  gate.max_trace = path->trace * 0.99;
+  const auto all = PathCovariances(g, 0, gate);
+  EXPECT_EQ(all.count(9), 0u);
+  EXPECT_EQ(all.count(10), 1u);
+  EXPECT_EQ(all.count(0), 1u);
+  EXPECT_DOUBLE_EQ(all.at(0).trace, 0.0);
+  // Unreachable and unknown nodes.
+  AddNodeAt(&g, 99, Pose2());
+  EXPECT_FALSE(PathCovariance(g, 0, 99).has_value());
+  EXPECT_FALSE(PathCovariance(g, 0, 1234).has_value());
+}
+
+}  // namespace
+}  // namespace pose_graph
+}  // namespace lifelong_mapping

@@ -1,0 +1,201 @@
+// Scan matchers: branch and bound finds the exhaustive optimum, real scans recover known offsets,
+// the covariance reflects the geometry (a corridor is uncertain along its axis).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+#include <memory>
+#include <numeric>
+#include <random>
+
+#include "lifelong_mapping/io/carmen_log.h"
+#include "lifelong_mapping/io/relations.h"
+#include "lifelong_mapping/scan_matching/branch_and_bound_matcher.h"
+#include "lifelong_mapping/scan_matching/ceres_scan_matcher.h"
+#include "lifelong_mapping/scan_matching/correlative_scan_matcher.h"
+#include "lifelong_mapping/scan_matching/likelihood_field.h"
+#include "test_data.h"
+#ifdef LM_HAVE_MRPT
+#include "lifelong_mapping/mrpt/rawlog_reader.h"
+#endif
+
+namespace lifelong_mapping {
+namespace scan_matching {
+namespace {
+
+using geometry::Pose2;
+
+std::vector<Eigen::Vector2d> Transform(const Pose2& t, const std::vector<Eigen::Vector2d>& points) {
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& p : points) out.push_back(t * p);
+  return out;
+}
+
+// A room with a few boxes: a scan-like set of wall points.
+std::vector<Eigen::Vector2d> SyntheticRoom() {
+  std::vector<Eigen::Vector2d> points;
+  for (double s = -4.0; s <= 4.0; s += 0.02) {
+    points.emplace_back(s, -3.0);
+    points.emplace_back(s, 3.0);
+    if (s > -3.0 && s < 3.0) {
+      points.emplace_back(-4.0, s);
+      points.emplace_back(4.0, s);
+    }
+  }
+  for (double s = 0.0; s <= 1.0; s += 0.02) {
+    points.emplace_back(1.0 + s, 1.0);
+    points.emplace_back(1.0, 1.0 + s);
+    points.emplace_back(-2.0, -1.5 + s * 0.7);
+  }
+  return points;
+}
+
+TEST(ScanMatching, LikelihoodFieldHoldsExactDistances) {
+  // Margin 0.525 puts the point (0, 0) on a cell centre.
+  const LikelihoodField field({{0.0, 0.0}, {1.0, 0.0}}, 0.05, 0.05, 0.525);
+  EXPECT_NEAR(field.At(0.001, 0.001), 1.0, 1e-6);
+  EXPECT_NEAR(field.At(1.001, 0.001), 1.0, 1e-6);
+  EXPECT_NEAR(field.At(0.051, 0.001), std::exp(-0.5), 1e-5);  // one cell = one σ
+  EXPECT_NEAR(field.At(0.051, 0.051), std::exp(-1.0), 1e-5);
+  EXPECT_EQ(field.At(0.5, 0.0), 0.0f);  // beyond 4σ
+  EXPECT_EQ(field.At(100.0, 0.0), 0.0f);
+  const int c = static_cast<int>(field.ColOf(0.05) + 0.5), r = static_cast<int>(field.RowOf(0.05) + 0.5);
+  EXPECT_NEAR(field.distances().at<float>(r, c), 0.05 * std::sqrt(2.0), 1e-6);
+  EXPECT_NEAR(field.distances().at<float>(0, 0), field.max_distance(), 1e-6);
+  // A point off the cell centres: the value is from its true position.
+  const LikelihoodField off({{0.0, 0.0}, {0.513, 0.0}}, 0.05, 0.05, 0.525);
+  EXPECT_NEAR(off.At(0.501, 0.001), std::exp(-0.013 * 0.013 / (2 * 0.05 * 0.05)), 1e-5);
+}
+
+TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {
+  const std::vector<Eigen::Vector2d> room = SyntheticRoom();
+  auto field = std::make_shared<LikelihoodField>(room, 0.05, 0.05, 1.0);
+  const Pose2 truth(0.43, -0.27, 0.12);
+  const std::vector<Eigen::Vector2d> scan = Transform(geometry::Inverse(truth), room);
+  std::vector<Eigen::Vector2d> sparse;
+  for (size_t i = 0; i < scan.size(); i += 7) sparse.push_back(scan[i]);
+  const SearchWindow window{0.6, 0.2};
+  const ScanMatchResult exhaustive = CorrelativeMatch(*field, sparse, Pose2(), window);
+  BranchAndBoundMatcher matcher(field, 5);
+  const ScanMatchResult bnb = matcher.Match(sparse, Pose2(), window, 0.1);
+  ASSERT_TRUE(bnb.success);
+  EXPECT_NEAR(bnb.score, exhaustive.score, 1e-9);
+  EXPECT_LT((bnb.pose.translation() - truth.translation()).norm(), 0.06);
+  EXPECT_LT(std::abs(bnb.pose.theta - truth.theta), 0.02);
+  // Above the best achievable score there is no answer.
+  EXPECT_FALSE(matcher.Match(sparse, Pose2(), window, exhaustive.score + 1e-6).success);
+  // Ceres takes it below a cell: exactly with distance residuals, within 2 cm with the default
+  // likelihood residuals (whose flat optimum lets the prior toward the guess pull).
+  CeresScanMatcherOptions exact;
+  exact.distance_residuals = true;
+  const ScanMatchResult fine = CeresRefine(*field, sparse, bnb.pose, exact);
+  EXPECT_LT((fine.pose.translation() - truth.translation()).norm(), 0.002);
+  EXPECT_LT(std::abs(fine.pose.theta - truth.theta), 0.001);
+  const ScanMatchResult near = CeresRefine(*field, sparse, bnb.pose, CeresScanMatcherOptions());
+  EXPECT_LT((near.pose.translation() - truth.translation()).norm(), 0.02);
+  EXPECT_LT(std::abs(near.pose.theta - truth.theta), 0.003);
+}
+
+TEST(ScanMatching, CorridorCovarianceIsLongAlongTheCorridor) {
+  std::vector<Eigen::Vector2d> corridor;
+  for (double x = -10.0; x <= 10.0; x += 0.02) {
+    corridor.emplace_back(x, -1.0);
+    corridor.emplace_back(x, 1.0);
+  }
+  const LikelihoodField field(corridor, 0.05, 0.05, 1.0);
+  std::vector<Eigen::Vector2d> scan;
+  for (double x = -4.0; x <= 4.0; x += 0.05) {
+    scan.emplace_back(x, -1.0);
+    scan.emplace_back(x, 1.0);
+  }
+  const ScanMatchResult r = CorrelativeMatch(field, scan, Pose2(), {0.3, 0.05});
+  EXPECT_GT(r.covariance(0, 0), 20.0 * r.covariance(1, 1));
+}
+
+#ifdef LM_HAVE_MRPT
+TEST(ScanMatching, RealScanRecoversAKnownOffset) {
+  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);
+  ASSERT_GE(log.scans.size(), 60u);
+  const std::vector<Eigen::Vector2d> points = sensor::ScanToPoints(log.scans[50], 20.0);
+  ASSERT_GT(points.size(), 150u);
+  auto field = std::make_shared<LikelihoodField>(points, 0.05, 0.05, 1.0);
+  BranchAndBoundMatcher matcher(field, 6);
+  for (const Pose2& truth : {Pose2(0.35, -0.2, 0.15), Pose2(-0.5, 0.4, -0.3), Pose2(0.05, 0.6, 0.02)}) {
+    const std::vector<Eigen::Vector2d> moved = Transform(geometry::Inverse(truth), points);
+    const ScanMatchResult coarse = matcher.Match(moved, Pose2(), {1.0, 0.4}, 0.3);
+    ASSERT_TRUE(coarse.success) << truth.ToString();
+    const ScanMatchResult fine = CeresRefine(*field, moved, coarse.pose, CeresScanMatcherOptions());
+    EXPECT_LT((fine.pose.translation() - truth.translation()).norm(), 0.01) << fine.pose.ToString();
+    EXPECT_LT(std::abs(fine.pose.theta - truth.theta), 0.004) << fine.pose.ToString();
+    EXPECT_GT(fine.score, 0.9);
+  }
+}
+
+TEST(ScanMatching, ConsecutiveRealScansConvergeToOnePoseFromPerturbedGuesses) {
+  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 40);
+  ASSERT_GE(log.scans.size(), 31u);
+  const auto& a = log.scans[30 - 1];
+  const auto& b = log.scans[30];
+  const LikelihoodField field(sensor::ScanToRobotFramePoints(a, 20.0), 0.05, 0.05, 1.0);
+  const std::vector<Eigen::Vector2d> points = sensor::ScanToRobotFramePoints(b, 20.0);
+  const Pose2 odometry = geometry::Between(a.odometry, b.odometry);
+  const ScanMatchResult anchor =
+      CeresRefine(field, points, CorrelativeMatch(field, points, odometry, {0.3, 0.15}).pose, CeresScanMatcherOptions());
+  EXPECT_GT(anchor.score, 0.5);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> dt(-0.1, 0.1), da(-0.05, 0.05);
+  for (int i = 0; i < 8; ++i) {
+    const Pose2 guess(anchor.pose.x + dt(rng), anchor.pose.y + dt(rng), anchor.pose.theta + da(rng));
+    const ScanMatchResult r =
+        CeresRefine(field, points, CorrelativeMatch(field, points, guess, {0.2, 0.1}).pose, CeresScanMatcherOptions());
+    EXPECT_LT((r.pose.translation() - anchor.pose.translation()).norm(), 0.01);
+    EXPECT_LT(std::abs(geometry::NormalizeAngle(r.pose.theta - anchor.pose.theta)), 0.005);
+  }
+}
+#endif
+
+TEST(ScanMatching, IntelScanPairsReproduceTheirGroundTruthRelations) {
+  const std::string log_path = testing_data::DatasetPath("intel-lab/intel.clf.bz2");
+  const std::string relations_path = testing_data::DatasetPath("intel-lab/intel.relations");
+  LM_REQUIRE_FILE(log_path);
+  LM_REQUIRE_FILE(relations_path);
+  io::CarmenReadOptions options;
+  options.max_scans = 3000;
+  const io::CarmenLog log = io::ReadCarmenLog(log_path, options);
+  std::map<long long, const sensor::LaserScan*> by_stamp;  // ms → scan
+  for (const auto& s : log.scans) by_stamp.emplace(std::llround(s.stamp * 1000.0), &s);
+  // Single scan pairs (often in corridors, so weakly constrained along them) from guesses 10 cm
+  // and 2.3° off: the matcher must land close to the manually verified relation.
+  std::vector<double> trans_errors, rot_errors;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> dt(-0.1, 0.1), da(-0.04, 0.04);
+  for (const io::Relation& rel : io::ReadRelations(relations_path)) {
+    auto a = by_stamp.find(std::llround(rel.t1 * 1000.0));
+    auto b = by_stamp.find(std::llround(rel.t2 * 1000.0));
+    if (a == by_stamp.end() || b == by_stamp.end() || rel.relative.translation().norm() > 1.5) continue;
+    const LikelihoodField field(sensor::ScanToRobotFramePoints(*a->second, 20.0), 0.05, 0.05, 1.0);
+    const std::vector<Eigen::Vector2d> points = sensor::ScanToRobotFramePoints(*b->second, 20.0);
+    const Pose2 guess(rel.relative.x + dt(rng), rel.relative.y + dt(rng), rel.relative.theta + da(rng));
+    const ScanMatchResult r =
+        CeresRefine(field, points, CorrelativeMatch(field, points, guess, {0.2, 0.1}).pose, CeresScanMatcherOptions());
+    trans_errors.push_back((r.pose.translation() - rel.relative.translation()).norm());
+    rot_errors.push_back(std::abs(geometry::NormalizeAngle(r.pose.theta - rel.relative.theta)));
+    if (trans_errors.size() == 200) break;
+  }
+  ASSERT_GE(trans_errors.size(), 100u);
+  const double n = static_cast<double>(trans_errors.size());
+  const double trans_mean = std::accumulate(trans_errors.begin(), trans_errors.end(), 0.0) / n;
+  const double rot_mean = std::accumulate(rot_errors.begin(), rot_errors.end(), 0.0) / n;
+  const double within_5cm = std::count_if(trans_errors.begin(), trans_errors.end(), [](double e) { return e < 0.05; }) / n;
+  std::printf("intel scan pairs: %zu, mean error %.4f m %.3f deg, %.0f %% within 5 cm\n", trans_errors.size(), trans_mean,
+              rot_mean * 180 / M_PI, 100 * within_5cm);
+  EXPECT_LT(trans_mean, 0.03);
+  EXPECT_LT(rot_mean, 0.0065);
+  EXPECT_GT(within_5cm, 0.85);
+}
+
+}  // namespace
+}  // namespace scan_matching
+}  // namespace lifelong_mapping

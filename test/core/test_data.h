@@ -1,0 +1,34 @@
+// Where the tests find real data: the shared datasets (absent on a user's fresh clone, so tests
+// that need them skip) and the log Debian's mrpt-common ships (always installed by make test).
+#ifndef LIFELONG_MAPPING_TEST_CORE_TEST_DATA_H_
+#define LIFELONG_MAPPING_TEST_CORE_TEST_DATA_H_
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace lifelong_mapping {
+namespace testing_data {
+
+// LM_SHARED_DIR overrides the ../shared beside the checkout.
+inline std::string SharedDir() {
+  const char* env = std::getenv("LM_SHARED_DIR");
+  return env != nullptr && *env != '\0' ? env : LM_DEFAULT_SHARED_DIR;
+}
+inline std::string DatasetPath(const std::string& relative) { return SharedDir() + "/datasets/" + relative; }
+inline bool Exists(const std::string& path) { return std::filesystem::exists(path); }
+
+inline std::string SenaRawlogPath() {
+  return "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
+}
+
+}  // namespace testing_data
+}  // namespace lifelong_mapping
+
+// Skips the test (with a note) when a data file is absent.
+#define LM_REQUIRE_FILE(path)                                                        \
+  do {                                                                               \
+    if (!::lifelong_mapping::testing_data::Exists(path)) GTEST_SKIP() << "no " << (path) << " here"; \
+  } while (0)
+
+#endif  // LIFELONG_MAPPING_TEST_CORE_TEST_DATA_H_
