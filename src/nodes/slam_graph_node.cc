@@ -118,12 +118,25 @@ class SlamGraphNode {
     return true;
   }
 
+  // Each kind of problem (the reason up to its first ':' or digit) is reported at most every 2 s.
+  bool ShouldWarn(const std::string& reason) {
+    const std::string kind = reason.substr(0, reason.find_first_of(":0123456789"));
+    std::lock_guard<std::mutex> lock(warn_mutex_);
+    const ros::WallTime now = ros::WallTime::now();
+    auto it = last_warned_.find(kind);
+    if (it != last_warned_.end() && (now - it->second).toSec() < 2.0) return false;
+    last_warned_[kind] = now;
+    return true;
+  }
+
   void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     lm::sensor::LaserScan scan;
     std::string why;
     if (!ToCoreScan(*msg, &scan, &why)) {
-      ROS_WARN_THROTTLE(2.0, "slam_graph_node: skipping scan at %.3f from '%s': %s", msg->header.stamp.toSec(),
-                        msg->header.frame_id.c_str(), why.c_str());
+      if (ShouldWarn(why)) {
+        ROS_WARN("slam_graph_node: skipping scan at %.3f from '%s': %s", msg->header.stamp.toSec(),
+                 msg->header.frame_id.c_str(), why.c_str());
+      }
       return;
     }
     std::lock_guard<std::mutex> lock(queue_mutex_);
@@ -148,7 +161,9 @@ class SlamGraphNode {
       std::lock_guard<std::mutex> lock(slam_mutex_);
       const lm::slam::AddScanResult result = slam_->AddScan(scan);
       if (!result.accepted) {
-        ROS_WARN_THROTTLE(2.0, "slam_graph_node: scan at %.3f refused: %s", scan.stamp, result.reason.c_str());
+        if (ShouldWarn(result.reason)) {
+          ROS_WARN("slam_graph_node: scan at %.3f refused: %s", scan.stamp, result.reason.c_str());
+        }
         continue;
       }
       map_to_odom_ = slam_->MapToOdom();
@@ -327,6 +342,8 @@ class SlamGraphNode {
   lm::grid::RayCastOptions ray_;
   std::map<std::string, lm::geometry::Pose2> mounts_;
 
+  std::mutex warn_mutex_;
+  std::map<std::string, ros::WallTime> last_warned_;
   std::mutex queue_mutex_;
   std::condition_variable queue_cv_;
   std::deque<lm::sensor::LaserScan> queue_;
