@@ -2,7 +2,7 @@
 // core as slam_graph_node, without a ROS master, as fast as it can. Writes the trajectory of every
 // scan, the optimized graph (g2o), the occupancy map (PGM + YAML + PNG) and a summary.
 //
-//   offline_slam --input run.bag --output DIR [--config config/slam.yaml] [--set name=value]...
+//   offline_slam --input run.bag|log.clf[.bz2]|log.rawlog|coreslam.dat --output DIR [--config config/slam.yaml] [--set name=value]...
 //                [--max-scans N] [--map-resolution 0.05] [--no-map]
 #include <yaml-cpp/yaml.h>
 
@@ -18,16 +18,20 @@
 #include "lifelong_mapping/evaluation/relations_metric.h"
 #include "lifelong_mapping/grid/occupancy_grid.h"
 #include "lifelong_mapping/io/carmen_log.h"
+#include "lifelong_mapping/io/coreslam_log.h"
 #include "lifelong_mapping/io/graph_file.h"
 #include "lifelong_mapping/ros/bag_scan_reader.h"
 #include "lifelong_mapping/slam/laser_slam.h"
+#ifdef LM_HAVE_MRPT
+#include "lifelong_mapping/mrpt/rawlog_reader.h"
+#endif
 
 namespace lm = lifelong_mapping;
 
 namespace {
 
 void Usage() {
-  std::cerr << "usage: offline_slam --input FILE(.bag|.clf|.clf.bz2|.log) --output DIR [--config YAML]\n"
+  std::cerr << "usage: offline_slam --input FILE(.bag|.clf|.clf.bz2|.log|.rawlog|.dat) --output DIR [--config YAML]\n"
                "                    [--set name=value]... [--max-scans N] [--map-resolution M] [--no-map]\n";
 }
 
@@ -112,15 +116,23 @@ int main(int argc, char** argv) {
       lm::ros_conversions::BagScanReaderOptions reader;
       reader.max_scans = max_scans;
       scans = lm::ros_conversions::ReadBagScans(input, reader, &warnings);
+    } else if (EndsWith(input, ".dat")) {
+      scans = lm::io::ReadCoreSlamLog(input);
+      if (max_scans && scans.size() > max_scans) scans.resize(max_scans);
+    } else if (EndsWith(input, ".rawlog")) {
+#ifdef LM_HAVE_MRPT
+      lm::io::RawlogData log = lm::io::ReadRawlog(input, max_scans);
+      scans = std::move(log.scans);
+      warnings = std::move(log.warnings);
+#else
+      throw std::runtime_error("this build has no MRPT (libmrpt-obs-dev) to read " + input);
+#endif
     } else {
       lm::io::CarmenReadOptions reader;
       reader.max_scans = max_scans;
       lm::io::CarmenLog log = lm::io::ReadCarmenLog(input, reader);
       scans = std::move(log.scans);
       warnings = std::move(log.warnings);
-    }
-    if (const char* inc = std::getenv("LM_EXPERIMENT_INC_DIV")) {
-      for (auto& sc : scans) sc.angle_increment = static_cast<float>(M_PI / std::atof(inc));
     }
     for (const auto& w : warnings) std::cerr << "offline_slam: warning: " << w << "\n";
     if (scans.empty()) throw std::runtime_error("no usable scan in " + input);

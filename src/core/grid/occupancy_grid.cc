@@ -109,8 +109,13 @@ OccupancyGrid BuildGrid(const std::vector<std::pair<geometry::Pose2, const senso
     lo = lo.cwiseMin(pose.translation());
     hi = hi.cwiseMax(pose.translation());
   }
+  double reach = 0.0;  // how far a scan can mark cells
+  for (const auto& [pose, scan] : scans) {
+    reach = std::max(reach, std::min<double>(options.max_range, scan->range_max) + scan->sensor_pose.translation().norm());
+  }
+  reach = std::max(reach, options.no_return_free_range);
   if (scans.empty()) lo = hi = Eigen::Vector2d::Zero();
-  OccupancyGrid grid = OccupancyGrid::Covering(lo, hi, resolution, options.max_range + 1.0);
+  OccupancyGrid grid = OccupancyGrid::Covering(lo, hi, resolution, reach + 0.5);
   for (const auto& [pose, scan] : scans) grid.InsertScan(pose, *scan, options);
   return grid;
 }

@@ -1,0 +1,69 @@
+#!/bin/bash
+# make bench-slam: the offline SLAM runner on every dataset folder of $DATASETS (default
+# ../shared/datasets) holding a raw CARMEN log (*.clf, *.clf.bz2) and a *.relations file, scored
+# with the Kümmerle et al. 2009 relations metric, and MRPT's icp-slam on the same log in the same
+# run. Both are pinned to one core. The other real logs (no usable relations) are mapped too and
+# their maps saved as PNG for a person to look at. Output: out/bench-slam/.
+set -euo pipefail
+source "$(dirname "$0")/env.sh"
+lm_source_ws
+DATASETS="${DATASETS:-$LM_ROOT/../shared/datasets}"
+if [ ! -d "$DATASETS" ]; then
+  echo "bench-slam: no datasets at $DATASETS (they come with ../shared), skipping"
+  exit 0
+fi
+DATASETS="$(cd "$DATASETS" && pwd)"
+BIN="$LM_WS/devel/lib/lifelong_mapping"
+OUT="$LM_OUT/bench-slam"
+CORE="${BENCH_CORE:-0}"
+mkdir -p "$OUT"
+echo "bench-slam: datasets $DATASETS, output $OUT, pinned to core $CORE ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs))"
+MAPS="$OUT/maps"; mkdir -p "$MAPS"
+RESULTS="$OUT/results.txt"
+: > "$RESULTS"
+
+report() { echo "$1" | tee -a "$RESULTS"; }
+
+for dir in "$DATASETS"/*/; do
+  name=$(basename "$dir")
+  log=$(ls "$dir"*.clf "$dir"*.clf.bz2 2>/dev/null | head -1 || true)
+  relations=$(ls "$dir"*.relations 2>/dev/null | head -1 || true)
+  [ -n "$log" ] && [ -n "$relations" ] || continue
+  short=$(basename "$log"); short=${short%%.*}
+  work="$OUT/$short"; mkdir -p "$work"
+  echo "bench-slam: $short: converting $log" >&2
+  "$BIN/carmen_to_bag" "$log" "$work/$short.bag" 2>"$work/convert.log" >/dev/null
+  echo "bench-slam: $short: offline_slam (ours)" >&2
+  taskset -c "$CORE" "$BIN/offline_slam" --input "$work/$short.bag" --output "$work/ours" \
+    --config "$LM_ROOT/config/slam.yaml" > "$work/ours.log" 2> "$work/ours.err"
+  line=$(tail -1 "$work/ours.log")
+  cp "$work/ours/map.png" "$MAPS/$short.png"
+  data_s=$(echo "$line" | sed -nE 's/.* data_s=([0-9.]+).*/\1/p')
+  slam_s=$(echo "$line" | sed -nE 's/.* slam_s=([0-9.]+).*/\1/p')
+  report "$("$BIN/eval_relations" --trajectory "$work/ours/trajectory.txt" --relations "$relations" --name "$short" \
+    --data-seconds "$data_s" --wall-seconds "$slam_s")"
+  echo "bench-slam: $short: MRPT icp-slam" >&2
+  if taskset -c "$CORE" "$LM_ROOT/scripts/mrpt_icp_slam_baseline.sh" "$log" "$work/mrpt" > "$work/mrpt.log" 2>&1; then
+    mrpt_s=$(sed -nE 's/^wall_s=([0-9.]+)$/\1/p' "$work/mrpt.log" | tail -1)
+    report "$("$BIN/eval_relations" --trajectory "$work/mrpt/trajectory.txt" --relations "$relations" --name "$short-mrpt" \
+      --data-seconds "$data_s" --wall-seconds "${mrpt_s:-0}")"
+  else
+    report "dataset=$short-mrpt failed (see $work/mrpt.log)"
+  fi
+done
+
+# The logs without usable relations: maps for a person to look at.
+for input in "$DATASETS"/mit-csail/*.clf.bz2 "$DATASETS"/fr-clinic/*.clf.bz2 "$DATASETS"/mit-killian/*.rawlog \
+             "$DATASETS"/ual-almeria-2d-laser-odometry/*.rawlog "$DATASETS"/coreslam-mines-paristech/*.dat; do
+  [ -f "$input" ] || continue
+  short=$(basename "$input"); short=${short%%.*}
+  echo "bench-slam: map of $short" >&2
+  if taskset -c "$CORE" "$BIN/offline_slam" --input "$input" --output "$MAPS/$short" --config "$LM_ROOT/config/slam.yaml" \
+      > "$MAPS/$short.log" 2>&1; then
+    cp "$MAPS/$short/map.png" "$MAPS/$short.png"
+    report "map dataset=$short png=$MAPS/$short.png $(tail -1 "$MAPS/$short.log" | grep -oE 'scans=[0-9]+ .*loop_closures=[0-9]+|realtime_factor=[0-9.]+' | tr '\n' ' ')"
+  else
+    report "map dataset=$short failed (see $MAPS/$short.log)"
+  fi
+done
+echo "bench-slam: figures in $RESULTS"
