@@ -38,7 +38,7 @@ scan_match_covariance_scale: 1.0   # scales the covariance of sequential scan-ma
 loop_closure: true
 submap_keyframes: 15           # keyframes per loop-closure submap (submaps overlap by half)
 loop_min_keyframe_gap: 30      # a submap must end this many keyframes before the query keyframe
-loop_max_trace: 25.0           # gate: only anchors with tr(Sigma(query, anchor)) below this (seed 000 Eq. 7)
+loop_max_trace: 200.0          # gate: only anchors with tr(Sigma(query, anchor)) below this (seed 000 Eq. 7)
 loop_sigma_multiplier: 3.0     # search window = this many standard deviations of Sigma ...
 loop_min_window_linear: 0.5    # ... but at least (m)
 loop_max_window_linear: 4.0    # ... and at most (m)
@@ -46,14 +46,18 @@ loop_min_window_angular: 0.15  # (rad)
 loop_max_window_angular: 0.6   # (rad)
 loop_max_distance: 8.0         # predicted distance between query and submap anchor (m)
 loop_min_score: 0.55           # branch-and-bound and refined score needed to accept a closure
-loop_max_candidates: 3         # submaps tried per query, nearest first
+loop_max_candidates: 3         # nearest submaps tried per query ...
+loop_most_uncertain_first: true  # ... and as many of those with the largest tr(Sigma) (the loops of earlier passes)
 loop_query_every: 2            # try loop closure at every Nth keyframe
 branch_and_bound_depth: 6      # precomputed levels: the coarsest block is 2^(depth-1) cells
 loop_covariance_scale: 1.0     # scales the covariance of loop-closure edges
+loop_covariance_window_linear: 0.3    # window (± m) of the score spread that gives a closure its covariance (Olson 2009)
+loop_covariance_window_angular: 0.05  # (± rad)
 matcher_cache_size: 40         # branch-and-bound matchers kept in memory
 
 # --- optimization (Ceres, Huber loss on loop closures) ---
 optimizer_huber_scale: 1.0     # in whitened units; 0 disables the robust loss
 optimizer_max_iterations: 100
+loop_outlier_chi2: 25.0        # after optimizing, drop loop closures whose chi^2 (3 dof) exceeds this; 0 keeps all
 optimize_every_loops: 20       # optimize after this many new loop closures
 final_optimization: true       # optimize once more at the end of a run

@@ -39,6 +39,9 @@ struct OptimizerSummary {
 // Optimizes every non-fixed node of `graph` in place. Angles come back normalized.
 OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph);
 
+// eᵀΩe of one edge at the graph's current poses (its Mahalanobis χ², 3 degrees of freedom).
+double EdgeChiSquared(const PoseGraph& graph, const Edge& edge);
+
 // The cost of the graph as it stands, without optimizing (same units as OptimizerSummary).
 double EvaluateCost(CostModel model, const PoseGraph& graph);
 

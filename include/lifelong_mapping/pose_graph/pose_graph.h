@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -55,6 +56,8 @@ class PoseGraph {
   // Indices into edges() of the edges touching `id`.
   const std::vector<size_t>& EdgesOf(NodeId id) const;
   size_t NumLoopClosures() const;
+  // Removes the edges for which `remove(edge)` is true; returns how many. O(E).
+  size_t RemoveEdges(const std::function<bool(const Edge&)>& remove);
   void Clear();
 
  private:

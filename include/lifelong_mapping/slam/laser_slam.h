@@ -34,7 +34,7 @@ struct AddScanResult {
 
 struct LaserSlamStats {
   size_t scans = 0, skipped = 0, keyframes = 0, local_match_failures = 0;
-  size_t loop_queries = 0, loop_matches_tried = 0, loop_closures = 0, optimizations = 0;
+  size_t loop_queries = 0, loop_matches_tried = 0, loop_closures = 0, loop_closures_rejected = 0, optimizations = 0;
   double local_seconds = 0, loop_seconds = 0, optimize_seconds = 0;
 };
 

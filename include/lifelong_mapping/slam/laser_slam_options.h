@@ -46,7 +46,7 @@ struct LaserSlamOptions {
   bool loop_closure = true;
   int submap_keyframes = 15;             // keyframes per loop-closure submap
   int loop_min_keyframe_gap = 30;        // a submap must end this many keyframes before the query
-  double loop_max_trace = 25.0;          // gate: tr(Σ) of the relative covariance (m² + rad²)
+  double loop_max_trace = 200.0;         // gate: tr(Σ) of the relative covariance (m² + rad²)
   double loop_sigma_multiplier = 3.0;    // window = multiplier · σ, clamped below
   double loop_min_window_linear = 0.5;   // m
   double loop_max_window_linear = 4.0;   // m
@@ -54,13 +54,17 @@ struct LaserSlamOptions {
   double loop_max_window_angular = 0.6;  // rad
   double loop_max_distance = 8.0;        // m between query and submap anchor (predicted)
   double loop_min_score = 0.55;          // branch-and-bound and refined score to accept
-  int loop_max_candidates = 3;           // submaps tried per query keyframe
+  int loop_max_candidates = 3;           // nearest submaps tried per query keyframe
+  bool loop_most_uncertain_first = true; // and as many of those with the largest tr Σ
   int loop_query_every = 2;              // try loop closure every Nth keyframe
   int branch_and_bound_depth = 6;
   double loop_covariance_scale = 1.0;
+  double loop_covariance_window_linear = 0.3;   // m, window of the score spread giving a closure's covariance
+  double loop_covariance_window_angular = 0.05; // rad
   int matcher_cache_size = 40;           // branch-and-bound matchers kept in memory
 
   pose_graph::OptimizerOptions optimizer;
+  double loop_outlier_chi2 = 25.0;       // after optimizing, drop loop closures with eᵀΩe above this (0: keep all)
   int optimize_every_loops = 20;         // optimize after this many new loop closures
   bool final_optimization = true;
 };

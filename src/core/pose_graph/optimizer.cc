@@ -88,6 +88,13 @@ OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph) {
   return summary;
 }
 
+double EdgeChiSquared(const PoseGraph& graph, const Edge& edge) {
+  const geometry::Pose2 predicted = geometry::Between(graph.node(edge.from).pose, graph.node(edge.to).pose);
+  const Eigen::Vector3d e(predicted.x - edge.measurement.x, predicted.y - edge.measurement.y,
+                          geometry::NormalizeAngle(predicted.theta - edge.measurement.theta));
+  return e.dot(edge.information * e);
+}
+
 double EvaluateCost(CostModel model, const PoseGraph& graph) {
   if (graph.edges().empty()) return 0.0;
   Problem p;

@@ -73,6 +73,23 @@ size_t PoseGraph::NumLoopClosures() const {
   return count;
 }
 
+size_t PoseGraph::RemoveEdges(const std::function<bool(const Edge&)>& remove) {
+  std::vector<Edge> kept;
+  kept.reserve(edges_.size());
+  for (const Edge& e : edges_) {
+    if (!remove(e)) kept.push_back(e);
+  }
+  const size_t removed = edges_.size() - kept.size();
+  if (removed == 0) return 0;
+  edges_ = std::move(kept);
+  for (auto& [id, list] : adjacency_) list.clear();
+  for (size_t i = 0; i < edges_.size(); ++i) {
+    adjacency_[edges_[i].from].push_back(i);
+    adjacency_[edges_[i].to].push_back(i);
+  }
+  return removed;
+}
+
 void PoseGraph::Clear() {
   nodes_.clear();
   edges_.clear();

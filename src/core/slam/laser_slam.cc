@@ -216,6 +216,7 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
   const Pose2& query_pose = graph_.node(query).pose;
   struct Candidate {
     double distance;
+    double trace;  // tr Σ(query, anchor)
     size_t submap;
   };
   std::vector<Candidate> candidates;
@@ -225,11 +226,22 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
     if (!reachable.count(submap.anchor)) continue;  // outside the uncertainty gate
     const double distance = geometry::Between(graph_.node(submap.anchor).pose, query_pose).translation().norm();
     if (distance > options_.loop_max_distance) continue;
-    candidates.push_back({distance, i});
+    candidates.push_back({distance, reachable.at(submap.anchor).trace, i});
   }
-  std::sort(candidates.begin(), candidates.end(),
-            [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
-  if (static_cast<int>(candidates.size()) > options_.loop_max_candidates) candidates.resize(options_.loop_max_candidates);
+  // The nearest submaps (mostly those just behind us on this pass, which keep the pass straight)
+  // and, when enabled, as many of the most uncertain ones (a closure to a submap we are unsure of
+  // corrects the most: the loops of an earlier pass).
+  std::vector<Candidate> chosen = candidates;
+  std::sort(chosen.begin(), chosen.end(), [](const Candidate& a, const Candidate& b) { return a.distance < b.distance; });
+  if (static_cast<int>(chosen.size()) > options_.loop_max_candidates) chosen.resize(options_.loop_max_candidates);
+  if (options_.loop_most_uncertain_first) {
+    std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.trace > b.trace; });
+    for (const Candidate& c : candidates) {
+      if (static_cast<int>(chosen.size()) >= 2 * options_.loop_max_candidates) break;
+      if (std::none_of(chosen.begin(), chosen.end(), [&](const Candidate& o) { return o.submap == c.submap; })) chosen.push_back(c);
+    }
+  }
+  candidates = std::move(chosen);
   const std::vector<Eigen::Vector2d>& points = keyframes_.at(query).points;
   int found = 0;
   for (const Candidate& candidate : candidates) {
@@ -250,12 +262,18 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
     if (!coarse.success) continue;
     const scan_matching::ScanMatchResult fine = scan_matching::CeresRefine(*submap.field, points, coarse.pose, options_.ceres);
     if (!fine.success || fine.score < options_.loop_min_score) continue;
+    // The covariance of a closure from the score distribution around it (Olson 2009, Eq. 14-16):
+    // along a corridor the scores stay flat, so such a closure constrains only across it.
+    const scan_matching::ScanMatchResult spread = scan_matching::CorrelativeMatch(
+        *submap.field, points, fine.pose, {options_.loop_covariance_window_linear, options_.loop_covariance_window_angular});
+    const Eigen::Matrix3d covariance = spread.success ? Eigen::Matrix3d(spread.covariance + fine.covariance) : fine.covariance;
     Edge edge;
     edge.from = submap.anchor;
     edge.to = query;
     edge.measurement = fine.pose;
-    edge.information = SymmetricInverse(options_.loop_covariance_scale * fine.covariance);
+    edge.information = SymmetricInverse(options_.loop_covariance_scale * covariance);
     edge.type = EdgeType::kLoopClosure;
+    if (Eigen::LLT<Eigen::Matrix3d>(edge.information).info() != Eigen::Success || !edge.information.allFinite()) continue;
     graph_.AddEdge(edge);
     ++found;
     ++stats_.loop_closures;
@@ -267,6 +285,16 @@ void LaserSlam::Optimize() {
   if (graph_.edges().empty()) return;
   const auto start = std::chrono::steady_clock::now();
   pose_graph::Optimize(options_.optimizer, &graph_);
+  // Loop closures the optimum cannot agree with are wrong matches: drop them, solve again.
+  if (options_.loop_outlier_chi2 > 0.0) {
+    const size_t removed = graph_.RemoveEdges([this](const Edge& e) {
+      return e.type == EdgeType::kLoopClosure && pose_graph::EdgeChiSquared(graph_, e) > options_.loop_outlier_chi2;
+    });
+    if (removed > 0) {
+      stats_.loop_closures_rejected += removed;
+      pose_graph::Optimize(options_.optimizer, &graph_);
+    }
+  }
   stats_.optimize_seconds += SecondsSince(start);
   ++stats_.optimizations;
   loops_since_optimization_ = 0;
