@@ -109,6 +109,24 @@ TEST(Optimizer, RobustLossLimitsAWrongLoopClosure) {
   EXPECT_LT(robust_shift, plain_shift / 2);  // Huber pulls much less
 }
 
+TEST(PoseGraph, RemoveEdgesKeepsTheAdjacencyConsistent) {
+  PoseGraph g;
+  for (int i = 0; i < 4; ++i) AddNodeAt(&g, i, Pose2(i, 0, 0));
+  for (int i = 0; i + 1 < 4; ++i) g.AddEdge(MakeEdge(i, i + 1, Pose2(1, 0, 0), {0.1, 0.1, 0.1}));
+  g.AddEdge(MakeEdge(0, 3, Pose2(3.5, 0, 0), {0.1, 0.1, 0.1}, EdgeType::kLoopClosure));
+  // χ² of the loop edge at the current poses: (0.5 / 0.1)² = 25.
+  EXPECT_NEAR(EdgeChiSquared(g, g.edges().back()), 25.0, 1e-9);
+  EXPECT_NEAR(EdgeChiSquared(g, g.edges().front()), 0.0, 1e-12);
+  EXPECT_EQ(g.RemoveEdges([](const Edge& e) { return e.type == EdgeType::kLoopClosure; }), 1u);
+  EXPECT_EQ(g.NumLoopClosures(), 0u);
+  EXPECT_EQ(g.EdgesOf(0).size(), 1u);
+  EXPECT_EQ(g.EdgesOf(3).size(), 1u);
+  for (NodeId id = 0; id < 4; ++id) {
+    for (size_t k : g.EdgesOf(id)) EXPECT_TRUE(g.edges()[k].from == id || g.edges()[k].to == id);
+  }
+  EXPECT_EQ(g.RemoveEdges([](const Edge&) { return false; }), 0u);
+}
+
 // A chain 0 → 1 → ... → n with random relative poses (exact measurements).
 PoseGraph RandomChain(int n, std::mt19937* rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
