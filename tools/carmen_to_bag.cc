@@ -5,13 +5,6 @@
 // are written in FILE order with record times that never go back (docs/data_tools.md).
 //
 //   carmen_to_bag INPUT(.clf|.clf.bz2|.log) OUTPUT.bag [--max-scans N] [--lz4] [--strict]
-#include <rosbag/bag.h>
-#include <ros/message_traits.h>
-#include <sensor_msgs/LaserScan.h>
-#include <nav_msgs/Odometry.h>
-#include <tf2_msgs/TFMessage.h>
-
-#include <boost/make_shared.hpp>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,7 +13,7 @@
 #include <vector>
 
 #include "lifelong_mapping/io/carmen_log.h"
-#include "lifelong_mapping/ros/conversions.h"
+#include "lifelong_mapping/ros/scan_bag_writer.h"
 
 namespace lifelong_mapping {
 namespace {
@@ -31,137 +24,9 @@ constexpr char kUsage[] =
     "  with the log's original stamps. --max-scans N stops after N scans; --lz4 compresses the bag;\n"
     "  --strict fails on the first malformed line instead of skipping it.\n";
 
-struct Options {
-  std::string input;
-  std::string output;
-  size_t max_scans = 0;
-  bool lz4 = false;
-  bool strict = false;
-};
-
-// Returns false (after printing why) on a usage error.
-bool ParseArgs(int argc, char** argv, Options* options) {
-  std::vector<std::string> positional;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "-h" || arg == "--help") {
-      std::fputs(kUsage, stdout);
-      std::exit(0);
-    } else if (arg == "--max-scans") {
-      if (i + 1 >= argc) return false;
-      char* end = nullptr;
-      const long long n = std::strtoll(argv[++i], &end, 10);
-      if (*end != '\0' || n < 0) {
-        std::fprintf(stderr, "carmen_to_bag: --max-scans needs a non-negative integer, got '%s'\n", argv[i]);
-        return false;
-      }
-      options->max_scans = static_cast<size_t>(n);
-    } else if (arg == "--lz4") {
-      options->lz4 = true;
-    } else if (arg == "--strict") {
-      options->strict = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      std::fprintf(stderr, "carmen_to_bag: unknown option '%s'\n", arg.c_str());
-      return false;
-    } else {
-      positional.push_back(arg);
-    }
-  }
-  if (positional.size() != 2) return false;
-  options->input = positional[0];
-  options->output = positional[1];
-  return true;
-}
-
-// A connection header that makes `rosbag play` re-publish the topic latched (as tf_static is live).
-template <class M>
-boost::shared_ptr<ros::M_string> LatchedConnectionHeader(const std::string& topic) {
-  auto header = boost::make_shared<ros::M_string>();
-  (*header)["topic"] = topic;
-  (*header)["type"] = ros::message_traits::datatype<M>();
-  (*header)["md5sum"] = ros::message_traits::md5sum<M>();
-  (*header)["message_definition"] = ros::message_traits::definition<M>();
-  (*header)["callerid"] = "/carmen_to_bag";
-  (*header)["latching"] = "1";
-  return header;
-}
-
-geometry_msgs::TransformStamped MakeTransform(double stamp, const std::string& parent, const std::string& child,
-                                              const geometry::Pose2& pose) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = ros_conversions::ToRosTime(stamp);
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform = ros_conversions::ToTransform(pose);
-  return t;
-}
-
-// Writes the scans in the given order. Record times never go backwards (max(stamp, previous + 1 us),
-// per message), so playback order equals this order even where the log's stamps step back.
-int WriteBag(const std::vector<sensor::LaserScan>& scans, const Options& options, size_t* skipped_scans) {
-  rosbag::Bag bag;
-  bag.open(options.output, rosbag::bagmode::Write);
-  bag.setCompression(options.lz4 ? rosbag::compression::LZ4 : rosbag::compression::Uncompressed);
-  ros::Time last_record(0, 0);
-  const ros::Duration tick(0, 1000);
-  auto record_time = [&](double stamp) {
-    ros::Time t = ros_conversions::ToRosTime(stamp);
-    if (!last_record.isZero() && t <= last_record) t = last_record + tick;
-    last_record = t;
-    return t;
-  };
-  bool wrote_static = false;
-  size_t written = 0, next_report = 1;
-  size_t backwards = 0, sensor_pose_changes = 0;
-  double previous_stamp = -1.0;
-  geometry::Pose2 static_pose;
-  for (size_t i = 0; i < scans.size(); ++i) {
-    const sensor::LaserScan& scan = scans[i];
-    const std::string why = sensor::ValidateScan(scan);
-    if (!why.empty()) {
-      ++*skipped_scans;
-      if (*skipped_scans <= 5) std::fprintf(stderr, "skipping scan %zu (stamp %.6f): %s\n", i, scan.stamp, why.c_str());
-      continue;
-    }
-    if (previous_stamp >= 0.0 && scan.stamp < previous_stamp) ++backwards;
-    previous_stamp = scan.stamp;
-    if (!wrote_static) {
-      static_pose = scan.sensor_pose;
-      tf2_msgs::TFMessage tf_static;
-      tf_static.transforms.push_back(MakeTransform(scan.stamp, "base_link", "laser", scan.sensor_pose));
-      bag.write("/tf_static", record_time(scan.stamp), tf_static, LatchedConnectionHeader<tf2_msgs::TFMessage>("/tf_static"));
-      wrote_static = true;
-    } else if ((scan.sensor_pose.translation() - static_pose.translation()).norm() > 1e-3 ||
-               std::abs(geometry::NormalizeAngle(scan.sensor_pose.theta - static_pose.theta)) > 1e-3) {
-      ++sensor_pose_changes;
-    }
-    tf2_msgs::TFMessage tf;
-    tf.transforms.push_back(MakeTransform(scan.stamp, "odom", "base_link", scan.odometry));
-    bag.write("/tf", record_time(scan.stamp), tf);
-    bag.write("/odom", record_time(scan.stamp),
-              ros_conversions::ToOdometryMsg(scan.stamp, scan.odometry, 0.0, 0.0, "odom", "base_link"));
-    bag.write("/scan", record_time(scan.stamp), ros_conversions::ToLaserScanMsg(scan, "laser"));
-    ++written;
-    if (scans.size() >= 1000 && (i + 1) * 10 >= next_report * scans.size()) {
-      std::fprintf(stderr, "  %3zu%%  %zu / %zu scans\n", (i + 1) * 100 / scans.size(), i + 1, scans.size());
-      while ((i + 1) * 10 >= next_report * scans.size()) ++next_report;
-    }
-  }
-  bag.close();
-  if (backwards > 0) {
-    std::fprintf(stderr, "note: %zu scans have a stamp before the previous scan's; kept in file order "
-                         "(record time = max(stamp, previous record time + 1 us))\n", backwards);
-  }
-  if (sensor_pose_changes > 0) {
-    std::fprintf(stderr, "warning: %zu scans have a laser pose differing from the first scan's by more than "
-                         "1 mm / 1 mrad; /tf_static holds the first one\n", sensor_pose_changes);
-  }
-  return static_cast<int>(written);
-}
-
 int Main(int argc, char** argv) {
-  Options options;
-  if (!ParseArgs(argc, argv, &options)) {
+  ros_conversions::ConverterArgs options;
+  if (!ros_conversions::ParseConverterArgs(argc, argv, "carmen_to_bag", kUsage, true, &options)) {
     std::fputs(kUsage, stderr);
     return 1;
   }
@@ -187,7 +52,7 @@ int Main(int argc, char** argv) {
   size_t skipped = 0;
   int written = 0;
   try {
-    written = WriteBag(data.scans, options, &skipped);
+    written = ros_conversions::WriteScanBag(data.scans, options, "carmen_to_bag", &skipped);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "carmen_to_bag: cannot write '%s': %s\n", options.output.c_str(), e.what());
     return 2;
