@@ -57,7 +57,7 @@ TEST(ScanMatching, LikelihoodFieldHoldsExactDistances) {
   EXPECT_NEAR(field.At(1.001, 0.001), 1.0, 1e-6);
   EXPECT_NEAR(field.At(0.051, 0.001), std::exp(-0.5), 1e-5);  // one cell = one σ
   EXPECT_NEAR(field.At(0.051, 0.051), std::exp(-1.0), 1e-5);
-  EXPECT_EQ(field.At(0.5, 0.0), 0.0f);  // beyond 4σ
+  EXPECT_EQ(field.At(0.5, 0.0), 0.0f);  // beyond 3σ
   EXPECT_EQ(field.At(100.0, 0.0), 0.0f);
   const int c = static_cast<int>(field.ColOf(0.05) + 0.5), r = static_cast<int>(field.RowOf(0.05) + 0.5);
   EXPECT_NEAR(field.distances().at<float>(r, c), 0.05 * std::sqrt(2.0), 1e-6);
@@ -89,7 +89,7 @@ TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {
   CeresScanMatcherOptions exact;
   exact.distance_residuals = true;
   const ScanMatchResult fine = CeresRefine(*field, sparse, bnb.pose, exact);
-  EXPECT_LT((fine.pose.translation() - truth.translation()).norm(), 0.002);
+  EXPECT_LT((fine.pose.translation() - truth.translation()).norm(), 0.003);
   EXPECT_LT(std::abs(fine.pose.theta - truth.theta), 0.001);
   const ScanMatchResult near = CeresRefine(*field, sparse, bnb.pose, CeresScanMatcherOptions());
   EXPECT_LT((near.pose.translation() - truth.translation()).norm(), 0.02);

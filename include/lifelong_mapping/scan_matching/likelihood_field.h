@@ -1,6 +1,6 @@
 // A likelihood field (Thrun et al., Probabilistic Robotics Sec. 6.4) over a set of scan points:
 // each cell holds exp(-d²/2σ²) with d the exact distance from the cell centre to the nearest point
-// (zero beyond 4σ). Exact distances, not distances between rasterized cells, so that a wall's
+// (zero beyond 3σ). Exact distances, not distances between rasterized cells, so that a wall's
 // points are not pulled to cell centres: the matchers reach sub-cell accuracy. It is what the
 // correlative, branch-and-bound and Ceres scan matchers score a scan against.
 #ifndef LIFELONG_MAPPING_SCAN_MATCHING_LIKELIHOOD_FIELD_H_
@@ -24,7 +24,7 @@ class LikelihoodField {
   int width() const { return values_.cols; }
   int height() const { return values_.rows; }
   const cv::Mat& values() const { return values_; }  // CV_32F, row = y index, col = x index
-  // Distance from each cell centre to the nearest point, truncated at max_distance() (4σ): the
+  // Distance from each cell centre to the nearest point, truncated at max_distance() (3σ): the
   // Ceres matcher's residual, quadratic near the optimum where the likelihood is flat.
   const cv::Mat& distances() const { return distances_; }
   double max_distance() const { return max_distance_; }

@@ -22,6 +22,7 @@ struct ScanMatchResult {
 struct SearchWindow {
   double linear = 0.3;
   double angular = 0.2;
+  double angular_step = 0.0;  // rad; 0: AngularStep(resolution, farthest point)
 };
 
 // Angular step that moves the farthest point by about one cell (Olson 2009, Sec. III-B).

@@ -33,7 +33,7 @@ struct AddScanResult {
 };
 
 struct LaserSlamStats {
-  size_t scans = 0, skipped = 0, keyframes = 0, local_match_failures = 0;
+  size_t scans = 0, skipped = 0, keyframes = 0, local_match_failures = 0, matches_skipped = 0;
   size_t loop_queries = 0, loop_matches_tried = 0, loop_closures = 0, loop_closures_rejected = 0, optimizations = 0;
   double local_seconds = 0, loop_seconds = 0, optimize_seconds = 0;
 };
@@ -95,6 +95,7 @@ class LaserSlam {
   bool initialized_ = false;
   double last_stamp_ = 0.0;
   geometry::Pose2 last_odometry_;
+  geometry::Pose2 last_matched_odometry_;  // odometry of the last scan that was matched
   geometry::Pose2 current_pose_;
   pose_graph::NodeId last_keyframe_ = -1;
   pose_graph::NodeId next_id_ = 0;

@@ -30,6 +30,8 @@ struct LaserSlamOptions {
   double local_window_angular = 0.1; // rad
   double local_good_score = 0.55;    // Ceres-only result accepted above this, else correlative first
   double local_min_score = 0.25;     // below: the match is refused and odometry is used
+  double match_min_linear = 0.0;     // m: scans that moved less since the last matched one are not matched (0: match all)
+  double match_min_angular = 0.0;    // rad
   scan_matching::CeresScanMatcherOptions ceres;
 
   // Odometry motion model: σ_trans = a·d + b·|Δθ|, σ_rot = c·|Δθ| + e·d (plus floors).

@@ -13,32 +13,46 @@ namespace {
 using Grid = ceres::Grid2D<float, 1>;
 using Interpolator = ceres::BiCubicInterpolator<Grid>;
 
-// r = w d(R(θ) p + t) for one scan point p, d the truncated distance to the field's points.
-class PointCost {
+// All points in one residual block with analytic Jacobians from the interpolator's gradient
+// (one block instead of one autodiff block per point: several times faster). Residual i is
+// w · d(R(θ) p_i + t) with distance residuals, else w · (1 − L(R(θ) p_i + t)).
+class ScanPointsCost : public ceres::CostFunction {
  public:
-  PointCost(const Interpolator& interpolator, const LikelihoodField& field, const Eigen::Vector2d& p, double weight,
-            bool distance)
-      : interpolator_(interpolator), field_(field), p_(p), weight_(weight), distance_(distance) {}
-  template <typename T>
-  bool operator()(const T* pose, T* residual) const {
-    using std::cos;
-    using std::sin;
-    const T x = cos(pose[2]) * T(p_.x()) - sin(pose[2]) * T(p_.y()) + pose[0];
-    const T y = sin(pose[2]) * T(p_.x()) + cos(pose[2]) * T(p_.y()) + pose[1];
-    const T col = (x - T(field_.origin().x())) / T(field_.resolution()) - T(0.5);
-    const T row = (y - T(field_.origin().y())) / T(field_.resolution()) - T(0.5);
-    T value;
-    interpolator_.Evaluate(row, col, &value);
-    residual[0] = T(weight_) * (distance_ ? value : T(1.0) - value);
+  ScanPointsCost(const Interpolator& interpolator, const LikelihoodField& field,
+                 const std::vector<Eigen::Vector2d>& points, double weight, bool distance)
+      : interpolator_(interpolator), field_(field), points_(points), weight_(weight), sign_(distance ? 1.0 : -1.0),
+        offset_(distance ? 0.0 : 1.0) {
+    set_num_residuals(static_cast<int>(points.size()));
+    mutable_parameter_block_sizes()->push_back(3);
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const double* pose = parameters[0];
+    const double c = std::cos(pose[2]), s = std::sin(pose[2]);
+    const double inv_res = 1.0 / field_.resolution();
+    for (size_t i = 0; i < points_.size(); ++i) {
+      const Eigen::Vector2d& p = points_[i];
+      const double x = c * p.x() - s * p.y() + pose[0];
+      const double y = s * p.x() + c * p.y() + pose[1];
+      double value, d_row, d_col;
+      interpolator_.Evaluate(field_.RowOf(y), field_.ColOf(x), &value, &d_row, &d_col);
+      residuals[i] = weight_ * (offset_ + sign_ * value);
+      if (jacobians != nullptr && jacobians[0] != nullptr) {
+        const double g = weight_ * sign_ * inv_res;
+        double* row = jacobians[0] + 3 * i;
+        row[0] = g * d_col;
+        row[1] = g * d_row;
+        row[2] = g * (d_col * (-s * p.x() - c * p.y()) + d_row * (c * p.x() - s * p.y()));
+      }
+    }
     return true;
   }
 
  private:
   const Interpolator& interpolator_;
   const LikelihoodField& field_;
-  Eigen::Vector2d p_;
-  double weight_;
-  bool distance_;
+  const std::vector<Eigen::Vector2d>& points_;
+  double weight_, sign_, offset_;
 };
 
 class PriorCost {
@@ -72,16 +86,11 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
   ceres::Problem::Options problem_options;
   problem_options.cost_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(problem_options);
-  // Distances in units of σ (the truncation is 4σ), or 1 − L, averaged over the points.
-  const double weight = (options.distance_residuals ? 4.0 / field.max_distance() : 1.0) /
+  // Distances in units of σ (the truncation is 3σ), or 1 − L, averaged over the points.
+  const double weight = (options.distance_residuals ? 3.0 / field.max_distance() : 1.0) /
                         std::sqrt(static_cast<double>(points.size()));
-  std::vector<ceres::ResidualBlockId> point_blocks;
-  point_blocks.reserve(points.size());
-  for (const auto& p : points) {
-    point_blocks.push_back(problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PointCost, 1, 3>(new PointCost(interpolator, field, p, weight, options.distance_residuals)), nullptr,
-        pose));
-  }
+  std::vector<ceres::ResidualBlockId> point_blocks = {problem.AddResidualBlock(
+      new ScanPointsCost(interpolator, field, points, weight, options.distance_residuals), nullptr, pose)};
   problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(
                                new PriorCost(initial, options.translation_weight, options.rotation_weight)),
                            nullptr, pose);

@@ -12,7 +12,7 @@ ScanMatchResult CorrelativeMatch(const LikelihoodField& field, const std::vector
   double max_range = 0.0;
   for (const auto& p : points) max_range = std::max(max_range, p.norm());
   const double res = field.resolution();
-  const double step = AngularStep(res, max_range);
+  const double step = window.angular_step > 0.0 ? window.angular_step : AngularStep(res, max_range);
   const int n_angles = static_cast<int>(std::ceil(window.angular / step));
   const int n_lin = static_cast<int>(std::ceil(window.linear / res));
   const double n_points = static_cast<double>(points.size());

@@ -19,12 +19,13 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   origin_ = lo - Eigen::Vector2d(margin, margin);
   const int cols = static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin) / resolution)) + 1;
   const int rows = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin) / resolution)) + 1;
-  // Every cell within 4σ of a point holds exp(−d²/2σ²) of its exact distance d to the nearest
-  // point (cell centre to the true point position, so there is no quantization bias). O(points · (8σ/res)²).
+  // Every cell within 3σ of a point holds exp(−d²/2σ²) of its exact distance d to the nearest
+  // point (cell centre to the true point position, so there is no quantization bias); beyond 3σ
+  // (likelihood < 0.012) cells stay 0. O(points · (6σ/res)²).
   values_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
-  max_distance_ = 4.0 * sigma;
+  max_distance_ = 3.0 * sigma;
   distances_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(static_cast<float>(max_distance_)));
-  const int radius = static_cast<int>(std::ceil(4.0 * sigma / resolution));
+  const int radius = static_cast<int>(std::ceil(3.0 * sigma / resolution));
   const double inv_two_sigma_sq = 1.0 / (2.0 * sigma * sigma);
   for (const auto& p : points) {
     const double pc = (p.x() - origin_.x()) / resolution - 0.5;  // continuous cell coordinates
@@ -37,7 +38,7 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
       for (int c = std::max(0, c0 - radius); c <= std::min(cols - 1, c0 + radius); ++c) {
         const double dx = (c - pc) * resolution;
         const double d2 = dx * dx + dy * dy;
-        const float v = static_cast<float>(std::exp(-d2 * inv_two_sigma_sq));
+        const float v = std::exp(static_cast<float>(-d2 * inv_two_sigma_sq));
         if (v > row[c]) {
           row[c] = v;
           distance_row[c] = static_cast<float>(std::min(std::sqrt(d2), max_distance_));

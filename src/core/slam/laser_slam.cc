@@ -78,8 +78,16 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
   if (initialized_) {
     const Pose2 predicted = geometry::Compose(current_pose_, geometry::Between(last_odometry_, scan.odometry));
     pose = predicted;
+    // Scans that barely moved since the last matched one (the Intel log has thousands 20 ms
+    // apart) take the odometry prediction: over a few centimetres odometry is as good as a match.
+    const Pose2 since_matched = geometry::Between(last_matched_odometry_, scan.odometry);
+    const bool barely_moved = since_matched.translation().norm() < options_.match_min_linear &&
+                              std::abs(since_matched.theta) < options_.match_min_angular;
     if (local_field_dirty_) RebuildLocalField();
-    if (!local_field_.empty()) {
+    if (barely_moved) {
+      result.matched = true;
+      ++stats_.matches_skipped;
+    } else if (!local_field_.empty()) {
       scan_matching::ScanMatchResult best = scan_matching::CeresRefine(local_field_, points, predicted, options_.ceres);
       if (best.score < options_.local_good_score) {
         const scan_matching::ScanMatchResult coarse = scan_matching::CorrelativeMatch(
@@ -91,15 +99,14 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
       if (best.success && best.score >= options_.local_min_score) {
         pose = best.pose;
         result.matched = true;
-        // Remember the match covariance for the next keyframe edge.
-        if (last_keyframe_ >= 0) {
-          result.pose = pose;
-        }
-        local_match_covariance_ = best.covariance;
+        local_match_covariance_ = best.covariance;  // for the next keyframe's edge
+        last_matched_odometry_ = scan.odometry;
       } else {
         ++stats_.local_match_failures;
       }
     }
+  } else {
+    last_matched_odometry_ = scan.odometry;
   }
   stats_.local_seconds += SecondsSince(start);
 
@@ -265,7 +272,9 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
     // The covariance of a closure from the score distribution around it (Olson 2009, Eq. 14-16):
     // along a corridor the scores stay flat, so such a closure constrains only across it.
     const scan_matching::ScanMatchResult spread = scan_matching::CorrelativeMatch(
-        *submap.field, points, fine.pose, {options_.loop_covariance_window_linear, options_.loop_covariance_window_angular});
+        *submap.field, points, fine.pose,
+        {options_.loop_covariance_window_linear, options_.loop_covariance_window_angular,
+         options_.loop_covariance_window_angular / 4.0});
     const Eigen::Matrix3d covariance = spread.success ? Eigen::Matrix3d(spread.covariance + fine.covariance) : fine.covariance;
     Edge edge;
     edge.from = submap.anchor;

@@ -46,6 +46,8 @@ const std::map<std::string, Accessor>& Table() {
       {"local_window_angular", Field(&LaserSlamOptions::local_window_angular)},
       {"local_good_score", Field(&LaserSlamOptions::local_good_score)},
       {"local_min_score", Field(&LaserSlamOptions::local_min_score)},
+      {"match_min_linear", Field(&LaserSlamOptions::match_min_linear)},
+      {"match_min_angular", Field(&LaserSlamOptions::match_min_angular)},
       {"ceres_translation_weight", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::translation_weight)},
       {"ceres_rotation_weight", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::rotation_weight)},
       {"ceres_distance_residuals", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::distance_residuals)},
