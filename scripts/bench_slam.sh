@@ -3,7 +3,8 @@
 # ../shared/datasets) holding a raw CARMEN log (*.clf, *.clf.bz2) and a *.relations file, scored
 # with the Kümmerle et al. 2009 relations metric, and MRPT's icp-slam on the same log in the same
 # run. Both are pinned to one core. The other real logs (no usable relations) are mapped too and
-# their maps saved as PNG for a person to look at. Output: out/bench-slam/.
+# their maps saved as PNG for a person to look at (out/bench-slam/maps/NAME.png, at most 1600 px;
+# the full-resolution PGM/PNG next to each run's trajectory). Output: out/bench-slam/.
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 lm_source_ws
@@ -37,7 +38,7 @@ for dir in "$DATASETS"/*/; do
   taskset -c "$CORE" "$BIN/offline_slam" --input "$work/$short.bag" --output "$work/ours" \
     --config "$LM_ROOT/config/slam.yaml" > "$work/ours.log" 2> "$work/ours.err"
   line=$(tail -1 "$work/ours.log")
-  cp "$work/ours/map.png" "$MAPS/$short.png"
+  cp "$work/ours/map_preview.png" "$MAPS/$short.png"
   data_s=$(echo "$line" | sed -nE 's/.* data_s=([0-9.]+).*/\1/p')
   slam_s=$(echo "$line" | sed -nE 's/.* slam_s=([0-9.]+).*/\1/p')
   report "$("$BIN/eval_relations" --trajectory "$work/ours/trajectory.txt" --relations "$relations" --name "$short" \
@@ -60,7 +61,7 @@ for input in "$DATASETS"/mit-csail/*.clf.bz2 "$DATASETS"/fr-clinic/*.clf.bz2 "$D
   echo "bench-slam: map of $short" >&2
   if taskset -c "$CORE" "$BIN/offline_slam" --input "$input" --output "$MAPS/$short" --config "$LM_ROOT/config/slam.yaml" \
       > "$MAPS/$short.log" 2>&1; then
-    cp "$MAPS/$short/map.png" "$MAPS/$short.png"
+    cp "$MAPS/$short/map_preview.png" "$MAPS/$short.png"
     report "map dataset=$short png=$MAPS/$short.png $(tail -1 "$MAPS/$short.log" | grep -oE 'scans=[0-9]+ .*loop_closures=[0-9]+|realtime_factor=[0-9.]+' | tr '\n' ' ')"
   else
     report "map dataset=$short failed (see $MAPS/$short.log)"

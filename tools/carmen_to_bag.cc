@@ -45,29 +45,8 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "warning: %s\n", data.warnings[i].c_str());
   }
   if (data.warnings.size() > 10) std::fprintf(stderr, "... and %zu more warnings\n", data.warnings.size() - 10);
-  if (data.scans.empty()) {
-    std::fprintf(stderr, "carmen_to_bag: '%s' holds no FLASER/ROBOTLASER1 scans\n", options.input.c_str());
-    return 2;
-  }
-  size_t skipped = 0;
-  int written = 0;
-  try {
-    written = ros_conversions::WriteScanBag(data.scans, options, "carmen_to_bag", &skipped);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "carmen_to_bag: cannot write '%s': %s\n", options.output.c_str(), e.what());
-    return 2;
-  }
-  double first = data.scans.front().stamp, last = first;
-  for (const auto& s : data.scans) {
-    first = std::min(first, s.stamp);
-    last = std::max(last, s.stamp);
-  }
-  std::fprintf(stderr,
-               "wrote %s: %d scans, %d odometry messages, %d tf, 1 tf_static; %.1f s of log (%.6f .. %.6f); "
-               "skipped %zu malformed lines and %zu invalid scans; %zu ODOM lines in the log\n",
-               options.output.c_str(), written, written, written, last - first, first, last,
-               data.skipped_lines, skipped, data.odometry.size());
-  return 0;
+  return ros_conversions::WriteScanBagAndReport(data.scans, options, "carmen_to_bag", "FLASER/ROBOTLASER1 scans",
+                                                std::to_string(data.skipped_lines) + " malformed lines skipped, " + std::to_string(data.odometry.size()) + " ODOM lines in the log");
 }
 
 }  // namespace

@@ -175,6 +175,8 @@ int main(int argc, char** argv) {
       ray.max_range = options.max_range;
       const lm::grid::OccupancyGrid grid = lm::grid::BuildGrid(keyframe_scans, map_resolution, ray);
       map_files = lm::grid::WriteMapFiles(output + "/map", grid, ray);
+      lm::grid::WriteMapPreview(output + "/map_preview.png", grid, ray, 1600);
+      map_files.push_back(output + "/map_preview.png");
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const auto& st = slam.stats();

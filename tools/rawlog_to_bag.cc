@@ -37,29 +37,8 @@ int Main(int argc, char** argv) {
     return 2;
   }
   for (const std::string& w : data.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  if (data.scans.empty()) {
-    std::fprintf(stderr, "rawlog_to_bag: '%s' holds no 2D laser scans\n", options.input.c_str());
-    return 2;
-  }
-  size_t skipped = 0;
-  int written = 0;
-  try {
-    written = ros_conversions::WriteScanBag(data.scans, options, "rawlog_to_bag", &skipped);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "rawlog_to_bag: cannot write '%s': %s\n", options.output.c_str(), e.what());
-    return 2;
-  }
-  double first = data.scans.front().stamp, last = first;
-  for (const auto& s : data.scans) {
-    first = std::min(first, s.stamp);
-    last = std::max(last, s.stamp);
-  }
-  std::fprintf(stderr,
-               "wrote %s: %d scans, %d odometry messages, %d tf, 1 tf_static; %.1f s of log (%.6f .. %.6f); "
-               "skipped %zu invalid scans; %zu odometry readings in the log\n",
-               options.output.c_str(), written, written, written, last - first, first, last, skipped,
-               data.odometry.size());
-  return 0;
+  return ros_conversions::WriteScanBagAndReport(data.scans, options, "rawlog_to_bag", "2D laser scans",
+                                                std::to_string(data.odometry.size()) + " odometry readings in the log");
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include <boost/make_shared.hpp>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -140,6 +141,32 @@ int WriteScanBag(const std::vector<sensor::LaserScan>& scans, const ConverterArg
                          "1 mm / 1 mrad; /tf_static holds the first one\n", sensor_pose_changes);
   }
   return static_cast<int>(written);
+}
+
+int WriteScanBagAndReport(const std::vector<sensor::LaserScan>& scans, const ConverterArgs& options,
+                          const std::string& tool, const std::string& what_scans, const std::string& log_note) {
+  if (scans.empty()) {
+    std::fprintf(stderr, "%s: '%s' holds no %s\n", tool.c_str(), options.input.c_str(), what_scans.c_str());
+    return 2;
+  }
+  size_t skipped = 0;
+  int written = 0;
+  try {
+    written = WriteScanBag(scans, options, tool, &skipped);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: cannot write '%s': %s\n", tool.c_str(), options.output.c_str(), e.what());
+    return 2;
+  }
+  double first = scans.front().stamp, last = first;
+  for (const auto& s : scans) {
+    first = std::min(first, s.stamp);
+    last = std::max(last, s.stamp);
+  }
+  std::fprintf(stderr,
+               "wrote %s: %d scans, %d odometry messages, %d tf, 1 tf_static; %.1f s of log (%.6f .. %.6f); "
+               "skipped %zu invalid scans; %s\n",
+               options.output.c_str(), written, written, written, last - first, first, last, skipped, log_note.c_str());
+  return 0;
 }
 
 }  // namespace ros_conversions

@@ -63,6 +63,10 @@ class OccupancyGrid {
 // Throws std::runtime_error naming the file when it cannot be written.
 std::vector<std::string> WriteMapFiles(const std::string& prefix, const OccupancyGrid& grid, const RayCastOptions& options);
 
+// Writes the map image scaled down (area averaging) so that its longer side is at most `max_side`
+// pixels: large maps (MIT Killian: 9,500 px) stay viewable. Throws like WriteMapFiles.
+void WriteMapPreview(const std::string& png_path, const OccupancyGrid& grid, const RayCastOptions& options, int max_side);
+
 // Builds a grid from scans at given robot poses (bounds from the poses ± max_range).
 OccupancyGrid BuildGrid(const std::vector<std::pair<geometry::Pose2, const sensor::LaserScan*>>& scans,
                         double resolution, const RayCastOptions& options);

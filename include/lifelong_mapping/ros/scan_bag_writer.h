@@ -32,6 +32,12 @@ bool ParseConverterArgs(int argc, char** argv, const char* tool, const char* usa
 int WriteScanBag(const std::vector<sensor::LaserScan>& scans, const ConverterArgs& options, const std::string& tool,
                  size_t* skipped_scans);
 
+// The converters' common tail: refuses an empty log, writes the bag, prints a one-line summary
+// ending with `log_note` (what the log held beyond the scans); returns the exit status (0, or 2
+// when there was nothing to write or the bag could not be written).
+int WriteScanBagAndReport(const std::vector<sensor::LaserScan>& scans, const ConverterArgs& options,
+                          const std::string& tool, const std::string& what_scans, const std::string& log_note);
+
 }  // namespace ros_conversions
 }  // namespace lifelong_mapping
 

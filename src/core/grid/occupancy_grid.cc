@@ -102,6 +102,16 @@ std::vector<std::string> WriteMapFiles(const std::string& prefix, const Occupanc
   return {pgm, yaml, png};
 }
 
+void WriteMapPreview(const std::string& png_path, const OccupancyGrid& grid, const RayCastOptions& options, int max_side) {
+  cv::Mat image = grid.ToImage(options);
+  const int longer = std::max(image.cols, image.rows);
+  if (longer > max_side) {
+    const double scale = static_cast<double>(max_side) / longer;
+    cv::resize(image, image, cv::Size(), scale, scale, cv::INTER_AREA);
+  }
+  if (!cv::imwrite(png_path, image)) throw std::runtime_error("cannot write " + png_path);
+}
+
 OccupancyGrid BuildGrid(const std::vector<std::pair<geometry::Pose2, const sensor::LaserScan*>>& scans,
                         double resolution, const RayCastOptions& options) {
   Eigen::Vector2d lo(1e18, 1e18), hi(-1e18, -1e18);
