@@ -236,21 +236,35 @@ class SlamGraphNode {
     tf_broadcaster_.sendTransform(t);
   }
 
-  // Called with slam_mutex_ held.
-  lm::grid::OccupancyGrid RenderMap() const {
-    std::vector<std::pair<lm::geometry::Pose2, const lm::sensor::LaserScan*>> scans;
+  using KeyframeScans = std::vector<std::pair<lm::geometry::Pose2, const lm::sensor::LaserScan*>>;
+
+  // Called with slam_mutex_ held: the keyframes' current poses and their scans. The scans are
+  // never changed or removed once a keyframe exists, so the pointers stay valid unlocked.
+  KeyframeScans SnapshotKeyframes() const {
+    KeyframeScans scans;
+    scans.reserve(slam_->keyframes().size());
     for (const auto& [id, keyframe] : slam_->keyframes()) scans.emplace_back(slam_->graph().node(id).pose, &keyframe.scan);
+    return scans;
+  }
+
+  // Ray casting every keyframe scan is O(keyframes · beams · range / resolution): done without the
+  // lock so that the SLAM worker never waits for a render.
+  lm::grid::OccupancyGrid RenderMap(const KeyframeScans& scans) const {
     return lm::grid::BuildGrid(scans, map_resolution_, ray_);
   }
 
   void OnMapTimer(const ros::WallTimerEvent&) {
-    std::unique_lock<std::mutex> lock(slam_mutex_);
-    if (slam_->keyframes().size() == rendered_keyframes_ && slam_->stats().optimizations == rendered_optimizations_) return;
-    rendered_keyframes_ = slam_->keyframes().size();
-    rendered_optimizations_ = slam_->stats().optimizations;
-    const lm::grid::OccupancyGrid grid = RenderMap();
-    const ros::Time stamp = last_stamp_;
-    lock.unlock();
+    KeyframeScans scans;
+    ros::Time stamp;
+    {
+      std::lock_guard<std::mutex> lock(slam_mutex_);
+      if (slam_->keyframes().size() == rendered_keyframes_ && slam_->stats().optimizations == rendered_optimizations_) return;
+      rendered_keyframes_ = slam_->keyframes().size();
+      rendered_optimizations_ = slam_->stats().optimizations;
+      scans = SnapshotKeyframes();
+      stamp = last_stamp_;
+    }
+    const lm::grid::OccupancyGrid grid = RenderMap(scans);
     nav_msgs::OccupancyGrid msg;
     msg.header.frame_id = map_frame_;
     msg.header.stamp = stamp;
@@ -308,18 +322,23 @@ class SlamGraphNode {
     try {
       if (req.directory.empty()) throw std::runtime_error("directory is empty");
       std::filesystem::create_directories(req.directory);
-      std::lock_guard<std::mutex> lock(slam_mutex_);
-      if (slam_->keyframes().empty()) throw std::runtime_error("no scan has been mapped yet");
       const std::string dir = req.directory;
-      lm::io::WriteG2o(dir + "/graph.g2o", slam_->graph());
-      lm::evaluation::Trajectory trajectory;
-      for (const auto& [stamp, pose] : slam_->Trajectory()) trajectory.push_back({stamp, pose});
-      lm::evaluation::WriteTrajectory(dir + "/trajectory.txt", trajectory);
+      KeyframeScans scans;
+      size_t loops = 0;
+      {
+        std::lock_guard<std::mutex> lock(slam_mutex_);
+        if (slam_->keyframes().empty()) throw std::runtime_error("no scan has been mapped yet");
+        lm::io::WriteG2o(dir + "/graph.g2o", slam_->graph());
+        lm::evaluation::Trajectory trajectory;
+        for (const auto& [stamp, pose] : slam_->Trajectory()) trajectory.push_back({stamp, pose});
+        lm::evaluation::WriteTrajectory(dir + "/trajectory.txt", trajectory);
+        scans = SnapshotKeyframes();
+        loops = slam_->graph().NumLoopClosures();
+      }
       res.files = {dir + "/graph.g2o", dir + "/trajectory.txt"};
-      for (const auto& f : lm::grid::WriteMapFiles(dir + "/map", RenderMap(), ray_)) res.files.push_back(f);
+      for (const auto& f : lm::grid::WriteMapFiles(dir + "/map", RenderMap(scans), ray_)) res.files.push_back(f);
       res.success = true;
-      res.message = "saved " + std::to_string(slam_->keyframes().size()) + " keyframes, " +
-                    std::to_string(slam_->graph().NumLoopClosures()) + " loop closures";
+      res.message = "saved " + std::to_string(scans.size()) + " keyframes, " + std::to_string(loops) + " loop closures";
     } catch (const std::exception& e) {
       res.success = false;
       res.message = e.what();
