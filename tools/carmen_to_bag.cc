@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "lifelong_mapping/io/carmen_log.h"
-#include "lifelong_mapping/ros/scan_bag_writer.h"
+#include "lifelong_mapping_ros/scan_bag_writer.h"
 
 namespace lifelong_mapping {
 namespace {

@@ -20,7 +20,7 @@
 #include "lifelong_mapping/io/carmen_log.h"
 #include "lifelong_mapping/io/coreslam_log.h"
 #include "lifelong_mapping/io/graph_file.h"
-#include "lifelong_mapping/ros/bag_scan_reader.h"
+#include "lifelong_mapping_ros/bag_scan_reader.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 #ifdef LM_HAVE_MRPT
 #include "lifelong_mapping/mrpt/rawlog_reader.h"

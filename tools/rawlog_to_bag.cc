@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "lifelong_mapping/mrpt/rawlog_reader.h"
-#include "lifelong_mapping/ros/scan_bag_writer.h"
+#include "lifelong_mapping_ros/scan_bag_writer.h"
 
 namespace lifelong_mapping {
 namespace {

@@ -26,7 +26,7 @@
 #include "lifelong_mapping/grid/occupancy_grid.h"
 #include "lifelong_mapping/io/graph_file.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
-#include "lifelong_mapping/ros/conversions.h"
+#include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 
 namespace lm = lifelong_mapping;

@@ -1,4 +1,4 @@
-#include "lifelong_mapping/ros/bag_scan_reader.h"
+#include "lifelong_mapping_ros/bag_scan_reader.h"
 
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
@@ -10,7 +10,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "lifelong_mapping/ros/conversions.h"
+#include "lifelong_mapping_ros/conversions.h"
 
 namespace lifelong_mapping {
 namespace ros_conversions {

@@ -1,4 +1,4 @@
-#include "lifelong_mapping/ros/conversions.h"
+#include "lifelong_mapping_ros/conversions.h"
 
 #include <Eigen/Dense>
 #include <cmath>

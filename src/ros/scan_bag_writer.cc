@@ -1,4 +1,4 @@
-#include "lifelong_mapping/ros/scan_bag_writer.h"
+#include "lifelong_mapping_ros/scan_bag_writer.h"
 
 #include <nav_msgs/Odometry.h>
 #include <ros/message_traits.h>
@@ -12,7 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "lifelong_mapping/ros/conversions.h"
+#include "lifelong_mapping_ros/conversions.h"
 
 namespace lifelong_mapping {
 namespace ros_conversions {
