@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "lifelong_mapping/geometry/pose2.h"
+#include "lifelong_mapping/grid/ray_caster.h"
 #include "lifelong_mapping/sensor/laser_scan.h"
 
 namespace lifelong_mapping {
@@ -19,16 +20,6 @@ namespace grid {
 
 enum class CellState : int8_t { kUnknown = -1, kFree = 0, kOccupied = 100 };
 
-struct RayCastOptions {
-  double max_range = 20.0;        // m, returns beyond are treated as no return
-  double no_return_free_range = 5.0;  // m cleared along beams without a return (0: none)
-  float hit_log_odds = 0.85f;     // log-odds added at a return
-  float miss_log_odds = -0.4f;    // log-odds added along a beam
-  float min_log_odds = -4.0f;     // clamp
-  float max_log_odds = 4.0f;
-  float occupied_threshold = 0.5f;  // log-odds above: occupied (Eq. 1)
-  float free_threshold = -0.5f;     // log-odds below: free
-};
 
 class OccupancyGrid {
  public:

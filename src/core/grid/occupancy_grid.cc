@@ -22,35 +22,16 @@ OccupancyGrid OccupancyGrid::Covering(const Eigen::Vector2d& lo, const Eigen::Ve
 
 void OccupancyGrid::InsertScan(const geometry::Pose2& robot_pose, const sensor::LaserScan& scan,
                                const RayCastOptions& options) {
-  const geometry::Pose2 sensor = geometry::Compose(robot_pose, scan.sensor_pose);
-  const cv::Point start(static_cast<int>(std::floor((sensor.x - origin_.x()) / resolution_)),
-                        static_cast<int>(std::floor((sensor.y - origin_.y()) / resolution_)));
-  const cv::Rect bounds(0, 0, log_odds_.cols, log_odds_.rows);
-  const double limit = std::min<double>(options.max_range, scan.range_max);
-  for (size_t i = 0; i < scan.ranges.size(); ++i) {
-    const float r = scan.ranges[i];
-    if (std::isnan(r) || r <= scan.range_min) continue;
-    const bool hit = std::isfinite(r) && r < limit;
-    const double length = hit ? r : options.no_return_free_range;
-    if (length <= 0.0) continue;
-    const double a = sensor.theta + scan.angle_min + scan.angle_increment * static_cast<double>(i);
-    const double ex = sensor.x + length * std::cos(a), ey = sensor.y + length * std::sin(a);
-    const cv::Point end(static_cast<int>(std::floor((ex - origin_.x()) / resolution_)),
-                        static_cast<int>(std::floor((ey - origin_.y()) / resolution_)));
-    cv::Point p0 = start, p1 = end;
-    if (!cv::clipLine(bounds, p0, p1)) continue;
-    cv::LineIterator it(log_odds_, start, end, 8);
-    for (int k = 0; k < it.count; ++k, ++it) {
-      const cv::Point cell = it.pos();
-      if (cell == end) break;
-      float& v = log_odds_.at<float>(cell.y, cell.x);
-      v = std::max(options.min_log_odds, v + options.miss_log_odds);
-    }
-    if (hit && bounds.contains(end)) {
-      float& v = log_odds_.at<float>(end.y, end.x);
-      v = std::min(options.max_log_odds, v + options.hit_log_odds);
-    }
-  }
+  CastScan(
+      robot_pose, scan, options, origin_, resolution_, log_odds_.size(),
+      [&](int c, int r) {
+        float& v = log_odds_.at<float>(r, c);
+        v = std::max(options.min_log_odds, v + options.miss_log_odds);
+      },
+      [&](int c, int r) {
+        float& v = log_odds_.at<float>(r, c);
+        v = std::min(options.max_log_odds, v + options.hit_log_odds);
+      });
 }
 
 CellState OccupancyGrid::State(int col, int row, const RayCastOptions& options) const {

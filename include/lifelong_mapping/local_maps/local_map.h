@@ -1,0 +1,82 @@
+// A local occupancy map (seed 000 Sec. III-B, after Llofriu et al.): a fixed-size grid in the frame
+// of its anchor node of the pose graph, so that when loop closures move the node, the occupancy
+// moves with it. Cells hold clamped log-odds quantized to one signed byte (at most 1 byte per cell
+// in memory), updated by ray casting (Eq. 4 with c_i = clamped log-odds addition) and read as
+// free / occupied / unknown (Eq. 1). Serializes to compressed bytes for the map store.
+#ifndef LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
+#define LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "lifelong_mapping/geometry/pose2.h"
+#include "lifelong_mapping/grid/occupancy_grid.h"
+#include "lifelong_mapping/pose_graph/pose_graph.h"
+#include "lifelong_mapping/sensor/laser_scan.h"
+
+namespace lifelong_mapping {
+namespace local_maps {
+
+using LocalMapId = int64_t;
+
+struct LocalMapOptions {
+  double size = 10.0;        // m, side of the square grid, centred on the anchor
+  double resolution = 0.05;  // m
+  grid::RayCastOptions ray;  // hit/miss log-odds, clamps, thresholds, ranges
+};
+
+class LocalMap {
+ public:
+  // One log-odds unit of a cell: ±127 units span ±6.35, the clamps of RayCastOptions fit inside.
+  static constexpr float kLogOddsPerUnit = 0.05f;
+
+  LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, double created_stamp,
+           const LocalMapOptions& options);
+
+  // Ray-casts a scan taken with the robot at `robot_in_anchor` (the robot pose in the anchor's
+  // frame) into the grid (seed 000 Eq. 4). Bumps the version.
+  void Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor);
+
+  // Eq. 1: occupied above the occupied threshold, free below the free one, else unknown.
+  grid::CellState State(int col, int row) const;
+  int8_t Units(int col, int row) const { return cells_.at<int8_t>(row, col); }
+  size_t CountCells(grid::CellState state) const;
+  // Whether a point given in the anchor's frame lies inside the grid.
+  bool Covers(const Eigen::Vector2d& point_in_anchor) const;
+
+  LocalMapId id() const { return id_; }
+  pose_graph::NodeId anchor() const { return anchor_; }
+  int32_t session() const { return session_; }
+  double created_stamp() const { return created_stamp_; }
+  uint64_t version() const { return version_; }
+  int width() const { return cells_.cols; }
+  int height() const { return cells_.rows; }
+  double resolution() const { return options_.resolution; }
+  // Corner of cell (0, 0) in the anchor's frame.
+  const Eigen::Vector2d& origin() const { return origin_; }
+  const cv::Mat& cells() const { return cells_; }  // CV_8S log-odds units, row = y
+  const LocalMapOptions& options() const { return options_; }
+  size_t MemoryBytes() const { return cells_.total() * cells_.elemSize(); }
+
+  // Bytes for the map store: a small header and the cells PNG-compressed (lossless).
+  std::vector<uint8_t> Serialize() const;
+  // Throws std::runtime_error saying what is wrong for truncated, foreign or corrupt bytes.
+  static LocalMap Deserialize(const std::vector<uint8_t>& bytes, const LocalMapOptions& options);
+
+ private:
+  LocalMapId id_;
+  pose_graph::NodeId anchor_;
+  int32_t session_;
+  double created_stamp_;
+  uint64_t version_ = 0;
+  LocalMapOptions options_;
+  Eigen::Vector2d origin_;
+  cv::Mat cells_;
+};
+
+}  // namespace local_maps
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_

@@ -1,0 +1,137 @@
+#include "lifelong_mapping/local_maps/local_map.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
+
+#include "lifelong_mapping/grid/ray_caster.h"
+
+namespace lifelong_mapping {
+namespace local_maps {
+
+namespace {
+
+constexpr char kMagic[4] = {'L', 'M', 'L', 'M'};
+constexpr uint8_t kFormatVersion = 1;
+
+int8_t ToUnits(float log_odds) {
+  return static_cast<int8_t>(std::clamp(std::lround(log_odds / LocalMap::kLogOddsPerUnit), -127L, 127L));
+}
+
+template <typename T>
+void Put(std::vector<uint8_t>* out, const T& value) {
+  const auto* p = reinterpret_cast<const uint8_t*>(&value);
+  out->insert(out->end(), p, p + sizeof(T));
+}
+
+template <typename T>
+T Get(const std::vector<uint8_t>& in, size_t* offset) {
+  if (*offset + sizeof(T) > in.size()) throw std::runtime_error("local map bytes: truncated header");
+  T value;
+  std::memcpy(&value, in.data() + *offset, sizeof(T));
+  *offset += sizeof(T);
+  return value;
+}
+
+}  // namespace
+
+LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, double created_stamp,
+                   const LocalMapOptions& options)
+    : id_(id), anchor_(anchor), session_(session), created_stamp_(created_stamp), options_(options) {
+  const int cells = std::max(1, static_cast<int>(std::lround(options.size / options.resolution)));
+  origin_ = Eigen::Vector2d(-0.5 * cells * options.resolution, -0.5 * cells * options.resolution);
+  cells_ = cv::Mat(cells, cells, CV_8S, cv::Scalar(0));
+}
+
+void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor) {
+  const grid::RayCastOptions& ray = options_.ray;
+  const int miss = ToUnits(ray.miss_log_odds), hit = ToUnits(ray.hit_log_odds);
+  const int lo = ToUnits(ray.min_log_odds), hi = ToUnits(ray.max_log_odds);
+  grid::CastScan(
+      robot_in_anchor, scan, ray, origin_, options_.resolution, cells_.size(),
+      [&](int c, int r) {
+        int8_t& v = cells_.at<int8_t>(r, c);
+        v = static_cast<int8_t>(std::max(lo, v + miss));
+      },
+      [&](int c, int r) {
+        int8_t& v = cells_.at<int8_t>(r, c);
+        v = static_cast<int8_t>(std::min(hi, v + hit));
+      });
+  ++version_;
+}
+
+grid::CellState LocalMap::State(int col, int row) const {
+  const float v = cells_.at<int8_t>(row, col) * kLogOddsPerUnit;
+  if (v > options_.ray.occupied_threshold) return grid::CellState::kOccupied;
+  if (v < options_.ray.free_threshold) return grid::CellState::kFree;
+  return grid::CellState::kUnknown;
+}
+
+size_t LocalMap::CountCells(grid::CellState state) const {
+  size_t count = 0;
+  for (int r = 0; r < cells_.rows; ++r)
+    for (int c = 0; c < cells_.cols; ++c) count += State(c, r) == state;
+  return count;
+}
+
+bool LocalMap::Covers(const Eigen::Vector2d& p) const {
+  const double extent = cells_.cols * options_.resolution;
+  return p.x() >= origin_.x() && p.y() >= origin_.y() && p.x() < origin_.x() + extent && p.y() < origin_.y() + extent;
+}
+
+std::vector<uint8_t> LocalMap::Serialize() const {
+  std::vector<uint8_t> out(kMagic, kMagic + 4);
+  Put(&out, kFormatVersion);
+  Put(&out, id_);
+  Put(&out, anchor_);
+  Put(&out, session_);
+  Put(&out, created_stamp_);
+  Put(&out, version_);
+  Put(&out, options_.resolution);
+  Put(&out, static_cast<int32_t>(cells_.cols));
+  Put(&out, static_cast<int32_t>(cells_.rows));
+  // int8 units shifted to 0..254 so that PNG (8-bit, lossless) can hold them.
+  cv::Mat shifted;
+  cells_.convertTo(shifted, CV_8U, 1.0, 127.0);
+  std::vector<uint8_t> png;
+  if (!cv::imencode(".png", shifted, png)) throw std::runtime_error("local map " + std::to_string(id_) + ": PNG encoding failed");
+  out.insert(out.end(), png.begin(), png.end());
+  return out;
+}
+
+LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMapOptions& options) {
+  if (bytes.size() < 4 || std::memcmp(bytes.data(), kMagic, 4) != 0) {
+    throw std::runtime_error("local map bytes: not a lifelong_mapping local map (bad magic)");
+  }
+  size_t offset = 4;
+  const auto format = Get<uint8_t>(bytes, &offset);
+  if (format != kFormatVersion) throw std::runtime_error("local map bytes: unknown format version " + std::to_string(format));
+  const auto id = Get<LocalMapId>(bytes, &offset);
+  const auto anchor = Get<pose_graph::NodeId>(bytes, &offset);
+  const auto session = Get<int32_t>(bytes, &offset);
+  const auto created = Get<double>(bytes, &offset);
+  const auto version = Get<uint64_t>(bytes, &offset);
+  const auto resolution = Get<double>(bytes, &offset);
+  const auto width = Get<int32_t>(bytes, &offset);
+  const auto height = Get<int32_t>(bytes, &offset);
+  if (!(resolution > 0.0) || width <= 0 || height <= 0 || width != height) {
+    throw std::runtime_error("local map bytes: invalid geometry");
+  }
+  const std::vector<uint8_t> png(bytes.begin() + static_cast<long>(offset), bytes.end());
+  const cv::Mat shifted = png.empty() ? cv::Mat() : cv::imdecode(png, cv::IMREAD_UNCHANGED);
+  if (shifted.empty() || shifted.type() != CV_8U || shifted.cols != width || shifted.rows != height) {
+    throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
+  }
+  LocalMapOptions restored = options;
+  restored.resolution = resolution;
+  restored.size = width * resolution;
+  LocalMap map(id, anchor, session, created, restored);
+  shifted.convertTo(map.cells_, CV_8S, 1.0, -127.0);
+  map.version_ = version;
+  return map;
+}
+
+}  // namespace local_maps
+}  // namespace lifelong_mapping

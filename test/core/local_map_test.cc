@@ -1,0 +1,88 @@
+// LocalMap: ray casting in the anchor's frame gives exact cells, one byte per cell, versions, and
+// a lossless compressed round trip that refuses damaged bytes.
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "lifelong_mapping/local_maps/local_map.h"
+#include "synthetic_world.h"
+
+namespace lifelong_mapping {
+namespace local_maps {
+namespace {
+
+sensor::LaserScan SingleBeam(float range) {
+  sensor::LaserScan scan;
+  scan.angle_increment = 0.01f;
+  scan.range_max = 30.0f;
+  scan.ranges = {range};
+  return scan;
+}
+
+LocalMapOptions TenMetres() {
+  LocalMapOptions options;
+  options.size = 10.0;
+  options.resolution = 0.1;
+  return options;
+}
+
+TEST(LocalMap, RayCastingInTheAnchorFrameMarksExactCells) {
+  LocalMap map(3, 42, 1, 100.0, TenMetres());
+  ASSERT_EQ(map.width(), 100);
+  EXPECT_DOUBLE_EQ(map.origin().x(), -5.0);
+  EXPECT_EQ(map.version(), 0u);
+  // The robot 0.05 m off the anchor (a cell centre), a beam of 2 m along +x: cells 50..69 of row
+  // 50 are crossed, cell 70 is hit.
+  for (int i = 0; i < 2; ++i) map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));
+  EXPECT_EQ(map.version(), 2u);
+  for (int c = 50; c < 70; ++c) EXPECT_EQ(map.State(c, 50), grid::CellState::kFree) << c;
+  EXPECT_EQ(map.State(70, 50), grid::CellState::kOccupied);
+  EXPECT_EQ(map.CountCells(grid::CellState::kFree), 20u);
+  EXPECT_EQ(map.CountCells(grid::CellState::kOccupied), 1u);
+  // Twice the hit: 2 · 0.85 = 1.7 log-odds = 34 units; twice the miss: −0.8 = −16 units.
+  EXPECT_EQ(map.Units(70, 50), 34);
+  EXPECT_EQ(map.Units(60, 50), -16);
+  EXPECT_TRUE(map.Covers({4.9, -4.9}));
+  EXPECT_FALSE(map.Covers({5.01, 0.0}));
+  EXPECT_LE(map.MemoryBytes(), static_cast<size_t>(map.width() * map.height()));
+}
+
+TEST(LocalMap, ClampsLikeTheOptionsSay) {
+  LocalMap map(1, 0, 0, 0.0, TenMetres());
+  for (int i = 0; i < 50; ++i) map.Integrate(SingleBeam(1.0f), geometry::Pose2(0.05, 0.05, 0.0));
+  EXPECT_EQ(map.Units(60, 50), 80);   // max_log_odds 4.0
+  EXPECT_EQ(map.Units(55, 50), -80);  // min_log_odds −4.0
+}
+
+TEST(LocalMap, SerializedBytesRoundTripEveryCellAndRefuseDamage) {
+  testing_data::SyntheticWorld world;
+  world.AddBox(-3.0, -2.0, 3.5, 2.5);
+  LocalMap map(7, 120, 2, 1234.5, LocalMapOptions{});
+  for (int k = 0; k < 4; ++k) {
+    const geometry::Pose2 robot(0.3 * k, -0.2 * k, 0.4 * k);
+    map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0), robot);
+  }
+  const std::vector<uint8_t> bytes = map.Serialize();
+  EXPECT_LT(bytes.size(), map.MemoryBytes() / 4);  // compressed well below a byte per cell
+  const LocalMap back = LocalMap::Deserialize(bytes, LocalMapOptions{});
+  EXPECT_EQ(back.id(), 7);
+  EXPECT_EQ(back.anchor(), 120);
+  EXPECT_EQ(back.session(), 2);
+  EXPECT_DOUBLE_EQ(back.created_stamp(), 1234.5);
+  EXPECT_EQ(back.version(), map.version());
+  ASSERT_EQ(back.width(), map.width());
+  EXPECT_EQ(cv::countNonZero(back.cells() != map.cells()), 0);
+  EXPECT_GT(back.CountCells(grid::CellState::kOccupied), 300u);
+
+  std::vector<uint8_t> truncated(bytes.begin(), bytes.begin() + 20);
+  EXPECT_THROW(LocalMap::Deserialize(truncated, LocalMapOptions{}), std::runtime_error);
+  std::vector<uint8_t> foreign = bytes;
+  foreign[0] = 'X';
+  EXPECT_THROW(LocalMap::Deserialize(foreign, LocalMapOptions{}), std::runtime_error);
+  std::vector<uint8_t> damaged(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2));
+  EXPECT_THROW(LocalMap::Deserialize(damaged, LocalMapOptions{}), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace local_maps
+}  // namespace lifelong_mapping
