@@ -1,0 +1,55 @@
+// The global grid G (seed 000 Eq. 5-6) rendered from any subset of local maps at their anchors'
+// current poses, with the per-cell count s(x, y) of contributing local maps that pruning needs
+// (Eq. 9). Each local map is resampled into the global raster by cv::warpAffine (nearest
+// neighbour, inverse map) over its bounding box only: O(Σ bounding-box cells).
+//
+// Combination function c (Eq. 5), our choice: a cell is occupied if any contributing local map
+// holds it occupied, else free if any holds it free, else unknown. Obstacles seen from one place
+// are never erased by free space seen from another, and removing a local map that duplicates
+// others leaves the render unchanged (the property pruning relies on).
+#ifndef LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
+#define LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "lifelong_mapping/geometry/pose2.h"
+#include "lifelong_mapping/local_maps/local_map.h"
+
+namespace lifelong_mapping {
+namespace local_maps {
+
+// A local map with the current pose of its anchor node in the global (map) frame.
+struct PlacedLocalMap {
+  const LocalMap* map = nullptr;
+  geometry::Pose2 anchor_pose;
+};
+
+struct RenderedGrid {
+  Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // corner of cell (0, 0), map frame
+  double resolution = 0.05;
+  cv::Mat occupied;  // CV_16U: local maps holding the cell occupied
+  cv::Mat free;      // CV_16U: local maps holding the cell free
+  // Eq. 1 / Eq. 6 state of cell (col, row) under the combination function above.
+  grid::CellState State(int col, int row) const;
+  // s(x, y): local maps that contribute to the cell (free or occupied there).
+  int Count(int col, int row) const { return occupied.at<uint16_t>(row, col) + free.at<uint16_t>(row, col); }
+  size_t CountCells(grid::CellState state) const;
+  int width() const { return occupied.cols; }
+  int height() const { return occupied.rows; }
+};
+
+// Renders `maps` (any subset) into a grid of `resolution` covering all of them. An empty subset
+// gives an empty grid.
+RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution);
+
+// Renders into the given raster (origin, size) instead of one fitted to the maps, so renders of
+// different subsets can be compared cell by cell.
+RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Vector2d& origin, double resolution,
+                        const cv::Size& size);
+
+}  // namespace local_maps
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_

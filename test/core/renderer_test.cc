@@ -1,0 +1,102 @@
+// Renderer (seed 000 Eq. 5-6): cells follow their anchor, subsets render alone, s(x, y) is exact,
+// and a duplicate local map changes the counts but not the render.
+#include <gtest/gtest.h>
+
+#include "lifelong_mapping/local_maps/renderer.h"
+#include "synthetic_world.h"
+
+namespace lifelong_mapping {
+namespace local_maps {
+namespace {
+
+sensor::LaserScan SingleBeam(float range) {
+  sensor::LaserScan scan;
+  scan.angle_increment = 0.01f;
+  scan.range_max = 30.0f;
+  scan.ranges = {range};
+  return scan;
+}
+
+LocalMap BeamMap(LocalMapId id, float range) {
+  LocalMapOptions options;
+  options.size = 6.0;
+  options.resolution = 0.05;
+  LocalMap map(id, id, 0, 0.0, options);
+  for (int i = 0; i < 2; ++i) map.Integrate(SingleBeam(range), geometry::Pose2(0.025, 0.025, 0.0));
+  return map;
+}
+
+// The map-frame centre of the (only) occupied cell of a render.
+Eigen::Vector2d OccupiedCentre(const RenderedGrid& g) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (int r = 0; r < g.height(); ++r)
+    for (int c = 0; c < g.width(); ++c)
+      if (g.State(c, r) == grid::CellState::kOccupied) {
+        sum += g.origin + Eigen::Vector2d((c + 0.5) * g.resolution, (r + 0.5) * g.resolution);
+        ++n;
+      }
+  EXPECT_EQ(n, 1);
+  return n ? Eigen::Vector2d(sum / n) : Eigen::Vector2d(1e9, 1e9);
+}
+
+TEST(Renderer, AnAlignedMapRendersCellForCell) {
+  const LocalMap map = BeamMap(1, 2.0f);
+  const RenderedGrid g = RenderInto({{&map, geometry::Pose2()}}, map.origin(), 0.05, cv::Size(map.width(), map.height()));
+  for (int r = 0; r < map.height(); ++r)
+    for (int c = 0; c < map.width(); ++c) ASSERT_EQ(g.State(c, r), map.State(c, r)) << c << "," << r;
+  EXPECT_EQ(g.CountCells(grid::CellState::kOccupied), 1u);
+  EXPECT_EQ(g.CountCells(grid::CellState::kFree), map.CountCells(grid::CellState::kFree));
+}
+
+TEST(Renderer, CellsMoveWithTheirAnchor) {
+  const LocalMap map = BeamMap(1, 2.0f);  // occupied cell centred at (2.025, 0.025) in the anchor frame
+  const Eigen::Vector2d at_origin = OccupiedCentre(Render({{&map, geometry::Pose2()}}, 0.05));
+  EXPECT_LT((at_origin - Eigen::Vector2d(2.025, 0.025)).norm(), 0.026);
+  // A loop closure moves the anchor 1 m along y and turns it by 90°: the obstacle follows.
+  const Eigen::Vector2d moved = OccupiedCentre(Render({{&map, geometry::Pose2(0.0, 1.0, M_PI / 2)}}, 0.05));
+  EXPECT_LT((moved - Eigen::Vector2d(-0.025, 3.025)).norm(), 0.036);
+}
+
+TEST(Renderer, SubsetRendersLikeThoseMapsAloneAndCountsAreExact) {
+  testing_data::SyntheticWorld world;
+  world.AddBox(-2.0, -2.0, 2.5, 2.0);
+  LocalMapOptions options;
+  options.size = 6.0;
+  std::vector<LocalMap> maps;
+  for (int k = 0; k < 3; ++k) {
+    maps.emplace_back(k, k, 0, 0.0, options);
+    const geometry::Pose2 robot(0.4 * k - 0.4, 0.1 * k, 0.3 * k);
+    for (int i = 0; i < 2; ++i) maps.back().Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 8.0), robot);
+  }
+  const std::vector<PlacedLocalMap> all = {{&maps[0], {}}, {&maps[1], {}}, {&maps[2], {}}};
+  const RenderedGrid full = Render(all, 0.05);
+  const cv::Size size(full.width(), full.height());
+  const RenderedGrid subset = RenderInto({all[0], all[2]}, full.origin, 0.05, size);
+  const RenderedGrid alone0 = RenderInto({all[0]}, full.origin, 0.05, size);
+  const RenderedGrid alone2 = RenderInto({all[2]}, full.origin, 0.05, size);
+  size_t overlap = 0;
+  for (int r = 0; r < size.height; ++r) {
+    for (int c = 0; c < size.width; ++c) {
+      // s(x, y) of the subset is the sum of the maps alone, and each map's contribution is 0 or 1.
+      ASSERT_EQ(subset.Count(c, r), alone0.Count(c, r) + alone2.Count(c, r));
+      ASSERT_LE(alone0.Count(c, r), 1);
+      ASSERT_EQ(full.Count(c, r) >= subset.Count(c, r), true);
+      overlap += subset.Count(c, r) == 2;
+      // The combination: occupied if any is, else free if any is.
+      const bool occ = alone0.State(c, r) == grid::CellState::kOccupied || alone2.State(c, r) == grid::CellState::kOccupied;
+      const bool fre = alone0.State(c, r) == grid::CellState::kFree || alone2.State(c, r) == grid::CellState::kFree;
+      ASSERT_EQ(subset.State(c, r), occ ? grid::CellState::kOccupied : (fre ? grid::CellState::kFree : grid::CellState::kUnknown));
+    }
+  }
+  EXPECT_GT(overlap, 1000u);
+  // An exact duplicate of a map doubles its counts but leaves the render as it was.
+  const RenderedGrid doubled = RenderInto({all[0], all[0]}, full.origin, 0.05, size);
+  EXPECT_EQ(doubled.CountCells(grid::CellState::kOccupied), alone0.CountCells(grid::CellState::kOccupied));
+  EXPECT_EQ(doubled.CountCells(grid::CellState::kFree), alone0.CountCells(grid::CellState::kFree));
+  EXPECT_EQ(Render({}, 0.05).width(), 0);
+}
+
+}  // namespace
+}  // namespace local_maps
+}  // namespace lifelong_mapping
