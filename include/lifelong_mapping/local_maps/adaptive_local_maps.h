@@ -1,0 +1,63 @@
+// Adaptive local maps (seed 000 Sec. III-B, Eq. 4 and the text after Eq. 5): for every scan, the
+// local maps whose anchor is "nearby" — tr(Σ(p_t, p_g)) < σ_min for the relative covariance
+// between the scan's graph node and the anchor (seed 000 Eq. 7, least-trace path) — and whose
+// extent covers the scan are candidates; the least uncertain takes the scan. When none is nearby
+// a new local map is anchored to the scan's node. The scan is then ray-cast in the anchor's frame.
+#ifndef LIFELONG_MAPPING_LOCAL_MAPS_ADAPTIVE_LOCAL_MAPS_H_
+#define LIFELONG_MAPPING_LOCAL_MAPS_ADAPTIVE_LOCAL_MAPS_H_
+
+#include <map>
+#include <vector>
+
+#include "lifelong_mapping/local_maps/local_map.h"
+#include "lifelong_mapping/local_maps/renderer.h"
+#include "lifelong_mapping/pose_graph/pose_graph.h"
+
+namespace lifelong_mapping {
+namespace local_maps {
+
+struct AdaptiveLocalMapsOptions {
+  double sigma_min = 0.05;    // σ_min: tr(Σ) below which an anchor is nearby (m² + rad²)
+  double min_coverage = 0.7;  // share of the scan's returns that must fall inside a candidate map
+  LocalMapOptions map;
+};
+
+struct IntegrationResult {
+  LocalMapId map = -1;
+  bool created = false;
+  double trace = 0.0;  // tr(Σ) between the scan's node and the chosen map's anchor
+};
+
+class AdaptiveLocalMaps {
+ public:
+  explicit AdaptiveLocalMaps(const AdaptiveLocalMapsOptions& options) : options_(options) {}
+
+  // The scan was taken with the robot at `robot_in_node` in the frame of graph node `node`.
+  // Throws std::invalid_argument if the node is not in the graph.
+  IntegrationResult Integrate(const pose_graph::PoseGraph& graph, pose_graph::NodeId node,
+                              const geometry::Pose2& robot_in_node, const sensor::LaserScan& scan, double stamp,
+                              int32_t session);
+
+  const std::map<LocalMapId, LocalMap>& maps() const { return maps_; }
+  // Removes a local map; false if there is none with that id.
+  bool Remove(LocalMapId id);
+  // Adds a restored map (from the store); replaces one with the same id.
+  void Insert(LocalMap map);
+  // Every local map at its anchor's current pose (maps whose anchor left the graph are skipped).
+  std::vector<PlacedLocalMap> Placed(const pose_graph::PoseGraph& graph) const;
+  const AdaptiveLocalMapsOptions& options() const { return options_; }
+
+ private:
+  // Share of `points_in_anchor` inside `map`.
+  static double Coverage(const LocalMap& map, const std::vector<Eigen::Vector2d>& points_in_anchor);
+
+  AdaptiveLocalMapsOptions options_;
+  std::map<LocalMapId, LocalMap> maps_;
+  std::multimap<pose_graph::NodeId, LocalMapId> by_anchor_;
+  LocalMapId next_id_ = 0;
+};
+
+}  // namespace local_maps
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_LOCAL_MAPS_ADAPTIVE_LOCAL_MAPS_H_

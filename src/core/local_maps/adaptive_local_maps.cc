@@ -1,0 +1,96 @@
+#include "lifelong_mapping/local_maps/adaptive_local_maps.h"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include "lifelong_mapping/pose_graph/relative_covariance.h"
+
+namespace lifelong_mapping {
+namespace local_maps {
+
+double AdaptiveLocalMaps::Coverage(const LocalMap& map, const std::vector<Eigen::Vector2d>& points) {
+  if (points.empty()) return 0.0;
+  size_t inside = 0;
+  for (const auto& p : points) inside += map.Covers(p);
+  return static_cast<double>(inside) / static_cast<double>(points.size());
+}
+
+IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& graph, pose_graph::NodeId node,
+                                               const geometry::Pose2& robot_in_node, const sensor::LaserScan& scan,
+                                               double stamp, int32_t session) {
+  if (!graph.HasNode(node)) throw std::invalid_argument("local maps: node " + std::to_string(node) + " is not in the graph");
+  const std::vector<Eigen::Vector2d> returns = sensor::ScanToRobotFramePoints(scan, options_.map.ray.max_range);
+  // The nearby test (seed 000 Sec. III-B): one bounded search gives Σ to every anchor inside σ_min.
+  pose_graph::PathCovarianceOptions gate;
+  gate.max_trace = options_.sigma_min;
+  const auto nearby = pose_graph::PathCovariances(graph, node, gate);
+  IntegrationResult best;
+  geometry::Pose2 best_robot_in_anchor;
+  double best_trace = std::numeric_limits<double>::infinity();
+  for (const auto& [anchor, uncertainty] : nearby) {
+    if (uncertainty.trace >= options_.sigma_min) continue;
+    auto range = by_anchor_.equal_range(anchor);
+    if (range.first == range.second) continue;
+    // Robot in the anchor's frame: (anchor in node's frame)⁻¹ ⊕ robot_in_node.
+    const geometry::Pose2 robot_in_anchor = geometry::Compose(geometry::Inverse(uncertainty.relative.mean), robot_in_node);
+    std::vector<Eigen::Vector2d> points;
+    points.reserve(returns.size());
+    for (const auto& p : returns) points.push_back(robot_in_anchor * p);
+    for (auto it = range.first; it != range.second; ++it) {
+      const LocalMap& candidate = maps_.at(it->second);
+      if (!candidate.Covers(robot_in_anchor.translation()) || Coverage(candidate, points) < options_.min_coverage) continue;
+      if (uncertainty.trace < best_trace) {
+        best_trace = uncertainty.trace;
+        best.map = candidate.id();
+        best.trace = uncertainty.trace;
+        best_robot_in_anchor = robot_in_anchor;
+      }
+    }
+  }
+  if (best.map < 0) {
+    LocalMap created(next_id_++, node, session, stamp, options_.map);
+    best.map = created.id();
+    best.created = true;
+    best.trace = 0.0;
+    best_robot_in_anchor = robot_in_node;
+    by_anchor_.emplace(node, created.id());
+    maps_.emplace(created.id(), std::move(created));
+  }
+  maps_.at(best.map).Integrate(scan, best_robot_in_anchor);
+  return best;
+}
+
+bool AdaptiveLocalMaps::Remove(LocalMapId id) {
+  auto it = maps_.find(id);
+  if (it == maps_.end()) return false;
+  auto range = by_anchor_.equal_range(it->second.anchor());
+  for (auto a = range.first; a != range.second; ++a) {
+    if (a->second == id) {
+      by_anchor_.erase(a);
+      break;
+    }
+  }
+  maps_.erase(it);
+  return true;
+}
+
+void AdaptiveLocalMaps::Insert(LocalMap map) {
+  const LocalMapId id = map.id();
+  Remove(id);
+  by_anchor_.emplace(map.anchor(), id);
+  next_id_ = std::max(next_id_, id + 1);
+  maps_.emplace(id, std::move(map));
+}
+
+std::vector<PlacedLocalMap> AdaptiveLocalMaps::Placed(const pose_graph::PoseGraph& graph) const {
+  std::vector<PlacedLocalMap> placed;
+  placed.reserve(maps_.size());
+  for (const auto& [id, map] : maps_) {
+    if (graph.HasNode(map.anchor())) placed.push_back({&map, graph.node(map.anchor()).pose});
+  }
+  return placed;
+}
+
+}  // namespace local_maps
+}  // namespace lifelong_mapping
