@@ -40,6 +40,18 @@ struct RenderedGrid {
   int height() const { return occupied.rows; }
 };
 
+// The map-frame axis-aligned bounding box of a placed local map.
+void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2d* hi);
+
+// One local map resampled into a global raster: its bounding box there and the states inside it
+// (0 unknown, 1 free, 2 occupied, CV_8U). O(bounding-box cells).
+struct Rasterized {
+  cv::Rect roi;
+  cv::Mat states;
+};
+Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
+                     const cv::Rect& bounds);
+
 // Renders `maps` (any subset) into a grid of `resolution` covering all of them. An empty subset
 // gives an empty grid.
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution);

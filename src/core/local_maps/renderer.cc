@@ -38,6 +38,41 @@ std::vector<Eigen::Vector2d> Corners(const PlacedLocalMap& placed) {
 
 }  // namespace
 
+void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+  *lo = Eigen::Vector2d(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+  *hi = -*lo;
+  for (const auto& corner : Corners(placed)) {
+    *lo = lo->cwiseMin(corner);
+    *hi = hi->cwiseMax(corner);
+  }
+}
+
+Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
+                     const cv::Rect& bounds) {
+  Rasterized out;
+  const LocalMap& m = *placed.map;
+  Eigen::Vector2d lo, hi;  // bounding box of the local map, then in global cells
+  MapBounds(placed, &lo, &hi);
+  const int c0 = static_cast<int>(std::floor((lo.x() - origin.x()) / resolution));
+  const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
+  const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
+  const int r1 = static_cast<int>(std::ceil((hi.y() - origin.y()) / resolution));
+  out.roi = cv::Rect(c0, r0, c1 - c0, r1 - r0) & bounds;
+  if (out.roi.empty()) return out;
+  // Global cell (u, v) of the ROI → local cell: centre p = origin + ((u + roi.x + ½), (v + roi.y + ½)) · res,
+  // q = anchor⁻¹ p, cell = (q − local origin) / local res − ½ (nearest neighbour rounds it).
+  const geometry::Pose2 inverse = geometry::Inverse(placed.anchor_pose);
+  const Eigen::Matrix2d rot = inverse.rotation();
+  const double scale = resolution / m.resolution();
+  const Eigen::Vector2d p0 = origin + Eigen::Vector2d((out.roi.x + 0.5) * resolution, (out.roi.y + 0.5) * resolution);
+  const Eigen::Vector2d cell0 = (inverse * p0 - m.origin()) / m.resolution() - Eigen::Vector2d(0.5, 0.5);
+  const cv::Mat affine = (cv::Mat_<double>(2, 3) << rot(0, 0) * scale, rot(0, 1) * scale, cell0.x(),  //
+                          rot(1, 0) * scale, rot(1, 1) * scale, cell0.y());
+  cv::warpAffine(StateImage(m), out.states, affine, out.roi.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_CONSTANT, cv::Scalar(0));
+  return out;
+}
+
 grid::CellState RenderedGrid::State(int col, int row) const {
   if (occupied.at<uint16_t>(row, col) > 0) return grid::CellState::kOccupied;
   if (free.at<uint16_t>(row, col) > 0) return grid::CellState::kFree;
@@ -56,10 +91,10 @@ RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) 
   if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
   Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
   for (const PlacedLocalMap& placed : maps) {
-    for (const auto& corner : Corners(placed)) {
-      lo = lo.cwiseMin(corner);
-      hi = hi.cwiseMax(corner);
-    }
+    Eigen::Vector2d map_lo, map_hi;
+    MapBounds(placed, &map_lo, &map_hi);
+    lo = lo.cwiseMin(map_lo);
+    hi = hi.cwiseMax(map_hi);
   }
   const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
                       static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
@@ -75,35 +110,11 @@ RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Ve
   out.free = cv::Mat(size, CV_16U, cv::Scalar(0));
   const cv::Rect bounds(0, 0, size.width, size.height);
   for (const PlacedLocalMap& placed : maps) {
-    const LocalMap& m = *placed.map;
-    // Bounding box of the local map in global cells.
-    Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
-    for (const auto& corner : Corners(placed)) {
-      lo = lo.cwiseMin(corner);
-      hi = hi.cwiseMax(corner);
-    }
-    const int c0 = static_cast<int>(std::floor((lo.x() - origin.x()) / resolution));
-    const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
-    const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
-    const int r1 = static_cast<int>(std::ceil((hi.y() - origin.y()) / resolution));
-    const cv::Rect roi = cv::Rect(c0, r0, c1 - c0, r1 - r0) & bounds;
-    if (roi.empty()) continue;
-    // Global cell (u, v) of the ROI → local cell: centre p = origin + ((u + roi.x + ½), (v + roi.y + ½)) · res,
-    // q = anchor⁻¹ p, cell = (q − local origin) / local res − ½ (nearest neighbour rounds it).
-    const geometry::Pose2 inverse = geometry::Inverse(placed.anchor_pose);
-    const Eigen::Matrix2d rot = inverse.rotation();
-    const double scale = resolution / m.resolution();
-    const Eigen::Vector2d p0 = origin + Eigen::Vector2d((roi.x + 0.5) * resolution, (roi.y + 0.5) * resolution);
-    const Eigen::Vector2d q0 = inverse * p0;
-    const Eigen::Vector2d cell0 = (q0 - m.origin()) / m.resolution() - Eigen::Vector2d(0.5, 0.5);
-    cv::Mat affine = (cv::Mat_<double>(2, 3) << rot(0, 0) * scale, rot(0, 1) * scale, cell0.x(),  //
-                      rot(1, 0) * scale, rot(1, 1) * scale, cell0.y());
-    cv::Mat warped;
-    cv::warpAffine(StateImage(m), warped, affine, roi.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
-                   cv::BORDER_CONSTANT, cv::Scalar(0));
-    cv::Mat occupied_roi = out.occupied(roi), free_roi = out.free(roi);
-    cv::add(occupied_roi, cv::Scalar(1), occupied_roi, warped == 2);
-    cv::add(free_roi, cv::Scalar(1), free_roi, warped == 1);
+    const Rasterized r = Rasterize(placed, origin, resolution, bounds);
+    if (r.roi.empty()) continue;
+    cv::Mat occupied_roi = out.occupied(r.roi), free_roi = out.free(r.roi);
+    cv::add(occupied_roi, cv::Scalar(1), occupied_roi, r.states == 2);
+    cv::add(free_roi, cv::Scalar(1), free_roi, r.states == 1);
   }
   return out;
 }

@@ -1,0 +1,81 @@
+#include "lifelong_mapping/local_maps/incremental_renderer.h"
+
+#include <cmath>
+#include <limits>
+#include <set>
+
+namespace lifelong_mapping {
+namespace local_maps {
+
+namespace {
+bool SamePose(const geometry::Pose2& a, const geometry::Pose2& b) {
+  return a.x == b.x && a.y == b.y && a.theta == b.theta;
+}
+}  // namespace
+
+void IncrementalRenderer::Apply(const Rasterized& raster, bool add) {
+  if (raster.roi.empty()) return;
+  cv::Mat occupied = grid_.occupied(raster.roi), free = grid_.free(raster.roi);
+  if (add) {
+    cv::add(occupied, cv::Scalar(1), occupied, raster.states == 2);
+    cv::add(free, cv::Scalar(1), free, raster.states == 1);
+  } else {
+    cv::subtract(occupied, cv::Scalar(1), occupied, raster.states == 2);
+    cv::subtract(free, cv::Scalar(1), free, raster.states == 1);
+  }
+}
+
+IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<PlacedLocalMap>& maps) {
+  UpdateStats stats;
+  Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
+  for (const PlacedLocalMap& placed : maps) {
+    Eigen::Vector2d map_lo, map_hi;
+    MapBounds(placed, &map_lo, &map_hi);
+    lo = lo.cwiseMin(map_lo);
+    hi = hi.cwiseMax(map_hi);
+  }
+  const Eigen::Vector2d extent_hi = grid_.origin + Eigen::Vector2d(grid_.width(), grid_.height()) * resolution_;
+  const bool fits = !maps.empty() && grid_.width() > 0 && lo.x() >= grid_.origin.x() && lo.y() >= grid_.origin.y() &&
+                    hi.x() <= extent_hi.x() && hi.y() <= extent_hi.y();
+  if (!fits) {
+    // Everything again, on a raster that leaves room to grow.
+    stats.full = true;
+    cache_.clear();
+    if (maps.empty()) {
+      grid_ = RenderInto({}, Eigen::Vector2d::Zero(), resolution_, cv::Size(0, 0));
+      return stats;
+    }
+    const Eigen::Vector2d origin = lo - Eigen::Vector2d(margin_, margin_);
+    const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin_) / resolution_)),
+                        static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin_) / resolution_)));
+    grid_ = RenderInto({}, origin, resolution_, size);
+  }
+  const cv::Rect bounds(0, 0, grid_.width(), grid_.height());
+  std::set<LocalMapId> present;
+  for (const PlacedLocalMap& placed : maps) {
+    const LocalMapId id = placed.map->id();
+    present.insert(id);
+    auto it = cache_.find(id);
+    if (it != cache_.end() && it->second.version == placed.map->version() && SamePose(it->second.pose, placed.anchor_pose)) {
+      continue;
+    }
+    if (it != cache_.end()) Apply(it->second.raster, false);
+    Entry entry{placed.map->version(), placed.anchor_pose, Rasterize(placed, grid_.origin, resolution_, bounds)};
+    Apply(entry.raster, true);
+    cache_[id] = std::move(entry);
+    ++stats.rasterized;
+  }
+  for (auto it = cache_.begin(); it != cache_.end();) {
+    if (present.count(it->first)) {
+      ++it;
+      continue;
+    }
+    Apply(it->second.raster, false);
+    it = cache_.erase(it);
+    ++stats.removed;
+  }
+  return stats;
+}
+
+}  // namespace local_maps
+}  // namespace lifelong_mapping
