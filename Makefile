@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
 
-.PHONY: deps build test demo bench-slam bench-graph clean
+.PHONY: deps build test demo bench-slam bench-graph bench-maps clean
 deps:
 	scripts/install_deps.sh
 build: deps
@@ -15,5 +15,7 @@ bench-slam: build
 	scripts/bench_slam.sh
 bench-graph: build
 	scripts/bench_graph.sh
+bench-maps: build
+	ws/devel/lib/lifelong_mapping/bench_maps
 clean:
 	rm -rf ws out

@@ -10,16 +10,14 @@ namespace local_maps {
 
 namespace {
 
-// The local map as 0 unknown, 1 free, 2 occupied (Eq. 1).
+// The local map as 0 unknown, 1 free, 2 occupied (Eq. 1), by whole-matrix comparisons.
 cv::Mat StateImage(const LocalMap& map) {
+  const grid::RayCastOptions& ray = map.options().ray;
+  const double occupied_units = ray.occupied_threshold / LocalMap::kLogOddsPerUnit;
+  const double free_units = ray.free_threshold / LocalMap::kLogOddsPerUnit;
   cv::Mat states(map.height(), map.width(), CV_8U, cv::Scalar(0));
-  for (int r = 0; r < map.height(); ++r) {
-    uint8_t* out = states.ptr<uint8_t>(r);
-    for (int c = 0; c < map.width(); ++c) {
-      const grid::CellState s = map.State(c, r);
-      out[c] = s == grid::CellState::kOccupied ? 2 : (s == grid::CellState::kFree ? 1 : 0);
-    }
-  }
+  states.setTo(cv::Scalar(2), map.cells() > occupied_units);
+  states.setTo(cv::Scalar(1), map.cells() < free_units);
   return states;
 }
 

@@ -1,0 +1,77 @@
+// bench_maps: render time of the global grid against the number of local maps L (seed 000 Fig. 3),
+// full render and incremental re-render after one anchor moves, on synthetic local maps of 200 x 200
+// cells (10 m at 0.05 m) spread over an office floor. Prints one line per L:
+//   render L=N cells_per_map=N full_ms=X incremental_ms=X bytes_per_cell=X compressed_bytes_per_cell=X
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/local_maps/incremental_renderer.h"
+#include "lifelong_mapping/local_maps/renderer.h"
+#include "../test/core/synthetic_world.h"
+
+namespace lm = lifelong_mapping;
+
+namespace {
+double Ms(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> sizes = {10, 100, 1000, 5000};
+  if (argc > 1) {
+    sizes.clear();
+    for (int i = 1; i < argc; ++i) sizes.push_back(std::atoi(argv[i]));
+  }
+  const lm::testing_data::SyntheticWorld world = lm::testing_data::OfficeFloor();
+  lm::local_maps::LocalMapOptions options;
+  options.size = 10.0;
+  options.resolution = 0.05;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> ux(-10.0, 10.0), uy(-5.0, 5.0), ua(-M_PI, M_PI);
+  for (int L : sizes) {
+    std::vector<lm::local_maps::LocalMap> maps;
+    std::vector<lm::geometry::Pose2> anchors;
+    maps.reserve(L);
+    for (int i = 0; i < L; ++i) {
+      anchors.emplace_back(ux(rng), uy(rng), ua(rng));
+      maps.emplace_back(i, i, 0, 0.0, options);
+      maps.back().Integrate(world.Scan(anchors.back(), 361, 2 * M_PI - 0.02, 6.0), lm::geometry::Pose2());
+    }
+    std::vector<lm::local_maps::PlacedLocalMap> placed;
+    for (int i = 0; i < L; ++i) placed.push_back({&maps[i], anchors[i]});
+    // Full render: median of 3.
+    std::vector<double> full;
+    for (int k = 0; k < 3; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      const lm::local_maps::RenderedGrid grid = lm::local_maps::Render(placed, 0.05);
+      full.push_back(Ms(start));
+      if (grid.width() == 0) return 1;
+    }
+    std::sort(full.begin(), full.end());
+    // Incremental: one anchor moves; median of 5.
+    lm::local_maps::IncrementalRenderer renderer(0.05, 5.0);
+    renderer.Update(placed);
+    std::vector<double> incremental;
+    for (int k = 0; k < 5; ++k) {
+      placed[k % L].anchor_pose = lm::geometry::Pose2(placed[k % L].anchor_pose.x + 0.05, placed[k % L].anchor_pose.y,
+                                                      placed[k % L].anchor_pose.theta + 0.01);
+      const auto start = std::chrono::steady_clock::now();
+      renderer.Update(placed);
+      incremental.push_back(Ms(start));
+    }
+    std::sort(incremental.begin(), incremental.end());
+    size_t compressed = 0;
+    for (int i = 0; i < std::min(L, 50); ++i) compressed += maps[i].Serialize().size();
+    const double cells = static_cast<double>(maps[0].width()) * maps[0].height();
+    std::printf("render L=%d cells_per_map=%.0f full_ms=%.1f incremental_ms=%.2f bytes_per_cell=%.2f "
+                "compressed_bytes_per_cell=%.3f\n",
+                L, cells, full[1], incremental[2], maps[0].MemoryBytes() / cells,
+                compressed / (cells * std::min(L, 50)));
+    std::fflush(stdout);
+  }
+  return 0;
+}
