@@ -14,15 +14,7 @@ namespace lifelong_mapping {
 namespace grid {
 namespace {
 
-sensor::LaserScan SingleBeam(float range) {
-  sensor::LaserScan scan;
-  scan.angle_min = 0.0f;
-  scan.angle_increment = 0.01f;
-  scan.range_min = 0.0f;
-  scan.range_max = 30.0f;
-  scan.ranges = {range};
-  return scan;
-}
+using testing_data::SingleBeam;
 
 TEST(OccupancyGrid, BeamAlongXMarksExactCells) {
   OccupancyGrid grid(Eigen::Vector2d(0, 0), 0.1, 100, 100);

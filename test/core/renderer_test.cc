@@ -9,13 +9,7 @@ namespace lifelong_mapping {
 namespace local_maps {
 namespace {
 
-sensor::LaserScan SingleBeam(float range) {
-  sensor::LaserScan scan;
-  scan.angle_increment = 0.01f;
-  scan.range_max = 30.0f;
-  scan.ranges = {range};
-  return scan;
-}
+using testing_data::SingleBeam;
 
 LocalMap BeamMap(LocalMapId id, float range) {
   LocalMapOptions options;

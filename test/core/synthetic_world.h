@@ -61,6 +61,17 @@ class SyntheticWorld {
   std::vector<Segment> walls_;
 };
 
+// One beam along the laser's x axis with the given range (inf: no return).
+inline sensor::LaserScan SingleBeam(float range) {
+  sensor::LaserScan scan;
+  scan.angle_min = 0.0f;
+  scan.angle_increment = 0.01f;
+  scan.range_min = 0.0f;
+  scan.range_max = 30.0f;
+  scan.ranges = {range};
+  return scan;
+}
+
 // An office-like floor: a 24 m × 14 m ring corridor around a block, with doors and pillars.
 inline SyntheticWorld OfficeFloor() {
   SyntheticWorld w;

@@ -42,6 +42,8 @@ struct RenderedGrid {
 
 // The map-frame axis-aligned bounding box of a placed local map.
 void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2d* hi);
+// The union of those boxes over a set of maps.
+void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Eigen::Vector2d* hi);
 
 // One local map resampled into a global raster: its bounding box there and the states inside it
 // (0 unknown, 1 free, 2 occupied, CV_8U). O(bounding-box cells).

@@ -27,13 +27,8 @@ void IncrementalRenderer::Apply(const Rasterized& raster, bool add) {
 
 IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<PlacedLocalMap>& maps) {
   UpdateStats stats;
-  Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
-  for (const PlacedLocalMap& placed : maps) {
-    Eigen::Vector2d map_lo, map_hi;
-    MapBounds(placed, &map_lo, &map_hi);
-    lo = lo.cwiseMin(map_lo);
-    hi = hi.cwiseMax(map_hi);
-  }
+  Eigen::Vector2d lo, hi;
+  MapsBounds(maps, &lo, &hi);
   const Eigen::Vector2d extent_hi = grid_.origin + Eigen::Vector2d(grid_.width(), grid_.height()) * resolution_;
   const bool fits = !maps.empty() && grid_.width() > 0 && lo.x() >= grid_.origin.x() && lo.y() >= grid_.origin.y() &&
                     hi.x() <= extent_hi.x() && hi.y() <= extent_hi.y();

@@ -45,6 +45,17 @@ void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2
   }
 }
 
+void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+  *lo = Eigen::Vector2d(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+  *hi = -*lo;
+  for (const PlacedLocalMap& placed : maps) {
+    Eigen::Vector2d map_lo, map_hi;
+    MapBounds(placed, &map_lo, &map_hi);
+    *lo = lo->cwiseMin(map_lo);
+    *hi = hi->cwiseMax(map_hi);
+  }
+}
+
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
                      const cv::Rect& bounds) {
   Rasterized out;
@@ -87,13 +98,8 @@ size_t RenderedGrid::CountCells(grid::CellState state) const {
 
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) {
   if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
-  Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
-  for (const PlacedLocalMap& placed : maps) {
-    Eigen::Vector2d map_lo, map_hi;
-    MapBounds(placed, &map_lo, &map_hi);
-    lo = lo.cwiseMin(map_lo);
-    hi = hi.cwiseMax(map_hi);
-  }
+  Eigen::Vector2d lo, hi;
+  MapsBounds(maps, &lo, &hi);
   const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
                       static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
   return RenderInto(maps, lo, resolution, size);
