@@ -46,6 +46,15 @@ void ExpectNear(const Pose2& a, const Pose2& b, double tolerance) {
   EXPECT_NEAR(geometry::NormalizeAngle(a.theta - b.theta), 0.0, tolerance);
 }
 
+// The symmetric information matrix the g2o and TORO samples below both encode, in their own orders.
+Eigen::Matrix3d ExpectedInformation() {
+  Eigen::Matrix3d info;
+  info << 10, 1, 2,  //
+      1, 20, 3,      //
+      2, 3, 30;
+  return info;
+}
+
 TEST(GraphFile, ReadsG2o) {
   GraphFileInfo info;
   const PoseGraph g = Parse(
@@ -65,15 +74,7 @@ TEST(GraphFile, ReadsG2o) {
   EXPECT_FALSE(g.node(1).fixed);
   EXPECT_TRUE(g.node(2).fixed);
   ExpectNear(g.node(2).pose, Pose2(2, 0.5, 0.2), 1e-15);
-  const Eigen::Matrix3d& I = g.edges()[0].information;
-  EXPECT_EQ(I(0, 0), 10);
-  EXPECT_EQ(I(0, 1), 1);
-  EXPECT_EQ(I(1, 0), 1);
-  EXPECT_EQ(I(0, 2), 2);
-  EXPECT_EQ(I(2, 0), 2);
-  EXPECT_EQ(I(1, 1), 20);
-  EXPECT_EQ(I(1, 2), 3);
-  EXPECT_EQ(I(2, 2), 30);
+  EXPECT_EQ(g.edges()[0].information, ExpectedInformation());
   EXPECT_EQ(g.edges()[0].type, EdgeType::kOdometry);
   EXPECT_EQ(g.edges()[1].type, EdgeType::kLoopClosure);
 }
@@ -89,15 +90,7 @@ TEST(GraphFile, ReadsToroWithItsInformationOrder) {
   EXPECT_EQ(info.format, GraphFormat::kToro);
   EXPECT_EQ(info.ignored_equiv, 1u);
   EXPECT_FALSE(info.warnings.empty());
-  const Eigen::Matrix3d& I = g.edges()[0].information;
-  EXPECT_EQ(I(0, 0), 10);
-  EXPECT_EQ(I(0, 1), 1);
-  EXPECT_EQ(I(1, 1), 20);
-  EXPECT_EQ(I(2, 2), 30);
-  EXPECT_EQ(I(0, 2), 2);
-  EXPECT_EQ(I(2, 0), 2);
-  EXPECT_EQ(I(1, 2), 3);
-  EXPECT_EQ(I(2, 1), 3);
+  EXPECT_EQ(g.edges()[0].information, ExpectedInformation());
 }
 
 TEST(GraphFile, MissingVerticesAreChainedFromTheOdometry) {
