@@ -17,9 +17,9 @@ find_package(BZip2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(mrpt-obs QUIET)
 
-add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg)
-add_service_files(FILES RelativeCovariance.srv SaveMap.srv)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg LocalMap.msg)
+add_service_files(FILES RelativeCovariance.srv SaveMap.srv GetLocalMaps.srv RemoveLocalMaps.srv RenderLocalMaps.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -47,13 +47,16 @@ endif()
 
 # ---- ROS layer ------------------------------------------------------------------------------
 include_directories(include ${catkin_INCLUDE_DIRS})
-add_library(lifelong_mapping_ros src/ros/conversions.cc src/ros/bag_scan_reader.cc src/ros/scan_bag_writer.cc)
+add_library(lifelong_mapping_ros src/ros/conversions.cc src/ros/bag_scan_reader.cc src/ros/scan_bag_writer.cc
+  src/ros/scan_input.cc)
 target_include_directories(lifelong_mapping_ros PUBLIC src/ros/include)
 target_link_libraries(lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
 add_dependencies(lifelong_mapping_ros ${PROJECT_NAME}_generate_messages_cpp)
 
 add_executable(slam_graph_node src/nodes/slam_graph_node.cc)
 target_link_libraries(slam_graph_node lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
+add_executable(local_maps_node src/nodes/local_maps_node.cc)
+target_link_libraries(local_maps_node lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
 
 # ---- tools ------------------------------------------------------------------------------
 add_executable(carmen_to_bag tools/carmen_to_bag.cc)
@@ -75,7 +78,7 @@ if(mrpt-obs_FOUND)
   target_link_libraries(carmen_to_rawlog lifelong_mapping_mrpt)
 endif()
 
-install(TARGETS slam_graph_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS slam_graph_node local_maps_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---- tests ------------------------------------------------------------------------------
@@ -101,4 +104,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(slam_graph_node_test ${catkin_LIBRARIES})
   add_dependencies(slam_graph_node_test slam_graph_node lifelong_mapping_test_bags ${PROJECT_NAME}_generate_messages_cpp)
   add_rostest(test/nodes/slam_graph_node.test ARGS bag:=${LM_SENA_BAG} DEPENDENCIES slam_graph_node_test)
+  catkin_add_executable_with_gtest(local_maps_node_test test/nodes/local_maps_node_test.cc EXCLUDE_FROM_ALL)
+  target_link_libraries(local_maps_node_test lifelong_mapping_ros ${catkin_LIBRARIES})
+  add_dependencies(local_maps_node_test local_maps_node slam_graph_node lifelong_mapping_test_bags ${PROJECT_NAME}_generate_messages_cpp)
+  add_rostest(test/nodes/local_maps_node.test ARGS bag:=${LM_SENA_BAG} DEPENDENCIES local_maps_node_test)
 endif()

@@ -6,5 +6,8 @@
   <include file="$(find lifelong_mapping)/launch/slam.launch">
     <arg name="scan_topic" value="$(arg scan_topic)"/>
   </include>
+  <include file="$(find lifelong_mapping)/launch/local_maps.launch">
+    <arg name="scan_topic" value="$(arg scan_topic)"/>
+  </include>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>
 </launch>

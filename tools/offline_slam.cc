@@ -4,6 +4,7 @@
 //
 //   offline_slam --input run.bag|log.clf[.bz2]|log.rawlog|coreslam.dat --output DIR [--config config/slam.yaml] [--set name=value]...
 //                [--max-scans N] [--map-resolution 0.05] [--no-map]
+//                [--local-maps-config config/local_maps.yaml] [--lm-set name=value]...
 #include <yaml-cpp/yaml.h>
 
 #include <chrono>
@@ -11,11 +12,15 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "lifelong_mapping/evaluation/map_agreement.h"
 #include "lifelong_mapping/evaluation/relations_metric.h"
+#include "lifelong_mapping/local_maps/adaptive_local_maps.h"
+#include "lifelong_mapping/local_maps/local_maps_options.h"
 #include "lifelong_mapping/grid/occupancy_grid.h"
 #include "lifelong_mapping/io/carmen_log.h"
 #include "lifelong_mapping/io/coreslam_log.h"
@@ -32,7 +37,8 @@ namespace {
 
 void Usage() {
   std::cerr << "usage: offline_slam --input FILE(.bag|.clf|.clf.bz2|.log|.rawlog|.dat) --output DIR [--config YAML]\n"
-               "                    [--set name=value]... [--max-scans N] [--map-resolution M] [--no-map]\n";
+               "                    [--set name=value]... [--max-scans N] [--map-resolution M] [--no-map]\n"
+               "                    [--local-maps-config config/local_maps.yaml] [--lm-set name=value]...\n";
 }
 
 bool EndsWith(const std::string& s, const std::string& suffix) {
@@ -45,7 +51,11 @@ void ApplyOption(const std::string& name, double value, lm::slam::LaserSlamOptio
   }
 }
 
-void LoadConfig(const std::string& path, lm::slam::LaserSlamOptions* options) {
+// Reads `name: number|boolean` pairs and hands each to `apply`, which returns false for a name it
+// does not know: an error, unless `node_keys_allowed` (config/local_maps.yaml also holds the
+// node's own parameters, which the offline run has no use for).
+void LoadConfig(const std::string& path, const std::function<bool(const std::string&, double)>& apply,
+                bool node_keys_allowed) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -61,9 +71,10 @@ void LoadConfig(const std::string& path, lm::slam::LaserSlamOptions* options) {
                   ? (entry.second.as<bool>() ? 1.0 : 0.0)
                   : entry.second.as<double>();
     } catch (const YAML::Exception&) {
+      if (node_keys_allowed) continue;  // a frame or topic name
       throw std::runtime_error("config " + path + ": parameter '" + name + "' is not a number or boolean");
     }
-    ApplyOption(name, value, options);
+    if (!apply(name, value) && !node_keys_allowed) throw std::runtime_error("config " + path + ": unknown parameter '" + name + "'");
   }
 }
 
@@ -71,7 +82,8 @@ void LoadConfig(const std::string& path, lm::slam::LaserSlamOptions* options) {
 
 int main(int argc, char** argv) {
   std::string input, output, config;
-  std::vector<std::string> sets;
+  std::vector<std::string> sets, local_maps_sets;
+  std::string local_maps_config;
   size_t max_scans = 0;
   double map_resolution = 0.05;
   bool write_map = true;
@@ -85,6 +97,8 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (arg == "--input") input = next();
+    else if (arg == "--local-maps-config") local_maps_config = next();
+    else if (arg == "--lm-set") local_maps_sets.push_back(next());
     else if (arg == "--output") output = next();
     else if (arg == "--config") config = next();
     else if (arg == "--set") sets.push_back(next());
@@ -102,7 +116,9 @@ int main(int argc, char** argv) {
   }
   try {
     lm::slam::LaserSlamOptions options;
-    if (!config.empty()) LoadConfig(config, &options);
+    if (!config.empty()) {
+      LoadConfig(config, [&](const std::string& name, double value) { return lm::slam::SetOption(name, value, &options); }, false);
+    }
     for (const std::string& s : sets) {
       const size_t eq = s.find('=');
       if (eq == std::string::npos) throw std::runtime_error("--set expects name=value, got '" + s + "'");
@@ -142,12 +158,37 @@ int main(int argc, char** argv) {
       first_stamp = std::min(first_stamp, s.stamp);
       last_stamp = std::max(last_stamp, s.stamp);
     }
+    lm::local_maps::AdaptiveLocalMapsOptions local_maps_options;
+    if (!local_maps_config.empty()) {
+      LoadConfig(local_maps_config, [&](const std::string& name, double value) {
+        return lm::local_maps::SetOption(name, value, &local_maps_options);
+      }, true);
+    }
+    for (const std::string& s : local_maps_sets) {
+      const size_t eq = s.find('=');
+      if (eq == std::string::npos) throw std::runtime_error("--lm-set expects name=value, got '" + s + "'");
+      if (!lm::local_maps::SetOption(s.substr(0, eq), std::stod(s.substr(eq + 1)), &local_maps_options)) {
+        throw std::runtime_error("unknown local maps parameter '" + s.substr(0, eq) + "'");
+      }
+    }
+    const std::string invalid = lm::local_maps::ValidateOptions(local_maps_options);
+    if (!invalid.empty()) throw std::runtime_error("local maps: " + invalid);
+    // The adaptive local maps follow the SLAM run: each new keyframe's scan goes into its nearby
+    // local map (seed 000 Sec. III-B), with the graph's uncertainty as it is at that moment.
+    lm::local_maps::AdaptiveLocalMaps local_maps(local_maps_options);
+    double local_maps_seconds = 0.0;
     lm::slam::LaserSlam slam(options);
     size_t next_report = scans.size() / 10;
     std::map<std::string, size_t> skip_reasons;
     for (size_t i = 0; i < scans.size(); ++i) {
       const lm::slam::AddScanResult r = slam.AddScan(scans[i]);
       if (!r.accepted) ++skip_reasons[r.reason];
+      if (r.keyframe && write_map) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto& [id, keyframe] = *slam.keyframes().rbegin();
+        local_maps.Integrate(slam.graph(), id, lm::geometry::Pose2(), keyframe.scan, keyframe.stamp, 0);
+        local_maps_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      }
       if (i + 1 >= next_report && scans.size() >= 10) {
         std::fprintf(stderr, "offline_slam: %3zu%% scans=%zu keyframes=%zu loop_closures=%zu\n",
                      (i + 1) * 100 / scans.size(), i + 1, slam.stats().keyframes, slam.stats().loop_closures);
@@ -166,6 +207,7 @@ int main(int argc, char** argv) {
     lm::evaluation::WriteTrajectory(output + "/trajectory.txt", trajectory);
     lm::io::WriteG2o(output + "/graph.g2o", slam.graph());
     std::vector<std::string> map_files;
+    std::string local_maps_line;
     if (write_map) {
       std::vector<std::pair<lm::geometry::Pose2, const lm::sensor::LaserScan*>> keyframe_scans;
       for (const auto& [id, keyframe] : slam.keyframes()) {
@@ -177,6 +219,31 @@ int main(int argc, char** argv) {
       map_files = lm::grid::WriteMapFiles(output + "/map", grid, ray);
       lm::grid::WriteMapPreview(output + "/map_preview.png", grid, ray, 1600);
       map_files.push_back(output + "/map_preview.png");
+
+      // The local maps at the final poses against one grid of the same scans with the same
+      // ray casting (issue 3's map-quality benchmark).
+      const auto placed = local_maps.Placed(slam.graph());
+      const lm::grid::RayCastOptions& lm_ray = local_maps_options.map.ray;
+      const lm::grid::OccupancyGrid reference = lm::grid::BuildGrid(keyframe_scans, map_resolution, lm_ray);
+      const lm::evaluation::MapAgreement agreement = lm::evaluation::CompareWithReference(placed, reference, lm_ray);
+      const auto render_start = std::chrono::steady_clock::now();
+      const lm::local_maps::RenderedGrid rendered = lm::local_maps::Render(placed, map_resolution);
+      const double render_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
+      for (const auto& f : lm::grid::WriteMapFiles(output + "/local_maps", rendered.ToImage(), rendered.origin, rendered.resolution)) {
+        map_files.push_back(f);
+      }
+      size_t bytes = 0;
+      for (const auto& [id, map] : local_maps.maps()) bytes += map.MemoryBytes();
+      char lm_line[512];
+      const auto& n = agreement.counts;  // [reference][rendered]: unknown, free, occupied
+      std::snprintf(lm_line, sizeof(lm_line),
+                    "local_maps maps=%zu agreement_known_pct=%.2f agreement_all_pct=%.2f known_cells=%zu "
+                    "occ_ref=%zu occ_lm=%zu occ_both=%zu free_ref=%zu free_lm=%zu free_both=%zu integrate_s=%.2f "
+                    "render_ms=%.1f memory_mb=%.1f",
+                    local_maps.maps().size(), agreement.PercentKnown(), agreement.PercentAll(), agreement.known,
+                    n[2][0] + n[2][1] + n[2][2], n[0][2] + n[1][2] + n[2][2], n[2][2], n[1][0] + n[1][1] + n[1][2],
+                    n[0][1] + n[1][1] + n[2][1], n[1][1], local_maps_seconds, render_ms, bytes / 1e6);
+      local_maps_line = lm_line;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const auto& st = slam.stats();
@@ -190,8 +257,9 @@ int main(int argc, char** argv) {
                   read_seconds, slam_seconds, wall, data_seconds / std::max(1e-9, slam_seconds), st.local_seconds,
                   st.loop_seconds, st.optimize_seconds, st.optimizations);
     std::cout << line << std::endl;
+    if (!local_maps_line.empty()) std::cout << local_maps_line << std::endl;
     std::ofstream summary(output + "/summary.txt");
-    summary << line << "\ninput: " << input << "\n";
+    summary << line << "\n" << local_maps_line << "\ninput: " << input << "\n";
     for (const auto& f : map_files) summary << "map file: " << f << "\n";
     for (const auto& name : lm::slam::OptionNames()) summary << "param " << name << " = " << lm::slam::GetOption(name, options) << "\n";
   } catch (const std::exception& e) {

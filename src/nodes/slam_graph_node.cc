@@ -27,6 +27,7 @@
 #include "lifelong_mapping/io/graph_file.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/scan_input.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 
 namespace lm = lifelong_mapping;
@@ -61,6 +62,7 @@ class SlamGraphNode {
     private_nh_.param("queue_size", queue_size_, 1000);
     private_nh_.param("session", session_, 0);
     ray_.max_range = options.max_range;
+    scan_input_ = std::make_unique<conv::ScanInput>(tf_buffer_, base_frame_, tf_wait_);
     slam_ = std::make_unique<lm::slam::LaserSlam>(options, session_);
 
     graph_pub_ = private_nh_.advertise<lifelong_mapping::PoseGraph>("graph", 1, true);
@@ -87,37 +89,6 @@ class SlamGraphNode {
   }
 
  private:
-  // Turns a message into a core scan (mounting and odometry from TF) or says why it cannot.
-  bool ToCoreScan(const sensor_msgs::LaserScan& msg, lm::sensor::LaserScan* scan, std::string* why) {
-    *scan = conv::FromLaserScanMsg(msg);
-    const std::string invalid = lm::sensor::ValidateScan(*scan);
-    if (!invalid.empty()) {
-      *why = invalid;
-      return false;
-    }
-    if (msg.header.frame_id.empty()) {
-      *why = "scan without frame_id";
-      return false;
-    }
-    try {
-      if (msg.header.frame_id != base_frame_) {
-        auto it = mounts_.find(msg.header.frame_id);
-        if (it == mounts_.end()) {
-          const auto t = tf_buffer_.lookupTransform(base_frame_, msg.header.frame_id, ros::Time(0), ros::Duration(tf_wait_));
-          it = mounts_.emplace(msg.header.frame_id, conv::FromTransform(t.transform)).first;
-        }
-        scan->sensor_pose = it->second;
-      }
-      const auto odom = tf_buffer_.lookupTransform(odom_frame_, base_frame_, msg.header.stamp, ros::Duration(tf_wait_));
-      scan->odometry = conv::FromTransform(odom.transform);
-      scan->has_odometry = true;
-    } catch (const tf2::TransformException& e) {
-      *why = std::string("no transform: ") + e.what();
-      return false;
-    }
-    return true;
-  }
-
   // Each kind of problem (the reason up to its first ':' or digit) is reported at most every 2 s.
   bool ShouldWarn(const std::string& reason) {
     const std::string kind = reason.substr(0, reason.find_first_of(":0123456789"));
@@ -132,7 +103,7 @@ class SlamGraphNode {
   void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
     lm::sensor::LaserScan scan;
     std::string why;
-    if (!ToCoreScan(*msg, &scan, &why)) {
+    if (!scan_input_->Convert(*msg, &odom_frame_, &scan, &why)) {
       if (ShouldWarn(why)) {
         ROS_WARN("slam_graph_node: skipping scan at %.3f from '%s': %s", msg->header.stamp.toSec(),
                  msg->header.frame_id.c_str(), why.c_str());
@@ -359,7 +330,7 @@ class SlamGraphNode {
   double tf_wait_ = 0.2;
   int queue_size_ = 1000, session_ = 0;
   lm::grid::RayCastOptions ray_;
-  std::map<std::string, lm::geometry::Pose2> mounts_;
+  std::unique_ptr<conv::ScanInput> scan_input_;
 
   std::mutex warn_mutex_;
   std::map<std::string, ros::WallTime> last_warned_;

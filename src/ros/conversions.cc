@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <stdexcept>
 #include <limits>
 
 namespace lifelong_mapping {
@@ -149,6 +150,50 @@ pose_graph::PoseGraph FromPoseGraphMsg(const lifelong_mapping::PoseGraph& msg) {
     graph.AddEdge(edge);
   }
   return graph;
+}
+
+lifelong_mapping::LocalMap ToLocalMapMsg(const local_maps::LocalMap& map, const geometry::Pose2& anchor_pose,
+                                         double uncertainty, bool with_cells) {
+  lifelong_mapping::LocalMap msg;
+  msg.id = map.id();
+  msg.anchor_id = map.anchor();
+  msg.session = map.session();
+  msg.created = ToRosTime(map.created_stamp());
+  msg.version = map.version();
+  msg.anchor_pose = ToPose2D(anchor_pose);
+  msg.uncertainty = uncertainty;
+  msg.resolution = static_cast<float>(map.resolution());
+  msg.width = static_cast<uint32_t>(map.width());
+  msg.height = static_cast<uint32_t>(map.height());
+  msg.origin.x = map.origin().x();
+  msg.origin.y = map.origin().y();
+  msg.occupied_cells = static_cast<uint32_t>(map.CountCells(grid::CellState::kOccupied));
+  msg.free_cells = static_cast<uint32_t>(map.CountCells(grid::CellState::kFree));
+  if (with_cells) msg.data = map.Serialize();
+  return msg;
+}
+
+local_maps::LocalMap FromLocalMapMsg(const lifelong_mapping::LocalMap& msg, const local_maps::LocalMapOptions& options) {
+  if (msg.data.empty()) {
+    throw std::runtime_error("local map " + std::to_string(msg.id) + " carries no cell data (ask with with_cells: true)");
+  }
+  return local_maps::LocalMap::Deserialize(msg.data, options);
+}
+
+nav_msgs::OccupancyGrid ToOccupancyGridMsg(const local_maps::RenderedGrid& grid, const std::string& frame_id,
+                                           const ros::Time& stamp) {
+  nav_msgs::OccupancyGrid msg;
+  msg.header.frame_id = frame_id;
+  msg.header.stamp = stamp;
+  msg.info.map_load_time = stamp;
+  msg.info.resolution = static_cast<float>(grid.resolution);
+  msg.info.width = static_cast<uint32_t>(grid.width());
+  msg.info.height = static_cast<uint32_t>(grid.height());
+  msg.info.origin.position.x = grid.origin.x();
+  msg.info.origin.position.y = grid.origin.y();
+  msg.info.origin.orientation.w = 1.0;
+  msg.data = grid.ToOccupancyData();
+  return msg;
 }
 
 }  // namespace ros_conversions

@@ -4,6 +4,7 @@
 
 #include <set>
 
+#include "lifelong_mapping/local_maps/local_maps_options.h"
 #include "lifelong_mapping/slam/laser_slam_options.h"
 
 namespace lifelong_mapping {
@@ -35,6 +36,33 @@ TEST(Options, SetAndGetRoundTrip) {
   EXPECT_TRUE(SetOption("ceres_rotation_weight", 9.0, &options));
   EXPECT_DOUBLE_EQ(options.ceres.rotation_weight, 9.0);
   EXPECT_FALSE(SetOption("no_such_parameter", 1.0, &options));
+}
+
+TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
+  const YAML::Node root = YAML::LoadFile(std::string(LM_SOURCE_DIR) + "/config/local_maps.yaml");
+  // The node's own parameters, next to the core's.
+  const std::set<std::string> node_only = {"graph_topic", "render_resolution", "publish_period", "scan_buffer",
+                                           "uncertainty_color_max", "map_frame", "base_frame", "session"};
+  const local_maps::AdaptiveLocalMapsOptions defaults;
+  EXPECT_EQ(local_maps::ValidateOptions(defaults), "");
+  std::set<std::string> in_yaml;
+  for (const auto& entry : root) {
+    const std::string name = entry.first.as<std::string>();
+    in_yaml.insert(name);
+    if (node_only.count(name)) continue;
+    local_maps::AdaptiveLocalMapsOptions probe;
+    const double value = entry.second.as<double>();
+    EXPECT_TRUE(local_maps::SetOption(name, value, &probe)) << "unknown parameter " << name;
+    EXPECT_NEAR(value, local_maps::GetOption(name, defaults), 1e-6) << name << ": the YAML and the code disagree";
+  }
+  for (const std::string& name : local_maps::OptionNames()) EXPECT_EQ(in_yaml.count(name), 1u) << name << " missing";
+  for (const std::string& name : node_only) EXPECT_EQ(in_yaml.count(name), 1u) << name << " missing";
+  local_maps::AdaptiveLocalMapsOptions bad;
+  bad.map.resolution = 50.0;
+  EXPECT_NE(local_maps::ValidateOptions(bad), "");
+  bad = defaults;
+  bad.map.ray.max_log_odds = 7.0f;  // beyond one byte per cell
+  EXPECT_NE(local_maps::ValidateOptions(bad).find("byte"), std::string::npos);
 }
 
 }  // namespace

@@ -53,6 +53,10 @@ class OccupancyGrid {
 // Writes PREFIX.pgm + PREFIX.yaml (map_server format) and PREFIX.png; returns the files written.
 // Throws std::runtime_error naming the file when it cannot be written.
 std::vector<std::string> WriteMapFiles(const std::string& prefix, const OccupancyGrid& grid, const RayCastOptions& options);
+// The same for any map_server image (0 occupied, 254 free, 205 unknown, row 0 at the top) whose
+// bottom-left cell starts at `origin`.
+std::vector<std::string> WriteMapFiles(const std::string& prefix, const cv::Mat& image, const Eigen::Vector2d& origin,
+                                       double resolution);
 
 // Writes the map image scaled down (area averaging) so that its longer side is at most `max_side`
 // pixels: large maps (MIT Killian: 9,500 px) stay viewable. Throws like WriteMapFiles.

@@ -18,8 +18,10 @@ namespace local_maps {
 
 struct AdaptiveLocalMapsOptions {
   double sigma_min = 0.05;    // σ_min: tr(Σ) below which an anchor is nearby (m² + rad²)
-  double min_coverage = 0.7;  // share of the scan's returns that must fall inside a candidate map
-  LocalMapOptions map;
+  double min_coverage = 0.9;  // share of the scan's returns that must fall inside a candidate map
+  // 40 m: twice the 20 m range, so a scan taken near the anchor fits whole (a scan's beams
+  // beyond the map's edge are lost to it).
+  LocalMapOptions map = {40.0, 0.05, {}};
 };
 
 struct IntegrationResult {

@@ -35,8 +35,6 @@ class IncrementalRenderer {
     geometry::Pose2 pose;
     Rasterized raster;
   };
-  void Apply(const Rasterized& raster, bool add);
-
   double resolution_, margin_;
   RenderedGrid grid_;
   std::map<LocalMapId, Entry> cache_;

@@ -14,7 +14,9 @@ OccupancyGrid::OccupancyGrid(const Eigen::Vector2d& origin, double resolution, i
 
 OccupancyGrid OccupancyGrid::Covering(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double resolution,
                                       double margin) {
-  const Eigen::Vector2d origin = lo - Eigen::Vector2d(margin, margin);
+  // The origin snapped to the resolution lattice, so that grids of the same resolution line up
+  // cell for cell (a local map anchored at the identity, or a second run of the same area).
+  const Eigen::Vector2d origin = ((lo - Eigen::Vector2d(margin, margin)) / resolution).array().floor().matrix() * resolution;
   const int width = static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin) / resolution)) + 1;
   const int height = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin) / resolution)) + 1;
   return OccupancyGrid(origin, resolution, width, height);
@@ -70,15 +72,19 @@ size_t OccupancyGrid::CountCells(CellState state, const RayCastOptions& options)
 
 std::vector<std::string> WriteMapFiles(const std::string& prefix, const OccupancyGrid& grid,
                                        const RayCastOptions& options) {
-  const cv::Mat image = grid.ToImage(options);
+  return WriteMapFiles(prefix, grid.ToImage(options), grid.origin(), grid.resolution());
+}
+
+std::vector<std::string> WriteMapFiles(const std::string& prefix, const cv::Mat& image, const Eigen::Vector2d& origin,
+                                       double resolution) {
   const std::string pgm = prefix + ".pgm", png = prefix + ".png", yaml = prefix + ".yaml";
   if (!cv::imwrite(pgm, image)) throw std::runtime_error("cannot write " + pgm);
   if (!cv::imwrite(png, image)) throw std::runtime_error("cannot write " + png);
   std::ofstream out(yaml);
   if (!out) throw std::runtime_error("cannot write " + yaml);
   const std::string base = pgm.substr(pgm.find_last_of('/') + 1);
-  out << "image: " << base << "\nresolution: " << grid.resolution() << "\norigin: [" << grid.origin().x() << ", "
-      << grid.origin().y() << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+  out << "image: " << base << "\nresolution: " << resolution << "\norigin: [" << origin.x() << ", " << origin.y()
+      << ", 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
   if (!out) throw std::runtime_error("cannot write " + yaml);
   return {pgm, yaml, png};
 }

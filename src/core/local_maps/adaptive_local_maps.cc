@@ -32,8 +32,10 @@ IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& grap
     if (uncertainty.trace >= options_.sigma_min) continue;
     auto range = by_anchor_.equal_range(anchor);
     if (range.first == range.second) continue;
-    // Robot in the anchor's frame: (anchor in node's frame)⁻¹ ⊕ robot_in_node.
-    const geometry::Pose2 robot_in_anchor = geometry::Compose(geometry::Inverse(uncertainty.relative.mean), robot_in_node);
+    // Robot in the anchor's frame at the graph's current (optimized) estimate: anchor⁻¹ ⊕ node ⊕
+    // robot_in_node. (The path's compounded measurements would ignore what loop closures corrected.)
+    const geometry::Pose2 robot_in_anchor = geometry::Compose(
+        geometry::Between(graph.node(anchor).pose, graph.node(node).pose), robot_in_node);
     std::vector<Eigen::Vector2d> points;
     points.reserve(returns.size());
     for (const auto& p : returns) points.push_back(robot_in_anchor * p);

@@ -13,18 +13,6 @@ bool SamePose(const geometry::Pose2& a, const geometry::Pose2& b) {
 }
 }  // namespace
 
-void IncrementalRenderer::Apply(const Rasterized& raster, bool add) {
-  if (raster.roi.empty()) return;
-  cv::Mat occupied = grid_.occupied(raster.roi), free = grid_.free(raster.roi);
-  if (add) {
-    cv::add(occupied, cv::Scalar(1), occupied, raster.states == 2);
-    cv::add(free, cv::Scalar(1), free, raster.states == 1);
-  } else {
-    cv::subtract(occupied, cv::Scalar(1), occupied, raster.states == 2);
-    cv::subtract(free, cv::Scalar(1), free, raster.states == 1);
-  }
-}
-
 IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<PlacedLocalMap>& maps) {
   UpdateStats stats;
   Eigen::Vector2d lo, hi;
@@ -40,10 +28,12 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
       grid_ = RenderInto({}, Eigen::Vector2d::Zero(), resolution_, cv::Size(0, 0));
       return stats;
     }
-    const Eigen::Vector2d origin = lo - Eigen::Vector2d(margin_, margin_);
+    const Eigen::Vector2d origin = LatticeFloor(lo - Eigen::Vector2d(margin_, margin_), resolution_);
     const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin_) / resolution_)),
                         static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin_) / resolution_)));
     grid_ = RenderInto({}, origin, resolution_, size);
+    grid_.occupied_threshold = maps.front().map->options().ray.occupied_threshold;
+    grid_.free_threshold = maps.front().map->options().ray.free_threshold;
   }
   const cv::Rect bounds(0, 0, grid_.width(), grid_.height());
   std::set<LocalMapId> present;
@@ -54,9 +44,9 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     if (it != cache_.end() && it->second.version == placed.map->version() && SamePose(it->second.pose, placed.anchor_pose)) {
       continue;
     }
-    if (it != cache_.end()) Apply(it->second.raster, false);
+    if (it != cache_.end()) Accumulate(it->second.raster, -1, &grid_);
     Entry entry{placed.map->version(), placed.anchor_pose, Rasterize(placed, grid_.origin, resolution_, bounds)};
-    Apply(entry.raster, true);
+    Accumulate(entry.raster, +1, &grid_);
     cache_[id] = std::move(entry);
     ++stats.rasterized;
   }
@@ -65,7 +55,7 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
       ++it;
       continue;
     }
-    Apply(it->second.raster, false);
+    Accumulate(it->second.raster, -1, &grid_);
     it = cache_.erase(it);
     ++stats.removed;
   }

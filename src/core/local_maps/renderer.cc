@@ -10,17 +10,6 @@ namespace local_maps {
 
 namespace {
 
-// The local map as 0 unknown, 1 free, 2 occupied (Eq. 1), by whole-matrix comparisons.
-cv::Mat StateImage(const LocalMap& map) {
-  const grid::RayCastOptions& ray = map.options().ray;
-  const double occupied_units = ray.occupied_threshold / LocalMap::kLogOddsPerUnit;
-  const double free_units = ray.free_threshold / LocalMap::kLogOddsPerUnit;
-  cv::Mat states(map.height(), map.width(), CV_8U, cv::Scalar(0));
-  states.setTo(cv::Scalar(2), map.cells() > occupied_units);
-  states.setTo(cv::Scalar(1), map.cells() < free_units);
-  return states;
-}
-
 // The map-frame corners of a local map at its anchor pose.
 std::vector<Eigen::Vector2d> Corners(const PlacedLocalMap& placed) {
   const LocalMap& m = *placed.map;
@@ -56,6 +45,10 @@ void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Ei
   }
 }
 
+Eigen::Vector2d LatticeFloor(const Eigen::Vector2d& point, double resolution) {
+  return (point / resolution).array().floor().matrix() * resolution;
+}
+
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
                      const cv::Rect& bounds) {
   Rasterized out;
@@ -77,29 +70,79 @@ Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin
   const Eigen::Vector2d cell0 = (inverse * p0 - m.origin()) / m.resolution() - Eigen::Vector2d(0.5, 0.5);
   const cv::Mat affine = (cv::Mat_<double>(2, 3) << rot(0, 0) * scale, rot(0, 1) * scale, cell0.x(),  //
                           rot(1, 0) * scale, rot(1, 1) * scale, cell0.y());
-  cv::warpAffine(StateImage(m), out.states, affine, out.roi.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
+  cv::Mat units;
+  m.cells().convertTo(units, CV_16S);
+  cv::warpAffine(units, out.units, affine, out.roi.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
                  cv::BORDER_CONSTANT, cv::Scalar(0));
   return out;
 }
 
+void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid) {
+  if (raster.roi.empty()) return;
+  cv::Mat sum = grid->log_odds(raster.roi), count = grid->count(raster.roi);
+  const cv::Mat contributes = raster.units != 0;
+  if (sign > 0) {
+    cv::add(sum, raster.units, sum, cv::noArray(), CV_32S);
+    cv::add(count, cv::Scalar(1), count, contributes);
+  } else {
+    cv::subtract(sum, raster.units, sum, cv::noArray(), CV_32S);
+    cv::subtract(count, cv::Scalar(1), count, contributes);
+  }
+}
+
+namespace {
+// The least sum (units) read as occupied and the greatest read as free, with the same float
+// comparison as LocalMap::State so that one aligned map renders exactly as it reads.
+int32_t OccupiedFrom(float threshold) {
+  int32_t u = static_cast<int32_t>(std::floor(threshold / LocalMap::kLogOddsPerUnit)) - 1;
+  while (!(static_cast<float>(u) * LocalMap::kLogOddsPerUnit > threshold)) ++u;
+  return u;
+}
+int32_t FreeUpTo(float threshold) {
+  int32_t u = static_cast<int32_t>(std::ceil(threshold / LocalMap::kLogOddsPerUnit)) + 1;
+  while (!(static_cast<float>(u) * LocalMap::kLogOddsPerUnit < threshold)) --u;
+  return u;
+}
+}  // namespace
+
 grid::CellState RenderedGrid::State(int col, int row) const {
-  if (occupied.at<uint16_t>(row, col) > 0) return grid::CellState::kOccupied;
-  if (free.at<uint16_t>(row, col) > 0) return grid::CellState::kFree;
+  const int32_t v = log_odds.at<int32_t>(row, col);
+  if (v >= OccupiedFrom(occupied_threshold)) return grid::CellState::kOccupied;
+  if (v <= FreeUpTo(free_threshold)) return grid::CellState::kFree;
   return grid::CellState::kUnknown;
 }
 
+cv::Mat RenderedGrid::OccupiedMask() const { return log_odds >= OccupiedFrom(occupied_threshold); }
+cv::Mat RenderedGrid::FreeMask() const { return log_odds <= FreeUpTo(free_threshold); }
+
 size_t RenderedGrid::CountCells(grid::CellState state) const {
-  if (state == grid::CellState::kOccupied) return static_cast<size_t>(cv::countNonZero(occupied));
-  const cv::Mat is_free = (free > 0) & (occupied == 0);
-  const size_t free_cells = static_cast<size_t>(cv::countNonZero(is_free));
-  if (state == grid::CellState::kFree) return free_cells;
-  return occupied.total() - free_cells - static_cast<size_t>(cv::countNonZero(occupied));
+  const size_t occupied = static_cast<size_t>(cv::countNonZero(OccupiedMask()));
+  const size_t free = static_cast<size_t>(cv::countNonZero(FreeMask()));
+  if (state == grid::CellState::kOccupied) return occupied;
+  if (state == grid::CellState::kFree) return free;
+  return log_odds.total() - occupied - free;
+}
+
+std::vector<int8_t> RenderedGrid::ToOccupancyData() const {
+  cv::Mat data(log_odds.size(), CV_8S, cv::Scalar(-1));
+  data.setTo(cv::Scalar(0), FreeMask());
+  data.setTo(cv::Scalar(100), OccupiedMask());
+  return std::vector<int8_t>(data.begin<int8_t>(), data.end<int8_t>());
+}
+
+cv::Mat RenderedGrid::ToImage() const {
+  cv::Mat image(log_odds.size(), CV_8U, cv::Scalar(205));
+  image.setTo(cv::Scalar(254), FreeMask());
+  image.setTo(cv::Scalar(0), OccupiedMask());
+  cv::flip(image, image, 0);
+  return image;
 }
 
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) {
   if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
   Eigen::Vector2d lo, hi;
   MapsBounds(maps, &lo, &hi);
+  lo = LatticeFloor(lo, resolution);
   const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
                       static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
   return RenderInto(maps, lo, resolution, size);
@@ -110,16 +153,14 @@ RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Ve
   RenderedGrid out;
   out.origin = origin;
   out.resolution = resolution;
-  out.occupied = cv::Mat(size, CV_16U, cv::Scalar(0));
-  out.free = cv::Mat(size, CV_16U, cv::Scalar(0));
-  const cv::Rect bounds(0, 0, size.width, size.height);
-  for (const PlacedLocalMap& placed : maps) {
-    const Rasterized r = Rasterize(placed, origin, resolution, bounds);
-    if (r.roi.empty()) continue;
-    cv::Mat occupied_roi = out.occupied(r.roi), free_roi = out.free(r.roi);
-    cv::add(occupied_roi, cv::Scalar(1), occupied_roi, r.states == 2);
-    cv::add(free_roi, cv::Scalar(1), free_roi, r.states == 1);
+  out.log_odds = cv::Mat(size, CV_32S, cv::Scalar(0));
+  out.count = cv::Mat(size, CV_16U, cv::Scalar(0));
+  if (!maps.empty()) {
+    out.occupied_threshold = maps.front().map->options().ray.occupied_threshold;
+    out.free_threshold = maps.front().map->options().ray.free_threshold;
   }
+  const cv::Rect bounds(0, 0, size.width, size.height);
+  for (const PlacedLocalMap& placed : maps) Accumulate(Rasterize(placed, origin, resolution, bounds), +1, &out);
   return out;
 }
 

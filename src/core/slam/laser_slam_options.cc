@@ -1,39 +1,17 @@
 #include "lifelong_mapping/slam/laser_slam_options.h"
 
-#include <functional>
-#include <map>
+#include "lifelong_mapping/common/option_table.h"
 
 namespace lifelong_mapping {
 namespace slam {
 namespace {
 
-// name → accessor of the field it sets.
-using Accessor = std::function<void(LaserSlamOptions*, double*, bool set)>;
+using Table = common::OptionTable<LaserSlamOptions>;
+constexpr auto Field = [](auto member) { return Table::Field(member); };
+constexpr auto Nested = [](auto outer, auto member) { return Table::Nested(outer, member); };
 
-template <typename T>
-Accessor Field(T LaserSlamOptions::*member) {
-  return [member](LaserSlamOptions* o, double* v, bool set) {
-    if (set) {
-      o->*member = static_cast<T>(*v);
-    } else {
-      *v = static_cast<double>(o->*member);
-    }
-  };
-}
-
-template <typename T, typename S>
-Accessor Nested(S LaserSlamOptions::*outer, T S::*member) {
-  return [outer, member](LaserSlamOptions* o, double* v, bool set) {
-    if (set) {
-      (o->*outer).*member = static_cast<T>(*v);
-    } else {
-      *v = static_cast<double>((o->*outer).*member);
-    }
-  };
-}
-
-const std::map<std::string, Accessor>& Table() {
-  static const std::map<std::string, Accessor> table = {
+const Table& Options() {
+  static const Table table({
       {"max_range", Field(&LaserSlamOptions::max_range)},
       {"min_points", Field(&LaserSlamOptions::min_points)},
       {"max_time_jitter", Field(&LaserSlamOptions::max_time_jitter)},
@@ -85,32 +63,19 @@ const std::map<std::string, Accessor>& Table() {
       {"loop_outlier_chi2", Field(&LaserSlamOptions::loop_outlier_chi2)},
       {"optimize_every_loops", Field(&LaserSlamOptions::optimize_every_loops)},
       {"final_optimization", Field(&LaserSlamOptions::final_optimization)},
-  };
+  });
   return table;
 }
 
 }  // namespace
 
 bool SetOption(const std::string& name, double value, LaserSlamOptions* options) {
-  auto it = Table().find(name);
-  if (it == Table().end()) return false;
-  it->second(options, &value, true);
-  return true;
+  return Options().Set(name, value, options);
 }
 
-double GetOption(const std::string& name, const LaserSlamOptions& options) {
-  double value = 0.0;
-  LaserSlamOptions copy = options;
-  auto it = Table().find(name);
-  if (it != Table().end()) it->second(&copy, &value, false);
-  return value;
-}
+double GetOption(const std::string& name, const LaserSlamOptions& options) { return Options().Get(name, options); }
 
-std::vector<std::string> OptionNames() {
-  std::vector<std::string> names;
-  for (const auto& [name, accessor] : Table()) names.push_back(name);
-  return names;
-}
+std::vector<std::string> OptionNames() { return Options().Names(); }
 
 }  // namespace slam
 }  // namespace lifelong_mapping

@@ -5,12 +5,16 @@
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Pose2D.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <lifelong_mapping/LocalMap.h>
 #include <lifelong_mapping/PoseGraph.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/time.h>
 #include <sensor_msgs/LaserScan.h>
 
 #include "lifelong_mapping/geometry/pose2.h"
+#include "lifelong_mapping/local_maps/local_map.h"
+#include "lifelong_mapping/local_maps/renderer.h"
 #include "lifelong_mapping/pose_graph/pose_graph.h"
 #include "lifelong_mapping/sensor/laser_scan.h"
 
@@ -38,6 +42,16 @@ nav_msgs::Odometry ToOdometryMsg(double stamp, const geometry::Pose2& pose, doub
 lifelong_mapping::PoseGraph ToPoseGraphMsg(const pose_graph::PoseGraph& graph, const std::string& frame_id,
                                            const ros::Time& stamp);
 pose_graph::PoseGraph FromPoseGraphMsg(const lifelong_mapping::PoseGraph& msg);
+
+// A local map with its anchor's current pose and uncertainty; the cells (lossless, compressed)
+// only when `with_cells`.
+lifelong_mapping::LocalMap ToLocalMapMsg(const local_maps::LocalMap& map, const geometry::Pose2& anchor_pose,
+                                         double uncertainty, bool with_cells);
+// Back to the core type from the cell data; throws std::runtime_error when it is missing or corrupt.
+local_maps::LocalMap FromLocalMapMsg(const lifelong_mapping::LocalMap& msg, const local_maps::LocalMapOptions& options);
+
+nav_msgs::OccupancyGrid ToOccupancyGridMsg(const local_maps::RenderedGrid& grid, const std::string& frame_id,
+                                           const ros::Time& stamp);
 
 }  // namespace ros_conversions
 }  // namespace lifelong_mapping

@@ -1,0 +1,28 @@
+# Parameters of local_maps_node (local_maps::AdaptiveLocalMapsOptions and the node's own), loaded
+# into its private namespace by launch/local_maps.launch. Units: metres, radians, seconds; log-odds.
+
+# --- adaptive local maps (seed 000 Sec. III-B) ---
+sigma_min: 0.05            # tr(Sigma) (m^2 + rad^2) between a scan's node and an anchor below which the anchor is "nearby"
+min_coverage: 0.9          # share of the scan's returns a nearby local map must contain to take the scan
+local_map_size: 40.0       # side of each square local map, centred on its anchor node (2 x max_range: a scan from the centre fits)
+local_map_resolution: 0.05 # cell size of the local maps
+
+# --- ray casting into a local map (Eq. 4) and the cell states (Eq. 1) ---
+max_range: 20.0            # returns farther than this are treated as no return
+no_return_free_range: 5.0  # beams without a return clear this far (0: not at all)
+hit_log_odds: 0.85         # added at a return
+miss_log_odds: -0.4        # added along a beam
+min_log_odds: -4.0         # clamps
+max_log_odds: 4.0
+occupied_threshold: 0.5    # log-odds above: occupied
+free_threshold: -0.5       # log-odds below: free
+
+# --- the node ---
+graph_topic: slam_graph_node/graph  # the SLAM graph (lifelong_mapping/PoseGraph)
+render_resolution: 0.05    # cell size of /map
+publish_period: 1.0        # s (wall time); /map is re-rendered at most this often, when the graph or the maps changed
+scan_buffer: 2000          # scans kept while waiting for the graph node made from them
+uncertainty_color_max: 0.5 # tr(Sigma) drawn fully red in ~local_map_bounds (green: certain relative to the robot)
+map_frame: map
+base_frame: base_link
+session: 0                 # session id of the local maps this run creates (the map store sets it per mission)

@@ -1,0 +1,21 @@
+# One adaptive local map (seed 000 Sec. III-B): a square occupancy grid in the frame of its anchor
+# node of the pose graph.
+int64 id
+int64 anchor_id
+int32 session
+time created
+# Bumped on every integrated scan.
+uint64 version
+# The anchor node's current (optimized) pose in the map frame.
+geometry_msgs/Pose2D anchor_pose
+# tr(Σ) of the anchor relative to the newest graph node (seed 000 Eq. 7, least-trace path); -1: no path.
+float64 uncertainty
+float32 resolution
+uint32 width
+uint32 height
+# Corner of cell (0, 0) in the anchor's frame.
+geometry_msgs/Point origin
+uint32 occupied_cells
+uint32 free_cells
+# Lossless cell data: LocalMap::Serialize() bytes (a header and the log-odds as PNG).
+uint8[] data

@@ -1,0 +1,58 @@
+#include "lifelong_mapping/local_maps/local_maps_options.h"
+
+#include <cmath>
+
+#include "lifelong_mapping/common/option_table.h"
+
+namespace lifelong_mapping {
+namespace local_maps {
+namespace {
+
+using Table = common::OptionTable<AdaptiveLocalMapsOptions>;
+
+const Table& Options() {
+  using O = AdaptiveLocalMapsOptions;
+  static const Table table({
+      {"sigma_min", Table::Field(&O::sigma_min)},
+      {"min_coverage", Table::Field(&O::min_coverage)},
+      {"local_map_size", Table::Of([](O& o) -> auto& { return o.map.size; })},
+      {"local_map_resolution", Table::Of([](O& o) -> auto& { return o.map.resolution; })},
+      {"max_range", Table::Of([](O& o) -> auto& { return o.map.ray.max_range; })},
+      {"no_return_free_range", Table::Of([](O& o) -> auto& { return o.map.ray.no_return_free_range; })},
+      {"hit_log_odds", Table::Of([](O& o) -> auto& { return o.map.ray.hit_log_odds; })},
+      {"miss_log_odds", Table::Of([](O& o) -> auto& { return o.map.ray.miss_log_odds; })},
+      {"min_log_odds", Table::Of([](O& o) -> auto& { return o.map.ray.min_log_odds; })},
+      {"max_log_odds", Table::Of([](O& o) -> auto& { return o.map.ray.max_log_odds; })},
+      {"occupied_threshold", Table::Of([](O& o) -> auto& { return o.map.ray.occupied_threshold; })},
+      {"free_threshold", Table::Of([](O& o) -> auto& { return o.map.ray.free_threshold; })},
+  });
+  return table;
+}
+
+}  // namespace
+
+bool SetOption(const std::string& name, double value, AdaptiveLocalMapsOptions* options) {
+  return Options().Set(name, value, options);
+}
+
+double GetOption(const std::string& name, const AdaptiveLocalMapsOptions& options) { return Options().Get(name, options); }
+
+std::vector<std::string> OptionNames() { return Options().Names(); }
+
+std::string ValidateOptions(const AdaptiveLocalMapsOptions& o) {
+  if (!(o.sigma_min > 0.0)) return "sigma_min must be positive";
+  if (!(o.min_coverage >= 0.0 && o.min_coverage <= 1.0)) return "min_coverage must lie in [0, 1]";
+  if (!(o.map.size > 0.0) || !(o.map.resolution > 0.0)) return "local_map_size and local_map_resolution must be positive";
+  if (o.map.resolution > o.map.size) return "local_map_resolution must be smaller than local_map_size";
+  if (!(o.map.ray.max_range > 0.0)) return "max_range must be positive";
+  const int8_t max_units = 127;
+  if (std::abs(o.map.ray.min_log_odds) > max_units * LocalMap::kLogOddsPerUnit ||
+      std::abs(o.map.ray.max_log_odds) > max_units * LocalMap::kLogOddsPerUnit) {
+    return "the log-odds clamps must lie within ±6.35 (one byte per cell)";
+  }
+  if (!(o.map.ray.free_threshold < o.map.ray.occupied_threshold)) return "free_threshold must be below occupied_threshold";
+  return "";
+}
+
+}  // namespace local_maps
+}  // namespace lifelong_mapping

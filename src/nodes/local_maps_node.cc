@@ -1,0 +1,354 @@
+// local_maps_node: the ROS adapter of local_maps::AdaptiveLocalMaps (seed 000 Sec. III-B). Scans
+// arrive on /scan and wait in a short buffer; when the SLAM graph (~graph of slam_graph_node) gains
+// a node, the scan the node was made from (same stamp) is integrated into the nearby local map of
+// that node — or a new one anchored to it — so every cell is tied to an optimized graph pose.
+// The node renders the global grid incrementally (IncrementalRenderer) and publishes it on /map
+// (latched, at most every ~publish_period) with ~local_map_bounds, and serves ~get_local_maps,
+// ~remove_local_maps, ~render and ~save_map. Parameters: config/local_maps.yaml.
+//
+// Only the keyframe scans are integrated: their pose is exactly the graph node's, so a loop
+// closure that moves the node moves the scan's cells with it; in-between scans would be anchored
+// by odometry alone.
+#include <lifelong_mapping/GetLocalMaps.h>
+#include <lifelong_mapping/PoseGraph.h>
+#include <lifelong_mapping/RemoveLocalMaps.h>
+#include <lifelong_mapping/RenderLocalMaps.h>
+#include <lifelong_mapping/SaveMap.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <filesystem>
+#include <set>
+
+#include "lifelong_mapping/grid/occupancy_grid.h"
+#include "lifelong_mapping/local_maps/adaptive_local_maps.h"
+#include "lifelong_mapping/local_maps/incremental_renderer.h"
+#include "lifelong_mapping/local_maps/local_maps_options.h"
+#include "lifelong_mapping/pose_graph/relative_covariance.h"
+#include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/scan_input.h"
+
+namespace lm = lifelong_mapping;
+namespace conv = lifelong_mapping::ros_conversions;
+using lm::local_maps::LocalMapId;
+
+namespace {
+
+// A stamp matches a graph node's when they differ by less than this (the graph message carries
+// the stamp as ROS time, the core as double seconds).
+constexpr double kStampMatch = 1e-4;
+
+// The core's parameters from the private namespace (names of local_maps::OptionNames()).
+lm::local_maps::AdaptiveLocalMapsOptions ReadOptions(const ros::NodeHandle& nh) {
+  lm::local_maps::AdaptiveLocalMapsOptions options;
+  for (const std::string& name : lm::local_maps::OptionNames()) {
+    double value = lm::local_maps::GetOption(name, options);
+    int integer = 0;
+    if (nh.getParam(name, value)) {
+      lm::local_maps::SetOption(name, value, &options);
+    } else if (nh.getParam(name, integer)) {
+      lm::local_maps::SetOption(name, integer, &options);
+    }
+  }
+  const std::string invalid = lm::local_maps::ValidateOptions(options);
+  if (!invalid.empty()) throw std::invalid_argument("local_maps_node: " + invalid);
+  return options;
+}
+
+// The ids of a request, checked: not empty, no repeats, all known. Returns "" or the problem.
+template <typename Maps>
+std::string CheckIds(const std::vector<int64_t>& ids, const Maps& maps, bool empty_allowed) {
+  if (ids.empty() && !empty_allowed) return "ids is empty: name the local maps (ids from ~get_local_maps)";
+  std::set<int64_t> seen;
+  std::vector<int64_t> unknown;
+  for (int64_t id : ids) {
+    if (!seen.insert(id).second) return "id " + std::to_string(id) + " is given twice";
+    if (maps.count(id) == 0) unknown.push_back(id);
+  }
+  if (unknown.empty()) return "";
+  std::string message = "unknown local map id(s):";
+  for (int64_t id : unknown) message += " " + std::to_string(id);
+  message += maps.empty() ? " (there are no local maps)"
+                          : " (ids are " + std::to_string(maps.begin()->first) + ".." +
+                                std::to_string(maps.rbegin()->first) + ", " + std::to_string(maps.size()) + " maps)";
+  return message + "; nothing changed";
+}
+
+class LocalMapsNode {
+ public:
+  LocalMapsNode() : private_nh_("~"), tf_listener_(tf_buffer_) {
+    maps_ = std::make_unique<lm::local_maps::AdaptiveLocalMaps>(ReadOptions(private_nh_));
+    private_nh_.param<std::string>("map_frame", map_frame_, "map");
+    private_nh_.param<std::string>("base_frame", base_frame_, "base_link");
+    private_nh_.param("render_resolution", render_resolution_, 0.05);
+    private_nh_.param("publish_period", publish_period_, 1.0);
+    private_nh_.param("scan_buffer", scan_buffer_, 2000);
+    private_nh_.param("session", session_, 0);
+    private_nh_.param("uncertainty_color_max", uncertainty_color_max_, 0.5);
+    double tf_wait = 0.2;
+    private_nh_.param("tf_wait", tf_wait, tf_wait);
+    std::string graph_topic;
+    private_nh_.param<std::string>("graph_topic", graph_topic, "slam_graph_node/graph");
+    if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1) {
+      throw std::invalid_argument("local_maps_node: render_resolution, publish_period and scan_buffer must be positive");
+    }
+    renderer_ = std::make_unique<lm::local_maps::IncrementalRenderer>(render_resolution_);
+    scan_input_ = std::make_unique<conv::ScanInput>(tf_buffer_, base_frame_, tf_wait);
+
+    map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
+    bounds_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("local_map_bounds", 1, true);
+    scan_sub_ = nh_.subscribe("scan", 200, &LocalMapsNode::OnScan, this);
+    graph_sub_ = nh_.subscribe(graph_topic, 10, &LocalMapsNode::OnGraph, this);
+    get_srv_ = private_nh_.advertiseService("get_local_maps", &LocalMapsNode::OnGet, this);
+    remove_srv_ = private_nh_.advertiseService("remove_local_maps", &LocalMapsNode::OnRemove, this);
+    render_srv_ = private_nh_.advertiseService("render", &LocalMapsNode::OnRender, this);
+    save_srv_ = private_nh_.advertiseService("save_map", &LocalMapsNode::OnSaveMap, this);
+    timer_ = nh_.createWallTimer(ros::WallDuration(publish_period_), &LocalMapsNode::OnTimer, this);
+    const auto& o = maps_->options();
+    ROS_INFO("local_maps_node: sigma_min %.3f, local maps %.1f m at %.3f m, graph from %s", o.sigma_min, o.map.size,
+             o.map.resolution, graph_sub_.getTopic().c_str());
+  }
+
+ private:
+  void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+    lm::sensor::LaserScan scan;
+    std::string why;
+    if (!scan_input_->Convert(*msg, nullptr, &scan, &why)) {
+      ROS_WARN_THROTTLE(2.0, "local_maps_node: skipping scan at %.3f: %s", msg->header.stamp.toSec(), why.c_str());
+      return;
+    }
+    if (!scans_.empty() && scan.stamp < scans_.back().stamp) scans_.clear();  // time jumped back (bag restarted)
+    scans_.push_back(std::move(scan));
+    while (static_cast<int>(scans_.size()) > scan_buffer_) scans_.pop_front();
+    IntegratePending();
+  }
+
+  void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
+    try {
+      graph_ = conv::FromPoseGraphMsg(*msg);
+    } catch (const std::exception& e) {
+      ROS_WARN_THROTTLE(2.0, "local_maps_node: ignoring a malformed graph: %s", e.what());
+      return;
+    }
+    for (const auto& [id, node] : graph_.nodes()) {
+      if (node.session == session_ && (seen_.empty() || id > *seen_.rbegin()) && seen_.insert(id).second) {
+        pending_.push_back(id);
+      }
+    }
+    IntegratePending();
+    dirty_ = true;
+  }
+
+  // Integrates the scan of every pending node whose scan is buffered; drops the nodes whose scan
+  // is older than the buffer (warned), keeps the others for the next scan.
+  void IntegratePending() {
+    while (!pending_.empty()) {
+      const lm::pose_graph::NodeId id = pending_.front();
+      if (!graph_.HasNode(id)) {
+        pending_.pop_front();
+        continue;
+      }
+      const double stamp = graph_.node(id).stamp;
+      auto it = std::find_if(scans_.begin(), scans_.end(),
+                             [stamp](const lm::sensor::LaserScan& s) { return std::abs(s.stamp - stamp) < kStampMatch; });
+      if (it == scans_.end()) {
+        if (scans_.empty() || scans_.back().stamp < stamp) return;  // the scan has not arrived yet
+        ROS_WARN_THROTTLE(2.0, "local_maps_node: the scan of graph node %ld (stamp %.3f) is not buffered; node not mapped",
+                          static_cast<long>(id), stamp);
+        pending_.pop_front();
+        ++lost_;
+        continue;
+      }
+      const auto result = maps_->Integrate(graph_, id, lm::geometry::Pose2(), *it, stamp, session_);
+      ++integrated_;
+      if (result.created) ROS_DEBUG("local_maps_node: local map %ld anchored to node %ld", static_cast<long>(result.map), static_cast<long>(id));
+      scans_.erase(scans_.begin(), it + 1);  // older scans can no longer match a newer node
+      pending_.pop_front();
+      dirty_ = true;
+    }
+  }
+
+  // tr(Σ) from the newest node to every anchor (seed 000 Eq. 7); -1 where there is no path.
+  std::map<lm::pose_graph::NodeId, double> AnchorUncertainty() const {
+    std::map<lm::pose_graph::NodeId, double> traces;
+    if (graph_.nodes().empty()) return traces;
+    for (const auto& [id, u] : lm::pose_graph::PathCovariances(graph_, graph_.nodes().rbegin()->first)) traces[id] = u.trace;
+    return traces;
+  }
+
+  void OnTimer(const ros::WallTimerEvent&) {
+    if (dirty_) Publish();
+  }
+
+  void Publish() {
+    dirty_ = false;
+    const auto stats = renderer_->Update(maps_->Placed(graph_));
+    const ros::Time stamp = graph_.nodes().empty() ? ros::Time::now() : conv::ToRosTime(graph_.nodes().rbegin()->second.stamp);
+    map_pub_.publish(conv::ToOccupancyGridMsg(renderer_->grid(), map_frame_, stamp));
+    ROS_DEBUG("local_maps_node: /map from %zu local maps (%zu re-rasterized%s)", maps_->maps().size(), stats.rasterized,
+              stats.full ? ", full" : "");
+    PublishBounds(stamp);
+  }
+
+  void PublishBounds(const ros::Time& stamp) {
+    visualization_msgs::MarkerArray markers;
+    visualization_msgs::Marker clear;
+    clear.action = visualization_msgs::Marker::DELETEALL;
+    markers.markers.push_back(clear);
+    const auto traces = AnchorUncertainty();
+    for (const auto& placed : maps_->Placed(graph_)) {
+      const lm::local_maps::LocalMap& map = *placed.map;
+      visualization_msgs::Marker m;
+      m.header.frame_id = map_frame_;
+      m.header.stamp = stamp;
+      m.ns = "local_maps";
+      m.id = static_cast<int>(map.id());
+      m.type = visualization_msgs::Marker::LINE_STRIP;
+      m.action = visualization_msgs::Marker::ADD;
+      m.pose.orientation.w = 1.0;
+      m.scale.x = 0.04;
+      const double w = map.width() * map.resolution(), h = map.height() * map.resolution();
+      for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(w, h),
+                                            Eigen::Vector2d(0, h), Eigen::Vector2d(0, 0)}) {
+        const Eigen::Vector2d p = placed.anchor_pose * (map.origin() + corner);
+        geometry_msgs::Point point;
+        point.x = p.x();
+        point.y = p.y();
+        m.points.push_back(point);
+      }
+      // Green (certain relative to the robot) to red (at uncertainty_color_max and above); grey: no path.
+      auto it = traces.find(map.anchor());
+      m.color.a = 0.8f;
+      if (it == traces.end()) {
+        m.color.r = m.color.g = m.color.b = 0.5f;
+      } else {
+        const double t = std::min(1.0, it->second / uncertainty_color_max_);
+        m.color.r = static_cast<float>(t);
+        m.color.g = static_cast<float>(1.0 - t);
+      }
+      markers.markers.push_back(m);
+    }
+    bounds_pub_.publish(markers);
+  }
+
+  bool OnGet(lifelong_mapping::GetLocalMaps::Request& req, lifelong_mapping::GetLocalMaps::Response& res) {
+    res.message = CheckIds(req.ids, maps_->maps(), true);
+    res.success = res.message.empty();
+    if (!res.success) return true;
+    std::vector<int64_t> ids = req.ids;
+    if (ids.empty()) {
+      for (const auto& [id, map] : maps_->maps()) ids.push_back(id);
+    }
+    const auto traces = AnchorUncertainty();
+    for (int64_t id : ids) {
+      const auto& map = maps_->maps().at(id);
+      const bool placed = graph_.HasNode(map.anchor());
+      const auto trace = traces.find(map.anchor());
+      res.local_maps.push_back(conv::ToLocalMapMsg(map, placed ? graph_.node(map.anchor()).pose : lm::geometry::Pose2(),
+                                                   trace == traces.end() ? -1.0 : trace->second, req.with_cells));
+    }
+    res.message = std::to_string(ids.size()) + " local map(s)";
+    return true;
+  }
+
+  bool OnRemove(lifelong_mapping::RemoveLocalMaps::Request& req, lifelong_mapping::RemoveLocalMaps::Response& res) {
+    res.message = CheckIds(req.ids, maps_->maps(), false);
+    res.success = res.message.empty();
+    if (res.success) {
+      for (int64_t id : req.ids) {
+        maps_->Remove(id);
+        res.removed.push_back(id);
+      }
+      res.message = "removed " + std::to_string(req.ids.size()) + " local map(s)";
+      ROS_INFO("local_maps_node: %s, %zu left", res.message.c_str(), maps_->maps().size());
+      Publish();
+    }
+    res.remaining = static_cast<uint32_t>(maps_->maps().size());
+    return true;
+  }
+
+  bool OnRender(lifelong_mapping::RenderLocalMaps::Request& req, lifelong_mapping::RenderLocalMaps::Response& res) {
+    res.message = CheckIds(req.ids, maps_->maps(), false);
+    res.success = res.message.empty();
+    if (!res.success) return true;
+    std::vector<lm::local_maps::PlacedLocalMap> subset;
+    for (int64_t id : req.ids) {
+      const auto& map = maps_->maps().at(id);
+      if (!graph_.HasNode(map.anchor())) {
+        res.success = false;
+        res.message = "local map " + std::to_string(id) + ": its anchor node " + std::to_string(map.anchor()) +
+                      " is not in the graph";
+        return true;
+      }
+      subset.push_back({&map, graph_.node(map.anchor()).pose});
+    }
+    const auto grid = lm::local_maps::Render(subset, render_resolution_);
+    res.grid = conv::ToOccupancyGridMsg(grid, map_frame_, ros::Time::now());
+    res.occupied_cells = static_cast<uint32_t>(grid.CountCells(lm::grid::CellState::kOccupied));
+    res.free_cells = static_cast<uint32_t>(grid.CountCells(lm::grid::CellState::kFree));
+    res.message = "rendered " + std::to_string(subset.size()) + " local map(s)";
+    return true;
+  }
+
+  bool OnSaveMap(lifelong_mapping::SaveMap::Request& req, lifelong_mapping::SaveMap::Response& res) {
+    try {
+      if (req.directory.empty()) throw std::runtime_error("directory is empty");
+      if (maps_->maps().empty()) throw std::runtime_error("there are no local maps yet");
+      std::filesystem::create_directories(req.directory);
+      const auto grid = lm::local_maps::Render(maps_->Placed(graph_), render_resolution_);
+      res.files = lm::grid::WriteMapFiles(req.directory + "/local_maps", grid.ToImage(), grid.origin, grid.resolution);
+      res.success = true;
+      res.message = "rendered " + std::to_string(maps_->maps().size()) + " local maps from " +
+                    std::to_string(integrated_) + " keyframe scans (" + std::to_string(lost_) + " not buffered): " +
+                    std::to_string(grid.CountCells(lm::grid::CellState::kOccupied)) + " occupied, " +
+                    std::to_string(grid.CountCells(lm::grid::CellState::kFree)) + " free cells";
+    } catch (const std::exception& e) {
+      res.success = false;
+      res.message = e.what();
+    }
+    return true;
+  }
+
+  ros::NodeHandle nh_, private_nh_;
+  tf2_ros::Buffer tf_buffer_;
+  tf2_ros::TransformListener tf_listener_;
+  ros::Publisher map_pub_, bounds_pub_;
+  ros::Subscriber scan_sub_, graph_sub_;
+  ros::ServiceServer get_srv_, remove_srv_, render_srv_, save_srv_;
+  ros::WallTimer timer_;
+  std::string map_frame_, base_frame_;
+  double render_resolution_ = 0.05, publish_period_ = 1.0, uncertainty_color_max_ = 0.5;
+  int scan_buffer_ = 2000, session_ = 0;
+  std::unique_ptr<conv::ScanInput> scan_input_;
+
+  // All below is touched by the callbacks of the single-threaded spinner only.
+  std::unique_ptr<lm::local_maps::AdaptiveLocalMaps> maps_;
+  std::unique_ptr<lm::local_maps::IncrementalRenderer> renderer_;
+  lm::pose_graph::PoseGraph graph_;
+  std::deque<lm::sensor::LaserScan> scans_;
+  std::set<lm::pose_graph::NodeId> seen_;
+  std::deque<lm::pose_graph::NodeId> pending_;
+  size_t integrated_ = 0, lost_ = 0;
+  bool dirty_ = false;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "local_maps_node");
+  try {
+    LocalMapsNode node;
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s", e.what());
+    return 1;
+  }
+  return 0;
+}
