@@ -1,7 +1,8 @@
 #!/bin/bash
 # make demo: the full node pipeline on a real log that Debian ships (mrpt-common's SENA Telecom
 # Faculty one-loop log): rawlog -> rosbag, roslaunch bag.launch (rosbag play --clock into
-# slam_graph_node), ~save_map, an rviz screenshot under Xvfb, and a summary. Output folder: out/demo.
+# slam_graph_node and local_maps_node), both nodes' ~save_map, an rviz screenshot under Xvfb, and
+# a summary. Output folder: out/demo.
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 lm_source_ws
@@ -42,6 +43,10 @@ END=$(date +%s.%N)
 echo "demo: rosservice call /slam_graph_node/save_map"
 rosservice call /slam_graph_node/save_map "directory: '$OUT'" | tee "$OUT/save_map.txt"
 grep -q "success: True" "$OUT/save_map.txt" || { echo "demo: save_map failed"; exit 1; }
+echo "demo: rosservice call /local_maps_node/save_map (the global grid rendered from the local maps)"
+rosservice call /local_maps_node/save_map "directory: '$OUT'" | tee "$OUT/save_local_maps.txt"
+grep -q "success: True" "$OUT/save_local_maps.txt" || { echo "demo: local_maps_node/save_map failed"; exit 1; }
+LOCAL_MAPS=$(rosservice call /local_maps_node/get_local_maps "{ids: [], with_cells: false}" | grep -c "^    id:" || true)
 sleep 2
 import -window root "$OUT/rviz.png" 2>/dev/null || echo "demo: no screenshot (imagemagick import failed)"
 GRAPH_NODES=$(grep -c ^VERTEX_SE2 "$OUT/graph.g2o" || true)
@@ -50,9 +55,11 @@ LOOPS=$(awk '$1=="EDGE_SE2" && ($3-$2>1 || $2-$3>1)' "$OUT/graph.g2o" | wc -l)
   echo "lifelong_mapping demo — $(date -u +%Y-%m-%dT%H:%M:%SZ)"
   echo "log: $RAWLOG (Debian mrpt-common)"
   echo "pipeline: rawlog_to_bag -> roslaunch bag.launch (rosbag play --clock -r $RATE) -> slam_graph_node -> ~save_map"
-  echo "graph nodes: $GRAPH_NODES, loop-closure edges: $LOOPS"
+  echo "graph nodes: $GRAPH_NODES, loop-closure edges: $LOOPS, local maps: $LOCAL_MAPS"
   echo "wall time of the playback: $(echo "$END - $START" | bc) s"
   grep -o 'message: .*' "$OUT/save_map.txt" || true
+  tr -d '\n' < "$OUT/save_local_maps.txt" | grep -o 'message: "[^"]*"' | sed -E 's/\\ *\\ / /g; s/\\ *//g' || true
   echo "files:"; ls -1 "$OUT" | sed 's/^/  /'
 } | tee "$OUT/summary.txt"
-echo "demo: map in $OUT/map.pgm (+ map.yaml for map_server, map.png), rviz screenshot $OUT/rviz.png"
+echo "demo: global map rendered from the local maps in $OUT/local_maps.pgm (+ .yaml for map_server, .png);"
+echo "      keyframe grid of slam_graph_node in $OUT/map.pgm; rviz screenshot $OUT/rviz.png"

@@ -2,6 +2,9 @@
 // full render and incremental re-render after one anchor moves, on synthetic local maps of 200 x 200
 // cells (10 m at 0.05 m) spread over an office floor. Prints one line per L:
 //   render L=N cells_per_map=N full_ms=X incremental_ms=X bytes_per_cell=X compressed_bytes_per_cell=X
+// and, with --plot FILE.png, draws the curve with the targets (100 ms full at L = 1000, 5 ms incremental).
+//   bench_maps [--plot render_curve.png] [L ...]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <random>
@@ -10,6 +13,7 @@
 
 #include "lifelong_mapping/local_maps/incremental_renderer.h"
 #include "lifelong_mapping/local_maps/renderer.h"
+#include "lifelong_mapping/plot/line_plot.h"
 #include "../test/core/synthetic_world.h"
 
 namespace lm = lifelong_mapping;
@@ -21,11 +25,22 @@ double Ms(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<int> sizes = {10, 100, 1000, 5000};
-  if (argc > 1) {
-    sizes.clear();
-    for (int i = 1; i < argc; ++i) sizes.push_back(std::atoi(argv[i]));
+  std::vector<int> sizes;
+  std::string plot_path;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--plot" && i + 1 < argc) {
+      plot_path = argv[++i];
+    } else if (std::atoi(arg.c_str()) > 0) {
+      sizes.push_back(std::atoi(arg.c_str()));
+    } else {
+      std::fprintf(stderr, "usage: bench_maps [--plot FILE.png] [L ...]\n");
+      return 1;
+    }
   }
+  if (sizes.empty()) sizes = {10, 100, 1000, 5000};
+  lm::plot::Series full_series{"full render", {}, {}, cv::Scalar(180, 90, 0)};
+  lm::plot::Series incremental_series{"re-render after one anchor moved", {}, {}, cv::Scalar(0, 140, 0)};
   const lm::testing_data::SyntheticWorld world = lm::testing_data::OfficeFloor();
   lm::local_maps::LocalMapOptions options;
   options.size = 10.0;
@@ -43,9 +58,9 @@ int main(int argc, char** argv) {
     }
     std::vector<lm::local_maps::PlacedLocalMap> placed;
     for (int i = 0; i < L; ++i) placed.push_back({&maps[i], anchors[i]});
-    // Full render: median of 3.
+    // Full render: median of 5.
     std::vector<double> full;
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < 5; ++k) {
       const auto start = std::chrono::steady_clock::now();
       const lm::local_maps::RenderedGrid grid = lm::local_maps::Render(placed, 0.05);
       full.push_back(Ms(start));
@@ -69,9 +84,25 @@ int main(int argc, char** argv) {
     const double cells = static_cast<double>(maps[0].width()) * maps[0].height();
     std::printf("render L=%d cells_per_map=%.0f full_ms=%.1f incremental_ms=%.2f bytes_per_cell=%.2f "
                 "compressed_bytes_per_cell=%.3f\n",
-                L, cells, full[1], incremental[2], maps[0].MemoryBytes() / cells,
+                L, cells, full[2], incremental[2], maps[0].MemoryBytes() / cells,
                 compressed / (cells * std::min(L, 50)));
     std::fflush(stdout);
+    full_series.x.push_back(L);
+    full_series.y.push_back(full[2]);
+    incremental_series.x.push_back(L);
+    incremental_series.y.push_back(incremental[2]);
+  }
+  if (!plot_path.empty()) {
+    lm::plot::LinePlot plot;
+    plot.title = "Render time against the number of local maps (200 x 200 cells each, one core)";
+    plot.x_label = "local maps L";
+    plot.y_label = "ms";
+    plot.log_x = plot.log_y = true;
+    plot.series = {full_series, incremental_series};
+    plot.references = {{"target: full render of 1000 maps 100 ms", 100.0, cv::Scalar(0, 0, 200)},
+                       {"target: re-render 5 ms", 5.0, cv::Scalar(0, 120, 220)}};
+    plot.WritePng(plot_path);
+    std::printf("plot %s\n", plot_path.c_str());
   }
   return 0;
 }

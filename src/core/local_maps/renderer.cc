@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <opencv2/imgproc.hpp>
 
 namespace lifelong_mapping {
@@ -49,9 +50,33 @@ Eigen::Vector2d LatticeFloor(const Eigen::Vector2d& point, double resolution) {
   return (point / resolution).array().floor().matrix() * resolution;
 }
 
-Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
-                     const cv::Rect& bounds) {
-  Rasterized out;
+namespace {
+
+// {c : lo ≤ x0 + c·d ≤ hi} as [*from, *to] (empty when *from > *to), in exact integer arithmetic.
+int64_t FloorDiv(int64_t a, int64_t b) { return a / b - ((a % b != 0) && ((a < 0) != (b < 0))); }
+int64_t CeilDiv(int64_t a, int64_t b) { return -FloorDiv(-a, b); }
+void SolveSpan(int64_t x0, int64_t d, int64_t lo, int64_t hi, int64_t* from, int64_t* to) {
+  if (d == 0) {
+    if (x0 < lo || x0 > hi) *from = *to + 1;
+    return;
+  }
+  if (d > 0) {
+    *from = std::max(*from, CeilDiv(lo - x0, d));
+    *to = std::min(*to, FloorDiv(hi - x0, d));
+  } else {
+    *from = std::max(*from, CeilDiv(hi - x0, d));
+    *to = std::min(*to, FloorDiv(lo - x0, d));
+  }
+}
+
+// Visits the global cells inside `bounds` whose nearest-neighbour sample falls inside the local
+// map: begin_row(row) once per row, then visit(col, units) for each such cell. The inverse affine
+// map runs in 16.16 fixed point and each row's span of columns inside the rotated map is solved
+// exactly, so only the ~W·H cells the map covers are touched, with no test per cell, in one pass.
+constexpr int kFractionBits = 16;
+template <typename BeginRow, typename Visit>
+cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
+                            const cv::Rect& bounds, BeginRow begin_row, Visit visit) {
   const LocalMap& m = *placed.map;
   Eigen::Vector2d lo, hi;  // bounding box of the local map, then in global cells
   MapBounds(placed, &lo, &hi);
@@ -59,21 +84,57 @@ Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin
   const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
   const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
   const int r1 = static_cast<int>(std::ceil((hi.y() - origin.y()) / resolution));
+  const cv::Rect roi = cv::Rect(c0, r0, c1 - c0, r1 - r0) & bounds;
+  if (roi.empty()) return roi;
+  // Global cell (c, r) → continuous local cell: centre p = origin + (c + ½, r + ½) · res,
+  // q = anchor⁻¹ p, l = (q − local origin) / local res; the nearest cell is floor(l).
+  const geometry::Pose2 inverse = geometry::Inverse(placed.anchor_pose);
+  const Eigen::Matrix2d a = inverse.rotation() * (resolution / m.resolution());
+  const Eigen::Vector2d b =
+      (inverse * (origin + Eigen::Vector2d(0.5 * resolution, 0.5 * resolution)) - m.origin()) / m.resolution();
+  const double scale = static_cast<double>(int64_t{1} << kFractionBits);
+  const int64_t dx = std::llround(a(0, 0) * scale), dy = std::llround(a(1, 0) * scale);
+  const int64_t max_x = (static_cast<int64_t>(m.width()) << kFractionBits) - 1;
+  const int64_t max_y = (static_cast<int64_t>(m.height()) << kFractionBits) - 1;
+  const uint8_t* cells = m.cells().data;
+  const size_t step = m.cells().step;
+  for (int r = roi.y; r < roi.y + roi.height; ++r) {
+    const int64_t x0 = std::llround((a(0, 1) * r + b.x()) * scale), y0 = std::llround((a(1, 1) * r + b.y()) * scale);
+    int64_t from = roi.x, to = roi.x + roi.width - 1;
+    SolveSpan(x0, dx, 0, max_x, &from, &to);
+    SolveSpan(y0, dy, 0, max_y, &from, &to);
+    if (from > to) continue;
+    begin_row(r);
+    int64_t lx = x0 + from * dx, ly = y0 + from * dy;
+    for (int64_t c = from; c <= to; ++c, lx += dx, ly += dy) {
+      visit(static_cast<int>(c), static_cast<int8_t>(cells[(ly >> kFractionBits) * step + (lx >> kFractionBits)]));
+    }
+  }
+  return roi;
+}
+
+}  // namespace
+
+Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
+                     const cv::Rect& bounds) {
+  Rasterized out;
+  const auto [lo, hi] = [&] {
+    Eigen::Vector2d l, u;
+    MapBounds(placed, &l, &u);
+    return std::make_pair(l, u);
+  }();
+  const int c0 = static_cast<int>(std::floor((lo.x() - origin.x()) / resolution));
+  const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
+  const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
+  const int r1 = static_cast<int>(std::ceil((hi.y() - origin.y()) / resolution));
   out.roi = cv::Rect(c0, r0, c1 - c0, r1 - r0) & bounds;
   if (out.roi.empty()) return out;
-  // Global cell (u, v) of the ROI → local cell: centre p = origin + ((u + roi.x + ½), (v + roi.y + ½)) · res,
-  // q = anchor⁻¹ p, cell = (q − local origin) / local res − ½ (nearest neighbour rounds it).
-  const geometry::Pose2 inverse = geometry::Inverse(placed.anchor_pose);
-  const Eigen::Matrix2d rot = inverse.rotation();
-  const double scale = resolution / m.resolution();
-  const Eigen::Vector2d p0 = origin + Eigen::Vector2d((out.roi.x + 0.5) * resolution, (out.roi.y + 0.5) * resolution);
-  const Eigen::Vector2d cell0 = (inverse * p0 - m.origin()) / m.resolution() - Eigen::Vector2d(0.5, 0.5);
-  const cv::Mat affine = (cv::Mat_<double>(2, 3) << rot(0, 0) * scale, rot(0, 1) * scale, cell0.x(),  //
-                          rot(1, 0) * scale, rot(1, 1) * scale, cell0.y());
-  cv::Mat units;
-  m.cells().convertTo(units, CV_16S);
-  cv::warpAffine(units, out.units, affine, out.roi.size(), cv::INTER_NEAREST | cv::WARP_INVERSE_MAP,
-                 cv::BORDER_CONSTANT, cv::Scalar(0));
+  out.units = cv::Mat(out.roi.size(), CV_16S, cv::Scalar(0));
+  const cv::Point corner = out.roi.tl();
+  int16_t* row = nullptr;
+  ForEachCoveredCell(
+      placed, origin, resolution, bounds, [&](int r) { row = out.units.ptr<int16_t>(r - corner.y) - corner.x; },
+      [&](int c, int8_t units) { row[c] = units; });
   return out;
 }
 
@@ -160,7 +221,21 @@ RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Ve
     out.free_threshold = maps.front().map->options().ray.free_threshold;
   }
   const cv::Rect bounds(0, 0, size.width, size.height);
-  for (const PlacedLocalMap& placed : maps) Accumulate(Rasterize(placed, origin, resolution, bounds), +1, &out);
+  // One pass per map straight into the sums and counts (no intermediate raster).
+  for (const PlacedLocalMap& placed : maps) {
+    int32_t* sum = nullptr;
+    uint16_t* count = nullptr;
+    ForEachCoveredCell(
+        placed, origin, resolution, bounds,
+        [&](int r) {
+          sum = out.log_odds.ptr<int32_t>(r);
+          count = out.count.ptr<uint16_t>(r);
+        },
+        [&](int c, int8_t units) {
+          sum[c] += units;
+          count[c] += units != 0;
+        });
+  }
   return out;
 }
 
