@@ -16,6 +16,6 @@ bench-slam: build
 bench-graph: build
 	scripts/bench_graph.sh
 bench-maps: build
-	ws/devel/lib/lifelong_mapping/bench_maps
+	scripts/bench_maps.sh
 clean:
 	rm -rf ws out

@@ -37,7 +37,7 @@ for dir in "$DATASETS"/*/; do
   echo "bench-slam: $short: offline_slam (ours)" >&2
   taskset -c "$CORE" "$BIN/offline_slam" --input "$work/$short.bag" --output "$work/ours" \
     --config "$LM_ROOT/config/slam.yaml" > "$work/ours.log" 2> "$work/ours.err"
-  line=$(tail -1 "$work/ours.log")
+  line=$(grep "^offline_slam " "$work/ours.log" | tail -1)
   cp "$work/ours/map_preview.png" "$MAPS/$short.png"
   data_s=$(echo "$line" | sed -nE 's/.* data_s=([0-9.]+).*/\1/p')
   slam_s=$(echo "$line" | sed -nE 's/.* slam_s=([0-9.]+).*/\1/p')
@@ -62,7 +62,7 @@ for input in "$DATASETS"/mit-csail/*.clf.bz2 "$DATASETS"/fr-clinic/*.clf.bz2 "$D
   if taskset -c "$CORE" "$BIN/offline_slam" --input "$input" --output "$MAPS/$short" --config "$LM_ROOT/config/slam.yaml" \
       > "$MAPS/$short.log" 2>&1; then
     cp "$MAPS/$short/map_preview.png" "$MAPS/$short.png"
-    report "map dataset=$short png=$MAPS/$short.png $(tail -1 "$MAPS/$short.log" | grep -oE 'scans=[0-9]+ .*loop_closures=[0-9]+|realtime_factor=[0-9.]+' | tr '\n' ' ')"
+    report "map dataset=$short png=$MAPS/$short.png $(grep "^offline_slam " "$MAPS/$short.log" | tail -1 | grep -oE 'scans=[0-9]+ .*loop_closures=[0-9]+|realtime_factor=[0-9.]+' | tr '\n' ' ')"
   else
     report "map dataset=$short failed (see $MAPS/$short.log)"
   fi

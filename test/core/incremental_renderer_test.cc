@@ -12,8 +12,8 @@ namespace {
 void ExpectSameAsFullRender(const IncrementalRenderer& incremental, const std::vector<PlacedLocalMap>& maps) {
   const RenderedGrid& g = incremental.grid();
   const RenderedGrid full = RenderInto(maps, g.origin, g.resolution, cv::Size(g.width(), g.height()));
-  ASSERT_EQ(cv::countNonZero(full.log_odds != g.log_odds), 0);
-  ASSERT_EQ(cv::countNonZero(full.count != g.count), 0);
+  ASSERT_EQ(cv::countNonZero(full.occupied != g.occupied), 0);
+  ASSERT_EQ(cv::countNonZero(full.free != g.free), 0);
 }
 
 TEST(IncrementalRenderer, MatchesAFullRenderAfterEveryChange) {

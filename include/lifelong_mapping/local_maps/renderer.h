@@ -3,13 +3,16 @@
 // (Eq. 9). Each local map is resampled into the global raster by cv::warpAffine (nearest
 // neighbour, inverse map) over its bounding box only: O(Σ bounding-box cells).
 //
-// Combination function c (Eq. 5), our choice: the sum of the local maps' log-odds, i.e. Bayes'
-// rule for independent evidence, read as free / occupied / unknown with the thresholds of Eq. 1.
-// A place seen from two local maps is as certain as if one grid had seen it from both poses, so
-// the render equals a single grid built from the same scans wherever the maps are placed
-// consistently; and the sum is linear, so one map's contribution can be subtracted exactly (the
-// incremental renderer and pruning rely on that). A local map contributes to a cell (s(x, y))
-// when its log-odds there are non-zero.
+// Combination function c (Eq. 5), our choice: a cell is occupied if any contributing local map
+// holds it occupied, else free if any holds it free, else unknown; s(x, y) counts the maps that
+// hold it free or occupied. The render is kept as two per-cell counts (maps occupied there, maps
+// free there), so it is linear — one map's contribution can be subtracted exactly (incremental
+// renderer, pruning) — and idempotent: an exact duplicate of a map never changes the render, so
+// the redundant maps of repeated visits can be pruned with ε_q = 0 (the property pruning needs).
+// The price: an obstacle seen from one place survives free space seen from another (a moved
+// chair stays until its map is pruned or refreshed), and evidence too weak in each of two maps
+// does not add up. (The sum of log-odds was tried: it agrees with one grid of the same scans
+// within 0.3 points more on SENA, but makes every duplicate non-redundant.)
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
 
@@ -32,24 +35,26 @@ struct PlacedLocalMap {
 struct RenderedGrid {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // corner of cell (0, 0), map frame
   double resolution = 0.05;
-  cv::Mat log_odds;  // CV_32S: Σ of the local maps' log-odds, in LocalMap::kLogOddsPerUnit units
-  cv::Mat count;     // CV_16U: s(x, y), the local maps with non-zero log-odds at the cell
-  float occupied_threshold = 0.5f;  // Eq. 1 on the sum (log-odds)
-  float free_threshold = -0.5f;
+  cv::Mat occupied;  // CV_16U: local maps holding the cell occupied
+  cv::Mat free;      // CV_16U: local maps holding the cell free
   // Eq. 1 / Eq. 6 state of cell (col, row) under the combination function above.
-  grid::CellState State(int col, int row) const;
-  // s(x, y).
-  int Count(int col, int row) const { return count.at<uint16_t>(row, col); }
+  grid::CellState State(int col, int row) const {
+    return StateOf(occupied.at<uint16_t>(row, col), free.at<uint16_t>(row, col));
+  }
+  // The state of a cell that `occupied_maps` maps hold occupied and `free_maps` free.
+  static grid::CellState StateOf(int occupied_maps, int free_maps);
+  // s(x, y): local maps that contribute to the cell (free or occupied there).
+  int Count(int col, int row) const { return occupied.at<uint16_t>(row, col) + free.at<uint16_t>(row, col); }
   size_t CountCells(grid::CellState state) const;
-  // Masks (CV_8U, 255 where true) of the occupied and free cells.
+  // Masks (CV_8U, 255 where true) of the occupied and the free cells.
   cv::Mat OccupiedMask() const;
   cv::Mat FreeMask() const;
   // nav_msgs/OccupancyGrid data: row-major from the origin, -1 unknown, 0 free, 100 occupied.
   std::vector<int8_t> ToOccupancyData() const;
   // map_server image: 0 occupied, 254 free, 205 unknown, row 0 at the top (grid::WriteMapFiles).
   cv::Mat ToImage() const;
-  int width() const { return log_odds.cols; }
-  int height() const { return log_odds.rows; }
+  int width() const { return occupied.cols; }
+  int height() const { return occupied.rows; }
 };
 
 // The map-frame axis-aligned bounding box of a placed local map.
@@ -62,19 +67,19 @@ void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Ei
 // put a local map's cells into the same global cells and compare cell for cell.
 Eigen::Vector2d LatticeFloor(const Eigen::Vector2d& point, double resolution);
 
-// One local map resampled into a global raster: its bounding box there and its log-odds units
-// inside it (CV_16S, 0 outside the map). O(bounding-box cells).
+// One local map resampled into a global raster: its bounding box there and its states inside it
+// (0 unknown, 1 free, 2 occupied, CV_8U). O(covered cells).
 struct Rasterized {
   cv::Rect roi;
-  cv::Mat units;
+  cv::Mat states;
 };
-// Adds (sign +1) or subtracts (sign −1) a rasterized map to / from a grid's sums and counts.
+// Adds (sign +1) or subtracts (sign −1) a rasterized map to / from a grid's counts.
 void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid);
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
                      const cv::Rect& bounds);
 
 // Renders `maps` (any subset) into a grid of `resolution` covering all of them. An empty subset
-// gives an empty grid. The maps share their options; the thresholds are the first map's.
+// gives an empty grid.
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution);
 
 // Renders into the given raster (origin, size) instead of one fitted to the maps, so renders of

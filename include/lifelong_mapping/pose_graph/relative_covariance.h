@@ -19,6 +19,7 @@ namespace lifelong_mapping {
 namespace pose_graph {
 
 struct RelativeUncertainty {
+  NodeId from = 0;                    // the source the path starts at
   NodeId to = 0;
   geometry::UncertainPose2 relative;  // pose of `to` in the frame of the source, with Σ
   double trace = 0.0;                 // tr(Σ)
@@ -36,6 +37,12 @@ struct PathCovarianceOptions {
 // path and its covariance. O(E log V) per call.
 std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, NodeId source,
                                                       const PathCovarianceOptions& options = {});
+
+// The same from several sources at once (a multi-source Dijkstra): for every node, the least-trace
+// path from whichever source is least uncertain relative to it — seed 000 Eq. 7's
+// min over landmarks lm of tr(lm Σ i) for all nodes i in one O(E log V) pass.
+std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& graph, const std::vector<NodeId>& sources,
+                                                             const PathCovarianceOptions& options = {});
 
 // Σ(a, b) along the least-trace path; nullopt if b is unreachable from a.
 std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId a, NodeId b);

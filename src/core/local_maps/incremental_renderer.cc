@@ -32,8 +32,6 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin_) / resolution_)),
                         static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin_) / resolution_)));
     grid_ = RenderInto({}, origin, resolution_, size);
-    grid_.occupied_threshold = maps.front().map->options().ray.occupied_threshold;
-    grid_.free_threshold = maps.front().map->options().ray.free_threshold;
   }
   const cv::Rect bounds(0, 0, grid_.width(), grid_.height());
   std::set<LocalMapId> present;

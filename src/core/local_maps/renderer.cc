@@ -69,6 +69,32 @@ void SolveSpan(int64_t x0, int64_t d, int64_t lo, int64_t hi, int64_t* from, int
   }
 }
 
+// The global cells of a placed map's bounding box, inside `bounds`.
+cv::Rect MapRoi(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution, const cv::Rect& bounds) {
+  Eigen::Vector2d lo, hi;
+  MapBounds(placed, &lo, &hi);
+  const int c0 = static_cast<int>(std::floor((lo.x() - origin.x()) / resolution));
+  const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
+  const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
+  const int r1 = static_cast<int>(std::ceil((hi.y() - origin.y()) / resolution));
+  return cv::Rect(c0, r0, c1 - c0, r1 - r0) & bounds;
+}
+
+// The least log-odds units a map reads as occupied and the greatest it reads as free, with the
+// same float comparison as LocalMap::State, so that a rendered cell has the map's own state.
+int OccupiedFrom(const LocalMap& map) {
+  const float threshold = map.options().ray.occupied_threshold;
+  int u = static_cast<int>(std::floor(threshold / LocalMap::kLogOddsPerUnit)) - 1;
+  while (!(static_cast<float>(u) * LocalMap::kLogOddsPerUnit > threshold)) ++u;
+  return u;
+}
+int FreeUpTo(const LocalMap& map) {
+  const float threshold = map.options().ray.free_threshold;
+  int u = static_cast<int>(std::ceil(threshold / LocalMap::kLogOddsPerUnit)) + 1;
+  while (!(static_cast<float>(u) * LocalMap::kLogOddsPerUnit < threshold)) --u;
+  return u;
+}
+
 // Visits the global cells inside `bounds` whose nearest-neighbour sample falls inside the local
 // map: begin_row(row) once per row, then visit(col, units) for each such cell. The inverse affine
 // map runs in 16.16 fixed point and each row's span of columns inside the rotated map is solved
@@ -78,20 +104,18 @@ template <typename BeginRow, typename Visit>
 cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
                             const cv::Rect& bounds, BeginRow begin_row, Visit visit) {
   const LocalMap& m = *placed.map;
-  Eigen::Vector2d lo, hi;  // bounding box of the local map, then in global cells
-  MapBounds(placed, &lo, &hi);
-  const int c0 = static_cast<int>(std::floor((lo.x() - origin.x()) / resolution));
-  const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
-  const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
-  const int r1 = static_cast<int>(std::ceil((hi.y() - origin.y()) / resolution));
-  const cv::Rect roi = cv::Rect(c0, r0, c1 - c0, r1 - r0) & bounds;
+  const cv::Rect roi = MapRoi(placed, origin, resolution, bounds);
   if (roi.empty()) return roi;
   // Global cell (c, r) → continuous local cell: centre p = origin + (c + ½, r + ½) · res,
   // q = anchor⁻¹ p, l = (q − local origin) / local res; the nearest cell is floor(l).
+  // The fixed-point values are computed for absolute lattice indices (cells counted from the map
+  // frame's origin), so that renders on rasters with different origins sample identically.
   const geometry::Pose2 inverse = geometry::Inverse(placed.anchor_pose);
   const Eigen::Matrix2d a = inverse.rotation() * (resolution / m.resolution());
+  const int64_t origin_col = std::llround(origin.x() / resolution), origin_row = std::llround(origin.y() / resolution);
+  const Eigen::Vector2d residual = origin - Eigen::Vector2d(origin_col * resolution, origin_row * resolution);
   const Eigen::Vector2d b =
-      (inverse * (origin + Eigen::Vector2d(0.5 * resolution, 0.5 * resolution)) - m.origin()) / m.resolution();
+      (inverse * (residual + Eigen::Vector2d(0.5 * resolution, 0.5 * resolution)) - m.origin()) / m.resolution();
   const double scale = static_cast<double>(int64_t{1} << kFractionBits);
   const int64_t dx = std::llround(a(0, 0) * scale), dy = std::llround(a(1, 0) * scale);
   const int64_t max_x = (static_cast<int64_t>(m.width()) << kFractionBits) - 1;
@@ -99,7 +123,10 @@ cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d&
   const uint8_t* cells = m.cells().data;
   const size_t step = m.cells().step;
   for (int r = roi.y; r < roi.y + roi.height; ++r) {
-    const int64_t x0 = std::llround((a(0, 1) * r + b.x()) * scale), y0 = std::llround((a(1, 1) * r + b.y()) * scale);
+    // l at raster column 0 of row r: absolute row R = r + origin_row, absolute column origin_col.
+    const double row = static_cast<double>(r + origin_row);
+    const int64_t x0 = std::llround((a(0, 1) * row + b.x()) * scale) + origin_col * dx;
+    const int64_t y0 = std::llround((a(1, 1) * row + b.y()) * scale) + origin_col * dy;
     int64_t from = roi.x, to = roi.x + roi.width - 1;
     SolveSpan(x0, dx, 0, max_x, &from, &to);
     SolveSpan(y0, dy, 0, max_y, &from, &to);
@@ -118,81 +145,57 @@ cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d&
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
                      const cv::Rect& bounds) {
   Rasterized out;
-  const auto [lo, hi] = [&] {
-    Eigen::Vector2d l, u;
-    MapBounds(placed, &l, &u);
-    return std::make_pair(l, u);
-  }();
-  const int c0 = static_cast<int>(std::floor((lo.x() - origin.x()) / resolution));
-  const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
-  const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
-  const int r1 = static_cast<int>(std::ceil((hi.y() - origin.y()) / resolution));
-  out.roi = cv::Rect(c0, r0, c1 - c0, r1 - r0) & bounds;
+  out.roi = MapRoi(placed, origin, resolution, bounds);
   if (out.roi.empty()) return out;
-  out.units = cv::Mat(out.roi.size(), CV_16S, cv::Scalar(0));
+  out.states = cv::Mat(out.roi.size(), CV_8U, cv::Scalar(0));
+  const int occupied_from = OccupiedFrom(*placed.map), free_up_to = FreeUpTo(*placed.map);
   const cv::Point corner = out.roi.tl();
-  int16_t* row = nullptr;
+  uint8_t* row = nullptr;
   ForEachCoveredCell(
-      placed, origin, resolution, bounds, [&](int r) { row = out.units.ptr<int16_t>(r - corner.y) - corner.x; },
-      [&](int c, int8_t units) { row[c] = units; });
+      placed, origin, resolution, bounds, [&](int r) { row = out.states.ptr<uint8_t>(r - corner.y) - corner.x; },
+      [&](int c, int8_t units) { row[c] = units >= occupied_from ? 2 : (units <= free_up_to ? 1 : 0); });
   return out;
 }
 
 void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid) {
   if (raster.roi.empty()) return;
-  cv::Mat sum = grid->log_odds(raster.roi), count = grid->count(raster.roi);
-  const cv::Mat contributes = raster.units != 0;
+  cv::Mat occupied = grid->occupied(raster.roi), free = grid->free(raster.roi);
   if (sign > 0) {
-    cv::add(sum, raster.units, sum, cv::noArray(), CV_32S);
-    cv::add(count, cv::Scalar(1), count, contributes);
+    cv::add(occupied, cv::Scalar(1), occupied, raster.states == 2);
+    cv::add(free, cv::Scalar(1), free, raster.states == 1);
   } else {
-    cv::subtract(sum, raster.units, sum, cv::noArray(), CV_32S);
-    cv::subtract(count, cv::Scalar(1), count, contributes);
+    cv::subtract(occupied, cv::Scalar(1), occupied, raster.states == 2);
+    cv::subtract(free, cv::Scalar(1), free, raster.states == 1);
   }
 }
 
-namespace {
-// The least sum (units) read as occupied and the greatest read as free, with the same float
-// comparison as LocalMap::State so that one aligned map renders exactly as it reads.
-int32_t OccupiedFrom(float threshold) {
-  int32_t u = static_cast<int32_t>(std::floor(threshold / LocalMap::kLogOddsPerUnit)) - 1;
-  while (!(static_cast<float>(u) * LocalMap::kLogOddsPerUnit > threshold)) ++u;
-  return u;
-}
-int32_t FreeUpTo(float threshold) {
-  int32_t u = static_cast<int32_t>(std::ceil(threshold / LocalMap::kLogOddsPerUnit)) + 1;
-  while (!(static_cast<float>(u) * LocalMap::kLogOddsPerUnit < threshold)) --u;
-  return u;
-}
-}  // namespace
-
-grid::CellState RenderedGrid::State(int col, int row) const {
-  const int32_t v = log_odds.at<int32_t>(row, col);
-  if (v >= OccupiedFrom(occupied_threshold)) return grid::CellState::kOccupied;
-  if (v <= FreeUpTo(free_threshold)) return grid::CellState::kFree;
+grid::CellState RenderedGrid::StateOf(int occupied_maps, int free_maps) {
+  if (occupied_maps > 0) return grid::CellState::kOccupied;
+  if (free_maps > 0) return grid::CellState::kFree;
   return grid::CellState::kUnknown;
 }
 
-cv::Mat RenderedGrid::OccupiedMask() const { return log_odds >= OccupiedFrom(occupied_threshold); }
-cv::Mat RenderedGrid::FreeMask() const { return log_odds <= FreeUpTo(free_threshold); }
+cv::Mat RenderedGrid::OccupiedMask() const { return occupied > 0; }
+cv::Mat RenderedGrid::FreeMask() const { return (free > 0) & (occupied == 0); }
 
 size_t RenderedGrid::CountCells(grid::CellState state) const {
+  if (occupied.empty()) return 0;
   const size_t occupied = static_cast<size_t>(cv::countNonZero(OccupiedMask()));
   const size_t free = static_cast<size_t>(cv::countNonZero(FreeMask()));
   if (state == grid::CellState::kOccupied) return occupied;
   if (state == grid::CellState::kFree) return free;
-  return log_odds.total() - occupied - free;
+  return this->occupied.total() - occupied - free;
 }
 
 std::vector<int8_t> RenderedGrid::ToOccupancyData() const {
-  cv::Mat data(log_odds.size(), CV_8S, cv::Scalar(-1));
+  cv::Mat data(occupied.size(), CV_8S, cv::Scalar(-1));
   data.setTo(cv::Scalar(0), FreeMask());
   data.setTo(cv::Scalar(100), OccupiedMask());
   return std::vector<int8_t>(data.begin<int8_t>(), data.end<int8_t>());
 }
 
 cv::Mat RenderedGrid::ToImage() const {
-  cv::Mat image(log_odds.size(), CV_8U, cv::Scalar(205));
+  cv::Mat image(occupied.size(), CV_8U, cv::Scalar(205));
   image.setTo(cv::Scalar(254), FreeMask());
   image.setTo(cv::Scalar(0), OccupiedMask());
   cv::flip(image, image, 0);
@@ -214,26 +217,23 @@ RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Ve
   RenderedGrid out;
   out.origin = origin;
   out.resolution = resolution;
-  out.log_odds = cv::Mat(size, CV_32S, cv::Scalar(0));
-  out.count = cv::Mat(size, CV_16U, cv::Scalar(0));
-  if (!maps.empty()) {
-    out.occupied_threshold = maps.front().map->options().ray.occupied_threshold;
-    out.free_threshold = maps.front().map->options().ray.free_threshold;
-  }
+  out.occupied = cv::Mat(size, CV_16U, cv::Scalar(0));
+  out.free = cv::Mat(size, CV_16U, cv::Scalar(0));
   const cv::Rect bounds(0, 0, size.width, size.height);
-  // One pass per map straight into the sums and counts (no intermediate raster).
+  // One pass per map straight into the counts (no intermediate raster).
   for (const PlacedLocalMap& placed : maps) {
-    int32_t* sum = nullptr;
-    uint16_t* count = nullptr;
+    const int occupied_from = OccupiedFrom(*placed.map), free_up_to = FreeUpTo(*placed.map);
+    uint16_t* occupied = nullptr;
+    uint16_t* free = nullptr;
     ForEachCoveredCell(
         placed, origin, resolution, bounds,
         [&](int r) {
-          sum = out.log_odds.ptr<int32_t>(r);
-          count = out.count.ptr<uint16_t>(r);
+          occupied = out.occupied.ptr<uint16_t>(r);
+          free = out.free.ptr<uint16_t>(r);
         },
         [&](int c, int8_t units) {
-          sum[c] += units;
-          count[c] += units != 0;
+          occupied[c] += units >= occupied_from;
+          free[c] += units <= free_up_to;
         });
   }
   return out;

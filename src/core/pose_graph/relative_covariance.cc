@@ -13,16 +13,24 @@ using geometry::UncertainPose2;
 
 std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, NodeId source,
                                                       const PathCovarianceOptions& options) {
+  return PathCovariancesFromAny(graph, {source}, options);
+}
+
+std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& graph, const std::vector<NodeId>& sources,
+                                                             const PathCovarianceOptions& options) {
   std::map<NodeId, RelativeUncertainty> settled;
-  if (!graph.HasNode(source)) return settled;
   std::map<NodeId, RelativeUncertainty> best;   // tentative labels
   std::map<NodeId, NodeId> parent;
   using Entry = std::pair<double, NodeId>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
-  RelativeUncertainty start;
-  start.to = source;
-  best[source] = start;
-  queue.push({0.0, source});
+  for (NodeId source : sources) {
+    if (!graph.HasNode(source)) continue;
+    RelativeUncertainty start;
+    start.to = source;
+    start.from = source;
+    best[source] = start;
+    queue.push({0.0, source});
+  }
   while (!queue.empty()) {
     const auto [trace, id] = queue.top();
     queue.pop();
@@ -47,6 +55,7 @@ std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, No
       if (it != best.end() && it->second.trace <= next_trace) continue;
       RelativeUncertainty candidate;
       candidate.to = next;
+      candidate.from = label.from;
       candidate.relative = compounded;
       candidate.trace = next_trace;
       best[next] = candidate;
@@ -58,7 +67,7 @@ std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, No
     for (auto& [id, label] : settled) {
       for (NodeId n = id;; n = parent.at(n)) {
         label.path.insert(label.path.begin(), n);
-        if (n == source) break;
+        if (parent.count(n) == 0) break;  // a source
       }
     }
   }

@@ -1,0 +1,71 @@
+// Pruning of redundant local maps (seed 000 Sec. III-D): the largest set S whose removal changes
+// the render's quality q by at most ε_q (Eq. 8), built greedily by Algorithm 1 in the order of the
+// cost of Eq. 10 (most redundant first), or in the naive order (creation order) for Fig. 4's
+// comparison.
+//
+//   p(s) = gain if s > 1, penalty if s = 1                                   (Eq. 9)
+//   Cost(ℓ) = Σ_{(x,y) ∈ ℓ} p(s(x,y)) · s(x,y) + λ u(ℓ)                      (Eq. 10)
+//
+// with s(x, y) the number of local maps contributing to the cell in the render of all of them,
+// the sum over the cells where ℓ contributes, and u(ℓ) from pruning/map_uncertainty.h (Eq. 7).
+// q(X) is the number of occupied cells of the render of X (the paper's choice) or, as an option,
+// occupied plus free cells.
+//
+// The constraint is evaluated incrementally: the render of L \ S is kept, and a candidate's effect
+// is read from the cells it covers only (the combination is a sum of log-odds, so removing a map
+// is a subtraction). A call costs O(Σ covered cells) for two rasterizations per map, not a
+// re-render of all maps per candidate.
+#ifndef LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
+#define LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/local_maps/renderer.h"
+
+namespace lifelong_mapping {
+namespace pruning {
+
+enum class Quality { kOccupied, kOccupiedAndFree };
+
+struct PruningOptions {
+  double epsilon_q = 0.0;  // ε_q (cells): the largest allowed |q(L) − q(L \ S)| (Eq. 8)
+  double gain = 1.0;       // p(s) for s > 1 (Eq. 9)
+  double penalty = -10.0;  // p(1), negative: cells only this map holds lower its cost (keep it)
+  double lambda = 0.0;     // λ, weight of u(ℓ) in Eq. 10 (per m² + rad²)
+  bool sort_by_cost = true;  // false: the naive order (ascending id, i.e. creation order)
+  Quality quality = Quality::kOccupied;
+  double resolution = 0.05;  // m, the render the constraint is evaluated on
+};
+
+struct PruningCandidate {
+  local_maps::LocalMapId id = -1;
+  double cost = 0.0;         // Eq. 10
+  double uncertainty = 0.0;  // u(ℓ), Eq. 7
+  long q_change = 0;         // q(L \ S_i) − q(L \ S) had it been removed when checked
+  bool pruned = false;
+};
+
+struct PruningResult {
+  std::vector<local_maps::LocalMapId> pruned;  // S, in the order added
+  std::vector<PruningCandidate> order;         // the maps in the order Algorithm 1 checked them
+  size_t maps_before = 0, maps_after = 0;
+  long q_before = 0, q_after = 0;              // q(L), q(L \ S)
+  double seconds = 0.0;
+};
+
+// "" or what is wrong with the options.
+std::string ValidatePruningOptions(const PruningOptions& options);
+
+// Algorithm 1 over `maps` (all of L, at their anchors' current poses). `uncertainty` gives u(ℓ)
+// by id; maps missing from it count as u = 0. Throws std::invalid_argument for invalid options
+// or repeated ids.
+PruningResult PruneLocalMaps(const std::vector<local_maps::PlacedLocalMap>& maps,
+                             const std::map<local_maps::LocalMapId, double>& uncertainty,
+                             const PruningOptions& options);
+
+}  // namespace pruning
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_

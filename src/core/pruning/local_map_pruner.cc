@@ -1,0 +1,132 @@
+#include "lifelong_mapping/pruning/local_map_pruner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+namespace lifelong_mapping {
+namespace pruning {
+namespace {
+
+using local_maps::PlacedLocalMap;
+using local_maps::Rasterized;
+using local_maps::RenderedGrid;
+
+// A cell's share of q (Eq. 8's quality) in a given state.
+int QualityOf(grid::CellState state, Quality quality) {
+  if (state == grid::CellState::kOccupied) return 1;
+  return quality == Quality::kOccupiedAndFree && state == grid::CellState::kFree ? 1 : 0;
+}
+
+long QualityOfGrid(const RenderedGrid& grid, Quality quality) {
+  long q = static_cast<long>(grid.CountCells(grid::CellState::kOccupied));
+  if (quality == Quality::kOccupiedAndFree) q += static_cast<long>(grid.CountCells(grid::CellState::kFree));
+  return q;
+}
+
+// Eq. 10's cell sum: Σ p(s) · s over the cells where the map contributes. O(covered cells).
+double CellCost(const Rasterized& raster, const RenderedGrid& all, const PruningOptions& options) {
+  double cost = 0.0;
+  for (int r = 0; r < raster.roi.height; ++r) {
+    const uint8_t* states = raster.states.ptr<uint8_t>(r);
+    const uint16_t* occupied = all.occupied.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
+    const uint16_t* free = all.free.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
+    for (int c = 0; c < raster.roi.width; ++c) {
+      if (states[c] == 0) continue;
+      const int s = occupied[c] + free[c];
+      cost += (s > 1 ? options.gain : options.penalty) * s;  // p(s) · s, Eq. 9
+    }
+  }
+  return cost;
+}
+
+// q(L \ (S ∪ {ℓ})) − q(L \ S): the change of q if the map were subtracted from `current`, read
+// on its cells only.
+long QualityChange(const Rasterized& raster, const RenderedGrid& current, Quality quality) {
+  long change = 0;
+  for (int r = 0; r < raster.roi.height; ++r) {
+    const uint8_t* states = raster.states.ptr<uint8_t>(r);
+    const uint16_t* occupied = current.occupied.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
+    const uint16_t* free = current.free.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
+    for (int c = 0; c < raster.roi.width; ++c) {
+      if (states[c] == 0) continue;
+      const int o = occupied[c], f = free[c];
+      const grid::CellState after = RenderedGrid::StateOf(o - (states[c] == 2), f - (states[c] == 1));
+      change += QualityOf(after, quality) - QualityOf(RenderedGrid::StateOf(o, f), quality);
+    }
+  }
+  return change;
+}
+
+}  // namespace
+
+std::string ValidatePruningOptions(const PruningOptions& options) {
+  if (!(options.epsilon_q >= 0.0)) return "epsilon_q must be ≥ 0";
+  if (!(options.resolution > 0.0)) return "resolution must be positive";
+  if (!std::isfinite(options.gain) || !std::isfinite(options.penalty) || !std::isfinite(options.lambda)) {
+    return "gain, penalty and lambda must be finite";
+  }
+  return "";
+}
+
+PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
+                             const std::map<local_maps::LocalMapId, double>& uncertainty,
+                             const PruningOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string invalid = ValidatePruningOptions(options);
+  if (!invalid.empty()) throw std::invalid_argument("pruning: " + invalid);
+  std::set<local_maps::LocalMapId> ids;
+  for (const PlacedLocalMap& placed : maps) {
+    if (!ids.insert(placed.map->id()).second) {
+      throw std::invalid_argument("pruning: local map " + std::to_string(placed.map->id()) + " is given twice");
+    }
+  }
+  PruningResult result;
+  result.maps_before = maps.size();
+  // The render of L: s(x, y) for the costs, and the starting point of the render of L \ S.
+  RenderedGrid current = local_maps::Render(maps, options.resolution);
+  const cv::Rect bounds(0, 0, current.width(), current.height());
+  result.q_before = QualityOfGrid(current, options.quality);
+
+  // Alg. 1, lines 2-3: the cost of every local map (Eq. 10).
+  std::vector<std::pair<PruningCandidate, const PlacedLocalMap*>> order;
+  order.reserve(maps.size());
+  for (const PlacedLocalMap& placed : maps) {
+    PruningCandidate candidate;
+    candidate.id = placed.map->id();
+    auto u = uncertainty.find(candidate.id);
+    candidate.uncertainty = u == uncertainty.end() ? 0.0 : u->second;
+    if (options.sort_by_cost) {
+      const Rasterized raster = local_maps::Rasterize(placed, current.origin, options.resolution, bounds);
+      candidate.cost = CellCost(raster, current, options) + options.lambda * candidate.uncertainty;
+    }
+    order.emplace_back(candidate, &placed);
+  }
+  // Line 4: descending cost (ties: ascending id); the naive variant keeps ascending id.
+  std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
+    if (options.sort_by_cost && a.first.cost != b.first.cost) return a.first.cost > b.first.cost;
+    return a.first.id < b.first.id;
+  });
+  // From here on `current` is the render of L \ S. Lines 5-9: add ℓ to S while |q(L) − q(L \ S_i)| ≤ ε_q.
+  long q = result.q_before;
+  for (auto& [candidate, placed] : order) {
+    const Rasterized raster = local_maps::Rasterize(*placed, current.origin, options.resolution, bounds);
+    candidate.q_change = QualityChange(raster, current, options.quality);
+    if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= options.epsilon_q) {
+      local_maps::Accumulate(raster, -1, &current);
+      q += candidate.q_change;
+      candidate.pruned = true;
+      result.pruned.push_back(candidate.id);
+    }
+    result.order.push_back(candidate);
+  }
+  result.q_after = q;
+  result.maps_after = maps.size() - result.pruned.size();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace pruning
+}  // namespace lifelong_mapping

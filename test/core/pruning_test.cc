@@ -1,0 +1,189 @@
+// Pruning (seed 000 Sec. III-D): Algorithm 1 on hand-made sets of local maps — an exact duplicate
+// is pruned, a map holding the only copy of some occupied cells is kept, ε_q bounds the loss, the
+// order follows Eq. 10's cost — and u(ℓ) of Eq. 7 from the nearest landmark node.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <deque>
+
+#include "lifelong_mapping/pruning/local_map_pruner.h"
+#include "lifelong_mapping/pruning/map_uncertainty.h"
+#include "synthetic_world.h"
+
+namespace lifelong_mapping {
+namespace pruning {
+namespace {
+
+using local_maps::LocalMap;
+using local_maps::PlacedLocalMap;
+
+// Local maps of a closed room, each with the scans from a few robot poses (in its own frame).
+class RoomMaps {
+ public:
+  RoomMaps() {
+    world_.AddBox(-4.013, -3.021, 5.017, 3.012);
+    world_.AddBox(0.512, 0.509, 1.013, 1.518);
+    options_.size = 12.0;
+  }
+  LocalMap& Add(const std::vector<geometry::Pose2>& robots, double max_range = 10.0) {
+    maps_.emplace_back(static_cast<local_maps::LocalMapId>(maps_.size()), 0, 0, 0.0, options_);
+    for (const auto& robot : robots) maps_.back().Integrate(world_.Scan(robot, 361, 2 * M_PI - 0.02, max_range), robot);
+    return maps_.back();
+  }
+  std::vector<PlacedLocalMap> All() const {
+    std::vector<PlacedLocalMap> placed;
+    for (const auto& m : maps_) placed.push_back({&m, geometry::Pose2()});
+    return placed;
+  }
+  std::vector<PlacedLocalMap> Without(const std::vector<local_maps::LocalMapId>& removed) const {
+    std::vector<PlacedLocalMap> placed;
+    for (const auto& m : maps_) {
+      if (std::find(removed.begin(), removed.end(), m.id()) == removed.end()) placed.push_back({&m, geometry::Pose2()});
+    }
+    return placed;
+  }
+
+ private:
+  testing_data::SyntheticWorld world_;
+  local_maps::LocalMapOptions options_;
+  std::deque<LocalMap> maps_;
+};
+
+long Occupied(const std::vector<PlacedLocalMap>& maps) {
+  return static_cast<long>(local_maps::Render(maps, 0.05).CountCells(grid::CellState::kOccupied));
+}
+
+TEST(Pruning, AnExactDuplicateIsPrunedAndTheOccupiedCellsStay) {
+  RoomMaps room;
+  const std::vector<geometry::Pose2> poses = {{-2.0, -1.0, 0.0}, {2.0, 1.5, 1.0}};
+  room.Add(poses);
+  room.Add(poses);  // the same scans again: a second visit that could not relocalize
+  const PruningResult result = PruneLocalMaps(room.All(), {}, PruningOptions());
+  ASSERT_EQ(result.pruned.size(), 1u);
+  EXPECT_EQ(result.maps_after, 1u);
+  EXPECT_EQ(result.q_after, result.q_before);
+  EXPECT_EQ(Occupied(room.Without(result.pruned)), result.q_before);
+}
+
+TEST(Pruning, AMapHoldingTheOnlyCopyOfSomeObstaclesIsKept) {
+  RoomMaps room;
+  const std::vector<geometry::Pose2> left = {{-3.0, -2.0, 0.0}, {-2.5, 2.0, 1.0}};
+  room.Add(left, 3.0);                   // 0: the left part of the room, short range
+  room.Add(left, 3.0);                   // 1: the same again
+  room.Add({{3.8, 2.0, -2.0}}, 3.0);     // 2: alone sees the right-hand corner
+  const long all = Occupied(room.All());
+  ASSERT_LT(Occupied(room.Without({2})), all) << "map 2 should hold obstacles nobody else holds";
+  const PruningResult result = PruneLocalMaps(room.All(), {}, PruningOptions());
+  ASSERT_EQ(result.pruned.size(), 1u);
+  EXPECT_NE(result.pruned.front(), 2);  // one of the duplicates goes, the corner stays
+  EXPECT_EQ(Occupied(room.Without(result.pruned)), all);
+  EXPECT_EQ(result.q_after, all);
+}
+
+TEST(Pruning, EpsilonBoundsTheLossAndTheIncrementalCountIsExact) {
+  RoomMaps room;
+  for (int k = 0; k < 8; ++k) room.Add({{-3.0 + 0.9 * k, 0.3 * std::sin(k), 0.4 * k}}, 6.0);
+  size_t previous = 0;
+  for (double epsilon : {0.0, 20.0, 100.0, 400.0, 1e9}) {
+    PruningOptions options;
+    options.epsilon_q = epsilon;
+    const PruningResult result = PruneLocalMaps(room.All(), {}, options);
+    const long rendered = Occupied(room.Without(result.pruned));
+    EXPECT_EQ(rendered, result.q_after) << "incremental q differs from a render, ε = " << epsilon;
+    EXPECT_LE(std::abs(result.q_before - rendered), epsilon);
+    EXPECT_GE(result.pruned.size(), previous) << "a larger ε pruned less";
+    previous = result.pruned.size();
+  }
+  EXPECT_EQ(previous, 8u);  // with no bound on the loss every map goes
+}
+
+TEST(Pruning, OrderFollowsTheCostOfEq10) {
+  RoomMaps room;
+  room.Add({{-2.0, -1.0, 0.0}, {2.0, 1.5, 1.0}});
+  room.Add({{-2.0, -1.0, 0.0}});
+  room.Add({{2.0, 1.5, 1.0}});
+  room.Add({{3.5, -2.0, 2.0}}, 3.0);
+  PruningOptions options;
+  options.gain = 1.0;
+  options.penalty = -10.0;
+  options.lambda = 100.0;
+  const std::map<local_maps::LocalMapId, double> u = {{0, 0.0}, {1, 0.5}, {2, 0.1}, {3, 0.0}};
+  const PruningResult result = PruneLocalMaps(room.All(), u, options);
+  ASSERT_EQ(result.order.size(), 4u);
+  for (size_t i = 1; i < result.order.size(); ++i) EXPECT_GE(result.order[i - 1].cost, result.order[i].cost);
+  // Eq. 10 by hand for every map: Σ over its cells of p(s)·s + λ u.
+  const auto all = room.All();
+  const local_maps::RenderedGrid render = local_maps::Render(all, 0.05);
+  for (const auto& candidate : result.order) {
+    const auto raster = local_maps::Rasterize(all[static_cast<size_t>(candidate.id)], render.origin, 0.05,
+                                              cv::Rect(0, 0, render.width(), render.height()));
+    double expected = options.lambda * u.at(candidate.id);
+    for (int r = 0; r < raster.roi.height; ++r)
+      for (int c = 0; c < raster.roi.width; ++c) {
+        if (raster.states.at<uint8_t>(r, c) == 0) continue;
+        const int s = render.Count(c + raster.roi.x, r + raster.roi.y);
+        expected += (s > 1 ? options.gain : options.penalty) * s;
+      }
+    EXPECT_NEAR(candidate.cost, expected, 1e-6) << "map " << candidate.id;
+  }
+  // The naive order is the creation order, whatever the costs.
+  options.sort_by_cost = false;
+  const PruningResult naive = PruneLocalMaps(room.All(), u, options);
+  for (size_t i = 0; i < naive.order.size(); ++i) EXPECT_EQ(naive.order[i].id, static_cast<long>(i));
+}
+
+TEST(Pruning, RefusesBadInput) {
+  RoomMaps room;
+  room.Add({{0.0, 0.0, 0.0}});
+  auto twice = room.All();
+  twice.push_back(twice.front());
+  EXPECT_THROW(PruneLocalMaps(twice, {}, PruningOptions()), std::invalid_argument);
+  PruningOptions bad;
+  bad.epsilon_q = -1.0;
+  EXPECT_THROW(PruneLocalMaps(room.All(), {}, bad), std::invalid_argument);
+  const PruningResult none = PruneLocalMaps({}, {}, PruningOptions());
+  EXPECT_TRUE(none.pruned.empty());
+}
+
+TEST(MapUncertainty, TraceToTheNearestLoopClosureNode) {
+  // A chain 0-1-2-3-4 with a loop closure 3-4... landmarks are 3 and 4; each odometry edge adds
+  // its covariance along the chain (no rotation: traces add up exactly).
+  pose_graph::PoseGraph graph;
+  for (int i = 0; i < 5; ++i) {
+    pose_graph::Node node;
+    node.id = i;
+    node.pose = geometry::Pose2(i, 0.0, 0.0);
+    node.fixed = i == 0;
+    graph.AddNode(node);
+  }
+  auto edge = [&](int a, int b, pose_graph::EdgeType type, double variance) {
+    pose_graph::Edge e;
+    e.from = a;
+    e.to = b;
+    e.measurement = geometry::Pose2(b - a, 0.0, 0.0);
+    e.information = Eigen::Matrix3d::Identity() / variance;
+    e.type = type;
+    graph.AddEdge(e);
+  };
+  for (int i = 0; i < 4; ++i) edge(i, i + 1, pose_graph::EdgeType::kOdometry, 0.01);
+  EXPECT_EQ(LandmarkNodes(graph), std::vector<pose_graph::NodeId>({0}));  // no loop closure: the fixed node
+  edge(2, 4, pose_graph::EdgeType::kLoopClosure, 0.01);
+  EXPECT_EQ(LandmarkNodes(graph), std::vector<pose_graph::NodeId>({2, 4}));
+  local_maps::LocalMapOptions options;
+  std::deque<LocalMap> maps;
+  for (int anchor : {0, 1, 2, 3}) maps.emplace_back(anchor, anchor, 0, 0.0, options);
+  std::vector<const LocalMap*> pointers;
+  for (const auto& m : maps) pointers.push_back(&m);
+  const auto u = LocalMapUncertainties(graph, pointers, 99.0);
+  EXPECT_NEAR(u.at(2), 0.0, 1e-12);          // a landmark itself
+  // From landmark 2 backwards over the 1 m edge 1 → 2: its inverse carries the rotation's
+  // variance into y (1 m² · 0.01), so 0.04; node 3 is one edge forward from 2 (0.03, less than
+  // the 0.04 backwards from landmark 4).
+  EXPECT_NEAR(u.at(1), 0.04, 1e-9);
+  EXPECT_NEAR(u.at(3), 0.03, 1e-9);
+  EXPECT_GT(u.at(0), u.at(1));               // two edges away, with the rotation terms of the compounding
+}
+
+}  // namespace
+}  // namespace pruning
+}  // namespace lifelong_mapping
