@@ -18,7 +18,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(mrpt-obs QUIET)
 
 add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg LocalMap.msg)
-add_service_files(FILES RelativeCovariance.srv SaveMap.srv GetLocalMaps.srv RemoveLocalMaps.srv RenderLocalMaps.srv)
+add_service_files(FILES RelativeCovariance.srv SaveMap.srv GetLocalMaps.srv RemoveLocalMaps.srv RenderLocalMaps.srv PruneLocalMaps.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs)
 
 catkin_package(
@@ -57,6 +57,8 @@ add_executable(slam_graph_node src/nodes/slam_graph_node.cc)
 target_link_libraries(slam_graph_node lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
 add_executable(local_maps_node src/nodes/local_maps_node.cc)
 target_link_libraries(local_maps_node lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
+add_executable(pruning_node src/nodes/pruning_node.cc)
+target_link_libraries(pruning_node lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
 
 # ---- tools ------------------------------------------------------------------------------
 add_executable(carmen_to_bag tools/carmen_to_bag.cc)
@@ -78,7 +80,7 @@ if(mrpt-obs_FOUND)
   target_link_libraries(carmen_to_rawlog lifelong_mapping_mrpt)
 endif()
 
-install(TARGETS slam_graph_node local_maps_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS slam_graph_node local_maps_node pruning_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---- tests ------------------------------------------------------------------------------
@@ -108,4 +110,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(local_maps_node_test lifelong_mapping_ros ${catkin_LIBRARIES})
   add_dependencies(local_maps_node_test local_maps_node slam_graph_node lifelong_mapping_test_bags ${PROJECT_NAME}_generate_messages_cpp)
   add_rostest(test/nodes/local_maps_node.test ARGS bag:=${LM_SENA_BAG} DEPENDENCIES local_maps_node_test)
+  catkin_add_executable_with_gtest(pruning_node_test test/nodes/pruning_node_test.cc EXCLUDE_FROM_ALL)
+  target_link_libraries(pruning_node_test ${catkin_LIBRARIES})
+  add_dependencies(pruning_node_test pruning_node local_maps_node slam_graph_node lifelong_mapping_test_bags ${PROJECT_NAME}_generate_messages_cpp)
+  add_rostest(test/nodes/pruning_node.test ARGS bag:=${LM_SENA_BAG} DEPENDENCIES pruning_node_test)
 endif()

@@ -11,6 +11,7 @@
     <arg name="config" value="$(arg config)"/>
   </include>
   <include file="$(find lifelong_mapping)/launch/local_maps.launch"/>
+  <include file="$(find lifelong_mapping)/launch/pruning.launch"/>
   <node pkg="rosbag" type="play" name="player" output="log"
         args="--clock --quiet -r $(arg rate) -d $(arg start_delay) $(arg bag)"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>

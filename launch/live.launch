@@ -9,5 +9,6 @@
   <include file="$(find lifelong_mapping)/launch/local_maps.launch">
     <arg name="scan_topic" value="$(arg scan_topic)"/>
   </include>
+  <include file="$(find lifelong_mapping)/launch/pruning.launch"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>
 </launch>

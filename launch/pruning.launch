@@ -1,0 +1,10 @@
+<!-- The pruning service (seed 000 Algorithm 1) for the local maps of local_maps_node:
+     rosservice call /pruning_node/prune "{epsilon_q: 0, gain: 1, penalty: -10, lambda: 0, sort_by_cost: true}" -->
+<launch>
+  <node pkg="lifelong_mapping" type="pruning_node" name="pruning_node" output="screen">
+    <param name="local_maps_node" value="local_maps_node"/>
+    <param name="graph_topic" value="slam_graph_node/graph"/>
+    <param name="render_resolution" value="0.05"/>
+    <param name="unreachable_uncertainty" value="100.0"/>
+  </node>
+</launch>

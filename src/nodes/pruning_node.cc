@@ -1,0 +1,151 @@
+// pruning_node: the ROS adapter of pruning::PruneLocalMaps (seed 000 Sec. III-D). ~prune fetches
+// every local map with its cells from local_maps_node (~get_local_maps), computes u(ℓ) (Eq. 7)
+// on the SLAM graph it follows (~graph of slam_graph_node), runs Algorithm 1 and, unless it is a
+// dry run, removes the pruned maps there (~remove_local_maps), which republishes /map.
+// Parameters: local_maps_node (its name), graph_topic, render_resolution, unreachable_uncertainty.
+#include <lifelong_mapping/GetLocalMaps.h>
+#include <lifelong_mapping/PoseGraph.h>
+#include <lifelong_mapping/PruneLocalMaps.h>
+#include <lifelong_mapping/RemoveLocalMaps.h>
+#include <ros/ros.h>
+
+#include <chrono>
+#include <deque>
+#include <mutex>
+
+#include "lifelong_mapping/pruning/local_map_pruner.h"
+#include "lifelong_mapping/pruning/map_uncertainty.h"
+#include "lifelong_mapping_ros/conversions.h"
+
+namespace lm = lifelong_mapping;
+namespace conv = lifelong_mapping::ros_conversions;
+
+namespace {
+
+class PruningNode {
+ public:
+  PruningNode() : private_nh_("~") {
+    private_nh_.param<std::string>("local_maps_node", local_maps_node_, "local_maps_node");
+    std::string graph_topic;
+    private_nh_.param<std::string>("graph_topic", graph_topic, "slam_graph_node/graph");
+    private_nh_.param("render_resolution", resolution_, 0.05);
+    private_nh_.param("unreachable_uncertainty", unreachable_, 100.0);
+    private_nh_.param("service_wait", service_wait_, 5.0);
+    if (!(resolution_ > 0.0) || !(unreachable_ >= 0.0)) {
+      throw std::invalid_argument("pruning_node: render_resolution must be positive, unreachable_uncertainty ≥ 0");
+    }
+    graph_sub_ = nh_.subscribe(graph_topic, 2, &PruningNode::OnGraph, this);
+    prune_srv_ = private_nh_.advertiseService("prune", &PruningNode::OnPrune, this);
+    ROS_INFO("pruning_node: prunes the local maps of /%s, graph from %s", local_maps_node_.c_str(),
+             graph_sub_.getTopic().c_str());
+  }
+
+ private:
+  void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    graph_ = msg;
+  }
+
+  bool OnPrune(lifelong_mapping::PruneLocalMaps::Request& req, lifelong_mapping::PruneLocalMaps::Response& res) {
+    res.success = false;
+    lm::pruning::PruningOptions options;
+    options.epsilon_q = req.epsilon_q;
+    options.gain = req.gain;
+    options.penalty = req.penalty;
+    options.lambda = req.lambda;
+    options.sort_by_cost = req.sort_by_cost;
+    options.quality = req.occupied_and_free ? lm::pruning::Quality::kOccupiedAndFree : lm::pruning::Quality::kOccupied;
+    options.resolution = resolution_;
+    const std::string invalid = lm::pruning::ValidatePruningOptions(options);
+    if (!invalid.empty()) {
+      res.message = invalid + "; nothing pruned";
+      return true;
+    }
+    const std::string get_name = "/" + local_maps_node_ + "/get_local_maps";
+    const std::string remove_name = "/" + local_maps_node_ + "/remove_local_maps";
+    if (!ros::service::waitForService(get_name, ros::Duration(service_wait_))) {
+      res.message = get_name + " is not available: is local_maps_node running?";
+      return true;
+    }
+    lifelong_mapping::GetLocalMaps get;
+    get.request.with_cells = true;
+    if (!ros::service::call(get_name, get) || !get.response.success) {
+      res.message = "could not fetch the local maps: " + get.response.message;
+      return true;
+    }
+    // The maps, at the anchor poses local_maps_node renders them at.
+    std::deque<lm::local_maps::LocalMap> maps;
+    std::vector<lm::local_maps::PlacedLocalMap> placed;
+    std::vector<const lm::local_maps::LocalMap*> pointers;
+    try {
+      for (const auto& m : get.response.local_maps) {
+        maps.push_back(conv::FromLocalMapMsg(m, {}));
+        placed.push_back({&maps.back(), conv::FromPose2D(m.anchor_pose)});
+        pointers.push_back(&maps.back());
+      }
+    } catch (const std::exception& e) {
+      res.message = std::string("a local map could not be decoded: ") + e.what();
+      return true;
+    }
+    std::map<lm::local_maps::LocalMapId, double> uncertainty;
+    lifelong_mapping::PoseGraph::ConstPtr graph;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      graph = graph_;
+    }
+    if (graph) {
+      uncertainty = lm::pruning::LocalMapUncertainties(conv::FromPoseGraphMsg(*graph), pointers, unreachable_);
+    } else if (req.lambda != 0.0) {
+      ROS_WARN("pruning_node: no SLAM graph received yet; u = 0 for every local map");
+    }
+    const lm::pruning::PruningResult result = lm::pruning::PruneLocalMaps(placed, uncertainty, options);
+    res.pruned_ids.assign(result.pruned.begin(), result.pruned.end());
+    res.local_maps_before = static_cast<uint32_t>(result.maps_before);
+    res.local_maps_after = static_cast<uint32_t>(result.maps_after);
+    res.q_before = result.q_before;
+    res.q_after = result.q_after;
+    res.seconds = result.seconds;
+    if (!req.dry_run && !result.pruned.empty()) {
+      lifelong_mapping::RemoveLocalMaps remove;
+      remove.request.ids = res.pruned_ids;
+      if (!ros::service::call(remove_name, remove) || !remove.response.success) {
+        res.message = "pruning found " + std::to_string(result.pruned.size()) +
+                      " maps but removing them failed: " + remove.response.message;
+        return true;
+      }
+    }
+    res.success = true;
+    char text[256];
+    std::snprintf(text, sizeof(text), "%s %zu of %zu local maps (%s order), q %ld -> %ld, %.3f s",
+                  req.dry_run ? "would prune" : "pruned", result.pruned.size(), result.maps_before,
+                  req.sort_by_cost ? "cost" : "naive", result.q_before, result.q_after, result.seconds);
+    res.message = text;
+    ROS_INFO("pruning_node: %s", text);
+    return true;
+  }
+
+  ros::NodeHandle nh_, private_nh_;
+  ros::Subscriber graph_sub_;
+  ros::ServiceServer prune_srv_;
+  std::string local_maps_node_;
+  double resolution_ = 0.05, unreachable_ = 100.0, service_wait_ = 5.0;
+  std::mutex mutex_;
+  lifelong_mapping::PoseGraph::ConstPtr graph_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "pruning_node");
+  try {
+    PruningNode node;
+    // Two threads: ~prune calls local_maps_node while graph messages keep arriving.
+    ros::AsyncSpinner spinner(2);
+    spinner.start();
+    ros::waitForShutdown();
+  } catch (const std::exception& e) {
+    ROS_FATAL("%s", e.what());
+    return 1;
+  }
+  return 0;
+}
