@@ -13,7 +13,9 @@ float64 uncertainty
 float32 resolution
 uint32 width
 uint32 height
-# Corner of cell (0, 0) in the anchor's frame.
+# The grid's own frame in the anchor's frame (axis-aligned with the map frame when created).
+geometry_msgs/Pose2D frame_in_anchor
+# Corner of cell (0, 0) in the grid's frame.
 geometry_msgs/Point origin
 uint32 occupied_cells
 uint32 free_cells

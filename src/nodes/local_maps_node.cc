@@ -217,7 +217,7 @@ class LocalMapsNode {
       const double w = map.width() * map.resolution(), h = map.height() * map.resolution();
       for (const Eigen::Vector2d& corner : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(w, h),
                                             Eigen::Vector2d(0, h), Eigen::Vector2d(0, 0)}) {
-        const Eigen::Vector2d p = placed.anchor_pose * (map.origin() + corner);
+        const Eigen::Vector2d p = lm::local_maps::GridPose(placed) * (map.origin() + corner);
         geometry_msgs::Point point;
         point.x = p.x();
         point.y = p.y();

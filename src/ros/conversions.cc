@@ -165,6 +165,7 @@ lifelong_mapping::LocalMap ToLocalMapMsg(const local_maps::LocalMap& map, const 
   msg.resolution = static_cast<float>(map.resolution());
   msg.width = static_cast<uint32_t>(map.width());
   msg.height = static_cast<uint32_t>(map.height());
+  msg.frame_in_anchor = ToPose2D(map.frame_in_anchor());
   msg.origin.x = map.origin().x();
   msg.origin.y = map.origin().y();
   msg.occupied_cells = static_cast<uint32_t>(map.CountCells(grid::CellState::kOccupied));

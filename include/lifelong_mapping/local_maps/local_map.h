@@ -32,8 +32,12 @@ class LocalMap {
   // One log-odds unit of a cell: ±127 units span ±6.35, the clamps of RayCastOptions fit inside.
   static constexpr float kLogOddsPerUnit = 0.05f;
 
+  // `frame_in_anchor`: the pose of the grid's own frame in the anchor's frame (fixed for the
+  // map's life). AdaptiveLocalMaps picks it so that, when the map is created, the grid is
+  // axis-aligned with the map frame and its cells lie on the global render lattice: rendering
+  // then resamples nothing until a loop closure moves the anchor.
   LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, double created_stamp,
-           const LocalMapOptions& options);
+           const LocalMapOptions& options, const geometry::Pose2& frame_in_anchor = geometry::Pose2());
 
   // Ray-casts a scan taken with the robot at `robot_in_anchor` (the robot pose in the anchor's
   // frame) into the grid (seed 000 Eq. 4). Bumps the version.
@@ -45,6 +49,7 @@ class LocalMap {
   size_t CountCells(grid::CellState state) const;
   // Whether a point given in the anchor's frame lies inside the grid.
   bool Covers(const Eigen::Vector2d& point_in_anchor) const;
+  const geometry::Pose2& frame_in_anchor() const { return frame_in_anchor_; }
 
   LocalMapId id() const { return id_; }
   pose_graph::NodeId anchor() const { return anchor_; }
@@ -54,7 +59,7 @@ class LocalMap {
   int width() const { return cells_.cols; }
   int height() const { return cells_.rows; }
   double resolution() const { return options_.resolution; }
-  // Corner of cell (0, 0) in the anchor's frame.
+  // Corner of cell (0, 0) in the grid's frame (frame_in_anchor()).
   const Eigen::Vector2d& origin() const { return origin_; }
   const cv::Mat& cells() const { return cells_; }  // CV_8S log-odds units, row = y
   const LocalMapOptions& options() const { return options_; }
@@ -72,6 +77,7 @@ class LocalMap {
   double created_stamp_;
   uint64_t version_ = 0;
   LocalMapOptions options_;
+  geometry::Pose2 frame_in_anchor_, anchor_in_frame_;
   Eigen::Vector2d origin_;
   cv::Mat cells_;
 };

@@ -57,6 +57,9 @@ struct RenderedGrid {
   int height() const { return occupied.rows; }
 };
 
+// The pose of a placed map's grid frame in the map frame: anchor pose ⊕ frame_in_anchor.
+geometry::Pose2 GridPose(const PlacedLocalMap& placed);
+
 // The map-frame axis-aligned bounding box of a placed local map.
 void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2d* hi);
 // The union of those boxes over a set of maps.

@@ -1,6 +1,7 @@
 #include "lifelong_mapping/local_maps/adaptive_local_maps.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -51,7 +52,12 @@ IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& grap
     }
   }
   if (best.map < 0) {
-    LocalMap created(next_id_++, node, session, stamp, options_.map);
+    // The grid's frame: axis-aligned with the map frame, its origin on the render lattice, as
+    // the anchor stands now (see LocalMap).
+    const geometry::Pose2& anchor_pose = graph.node(node).pose;
+    const double res = options_.map.resolution;
+    const geometry::Pose2 on_lattice(std::round(anchor_pose.x / res) * res, std::round(anchor_pose.y / res) * res, 0.0);
+    LocalMap created(next_id_++, node, session, stamp, options_.map, geometry::Between(anchor_pose, on_lattice));
     best.map = created.id();
     best.created = true;
     best.trace = 0.0;

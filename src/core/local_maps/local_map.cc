@@ -14,7 +14,7 @@ namespace local_maps {
 namespace {
 
 constexpr char kMagic[4] = {'L', 'M', 'L', 'M'};
-constexpr uint8_t kFormatVersion = 1;
+constexpr uint8_t kFormatVersion = 2;  // 2 added frame_in_anchor; 1 is read as the identity
 
 int8_t ToUnits(float log_odds) {
   return static_cast<int8_t>(std::clamp(std::lround(log_odds / LocalMap::kLogOddsPerUnit), -127L, 127L));
@@ -38,8 +38,14 @@ T Get(const std::vector<uint8_t>& in, size_t* offset) {
 }  // namespace
 
 LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, double created_stamp,
-                   const LocalMapOptions& options)
-    : id_(id), anchor_(anchor), session_(session), created_stamp_(created_stamp), options_(options) {
+                   const LocalMapOptions& options, const geometry::Pose2& frame_in_anchor)
+    : id_(id),
+      anchor_(anchor),
+      session_(session),
+      created_stamp_(created_stamp),
+      options_(options),
+      frame_in_anchor_(frame_in_anchor),
+      anchor_in_frame_(geometry::Inverse(frame_in_anchor)) {
   const int cells = std::max(1, static_cast<int>(std::lround(options.size / options.resolution)));
   origin_ = Eigen::Vector2d(-0.5 * cells * options.resolution, -0.5 * cells * options.resolution);
   cells_ = cv::Mat(cells, cells, CV_8S, cv::Scalar(0));
@@ -50,7 +56,7 @@ void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& r
   const int miss = ToUnits(ray.miss_log_odds), hit = ToUnits(ray.hit_log_odds);
   const int lo = ToUnits(ray.min_log_odds), hi = ToUnits(ray.max_log_odds);
   grid::CastScan(
-      robot_in_anchor, scan, ray, origin_, options_.resolution, cells_.size(),
+      geometry::Compose(anchor_in_frame_, robot_in_anchor), scan, ray, origin_, options_.resolution, cells_.size(),
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r, c);
         v = static_cast<int8_t>(std::max(lo, v + miss));
@@ -76,7 +82,8 @@ size_t LocalMap::CountCells(grid::CellState state) const {
   return count;
 }
 
-bool LocalMap::Covers(const Eigen::Vector2d& p) const {
+bool LocalMap::Covers(const Eigen::Vector2d& point_in_anchor) const {
+  const Eigen::Vector2d p = anchor_in_frame_ * point_in_anchor;
   const double extent = cells_.cols * options_.resolution;
   return p.x() >= origin_.x() && p.y() >= origin_.y() && p.x() < origin_.x() + extent && p.y() < origin_.y() + extent;
 }
@@ -90,6 +97,9 @@ std::vector<uint8_t> LocalMap::Serialize() const {
   Put(&out, created_stamp_);
   Put(&out, version_);
   Put(&out, options_.resolution);
+  Put(&out, frame_in_anchor_.x);
+  Put(&out, frame_in_anchor_.y);
+  Put(&out, frame_in_anchor_.theta);
   Put(&out, static_cast<int32_t>(cells_.cols));
   Put(&out, static_cast<int32_t>(cells_.rows));
   // int8 units shifted to 0..254 so that PNG (8-bit, lossless) can hold them.
@@ -107,13 +117,21 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   }
   size_t offset = 4;
   const auto format = Get<uint8_t>(bytes, &offset);
-  if (format != kFormatVersion) throw std::runtime_error("local map bytes: unknown format version " + std::to_string(format));
+  if (format != 1 && format != kFormatVersion) {
+    throw std::runtime_error("local map bytes: unknown format version " + std::to_string(format));
+  }
   const auto id = Get<LocalMapId>(bytes, &offset);
   const auto anchor = Get<pose_graph::NodeId>(bytes, &offset);
   const auto session = Get<int32_t>(bytes, &offset);
   const auto created = Get<double>(bytes, &offset);
   const auto version = Get<uint64_t>(bytes, &offset);
   const auto resolution = Get<double>(bytes, &offset);
+  geometry::Pose2 frame;
+  if (format >= 2) {
+    frame.x = Get<double>(bytes, &offset);
+    frame.y = Get<double>(bytes, &offset);
+    frame.theta = Get<double>(bytes, &offset);
+  }
   const auto width = Get<int32_t>(bytes, &offset);
   const auto height = Get<int32_t>(bytes, &offset);
   if (!(resolution > 0.0) || width <= 0 || height <= 0 || width != height) {
@@ -127,7 +145,7 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   LocalMapOptions restored = options;
   restored.resolution = resolution;
   restored.size = width * resolution;
-  LocalMap map(id, anchor, session, created, restored);
+  LocalMap map(id, anchor, session, created, restored, frame);
   shifted.convertTo(map.cells_, CV_8S, 1.0, -127.0);
   map.version_ = version;
   return map;

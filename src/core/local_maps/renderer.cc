@@ -19,12 +19,16 @@ std::vector<Eigen::Vector2d> Corners(const PlacedLocalMap& placed) {
   for (const Eigen::Vector2d& local : {m.origin(), Eigen::Vector2d(m.origin() + Eigen::Vector2d(w, 0)),
                                        Eigen::Vector2d(m.origin() + Eigen::Vector2d(0, h)),
                                        Eigen::Vector2d(m.origin() + Eigen::Vector2d(w, h))}) {
-    corners.push_back(placed.anchor_pose * local);
+    corners.push_back(GridPose(placed) * local);
   }
   return corners;
 }
 
 }  // namespace
+
+geometry::Pose2 GridPose(const PlacedLocalMap& placed) {
+  return geometry::Compose(placed.anchor_pose, placed.map->frame_in_anchor());
+}
 
 void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
   *lo = Eigen::Vector2d(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
@@ -110,7 +114,7 @@ cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d&
   // q = anchor⁻¹ p, l = (q − local origin) / local res; the nearest cell is floor(l).
   // The fixed-point values are computed for absolute lattice indices (cells counted from the map
   // frame's origin), so that renders on rasters with different origins sample identically.
-  const geometry::Pose2 inverse = geometry::Inverse(placed.anchor_pose);
+  const geometry::Pose2 inverse = geometry::Inverse(GridPose(placed));
   const Eigen::Matrix2d a = inverse.rotation() * (resolution / m.resolution());
   const int64_t origin_col = std::llround(origin.x() / resolution), origin_row = std::llround(origin.y() / resolution);
   const Eigen::Vector2d residual = origin - Eigen::Vector2d(origin_col * resolution, origin_row * resolution);
