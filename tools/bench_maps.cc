@@ -2,6 +2,7 @@
 // full render and incremental re-render after one anchor moves, on synthetic local maps of 200 x 200
 // cells (10 m at 0.05 m) spread over an office floor. Prints one line per L:
 //   render L=N cells_per_map=N full_ms=X incremental_ms=X bytes_per_cell=X compressed_bytes_per_cell=X
+// then one pruning call over the same maps (`prune L=N pruned=N q_before=N q_after=N seconds=X`),
 // and, with --plot FILE.png, draws the curve with the targets (100 ms full at L = 1000, 5 ms incremental).
 //   bench_maps [--plot render_curve.png] [L ...]
 #include <algorithm>
@@ -14,6 +15,7 @@
 #include "lifelong_mapping/local_maps/incremental_renderer.h"
 #include "lifelong_mapping/local_maps/renderer.h"
 #include "lifelong_mapping/plot/line_plot.h"
+#include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "../test/core/synthetic_world.h"
 
 namespace lm = lifelong_mapping;
@@ -86,6 +88,10 @@ int main(int argc, char** argv) {
                 "compressed_bytes_per_cell=%.3f\n",
                 L, cells, full[2], incremental[2], maps[0].MemoryBytes() / cells,
                 compressed / (cells * std::min(L, 50)));
+    // One pruning call (seed 000 Algorithm 1, issue 4's target: ≤ 1 s at L = 1000), ε_q = 0.
+    const lm::pruning::PruningResult pruned = lm::pruning::PruneLocalMaps(placed, {}, lm::pruning::PruningOptions());
+    std::printf("prune L=%d pruned=%zu q_before=%ld q_after=%ld seconds=%.3f\n", L, pruned.pruned.size(), pruned.q_before,
+                pruned.q_after, pruned.seconds);
     std::fflush(stdout);
     full_series.x.push_back(L);
     full_series.y.push_back(full[2]);
