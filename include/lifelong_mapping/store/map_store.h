@@ -1,0 +1,63 @@
+// The map store (issue 4): one SQLite file holding what a mission leaves for the next — the pose
+// graph, the keyframe scans, the local maps and a log of the sessions — under a schema version.
+//
+// Crash safety comes from SQLite itself: a save replaces the whole content inside one transaction
+// (rollback journal, synchronous=FULL), so a kill -9 at any moment leaves either the previous or
+// the new map; the next open rolls an interrupted save back. A file that is not a lifelong_mapping
+// store (another SQLite database, not SQLite at all, a newer schema) or that fails SQLite's
+// integrity check is refused with a message saying which, and is never written to.
+#ifndef LIFELONG_MAPPING_STORE_MAP_STORE_H_
+#define LIFELONG_MAPPING_STORE_MAP_STORE_H_
+
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/local_maps/local_map.h"
+#include "lifelong_mapping/pose_graph/pose_graph.h"
+#include "lifelong_mapping/sensor/laser_scan.h"
+
+namespace lifelong_mapping {
+namespace store {
+
+constexpr int kSchemaVersion = 1;
+
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One mission: when it ran, and a free-form note (dataset, parameters, outcome).
+struct SessionRecord {
+  int32_t id = 0;
+  double started = 0.0;  // seconds (wall clock or log time, as the caller chooses)
+  double ended = 0.0;
+  std::string note;
+};
+
+struct MapSnapshot {
+  pose_graph::PoseGraph graph;
+  std::map<pose_graph::NodeId, sensor::LaserScan> scans;  // keyframe scans by node id
+  std::vector<local_maps::LocalMap> local_maps;
+  std::vector<SessionRecord> sessions;
+};
+
+// Whether `path` exists; throws StoreError if it exists and is not a valid store.
+bool StoreExists(const std::string& path);
+
+// Reads the whole store. The local maps get `options` for what their bytes do not carry (ray
+// casting). Throws StoreError for a missing, foreign, damaged or newer-schema file.
+MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions& options);
+
+// Replaces the store's content with `snapshot` in one transaction (creates the file if missing).
+// Throws StoreError, writing nothing, if the file is foreign or damaged.
+void SaveStore(const std::string& path, const MapSnapshot& snapshot);
+
+// The file's size on disk in bytes (0 if missing), journal included.
+size_t StoreBytes(const std::string& path);
+
+}  // namespace store
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_STORE_MAP_STORE_H_

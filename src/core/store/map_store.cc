@@ -1,0 +1,345 @@
+#include "lifelong_mapping/store/map_store.h"
+
+#include <sqlite3.h>
+
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+namespace lifelong_mapping {
+namespace store {
+namespace {
+
+constexpr int32_t kApplicationId = 0x4C4D4150;  // "LMAP"
+
+// An open database; closes on destruction.
+class Database {
+ public:
+  Database(const std::string& path, bool create) : path_(path) {
+    const int flags = create ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READONLY;
+    if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+      const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
+      sqlite3_close(db_);
+      db_ = nullptr;
+      throw StoreError("map store " + path + ": cannot open: " + why);
+    }
+    sqlite3_busy_timeout(db_, 5000);
+  }
+  ~Database() { sqlite3_close(db_); }
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  void Exec(const std::string& sql) {
+    char* error = nullptr;
+    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
+      const std::string why = error ? error : sqlite3_errmsg(db_);
+      sqlite3_free(error);
+      throw StoreError("map store " + path_ + ": " + why);
+    }
+  }
+  sqlite3* get() { return db_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  sqlite3* db_ = nullptr;
+};
+
+// A prepared statement with typed binding and reading.
+class Statement {
+ public:
+  Statement(Database& db, const std::string& sql) : db_(db) {
+    if (sqlite3_prepare_v2(db.get(), sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
+      throw StoreError("map store " + db.path() + ": " + sqlite3_errmsg(db.get()));
+    }
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& Bind(int i, int64_t v) { return Check(sqlite3_bind_int64(stmt_, i, v)); }
+  Statement& Bind(int i, double v) { return Check(sqlite3_bind_double(stmt_, i, v)); }
+  Statement& Bind(int i, const std::string& v) {
+    return Check(sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+  }
+  Statement& Bind(int i, const std::vector<uint8_t>& v) {
+    return Check(sqlite3_bind_blob(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT));
+  }
+  // Runs an insert / update to completion and resets for the next bindings.
+  void Run() {
+    if (sqlite3_step(stmt_) != SQLITE_DONE) throw StoreError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()));
+    sqlite3_reset(stmt_);
+    sqlite3_clear_bindings(stmt_);
+  }
+  // Next row of a query; false at the end.
+  bool Next() {
+    const int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    throw StoreError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()));
+  }
+  int64_t Int(int c) { return sqlite3_column_int64(stmt_, c); }
+  double Real(int c) { return sqlite3_column_double(stmt_, c); }
+  std::string Text(int c) {
+    const auto* p = sqlite3_column_text(stmt_, c);
+    return p ? reinterpret_cast<const char*>(p) : "";
+  }
+  std::vector<uint8_t> Blob(int c) {
+    const auto* p = static_cast<const uint8_t*>(sqlite3_column_blob(stmt_, c));
+    return p ? std::vector<uint8_t>(p, p + sqlite3_column_bytes(stmt_, c)) : std::vector<uint8_t>();
+  }
+
+ private:
+  Statement& Check(int rc) {
+    if (rc != SQLITE_OK) throw StoreError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()));
+    return *this;
+  }
+  Database& db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+int64_t PragmaInt(Database& db, const std::string& pragma) {
+  Statement s(db, "PRAGMA " + pragma);
+  return s.Next() ? s.Int(0) : 0;
+}
+
+// Refuses (throws) unless the open file is an intact store of our schema; `empty_ok` accepts a
+// file without any table yet (a new store). Reading the first page is also where SQLite reports
+// "file is not a database" and rolls back a save that was interrupted.
+void Validate(Database& db, bool empty_ok) {
+  int64_t application_id = 0, schema = 0, tables = 0;
+  try {
+    application_id = PragmaInt(db, "application_id");
+    schema = PragmaInt(db, "user_version");
+    Statement count(db, "SELECT count(*) FROM sqlite_master");
+    tables = count.Next() ? count.Int(0) : 0;
+  } catch (const StoreError& e) {
+    throw StoreError(std::string(e.what()) + " (not a lifelong_mapping map store, or damaged; left untouched)");
+  }
+  if (tables == 0 && application_id == 0) {
+    if (empty_ok) return;
+    throw StoreError("map store " + db.path() + ": the file is empty (no map saved yet)");
+  }
+  if (application_id != kApplicationId) {
+    throw StoreError("map store " + db.path() + ": an SQLite database of another application (application_id " +
+                     std::to_string(application_id) + "); refused, left untouched");
+  }
+  if (schema > kSchemaVersion) {
+    throw StoreError("map store " + db.path() + ": schema version " + std::to_string(schema) +
+                     " is newer than this build's " + std::to_string(kSchemaVersion) + "; refused");
+  }
+  if (schema < 1) throw StoreError("map store " + db.path() + ": no schema version; refused, left untouched");
+  Statement check(db, "PRAGMA quick_check");
+  const std::string verdict = check.Next() ? check.Text(0) : "no answer";
+  if (verdict != "ok") {
+    throw StoreError("map store " + db.path() + ": damaged (SQLite integrity check: " + verdict + "); refused, left untouched");
+  }
+}
+
+template <typename T>
+void Put(std::vector<uint8_t>* out, const T& v) {
+  const auto* p = reinterpret_cast<const uint8_t*>(&v);
+  out->insert(out->end(), p, p + sizeof(T));
+}
+template <typename T>
+T Take(const std::vector<uint8_t>& in, size_t* offset, const std::string& what) {
+  if (*offset + sizeof(T) > in.size()) throw StoreError("map store: truncated " + what);
+  T v;
+  std::memcpy(&v, in.data() + *offset, sizeof(T));
+  *offset += sizeof(T);
+  return v;
+}
+
+std::vector<uint8_t> EncodeScan(const sensor::LaserScan& scan) {
+  std::vector<uint8_t> out;
+  Put(&out, scan.stamp);
+  Put(&out, scan.angle_min);
+  Put(&out, scan.angle_increment);
+  Put(&out, scan.range_min);
+  Put(&out, scan.range_max);
+  for (double v : {scan.sensor_pose.x, scan.sensor_pose.y, scan.sensor_pose.theta}) Put(&out, v);
+  Put(&out, static_cast<uint8_t>(scan.has_odometry));
+  for (double v : {scan.odometry.x, scan.odometry.y, scan.odometry.theta}) Put(&out, v);
+  Put(&out, static_cast<uint32_t>(scan.ranges.size()));
+  for (float r : scan.ranges) Put(&out, r);
+  return out;
+}
+
+sensor::LaserScan DecodeScan(const std::vector<uint8_t>& in) {
+  sensor::LaserScan scan;
+  size_t o = 0;
+  const std::string what = "scan";
+  scan.stamp = Take<double>(in, &o, what);
+  scan.angle_min = Take<float>(in, &o, what);
+  scan.angle_increment = Take<float>(in, &o, what);
+  scan.range_min = Take<float>(in, &o, what);
+  scan.range_max = Take<float>(in, &o, what);
+  scan.sensor_pose.x = Take<double>(in, &o, what);
+  scan.sensor_pose.y = Take<double>(in, &o, what);
+  scan.sensor_pose.theta = Take<double>(in, &o, what);
+  scan.has_odometry = Take<uint8_t>(in, &o, what) != 0;
+  scan.odometry.x = Take<double>(in, &o, what);
+  scan.odometry.y = Take<double>(in, &o, what);
+  scan.odometry.theta = Take<double>(in, &o, what);
+  const auto n = Take<uint32_t>(in, &o, what);
+  if (in.size() - o != n * sizeof(float)) throw StoreError("map store: scan with a wrong number of ranges");
+  scan.ranges.resize(n);
+  std::memcpy(scan.ranges.data(), in.data() + o, n * sizeof(float));
+  return scan;
+}
+
+std::vector<uint8_t> EncodeMatrix(const Eigen::Matrix3d& m) {
+  std::vector<uint8_t> out;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) Put(&out, m(r, c));
+  return out;
+}
+
+Eigen::Matrix3d DecodeMatrix(const std::vector<uint8_t>& in) {
+  if (in.size() != 9 * sizeof(double)) throw StoreError("map store: an edge's information matrix is damaged");
+  Eigen::Matrix3d m;
+  size_t o = 0;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) m(r, c) = Take<double>(in, &o, "matrix");
+  return m;
+}
+
+const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS sessions (id INTEGER PRIMARY KEY, started REAL, ended REAL, note TEXT);
+CREATE TABLE IF NOT EXISTS nodes (id INTEGER PRIMARY KEY, session INTEGER, stamp REAL, x REAL, y REAL, theta REAL,
+                                  fixed INTEGER);
+CREATE TABLE IF NOT EXISTS edges (position INTEGER PRIMARY KEY, from_id INTEGER, to_id INTEGER, x REAL, y REAL,
+                                  theta REAL, information BLOB, type INTEGER);
+CREATE TABLE IF NOT EXISTS scans (node_id INTEGER PRIMARY KEY, data BLOB);
+CREATE TABLE IF NOT EXISTS local_maps (id INTEGER PRIMARY KEY, anchor INTEGER, session INTEGER, version INTEGER,
+                                       data BLOB);
+)sql";
+
+}  // namespace
+
+bool StoreExists(const std::string& path) {
+  if (!std::filesystem::exists(path)) return false;
+  Database db(path, false);
+  Validate(db, false);
+  return true;
+}
+
+MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions& options) {
+  if (!std::filesystem::exists(path)) throw StoreError("map store " + path + ": no such file");
+  // Read-write so that SQLite can roll back a save that was interrupted (a hot journal).
+  Database db(path, true);
+  Validate(db, false);
+  MapSnapshot out;
+  db.Exec("BEGIN");
+  {
+    Statement s(db, "SELECT id, started, ended, note FROM sessions ORDER BY id");
+    while (s.Next()) out.sessions.push_back({static_cast<int32_t>(s.Int(0)), s.Real(1), s.Real(2), s.Text(3)});
+  }
+  {
+    Statement s(db, "SELECT id, session, stamp, x, y, theta, fixed FROM nodes ORDER BY id");
+    while (s.Next()) {
+      pose_graph::Node node;
+      node.id = s.Int(0);
+      node.session = static_cast<int32_t>(s.Int(1));
+      node.stamp = s.Real(2);
+      node.pose = geometry::Pose2(s.Real(3), s.Real(4), s.Real(5));
+      node.fixed = s.Int(6) != 0;
+      out.graph.AddNode(node);
+    }
+  }
+  {
+    Statement s(db, "SELECT from_id, to_id, x, y, theta, information, type FROM edges ORDER BY position");
+    while (s.Next()) {
+      pose_graph::Edge edge;
+      edge.from = s.Int(0);
+      edge.to = s.Int(1);
+      edge.measurement = geometry::Pose2(s.Real(2), s.Real(3), s.Real(4));
+      edge.information = DecodeMatrix(s.Blob(5));
+      edge.type = static_cast<pose_graph::EdgeType>(s.Int(6));
+      try {
+        out.graph.AddEdge(edge);
+      } catch (const std::exception& e) {
+        throw StoreError("map store " + path + ": an edge is inconsistent with the nodes: " + e.what());
+      }
+    }
+  }
+  {
+    Statement s(db, "SELECT node_id, data FROM scans ORDER BY node_id");
+    while (s.Next()) out.scans.emplace(s.Int(0), DecodeScan(s.Blob(1)));
+  }
+  {
+    Statement s(db, "SELECT data FROM local_maps ORDER BY id");
+    while (s.Next()) {
+      try {
+        out.local_maps.push_back(local_maps::LocalMap::Deserialize(s.Blob(0), options));
+      } catch (const std::exception& e) {
+        throw StoreError("map store " + path + ": " + e.what());
+      }
+    }
+  }
+  db.Exec("COMMIT");
+  return out;
+}
+
+void SaveStore(const std::string& path, const MapSnapshot& snapshot) {
+  Database db(path, true);
+  Validate(db, true);
+  db.Exec("PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
+  db.Exec("BEGIN IMMEDIATE");
+  try {
+    db.Exec("PRAGMA application_id=" + std::to_string(kApplicationId) + "; PRAGMA user_version=" +
+            std::to_string(kSchemaVersion) + ";");
+    db.Exec(kSchema);
+    db.Exec("DELETE FROM sessions; DELETE FROM nodes; DELETE FROM edges; DELETE FROM scans; DELETE FROM local_maps;");
+    {
+      Statement s(db, "INSERT INTO sessions VALUES (?, ?, ?, ?)");
+      for (const SessionRecord& r : snapshot.sessions) {
+        s.Bind(1, static_cast<int64_t>(r.id)).Bind(2, r.started).Bind(3, r.ended).Bind(4, r.note).Run();
+      }
+    }
+    {
+      Statement s(db, "INSERT INTO nodes VALUES (?, ?, ?, ?, ?, ?, ?)");
+      for (const auto& [id, n] : snapshot.graph.nodes()) {
+        s.Bind(1, static_cast<int64_t>(id)).Bind(2, static_cast<int64_t>(n.session)).Bind(3, n.stamp);
+        s.Bind(4, n.pose.x).Bind(5, n.pose.y).Bind(6, n.pose.theta).Bind(7, static_cast<int64_t>(n.fixed)).Run();
+      }
+    }
+    {
+      Statement s(db, "INSERT INTO edges VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+      int64_t position = 0;
+      for (const pose_graph::Edge& e : snapshot.graph.edges()) {
+        s.Bind(1, position++).Bind(2, static_cast<int64_t>(e.from)).Bind(3, static_cast<int64_t>(e.to));
+        s.Bind(4, e.measurement.x).Bind(5, e.measurement.y).Bind(6, e.measurement.theta);
+        s.Bind(7, EncodeMatrix(e.information)).Bind(8, static_cast<int64_t>(e.type)).Run();
+      }
+    }
+    {
+      Statement s(db, "INSERT INTO scans VALUES (?, ?)");
+      for (const auto& [id, scan] : snapshot.scans) s.Bind(1, static_cast<int64_t>(id)).Bind(2, EncodeScan(scan)).Run();
+    }
+    {
+      Statement s(db, "INSERT INTO local_maps VALUES (?, ?, ?, ?, ?)");
+      for (const local_maps::LocalMap& m : snapshot.local_maps) {
+        s.Bind(1, static_cast<int64_t>(m.id())).Bind(2, static_cast<int64_t>(m.anchor()));
+        s.Bind(3, static_cast<int64_t>(m.session())).Bind(4, static_cast<int64_t>(m.version())).Bind(5, m.Serialize()).Run();
+      }
+    }
+    db.Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db.get(), "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+size_t StoreBytes(const std::string& path) {
+  size_t bytes = 0;
+  for (const std::string& p : {path, path + "-journal", path + "-wal"}) {
+    std::error_code error;
+    const auto size = std::filesystem::file_size(p, error);
+    if (!error) bytes += static_cast<size_t>(size);
+  }
+  return bytes;
+}
+
+}  // namespace store
+}  // namespace lifelong_mapping

@@ -1,0 +1,228 @@
+// The map store: a round trip keeps every node, edge, scan, local-map cell and session; a save
+// killed (kill -9) at random moments in a forked child leaves the previous or the new map, never a
+// broken one; foreign, damaged and newer files are refused and left byte for byte as they were.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <thread>
+
+#include "lifelong_mapping/store/map_store.h"
+#include "synthetic_world.h"
+
+namespace lifelong_mapping {
+namespace store {
+namespace {
+
+std::string TempPath(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("lm_store_test_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / name).string();
+  for (const std::string& p : {path, path + "-journal"}) std::filesystem::remove(p);
+  return path;
+}
+
+std::string Bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// A snapshot of `nodes` keyframes along a corridor with their scans, a loop closure, and local maps.
+MapSnapshot MakeSnapshot(int nodes, int32_t session) {
+  testing_data::SyntheticWorld world = testing_data::OfficeFloor();
+  MapSnapshot s;
+  local_maps::LocalMapOptions options;
+  options.size = 8.0;
+  for (int i = 0; i < nodes; ++i) {
+    pose_graph::Node node;
+    node.id = i;
+    node.session = session;
+    node.stamp = 100.0 + i;
+    node.pose = geometry::Pose2(-8.0 + 0.3 * i, 0.1 * std::sin(i), 0.05 * i);
+    s.graph.AddNode(node);
+    s.scans[i] = world.Scan(node.pose, 181, M_PI, 8.0);
+    s.scans[i].stamp = node.stamp;
+    if (i > 0) {
+      pose_graph::Edge edge;
+      edge.from = i - 1;
+      edge.to = i;
+      edge.measurement = geometry::Between(s.graph.node(i - 1).pose, node.pose);
+      edge.information << 400 + i, 1, 0.5, 1, 300, 0.25, 0.5, 0.25, 900;
+      s.graph.AddEdge(edge);
+    }
+  }
+  pose_graph::Edge loop;
+  loop.from = 0;
+  loop.to = nodes - 1;
+  loop.measurement = geometry::Between(s.graph.node(0).pose, s.graph.node(nodes - 1).pose);
+  loop.type = pose_graph::EdgeType::kLoopClosure;
+  s.graph.AddEdge(loop);
+  for (int k = 0; k < nodes; k += 5) {
+    s.local_maps.emplace_back(k, k, session, 100.0 + k, options, geometry::Pose2(0.01, -0.02, -0.05 * k));
+    for (int j = k; j < std::min(nodes, k + 5); ++j) {
+      s.local_maps.back().Integrate(s.scans[j], geometry::Between(s.graph.node(k).pose, s.graph.node(j).pose));
+    }
+  }
+  s.sessions.push_back({session, 1000.0, 2000.0, "mission " + std::to_string(session)});
+  return s;
+}
+
+void ExpectSame(const MapSnapshot& a, const MapSnapshot& b) {
+  ASSERT_EQ(a.graph.nodes().size(), b.graph.nodes().size());
+  for (const auto& [id, n] : a.graph.nodes()) {
+    const auto& m = b.graph.node(id);
+    EXPECT_EQ(n.session, m.session);
+    EXPECT_EQ(n.stamp, m.stamp);
+    EXPECT_EQ(n.pose.x, m.pose.x);
+    EXPECT_EQ(n.pose.theta, m.pose.theta);
+    EXPECT_EQ(n.fixed, m.fixed);
+  }
+  ASSERT_EQ(a.graph.edges().size(), b.graph.edges().size());
+  for (size_t i = 0; i < a.graph.edges().size(); ++i) {
+    const auto& e = a.graph.edges()[i];
+    const auto& f = b.graph.edges()[i];
+    EXPECT_EQ(e.from, f.from);
+    EXPECT_EQ(e.to, f.to);
+    EXPECT_EQ(e.type, f.type);
+    EXPECT_EQ(e.measurement.y, f.measurement.y);
+    EXPECT_EQ(e.information, f.information);
+  }
+  ASSERT_EQ(a.scans.size(), b.scans.size());
+  for (const auto& [id, scan] : a.scans) {
+    EXPECT_EQ(scan.ranges, b.scans.at(id).ranges);
+    EXPECT_EQ(scan.stamp, b.scans.at(id).stamp);
+    EXPECT_EQ(scan.angle_increment, b.scans.at(id).angle_increment);
+  }
+  ASSERT_EQ(a.local_maps.size(), b.local_maps.size());
+  for (size_t i = 0; i < a.local_maps.size(); ++i) {
+    const auto& m = a.local_maps[i];
+    const auto& n = b.local_maps[i];
+    EXPECT_EQ(m.id(), n.id());
+    EXPECT_EQ(m.anchor(), n.anchor());
+    EXPECT_EQ(m.version(), n.version());
+    EXPECT_EQ(m.frame_in_anchor().theta, n.frame_in_anchor().theta);
+    EXPECT_EQ(cv::countNonZero(m.cells() != n.cells()), 0) << "local map " << m.id() << " lost cells";
+  }
+  ASSERT_EQ(a.sessions.size(), b.sessions.size());
+  EXPECT_EQ(a.sessions.front().note, b.sessions.front().note);
+}
+
+TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
+  const std::string path = TempPath("round_trip.db");
+  EXPECT_FALSE(StoreExists(path));
+  const MapSnapshot saved = MakeSnapshot(40, 3);
+  SaveStore(path, saved);
+  EXPECT_TRUE(StoreExists(path));
+  ExpectSame(saved, LoadStore(path, {}));
+  // A second save replaces the content (it does not append).
+  const MapSnapshot smaller = MakeSnapshot(12, 4);
+  SaveStore(path, smaller);
+  ExpectSame(smaller, LoadStore(path, {}));
+  EXPECT_GT(StoreBytes(path), 0u);
+}
+
+TEST(MapStore, ASaveKilledAtAnyMomentLeavesThePreviousOrTheNewMap) {
+  const std::string path = TempPath("killed.db");
+  const MapSnapshot a = MakeSnapshot(120, 1), b = MakeSnapshot(60, 2);
+  SaveStore(path, a);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> delay_us(0, 60000);
+  int saw_a = 0, saw_b = 0, interrupted = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      for (int i = 0;; ++i) SaveStore(path, i % 2 == 0 ? b : a);  // until killed
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(20000 + delay_us(rng)));
+    kill(child, SIGKILL);
+    int status = 0;
+    waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status));
+    interrupted += std::filesystem::exists(path + "-journal");  // killed inside a transaction
+    MapSnapshot loaded;
+    ASSERT_NO_THROW(loaded = LoadStore(path, {})) << "trial " << trial;
+    ASSERT_TRUE(loaded.graph.nodes().size() == 120 || loaded.graph.nodes().size() == 60) << loaded.graph.nodes().size();
+    if (loaded.graph.nodes().size() == 120) {
+      ExpectSame(a, loaded);
+      ++saw_a;
+    } else {
+      ExpectSame(b, loaded);
+      ++saw_b;
+    }
+  }
+  EXPECT_EQ(saw_a + saw_b, 12);
+  // The child saves without pause, so most kills land inside a save (a hot journal is left), and
+  // both versions are seen.
+  EXPECT_GT(interrupted, 3) << "the kills did not interrupt saves; the test proves nothing";
+  EXPECT_GT(saw_a, 0);
+  EXPECT_GT(saw_b, 0);
+  std::printf("[          ] 12 kills: %d inside a save, loaded the 120-node map %d times, the 60-node map %d times\n",
+              interrupted, saw_a, saw_b);
+}
+
+TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
+  const MapSnapshot snapshot = MakeSnapshot(10, 0);
+  // Not SQLite at all.
+  const std::string text = TempPath("notes.txt");
+  std::ofstream(text) << "shopping list: milk, eggs, a laser scanner\n";
+  const std::string text_before = Bytes(text);
+  EXPECT_THROW(LoadStore(text, {}), StoreError);
+  try {
+    SaveStore(text, snapshot);
+    ADD_FAILURE() << "saved over a text file";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Bytes(text), text_before);
+  // Another application's SQLite database.
+  const std::string other = TempPath("other.db");
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(other.c_str(), &db), SQLITE_OK);
+  sqlite3_exec(db, "CREATE TABLE contacts (name TEXT); INSERT INTO contacts VALUES ('Ada');", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  const std::string other_before = Bytes(other);
+  try {
+    SaveStore(other, snapshot);
+    ADD_FAILURE() << "saved over another application's database";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("another application"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Bytes(other), other_before);
+  // A store with a newer schema.
+  const std::string newer = TempPath("newer.db");
+  SaveStore(newer, snapshot);
+  ASSERT_EQ(sqlite3_open(newer.c_str(), &db), SQLITE_OK);
+  sqlite3_exec(db, ("PRAGMA user_version=" + std::to_string(kSchemaVersion + 1)).c_str(), nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  try {
+    LoadStore(newer, {});
+    ADD_FAILURE() << "loaded a newer schema";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("newer"), std::string::npos) << e.what();
+  }
+  // A damaged store: bytes overwritten in the middle.
+  const std::string damaged = TempPath("damaged.db");
+  SaveStore(damaged, MakeSnapshot(80, 0));
+  {
+    std::fstream f(damaged, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(std::filesystem::file_size(damaged) / 2));
+    const std::string garbage(8192, '\x5a');
+    f.write(garbage.data(), static_cast<std::streamsize>(garbage.size()));
+  }
+  const std::string damaged_before = Bytes(damaged);
+  EXPECT_THROW(LoadStore(damaged, {}), StoreError);
+  EXPECT_THROW(SaveStore(damaged, snapshot), StoreError);
+  EXPECT_EQ(Bytes(damaged), damaged_before);
+  EXPECT_THROW(LoadStore(TempPath("missing.db"), {}), StoreError);
+}
+
+}  // namespace
+}  // namespace store
+}  // namespace lifelong_mapping
