@@ -55,6 +55,14 @@ branch_and_bound_depth: 6      # precomputed levels: the coarsest block is 2^(de
 loop_covariance_scale: 1.0     # scales the covariance of loop-closure edges
 loop_covariance_window_linear: 0.3    # window (± m) of the score spread that gives a closure its covariance (Olson 2009)
 loop_covariance_window_angular: 0.05  # (± rad)
+
+# --- relocalization of a new session against a loaded map (lifelong missions) ---
+relocalization: true           # false: the session never ties into the loaded map (a "lighting failure")
+reloc_max_distance: 10.0       # prior submaps whose anchor is this close to the pose estimate are tried (m)
+reloc_window_linear: 3.0       # search window (± m) ...
+reloc_window_angular: 0.8      # ... and (± rad)
+reloc_min_score: 0.6           # score needed (stricter than loop_min_score)
+reloc_max_candidates: 3        # nearest prior submaps tried per keyframe
 matcher_cache_size: 40         # branch-and-bound matchers kept in memory
 
 # --- optimization (Ceres, Huber loss on loop closures) ---

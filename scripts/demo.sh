@@ -54,7 +54,7 @@ LOOPS=$(awk '$1=="EDGE_SE2" && ($3-$2>1 || $2-$3>1)' "$OUT/graph.g2o" | wc -l)
 {
   echo "lifelong_mapping demo — $(date -u +%Y-%m-%dT%H:%M:%SZ)"
   echo "log: $RAWLOG (Debian mrpt-common)"
-  echo "pipeline: rawlog_to_bag -> roslaunch bag.launch (rosbag play --clock -r $RATE) -> slam_graph_node -> ~save_map"
+  echo "pipeline: rawlog_to_bag -> roslaunch bag.launch (rosbag play --clock -r $RATE) -> slam_graph_node + local_maps_node -> both ~save_map"
   echo "graph nodes: $GRAPH_NODES, loop-closure edges: $LOOPS, local maps: $LOCAL_MAPS"
   echo "wall time of the playback: $(echo "$END - $START" | bc) s"
   grep -o 'message: .*' "$OUT/save_map.txt" || true

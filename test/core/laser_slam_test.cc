@@ -40,11 +40,11 @@ struct Simulation {
   std::vector<Pose2> odometry;
 };
 
-Simulation Simulate() {
+Simulation Simulate(unsigned seed = 42) {
   const testing_data::SyntheticWorld world = testing_data::OfficeFloor();
   Simulation sim;
   sim.truth = RingTrajectory();
-  std::mt19937 rng(42);
+  std::mt19937 rng(seed);
   std::normal_distribution<double> noise(0.0, 1.0);
   std::normal_distribution<double> range_noise(0.0, 0.01);
   Pose2 odom = sim.truth.front();
@@ -98,6 +98,48 @@ TEST(LaserSlam, ClosesTheLoopAndFollowsTheTruth) {
   // map → odom composes with the last odometry to the last pose.
   const Pose2 last = geometry::Compose(slam.MapToOdom(), sim.odometry.back());
   EXPECT_LT((last.translation() - estimate.back().translation()).norm(), 1e-9);
+}
+
+// A second mission on the map of the first (lifelong use): it starts 0.5 m and 5° off the first
+// mission's start, relocalizes against the loaded submaps, and then follows the truth in the
+// first mission's frame; without relocalization it stays a separate, offset component.
+TEST(LaserSlam, ASecondSessionRelocalizesAgainstTheFirst) {
+  const Simulation first = Simulate(42);
+  LaserSlam mission0(LaserSlamOptions{}, 0);
+  for (const auto& scan : first.scans) ASSERT_TRUE(mission0.AddScan(scan).accepted);
+  mission0.Finish();
+  std::map<pose_graph::NodeId, sensor::LaserScan> scans;
+  for (const auto& [id, keyframe] : mission0.keyframes()) scans[id] = keyframe.scan;
+
+  const Simulation second = Simulate(7);  // the same route, other odometry noise
+  const Pose2 start_guess(0.4, -0.3, 0.08);
+  for (bool relocalize : {true, false}) {
+    LaserSlamOptions options;
+    options.relocalization = relocalize;
+    LaserSlam mission1(options, 1);
+    mission1.LoadPrior(mission0.graph(), scans, start_guess);
+    EXPECT_FALSE(mission1.ConnectedToPrior());
+    for (const auto& scan : second.scans) ASSERT_TRUE(mission1.AddScan(scan).accepted);
+    mission1.Finish();
+    EXPECT_EQ(mission1.ConnectedToPrior(), relocalize);
+    // The prior's nodes are all there, the new ones come after them, in session 1.
+    EXPECT_GT(mission1.graph().nodes().size(), mission0.graph().nodes().size());
+    EXPECT_EQ(mission1.graph().nodes().rbegin()->second.session, 1);
+    // Error against the truth in mission 0's frame (its first pose is the origin).
+    double worst = 0.0;
+    const auto trajectory = mission1.Trajectory();
+    ASSERT_EQ(trajectory.size(), second.truth.size());
+    for (size_t i = 0; i < trajectory.size(); ++i) {
+      const Pose2 truth = geometry::Between(first.truth.front(), second.truth[i]);
+      worst = std::max(worst, (trajectory[i].second.translation() - truth.translation()).norm());
+    }
+    if (relocalize) {
+      EXPECT_LT(worst, 0.1) << "relocalized, yet off the first mission's map";
+    } else {
+      EXPECT_GT(worst, 0.3) << "without relocalization the session keeps the start guess's offset";
+    }
+  }
+  EXPECT_THROW(mission0.LoadPrior(mission0.graph(), scans, Pose2()), std::logic_error);
 }
 
 TEST(LaserSlam, RefusesBadInputWithAReason) {

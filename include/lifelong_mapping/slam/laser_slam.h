@@ -49,6 +49,16 @@ class LaserSlam {
  public:
   explicit LaserSlam(const LaserSlamOptions& options, int session = 0);
 
+  // Multi-session use (lifelong missions): before the first scan, the graph and keyframe scans of
+  // earlier sessions. Their nodes keep their ids and sessions; their scans make loop-closure
+  // submaps. The new session starts disconnected (its first node holds the gauge) at `start`, a
+  // guess in the prior's frame (e.g. the dock), until relocalization ties it in. Throws
+  // std::logic_error after the first scan.
+  void LoadPrior(const pose_graph::PoseGraph& graph, const std::map<pose_graph::NodeId, sensor::LaserScan>& scans,
+                 const geometry::Pose2& start);
+  // Whether this session is tied to the prior by a loop closure (true without a prior).
+  bool ConnectedToPrior() const { return !has_prior_ || connected_; }
+
   AddScanResult AddScan(const sensor::LaserScan& scan);
   // Optimizes the whole graph now.
   void Optimize();
@@ -80,7 +90,18 @@ class LaserSlam {
   pose_graph::Edge OdometryEdge(pose_graph::NodeId from, pose_graph::NodeId to, const geometry::Pose2& delta) const;
   void RebuildLocalField();
   void MaybeCloseSubmap();
+  // A submap of the given keyframes (in id order), anchored at the middle one.
+  void AddSubmap(const std::vector<pose_graph::NodeId>& ids);
   int SearchLoopClosures(pose_graph::NodeId query);
+  // Matches keyframe `query` against a submap around `predicted` (query in the anchor's frame):
+  // branch and bound, Ceres refinement, Olson covariance. The loop-closure edge and its score, or
+  // false.
+  bool MatchSubmap(pose_graph::NodeId query, size_t submap_index, const geometry::Pose2& predicted,
+                   const scan_matching::SearchWindow& window, double min_score, pose_graph::Edge* edge,
+                   double* score);
+  // Tries to tie a session that is not yet connected to the prior graph (LoadPrior).
+  bool Relocalize(pose_graph::NodeId query);
+  void UpdateConnection();
   const scan_matching::BranchAndBoundMatcher& MatcherFor(size_t submap_index);
   void AfterOptimization();
 
@@ -93,6 +114,9 @@ class LaserSlam {
   std::list<std::pair<size_t, std::unique_ptr<scan_matching::BranchAndBoundMatcher>>> matcher_cache_;
 
   bool initialized_ = false;
+  bool has_prior_ = false, connected_ = false;
+  geometry::Pose2 start_pose_;
+  pose_graph::NodeId session_first_ = -1;  // this session's first node
   double last_stamp_ = 0.0;
   geometry::Pose2 last_odometry_;
   geometry::Pose2 last_matched_odometry_;  // odometry of the last scan that was matched

@@ -65,6 +65,16 @@ struct LaserSlamOptions {
   double loop_covariance_window_angular = 0.05; // rad
   int matcher_cache_size = 40;           // branch-and-bound matchers kept in memory
 
+  // Relocalization of a new session against the map of earlier ones (LaserSlam::LoadPrior): until
+  // a match ties the session to the prior graph, the keyframes are matched against the prior
+  // submaps near the pose estimate, in a wide window.
+  bool relocalization = true;
+  double reloc_max_distance = 10.0;      // m, prior submap anchors this close to the estimate are tried
+  double reloc_window_linear = 3.0;      // ± m
+  double reloc_window_angular = 0.8;     // ± rad
+  double reloc_min_score = 0.6;          // stricter than loop_min_score: nothing else vouches for the match
+  int reloc_max_candidates = 3;          // nearest prior submaps tried per keyframe
+
   pose_graph::OptimizerOptions optimizer;
   double loop_outlier_chi2 = 25.0;       // after optimizing, drop loop closures with eᵀΩe above this (0: keep all)
   int optimize_every_loops = 20;         // optimize after this many new loop closures

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "lifelong_mapping/scan_matching/ceres_scan_matcher.h"
@@ -106,6 +107,7 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
       }
     }
   } else {
+    pose = start_pose_;
     last_matched_odometry_ = scan.odometry;
   }
   stats_.local_seconds += SecondsSince(start);
@@ -123,6 +125,11 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
     node.stamp = scan.stamp;
     node.pose = pose;
     graph_.AddNode(node);
+    if (session_first_ < 0) {
+      session_first_ = node.id;
+      // Not tied to the prior yet: this session's first node holds its gauge.
+      if (has_prior_) graph_.mutable_node(node.id).fixed = true;
+    }
     if (last_keyframe_ >= 0) {
       const Pose2& from_pose = graph_.node(last_keyframe_).pose;
       const Pose2 delta = geometry::Between(from_pose, pose);
@@ -147,6 +154,15 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
     result.keyframe = true;
     keyframe_matched_since_last_ = true;
     MaybeCloseSubmap();
+    if (has_prior_ && !connected_ && options_.relocalization && node.id % std::max(1, options_.loop_query_every) == 0) {
+      const auto reloc_start = std::chrono::steady_clock::now();
+      if (Relocalize(node.id)) {
+        ++result.loop_closures;
+        UpdateConnection();
+        Optimize();
+      }
+      stats_.loop_seconds += SecondsSince(reloc_start);
+    }
     if (options_.loop_closure && node.id % std::max(1, options_.loop_query_every) == 0) {
       const auto loop_start = std::chrono::steady_clock::now();
       result.loop_closures = SearchLoopClosures(node.id);
@@ -187,19 +203,105 @@ void LaserSlam::RebuildLocalField() {
 void LaserSlam::MaybeCloseSubmap() {
   const int length = std::max(2, options_.submap_keyframes);
   if (last_keyframe_ - next_submap_start_ + 1 < length) return;
+  std::vector<NodeId> ids;
+  for (NodeId id = next_submap_start_; id <= last_keyframe_; ++id) ids.push_back(id);
+  AddSubmap(ids);
+  next_submap_start_ += std::max(1, length / 2);
+}
+
+void LaserSlam::AddSubmap(const std::vector<NodeId>& ids) {
   Submap submap;
-  submap.first = next_submap_start_;
-  submap.last = last_keyframe_;
-  submap.anchor = submap.first + (submap.last - submap.first) / 2;
+  submap.first = ids.front();
+  submap.last = ids.back();
+  submap.anchor = ids[(ids.size() - 1) / 2];
   const Pose2& anchor = graph_.node(submap.anchor).pose;
   std::vector<Eigen::Vector2d> points;
-  for (NodeId id = submap.first; id <= submap.last; ++id) {
+  for (NodeId id : ids) {
     const Pose2 relative = geometry::Between(anchor, graph_.node(id).pose);
     for (const auto& p : keyframes_.at(id).points) points.push_back(relative * p);
   }
   submap.field = std::make_shared<scan_matching::LikelihoodField>(points, options_.resolution, options_.field_sigma, 0.5);
   submaps_.push_back(std::move(submap));
-  next_submap_start_ += std::max(1, length / 2);
+}
+
+void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<NodeId, sensor::LaserScan>& scans,
+                          const Pose2& start) {
+  if (initialized_) throw std::logic_error("LaserSlam::LoadPrior: must come before the first scan");
+  graph_ = graph;
+  has_prior_ = !graph.nodes().empty();
+  connected_ = false;
+  start_pose_ = start;
+  // Keyframes for the prior nodes with a scan, and submaps over each session's keyframes (in id
+  // order, half-overlapping as in a live run).
+  std::map<int32_t, std::vector<NodeId>> by_session;
+  for (const auto& [id, node] : graph.nodes()) {
+    auto it = scans.find(id);
+    if (it == scans.end()) continue;
+    Keyframe keyframe;
+    keyframe.id = id;
+    keyframe.stamp = node.stamp;
+    keyframe.points = sensor::ScanToRobotFramePoints(it->second, options_.max_range);
+    keyframe.scan = it->second;
+    keyframes_.emplace(id, std::move(keyframe));
+    by_session[node.session].push_back(id);
+  }
+  const size_t length = static_cast<size_t>(std::max(2, options_.submap_keyframes));
+  const size_t stride = std::max<size_t>(1, length / 2);
+  for (const auto& [session, ids] : by_session) {
+    for (size_t begin = 0; begin + length <= ids.size(); begin += stride) {
+      AddSubmap(std::vector<NodeId>(ids.begin() + static_cast<long>(begin), ids.begin() + static_cast<long>(begin + length)));
+    }
+  }
+  next_id_ = graph.nodes().empty() ? 0 : graph.nodes().rbegin()->first + 1;
+  next_submap_start_ = next_id_;
+}
+
+bool LaserSlam::Relocalize(NodeId query) {
+  const Pose2& query_pose = graph_.node(query).pose;
+  std::vector<std::pair<double, size_t>> nearest;  // (distance, submap) among the prior's submaps
+  for (size_t i = 0; i < submaps_.size(); ++i) {
+    if (submaps_[i].anchor >= session_first_) continue;
+    const double d = geometry::Between(graph_.node(submaps_[i].anchor).pose, query_pose).translation().norm();
+    if (d <= options_.reloc_max_distance) nearest.emplace_back(d, i);
+  }
+  std::sort(nearest.begin(), nearest.end());
+  if (static_cast<int>(nearest.size()) > options_.reloc_max_candidates) nearest.resize(options_.reloc_max_candidates);
+  Edge best;
+  double best_score = -1.0;
+  for (const auto& [distance, index] : nearest) {
+    ++stats_.loop_matches_tried;
+    Edge edge;
+    double score = 0.0;
+    const Pose2 predicted = geometry::Between(graph_.node(submaps_[index].anchor).pose, query_pose);
+    if (MatchSubmap(query, index, predicted, {options_.reloc_window_linear, options_.reloc_window_angular},
+                    options_.reloc_min_score, &edge, &score) &&
+        score > best_score) {
+      best = edge;
+      best_score = score;
+    }
+  }
+  if (best_score < 0.0) return false;
+  graph_.AddEdge(best);
+  ++stats_.loop_closures;
+  // Move this session as a whole onto the prior's frame, so the optimizer starts near the optimum.
+  const Pose2 corrected = geometry::Compose(graph_.node(best.from).pose, best.measurement);
+  const Pose2 correction = geometry::Compose(corrected, geometry::Inverse(query_pose));
+  for (auto& [id, node] : graph_.nodes()) {
+    if (id >= session_first_) graph_.mutable_node(id).pose = geometry::Compose(correction, node.pose);
+  }
+  return true;
+}
+
+void LaserSlam::UpdateConnection() {
+  if (!has_prior_ || session_first_ < 0) return;
+  connected_ = false;
+  for (const Edge& e : graph_.edges()) {
+    if (e.type == EdgeType::kLoopClosure && ((e.from < session_first_) != (e.to < session_first_))) {
+      connected_ = true;
+      break;
+    }
+  }
+  graph_.mutable_node(session_first_).fixed = !connected_;
 }
 
 const scan_matching::BranchAndBoundMatcher& LaserSlam::MatcherFor(size_t submap_index) {
@@ -249,7 +351,6 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
     }
   }
   candidates = std::move(chosen);
-  const std::vector<Eigen::Vector2d>& points = keyframes_.at(query).points;
   int found = 0;
   for (const Candidate& candidate : candidates) {
     const Submap& submap = submaps_[candidate.submap];
@@ -264,30 +365,40 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
     window.angular = std::clamp(options_.loop_sigma_multiplier * std::sqrt(cov(2, 2)),
                                 options_.loop_min_window_angular, options_.loop_max_window_angular);
     const Pose2 predicted = geometry::Between(graph_.node(submap.anchor).pose, query_pose);
-    const scan_matching::BranchAndBoundMatcher& matcher = MatcherFor(candidate.submap);
-    const scan_matching::ScanMatchResult coarse = matcher.Match(points, predicted, window, options_.loop_min_score);
-    if (!coarse.success) continue;
-    const scan_matching::ScanMatchResult fine = scan_matching::CeresRefine(*submap.field, points, coarse.pose, options_.ceres);
-    if (!fine.success || fine.score < options_.loop_min_score) continue;
-    // The covariance of a closure from the score distribution around it (Olson 2009, Eq. 14-16):
-    // along a corridor the scores stay flat, so such a closure constrains only across it.
-    const scan_matching::ScanMatchResult spread = scan_matching::CorrelativeMatch(
-        *submap.field, points, fine.pose,
-        {options_.loop_covariance_window_linear, options_.loop_covariance_window_angular,
-         options_.loop_covariance_window_angular / 4.0});
-    const Eigen::Matrix3d covariance = spread.success ? Eigen::Matrix3d(spread.covariance + fine.covariance) : fine.covariance;
     Edge edge;
-    edge.from = submap.anchor;
-    edge.to = query;
-    edge.measurement = fine.pose;
-    edge.information = SymmetricInverse(options_.loop_covariance_scale * covariance);
-    edge.type = EdgeType::kLoopClosure;
-    if (Eigen::LLT<Eigen::Matrix3d>(edge.information).info() != Eigen::Success || !edge.information.allFinite()) continue;
+    if (!MatchSubmap(query, candidate.submap, predicted, window, options_.loop_min_score, &edge, nullptr)) continue;
     graph_.AddEdge(edge);
     ++found;
     ++stats_.loop_closures;
   }
   return found;
+}
+
+bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& predicted,
+                            const scan_matching::SearchWindow& window, double min_score, Edge* edge,
+                            double* score) {
+  const Submap& submap = submaps_[submap_index];
+  const std::vector<Eigen::Vector2d>& points = keyframes_.at(query).points;
+  const scan_matching::BranchAndBoundMatcher& matcher = MatcherFor(submap_index);
+  const scan_matching::ScanMatchResult coarse = matcher.Match(points, predicted, window, min_score);
+  if (!coarse.success) return false;
+  const scan_matching::ScanMatchResult fine = scan_matching::CeresRefine(*submap.field, points, coarse.pose, options_.ceres);
+  if (!fine.success || fine.score < min_score) return false;
+  // The covariance of a closure from the score distribution around it (Olson 2009, Eq. 14-16):
+  // along a corridor the scores stay flat, so such a closure constrains only across it.
+  const scan_matching::ScanMatchResult spread = scan_matching::CorrelativeMatch(
+      *submap.field, points, fine.pose,
+      {options_.loop_covariance_window_linear, options_.loop_covariance_window_angular,
+       options_.loop_covariance_window_angular / 4.0});
+  const Eigen::Matrix3d covariance = spread.success ? Eigen::Matrix3d(spread.covariance + fine.covariance) : fine.covariance;
+  edge->from = submap.anchor;
+  edge->to = query;
+  edge->measurement = fine.pose;
+  edge->information = SymmetricInverse(options_.loop_covariance_scale * covariance);
+  edge->type = EdgeType::kLoopClosure;
+  if (Eigen::LLT<Eigen::Matrix3d>(edge->information).info() != Eigen::Success || !edge->information.allFinite()) return false;
+  if (score != nullptr) *score = fine.score;
+  return true;
 }
 
 void LaserSlam::Optimize() {
@@ -301,6 +412,7 @@ void LaserSlam::Optimize() {
     });
     if (removed > 0) {
       stats_.loop_closures_rejected += removed;
+      UpdateConnection();  // a rejected relocalization leaves the session on its own again
       pose_graph::Optimize(options_.optimizer, &graph_);
     }
   }
