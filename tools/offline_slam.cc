@@ -22,14 +22,9 @@
 #include "lifelong_mapping/local_maps/adaptive_local_maps.h"
 #include "lifelong_mapping/local_maps/local_maps_options.h"
 #include "lifelong_mapping/grid/occupancy_grid.h"
-#include "lifelong_mapping/io/carmen_log.h"
-#include "lifelong_mapping/io/coreslam_log.h"
 #include "lifelong_mapping/io/graph_file.h"
-#include "lifelong_mapping_ros/bag_scan_reader.h"
 #include "lifelong_mapping/slam/laser_slam.h"
-#ifdef LM_HAVE_MRPT
-#include "lifelong_mapping/mrpt/rawlog_reader.h"
-#endif
+#include "read_scans.h"
 
 namespace lm = lifelong_mapping;
 
@@ -41,9 +36,6 @@ void Usage() {
                "                    [--local-maps-config config/local_maps.yaml] [--lm-set name=value]...\n";
 }
 
-bool EndsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
 
 void ApplyOption(const std::string& name, double value, lm::slam::LaserSlamOptions* options) {
   if (!lm::slam::SetOption(name, value, options)) {
@@ -126,30 +118,8 @@ int main(int argc, char** argv) {
     }
     std::filesystem::create_directories(output);
     const auto wall_start = std::chrono::steady_clock::now();
-    std::vector<lm::sensor::LaserScan> scans;
     std::vector<std::string> warnings;
-    if (EndsWith(input, ".bag")) {
-      lm::ros_conversions::BagScanReaderOptions reader;
-      reader.max_scans = max_scans;
-      scans = lm::ros_conversions::ReadBagScans(input, reader, &warnings);
-    } else if (EndsWith(input, ".dat")) {
-      scans = lm::io::ReadCoreSlamLog(input);
-      if (max_scans && scans.size() > max_scans) scans.resize(max_scans);
-    } else if (EndsWith(input, ".rawlog")) {
-#ifdef LM_HAVE_MRPT
-      lm::io::RawlogData log = lm::io::ReadRawlog(input, max_scans);
-      scans = std::move(log.scans);
-      warnings = std::move(log.warnings);
-#else
-      throw std::runtime_error("this build has no MRPT (libmrpt-obs-dev) to read " + input);
-#endif
-    } else {
-      lm::io::CarmenReadOptions reader;
-      reader.max_scans = max_scans;
-      lm::io::CarmenLog log = lm::io::ReadCarmenLog(input, reader);
-      scans = std::move(log.scans);
-      warnings = std::move(log.warnings);
-    }
+    std::vector<lm::sensor::LaserScan> scans = lm::tools::ReadScans(input, max_scans, &warnings);
     for (const auto& w : warnings) std::cerr << "offline_slam: warning: " << w << "\n";
     if (scans.empty()) throw std::runtime_error("no usable scan in " + input);
     const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -84,14 +84,18 @@ class LaserSlam {
   struct Submap {
     pose_graph::NodeId anchor = 0;
     pose_graph::NodeId first = 0, last = 0;
-    std::shared_ptr<scan_matching::LikelihoodField> field;  // in the anchor's frame
+    std::vector<pose_graph::NodeId> ids;                    // its keyframes
+    std::shared_ptr<scan_matching::LikelihoodField> field;  // in the anchor's frame; null: not built (prior)
   };
 
   pose_graph::Edge OdometryEdge(pose_graph::NodeId from, pose_graph::NodeId to, const geometry::Pose2& delta) const;
   void RebuildLocalField();
   void MaybeCloseSubmap();
-  // A submap of the given keyframes (in id order), anchored at the middle one.
-  void AddSubmap(const std::vector<pose_graph::NodeId>& ids);
+  // A submap of the given keyframes (in id order), anchored at the middle one; its likelihood
+  // field now, or (prior submaps) on first use.
+  void AddSubmap(const std::vector<pose_graph::NodeId>& ids, bool build_now);
+  void BuildField(size_t index);
+  const scan_matching::LikelihoodField& FieldFor(size_t index);
   int SearchLoopClosures(pose_graph::NodeId query);
   // Matches keyframe `query` against a submap around `predicted` (query in the anchor's frame):
   // branch and bound, Ceres refinement, Olson covariance. The loop-closure edge and its score, or
@@ -112,6 +116,7 @@ class LaserSlam {
   std::vector<ScanRecord> scans_;
   std::vector<Submap> submaps_;
   std::list<std::pair<size_t, std::unique_ptr<scan_matching::BranchAndBoundMatcher>>> matcher_cache_;
+  std::list<size_t> prior_fields_;  // prior submaps whose field is built, most recently built first
 
   bool initialized_ = false;
   bool has_prior_ = false, connected_ = false;

@@ -205,23 +205,43 @@ void LaserSlam::MaybeCloseSubmap() {
   if (last_keyframe_ - next_submap_start_ + 1 < length) return;
   std::vector<NodeId> ids;
   for (NodeId id = next_submap_start_; id <= last_keyframe_; ++id) ids.push_back(id);
-  AddSubmap(ids);
+  AddSubmap(ids, true);
   next_submap_start_ += std::max(1, length / 2);
 }
 
-void LaserSlam::AddSubmap(const std::vector<NodeId>& ids) {
+void LaserSlam::AddSubmap(const std::vector<NodeId>& ids, bool build_now) {
   Submap submap;
   submap.first = ids.front();
   submap.last = ids.back();
   submap.anchor = ids[(ids.size() - 1) / 2];
+  submap.ids = ids;
+  submaps_.push_back(std::move(submap));
+  if (build_now) BuildField(submaps_.size() - 1);
+}
+
+void LaserSlam::BuildField(size_t index) {
+  Submap& submap = submaps_[index];
   const Pose2& anchor = graph_.node(submap.anchor).pose;
   std::vector<Eigen::Vector2d> points;
-  for (NodeId id : ids) {
+  for (NodeId id : submap.ids) {
     const Pose2 relative = geometry::Between(anchor, graph_.node(id).pose);
     for (const auto& p : keyframes_.at(id).points) points.push_back(relative * p);
   }
   submap.field = std::make_shared<scan_matching::LikelihoodField>(points, options_.resolution, options_.field_sigma, 0.5);
-  submaps_.push_back(std::move(submap));
+}
+
+const scan_matching::LikelihoodField& LaserSlam::FieldFor(size_t index) {
+  Submap& submap = submaps_[index];
+  if (submap.field) return *submap.field;
+  // A prior submap, built on first use at the graph's current poses; at most matcher_cache_size
+  // of them are kept, so a store of many missions does not fill the memory.
+  BuildField(index);
+  prior_fields_.push_front(index);
+  while (static_cast<int>(prior_fields_.size()) > std::max(1, options_.matcher_cache_size)) {
+    submaps_[prior_fields_.back()].field.reset();
+    prior_fields_.pop_back();
+  }
+  return *submap.field;
 }
 
 void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<NodeId, sensor::LaserScan>& scans,
@@ -249,7 +269,8 @@ void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<Nod
   const size_t stride = std::max<size_t>(1, length / 2);
   for (const auto& [session, ids] : by_session) {
     for (size_t begin = 0; begin + length <= ids.size(); begin += stride) {
-      AddSubmap(std::vector<NodeId>(ids.begin() + static_cast<long>(begin), ids.begin() + static_cast<long>(begin + length)));
+      AddSubmap(std::vector<NodeId>(ids.begin() + static_cast<long>(begin), ids.begin() + static_cast<long>(begin + length)),
+                false);
     }
   }
   next_id_ = graph.nodes().empty() ? 0 : graph.nodes().rbegin()->first + 1;
@@ -311,6 +332,7 @@ const scan_matching::BranchAndBoundMatcher& LaserSlam::MatcherFor(size_t submap_
       return *matcher_cache_.front().second;
     }
   }
+  FieldFor(submap_index);
   matcher_cache_.emplace_front(submap_index, std::make_unique<scan_matching::BranchAndBoundMatcher>(
                                                  submaps_[submap_index].field, options_.branch_and_bound_depth));
   while (static_cast<int>(matcher_cache_.size()) > std::max(1, options_.matcher_cache_size)) matcher_cache_.pop_back();
@@ -382,12 +404,13 @@ bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& pred
   const scan_matching::BranchAndBoundMatcher& matcher = MatcherFor(submap_index);
   const scan_matching::ScanMatchResult coarse = matcher.Match(points, predicted, window, min_score);
   if (!coarse.success) return false;
-  const scan_matching::ScanMatchResult fine = scan_matching::CeresRefine(*submap.field, points, coarse.pose, options_.ceres);
+  const scan_matching::LikelihoodField& field = matcher.field();
+  const scan_matching::ScanMatchResult fine = scan_matching::CeresRefine(field, points, coarse.pose, options_.ceres);
   if (!fine.success || fine.score < min_score) return false;
   // The covariance of a closure from the score distribution around it (Olson 2009, Eq. 14-16):
   // along a corridor the scores stay flat, so such a closure constrains only across it.
   const scan_matching::ScanMatchResult spread = scan_matching::CorrelativeMatch(
-      *submap.field, points, fine.pose,
+      field, points, fine.pose,
       {options_.loop_covariance_window_linear, options_.loop_covariance_window_angular,
        options_.loop_covariance_window_angular / 4.0});
   const Eigen::Matrix3d covariance = spread.success ? Eigen::Matrix3d(spread.covariance + fine.covariance) : fine.covariance;

@@ -1,0 +1,275 @@
+// lifelong_missions: the lifelong experiment of seed 000 Sec. IV through the core, offline. Runs N
+// missions in a row on one map store: each mission loads the store, replays one of the logs (in a
+// shuffled order) as a new session that relocalizes against the loaded map — or, with probability
+// `dropout`, cannot (the paper's lighting failures: new local maps are created) — maps it into the
+// adaptive local maps, prunes (variant naive or sorted) and saves the store. Each mission runs in a
+// child process, as a robot's would, so its resident memory is its own. Per mission one CSV row;
+// at the end one summary line:
+//   lifelong variant=V missions=N maps_m10=N maps_last=N render_ms_m10=X render_ms_last=X
+//            store_mb_m10=X store_mb_last=X rss_mb_m10=X rss_mb_last=X prune_s_max=X
+//
+//   lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...
+//                     [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q 0] [--max-scans N]
+//                     [--config config/slam.yaml] [--local-maps-config config/local_maps.yaml]
+//
+// Each log gets its own region of the map frame (2 km apart), so that logs of different buildings
+// share one store without overlapping; a mission starts at its log's first start pose (the dock).
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/local_maps/adaptive_local_maps.h"
+#include "lifelong_mapping/local_maps/local_maps_options.h"
+#include "lifelong_mapping/pruning/local_map_pruner.h"
+#include "lifelong_mapping/pruning/map_uncertainty.h"
+#include "lifelong_mapping/slam/laser_slam.h"
+#include "lifelong_mapping/store/map_store.h"
+#include "read_scans.h"
+
+namespace lm = lifelong_mapping;
+
+namespace {
+
+struct Arguments {
+  std::string store, csv, variant = "sorted", config, local_maps_config;
+  std::vector<std::string> logs;
+  int missions = 50;
+  double dropout = 0.3, epsilon_q = 0.0;
+  unsigned seed = 1;
+  size_t max_scans = 0;
+};
+
+[[noreturn]] void Usage(const std::string& why) {
+  std::cerr << "lifelong_missions: " << why << "\n"
+            << "usage: lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...\n"
+               "                         [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q 0] [--max-scans N]\n"
+               "                         [--config slam.yaml] [--local-maps-config local_maps.yaml]\n";
+  std::exit(1);
+}
+
+Arguments Parse(int argc, char** argv) {
+  Arguments a;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) Usage("missing value after " + arg);
+    const std::string value = argv[++i];
+    if (arg == "--store") a.store = value;
+    else if (arg == "--csv") a.csv = value;
+    else if (arg == "--variant") a.variant = value;
+    else if (arg == "--log") a.logs.push_back(value);
+    else if (arg == "--missions") a.missions = std::stoi(value);
+    else if (arg == "--dropout") a.dropout = std::stod(value);
+    else if (arg == "--seed") a.seed = static_cast<unsigned>(std::stoul(value));
+    else if (arg == "--epsilon-q") a.epsilon_q = std::stod(value);
+    else if (arg == "--max-scans") a.max_scans = std::stoul(value);
+    else if (arg == "--config") a.config = value;
+    else if (arg == "--local-maps-config") a.local_maps_config = value;
+    else Usage("unknown argument " + arg);
+  }
+  if (a.store.empty() || a.csv.empty() || a.logs.empty()) Usage("--store, --csv and at least one --log are needed");
+  if (a.variant != "none" && a.variant != "naive" && a.variant != "sorted") Usage("--variant must be none, naive or sorted");
+  if (a.missions < 1 || a.dropout < 0.0 || a.dropout > 1.0 || a.epsilon_q < 0.0) Usage("bad --missions, --dropout or --epsilon-q");
+  return a;
+}
+
+// `name: number|bool` pairs of a YAML file into a setter; names it does not know are skipped (the
+// local-maps YAML also holds the node's own parameters).
+void LoadYaml(const std::string& path, const std::function<bool(const std::string&, double)>& set) {
+  if (path.empty()) return;
+  const YAML::Node root = YAML::LoadFile(path);
+  for (const auto& entry : root) {
+    const std::string text = entry.second.as<std::string>();
+    double value = 0.0;
+    if (text == "true" || text == "false") {
+      value = text == "true";
+    } else {
+      try {
+        value = entry.second.as<double>();
+      } catch (const YAML::Exception&) {
+        continue;  // a frame or topic name
+      }
+    }
+    set(entry.first.as<std::string>(), value);
+  }
+}
+
+// Peak resident memory of this process (MB), from /proc.
+double PeakRssMb() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
+}
+
+struct MissionPlan {
+  int mission = 0;
+  size_t log = 0;
+  bool relocalize = true;
+};
+
+// One mission, in the child process: the CSV row (without the mission number and log), or throws.
+std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm::slam::LaserSlamOptions& slam_options,
+                       const lm::local_maps::AdaptiveLocalMapsOptions& map_options) {
+  const auto start = std::chrono::steady_clock::now();
+  lm::store::MapSnapshot snapshot;
+  if (lm::store::StoreExists(args.store)) snapshot = lm::store::LoadStore(args.store, map_options.map);
+  const int32_t session = plan.mission;
+  // The dock of this log: its region's origin, where the log's first mission started.
+  const lm::geometry::Pose2 dock(2000.0 * static_cast<double>(plan.log), 0.0, 0.0);
+  std::vector<std::string> warnings;
+  const std::vector<lm::sensor::LaserScan> scans = lm::tools::ReadScans(args.logs[plan.log], args.max_scans, &warnings);
+  if (scans.empty()) throw std::runtime_error("no scans in " + args.logs[plan.log]);
+
+  lm::slam::LaserSlamOptions options = slam_options;
+  options.relocalization = plan.relocalize;
+  lm::slam::LaserSlam slam(options, session);
+  slam.LoadPrior(snapshot.graph, snapshot.scans, dock);
+  lm::local_maps::AdaptiveLocalMaps maps(map_options);
+  for (auto& m : snapshot.local_maps) maps.Insert(std::move(m));
+  const size_t maps_before = maps.maps().size();
+  for (const auto& scan : scans) {
+    const lm::slam::AddScanResult r = slam.AddScan(scan);
+    if (!r.keyframe) continue;
+    const auto& [id, keyframe] = *slam.keyframes().rbegin();
+    maps.Integrate(slam.graph(), id, lm::geometry::Pose2(), keyframe.scan, keyframe.stamp, session);
+  }
+  slam.Finish();
+  const size_t created = maps.maps().size() - maps_before;
+
+  // Pruning at the end of the mission (seed 000: "performed at the end of a mapping run").
+  double prune_seconds = 0.0;
+  size_t pruned = 0;
+  if (args.variant != "none") {
+    lm::pruning::PruningOptions pruning;
+    pruning.epsilon_q = args.epsilon_q;
+    pruning.sort_by_cost = args.variant == "sorted";
+    pruning.resolution = map_options.map.resolution;
+    std::vector<const lm::local_maps::LocalMap*> pointers;
+    for (const auto& [id, m] : maps.maps()) pointers.push_back(&m);
+    const auto u = lm::pruning::LocalMapUncertainties(slam.graph(), pointers, 100.0);
+    const auto result = lm::pruning::PruneLocalMaps(maps.Placed(slam.graph()), u, pruning);
+    for (auto id : result.pruned) maps.Remove(id);
+    prune_seconds = result.seconds;
+    pruned = result.pruned.size();
+  }
+  const auto render_start = std::chrono::steady_clock::now();
+  const lm::local_maps::RenderedGrid render = lm::local_maps::Render(maps.Placed(slam.graph()), map_options.map.resolution);
+  const double render_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
+
+  lm::store::MapSnapshot out;
+  out.graph = slam.graph();
+  for (const auto& [id, keyframe] : slam.keyframes()) out.scans.emplace(id, keyframe.scan);
+  for (const auto& [id, m] : maps.maps()) out.local_maps.push_back(m);
+  out.sessions = snapshot.sessions;
+  out.sessions.push_back({session, scans.front().stamp, scans.back().stamp, args.logs[plan.log]});
+  lm::store::SaveStore(args.store, out);
+
+  std::ostringstream row;
+  row << (plan.relocalize ? 1 : 0) << "," << (slam.ConnectedToPrior() ? 1 : 0) << "," << slam.stats().keyframes << ","
+      << slam.graph().nodes().size() << "," << maps.maps().size() << "," << created << "," << pruned << ","
+      << render.CountCells(lm::grid::CellState::kOccupied) << "," << render.CountCells(lm::grid::CellState::kFree) << ","
+      << render_ms << "," << lm::store::StoreBytes(args.store) / 1e6 << "," << PeakRssMb() << "," << prune_seconds << ","
+      << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return row.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Arguments args = Parse(argc, argv);
+  lm::slam::LaserSlamOptions slam_options;
+  lm::local_maps::AdaptiveLocalMapsOptions map_options;
+  try {
+    LoadYaml(args.config, [&](const std::string& n, double v) { return lm::slam::SetOption(n, v, &slam_options); });
+    LoadYaml(args.local_maps_config, [&](const std::string& n, double v) { return lm::local_maps::SetOption(n, v, &map_options); });
+  } catch (const std::exception& e) {
+    std::cerr << "lifelong_missions: " << e.what() << "\n";
+    return 1;
+  }
+  // The plan: every log once in a shuffled order, again and again; a mission relocalizes unless
+  // the dropout draw says otherwise (the first mission of a log has nothing to relocalize against).
+  std::mt19937 rng(args.seed);
+  std::bernoulli_distribution drop(args.dropout);
+  std::vector<MissionPlan> plan;
+  std::vector<size_t> order;
+  for (int m = 1; m <= args.missions; ++m) {
+    if (order.empty()) {
+      for (size_t i = 0; i < args.logs.size(); ++i) order.push_back(i);
+      std::shuffle(order.begin(), order.end(), rng);
+    }
+    plan.push_back({m, order.back(), !drop(rng)});
+    order.pop_back();
+  }
+  std::ofstream csv(args.csv);
+  if (!csv) {
+    std::cerr << "lifelong_missions: cannot write " << args.csv << "\n";
+    return 1;
+  }
+  csv << "mission,log,relocalization,connected,keyframes,graph_nodes,local_maps,created,pruned,occupied,free,render_ms,"
+         "store_mb,rss_mb,prune_s,mission_s\n";
+  std::vector<std::vector<double>> rows;
+  for (const MissionPlan& p : plan) {
+    int fds[2];
+    if (pipe(fds) != 0) return 1;
+    const pid_t child = fork();
+    if (child == 0) {
+      close(fds[0]);
+      std::string row;
+      int code = 0;
+      try {
+        row = RunMission(args, p, slam_options, map_options);
+      } catch (const std::exception& e) {
+        row = std::string("error: ") + e.what();
+        code = 2;
+      }
+      if (write(fds[1], row.data(), row.size()) < 0) code = 3;
+      close(fds[1]);
+      _exit(code);
+    }
+    close(fds[1]);
+    std::string row;
+    char buffer[4096];
+    for (ssize_t n; (n = read(fds[0], buffer, sizeof(buffer))) > 0;) row.append(buffer, static_cast<size_t>(n));
+    close(fds[0]);
+    int status = 0;
+    waitpid(child, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+      std::cerr << "lifelong_missions: mission " << p.mission << " failed: " << row << "\n";
+      return 2;
+    }
+    const std::string log_name = args.logs[p.log].substr(args.logs[p.log].find_last_of('/') + 1);
+    csv << p.mission << "," << log_name << "," << row << "\n" << std::flush;
+    std::vector<double> values;
+    std::stringstream fields(row);
+    for (std::string f; std::getline(fields, f, ',');) values.push_back(std::stod(f));
+    rows.push_back(values);
+    std::fprintf(stderr, "lifelong_missions: %s mission %d/%d (%s%s): %.0f local maps, %.0f created, %.0f pruned, %.1f s\n",
+                 args.variant.c_str(), p.mission, args.missions, log_name.c_str(),
+                 p.relocalize ? "" : ", no relocalization", values[4], values[5], values[6], values[13]);
+  }
+  // Columns of a row: 0 relocalization, 1 connected, 2 keyframes, 3 graph nodes, 4 local maps,
+  // 5 created, 6 pruned, 7 occupied, 8 free, 9 render ms, 10 store MB, 11 RSS MB, 12 prune s, 13 mission s.
+  const auto& m10 = rows[std::min<size_t>(9, rows.size() - 1)];
+  const auto& last = rows.back();
+  double prune_max = 0.0;
+  for (const auto& r : rows) prune_max = std::max(prune_max, r[12]);
+  std::printf("lifelong variant=%s missions=%d maps_m10=%.0f maps_last=%.0f render_ms_m10=%.1f render_ms_last=%.1f "
+              "store_mb_m10=%.2f store_mb_last=%.2f rss_mb_m10=%.0f rss_mb_last=%.0f prune_s_max=%.3f\n",
+              args.variant.c_str(), args.missions, m10[4], last[4], m10[9], last[9], m10[10], last[10], m10[11],
+              last[11], prune_max);
+  return 0;
+}

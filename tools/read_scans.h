@@ -1,0 +1,58 @@
+// The laser scans (with odometry) of any log the tools take: a rosbag (/scan + TF), a CARMEN log
+// (plain or .bz2), an MRPT rawlog (when built with libmrpt-obs-dev) or a CoreSLAM .dat file.
+#ifndef LIFELONG_MAPPING_TOOLS_READ_SCANS_H_
+#define LIFELONG_MAPPING_TOOLS_READ_SCANS_H_
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/io/carmen_log.h"
+#include "lifelong_mapping/io/coreslam_log.h"
+#include "lifelong_mapping/sensor/laser_scan.h"
+#include "lifelong_mapping_ros/bag_scan_reader.h"
+#ifdef LM_HAVE_MRPT
+#include "lifelong_mapping/mrpt/rawlog_reader.h"
+#endif
+
+namespace lifelong_mapping {
+namespace tools {
+
+inline bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// At most `max_scans` scans (0: all), in file order; warnings about skipped lines are appended.
+// Throws std::runtime_error for an unreadable file or a format this build cannot read.
+inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t max_scans,
+                                                std::vector<std::string>* warnings) {
+  std::vector<sensor::LaserScan> scans;
+  if (EndsWith(input, ".bag")) {
+    ros_conversions::BagScanReaderOptions reader;
+    reader.max_scans = max_scans;
+    scans = ros_conversions::ReadBagScans(input, reader, warnings);
+  } else if (EndsWith(input, ".dat")) {
+    scans = io::ReadCoreSlamLog(input);
+    if (max_scans && scans.size() > max_scans) scans.resize(max_scans);
+  } else if (EndsWith(input, ".rawlog")) {
+#ifdef LM_HAVE_MRPT
+    io::RawlogData log = io::ReadRawlog(input, max_scans);
+    scans = std::move(log.scans);
+    warnings->insert(warnings->end(), log.warnings.begin(), log.warnings.end());
+#else
+    throw std::runtime_error("this build has no MRPT (libmrpt-obs-dev) to read " + input);
+#endif
+  } else {
+    io::CarmenReadOptions reader;
+    reader.max_scans = max_scans;
+    io::CarmenLog log = io::ReadCarmenLog(input, reader);
+    scans = std::move(log.scans);
+    warnings->insert(warnings->end(), log.warnings.begin(), log.warnings.end());
+  }
+  return scans;
+}
+
+}  // namespace tools
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_TOOLS_READ_SCANS_H_
