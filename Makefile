@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
 
-.PHONY: deps build test demo bench-slam bench-graph bench-maps clean
+.PHONY: deps build test demo bench-slam bench-graph bench-maps bench-lifelong clean
 deps:
 	scripts/install_deps.sh
 build: deps
@@ -17,5 +17,7 @@ bench-graph: build
 	scripts/bench_graph.sh
 bench-maps: build
 	scripts/bench_maps.sh
+bench-lifelong: build
+	scripts/bench_lifelong.sh
 clean:
 	rm -rf ws out

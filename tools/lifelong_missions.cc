@@ -9,7 +9,7 @@
 //            store_mb_m10=X store_mb_last=X rss_mb_m10=X rss_mb_last=X prune_s_max=X
 //
 //   lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...
-//                     [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q 0] [--max-scans N]
+//                     [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q CELLS | --epsilon-q-pct P] [--max-scans N]
 //                     [--config config/slam.yaml] [--local-maps-config config/local_maps.yaml]
 //
 // Each log gets its own region of the map frame (2 km apart), so that logs of different buildings
@@ -21,6 +21,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -46,7 +47,7 @@ struct Arguments {
   std::string store, csv, variant = "sorted", config, local_maps_config;
   std::vector<std::string> logs;
   int missions = 50;
-  double dropout = 0.3, epsilon_q = 0.0;
+  double dropout = 0.3, epsilon_q = 0.0, epsilon_q_pct = 0.0;
   unsigned seed = 1;
   size_t max_scans = 0;
 };
@@ -54,7 +55,8 @@ struct Arguments {
 [[noreturn]] void Usage(const std::string& why) {
   std::cerr << "lifelong_missions: " << why << "\n"
             << "usage: lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...\n"
-               "                         [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q 0] [--max-scans N]\n"
+               "                         [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q CELLS | --epsilon-q-pct P]\n"
+               "                         [--max-scans N]\n"
                "                         [--config slam.yaml] [--local-maps-config local_maps.yaml]\n";
   std::exit(1);
 }
@@ -73,6 +75,7 @@ Arguments Parse(int argc, char** argv) {
     else if (arg == "--dropout") a.dropout = std::stod(value);
     else if (arg == "--seed") a.seed = static_cast<unsigned>(std::stoul(value));
     else if (arg == "--epsilon-q") a.epsilon_q = std::stod(value);
+    else if (arg == "--epsilon-q-pct") a.epsilon_q_pct = std::stod(value);
     else if (arg == "--max-scans") a.max_scans = std::stoul(value);
     else if (arg == "--config") a.config = value;
     else if (arg == "--local-maps-config") a.local_maps_config = value;
@@ -80,7 +83,9 @@ Arguments Parse(int argc, char** argv) {
   }
   if (a.store.empty() || a.csv.empty() || a.logs.empty()) Usage("--store, --csv and at least one --log are needed");
   if (a.variant != "none" && a.variant != "naive" && a.variant != "sorted") Usage("--variant must be none, naive or sorted");
-  if (a.missions < 1 || a.dropout < 0.0 || a.dropout > 1.0 || a.epsilon_q < 0.0) Usage("bad --missions, --dropout or --epsilon-q");
+  if (a.missions < 1 || a.dropout < 0.0 || a.dropout > 1.0 || a.epsilon_q < 0.0 || a.epsilon_q_pct < 0.0) {
+    Usage("bad --missions, --dropout or --epsilon-q");
+  }
   return a;
 }
 
@@ -156,6 +161,10 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   if (args.variant != "none") {
     lm::pruning::PruningOptions pruning;
     pruning.epsilon_q = args.epsilon_q;
+    if (args.epsilon_q_pct > 0.0) {  // a share of the occupied cells the render has now
+      const auto before = lm::local_maps::Render(maps.Placed(slam.graph()), map_options.map.resolution);
+      pruning.epsilon_q = std::floor(args.epsilon_q_pct / 100.0 * before.CountCells(lm::grid::CellState::kOccupied));
+    }
     pruning.sort_by_cost = args.variant == "sorted";
     pruning.resolution = map_options.map.resolution;
     std::vector<const lm::local_maps::LocalMap*> pointers;

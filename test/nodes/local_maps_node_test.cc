@@ -20,9 +20,13 @@
 
 #include "lifelong_mapping_ros/conversions.h"
 
+#include "node_test.h"
+
 namespace conv = lifelong_mapping::ros_conversions;
 
 namespace {
+
+using lifelong_mapping::testing_nodes::WaitFor;
 
 struct Observed {
   std::mutex mutex;
@@ -33,16 +37,6 @@ struct Observed {
   std::map<double, sensor_msgs::LaserScan> scans;  // by stamp
 };
 Observed observed;
-
-template <typename F>
-bool WaitFor(F done, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    if (done()) return true;
-    ros::WallDuration(0.05).sleep();
-  }
-  return done();
-}
 
 size_t OccupiedCells(const nav_msgs::OccupancyGrid& grid) {
   return static_cast<size_t>(std::count(grid.data.begin(), grid.data.end(), 100));
@@ -214,15 +208,9 @@ void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "local_maps_node_test");
-  ros::NodeHandle nh;
-  ros::Subscriber graph_sub = nh.subscribe("slam_graph_node/graph", 10, OnGraph);
-  ros::Subscriber map_sub = nh.subscribe("map", 1, OnMap);
-  ros::Subscriber scan_sub = nh.subscribe("scan", 1000, OnScan);
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int result = RUN_ALL_TESTS();
-  spinner.stop();
-  return result;
+  return lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "local_maps_node_test", [](ros::NodeHandle& nh) {
+    return std::vector<ros::Subscriber>{nh.subscribe("slam_graph_node/graph", 10, OnGraph),
+                                        nh.subscribe("map", 1, OnMap),
+                                        nh.subscribe("scan", 1000, OnScan)};
+  });
 }

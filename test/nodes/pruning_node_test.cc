@@ -12,7 +12,11 @@
 #include <mutex>
 #include <set>
 
+#include "node_test.h"
+
 namespace {
+
+using lifelong_mapping::testing_nodes::WaitFor;
 
 struct Observed {
   std::mutex mutex;
@@ -22,16 +26,6 @@ struct Observed {
   size_t maps = 0;
 };
 Observed observed;
-
-template <typename F>
-bool WaitFor(F done, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    if (done()) return true;
-    ros::WallDuration(0.05).sleep();
-  }
-  return done();
-}
 
 long MapOccupied() {
   std::lock_guard<std::mutex> l(observed.mutex);
@@ -127,14 +121,8 @@ void OnMap(const nav_msgs::OccupancyGrid::ConstPtr& msg) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "pruning_node_test");
-  ros::NodeHandle nh;
-  ros::Subscriber graph_sub = nh.subscribe("slam_graph_node/graph", 10, OnGraph);
-  ros::Subscriber map_sub = nh.subscribe("map", 1, OnMap);
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int result = RUN_ALL_TESTS();
-  spinner.stop();
-  return result;
+  return lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "pruning_node_test", [](ros::NodeHandle& nh) {
+    return std::vector<ros::Subscriber>{nh.subscribe("slam_graph_node/graph", 10, OnGraph),
+                                        nh.subscribe("map", 1, OnMap)};
+  });
 }

@@ -17,7 +17,11 @@
 #include <limits>
 #include <mutex>
 
+#include "node_test.h"
+
 namespace {
+
+using lifelong_mapping::testing_nodes::WaitFor;
 
 struct Observed {
   std::mutex mutex;
@@ -33,17 +37,6 @@ size_t LoopClosures(const lifelong_mapping::PoseGraph& g) {
   size_t n = 0;
   for (const auto& e : g.edges) n += e.type == lifelong_mapping::PoseGraphEdge::LOOP_CLOSURE;
   return n;
-}
-
-// Spins until `done` or the wall-clock timeout.
-template <typename F>
-bool WaitFor(F done, double seconds) {
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
-  while (ros::ok() && ros::WallTime::now() < end) {
-    if (done()) return true;
-    ros::WallDuration(0.05).sleep();
-  }
-  return done();
 }
 
 sensor_msgs::LaserScan BadScan(const std::string& frame, const ros::Time& stamp, size_t n, float value) {
@@ -161,15 +154,9 @@ void OnLog(const rosgraph_msgs::Log::ConstPtr& msg) {
 }
 
 int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "slam_graph_node_test");
-  ros::NodeHandle nh;
-  ros::Subscriber graph_sub = nh.subscribe("slam_graph_node/graph", 10, OnGraph);
-  ros::Subscriber map_sub = nh.subscribe("slam_graph_node/map", 1, OnMap);
-  ros::Subscriber log_sub = nh.subscribe("/rosout", 100, OnLog);
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  const int result = RUN_ALL_TESTS();
-  spinner.stop();
-  return result;
+  return lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "slam_graph_node_test", [](ros::NodeHandle& nh) {
+    return std::vector<ros::Subscriber>{nh.subscribe("slam_graph_node/graph", 10, OnGraph),
+                                        nh.subscribe("slam_graph_node/map", 1, OnMap),
+                                        nh.subscribe("/rosout", 100, OnLog)};
+  });
 }

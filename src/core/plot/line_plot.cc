@@ -100,9 +100,9 @@ cv::Mat LinePlot::Draw() const {
     cv::putText(image, Format(t), {8, py + 5}, font, 0.45, black, 1, cv::LINE_AA);
   }
   cv::rectangle(image, {ax.p0, ay.p1}, {ax.p1, ay.p0}, black, 1);
-  cv::putText(image, title, {left, 30}, font, 0.6, black, 1, cv::LINE_AA);
+  cv::putText(image, title, {left, 22}, font, 0.6, black, 1, cv::LINE_AA);
   cv::putText(image, x_label, {(ax.p0 + ax.p1) / 2 - 60, size.height - 20}, font, 0.5, black, 1, cv::LINE_AA);
-  cv::putText(image, y_label, {8, top - 10}, font, 0.5, black, 1, cv::LINE_AA);
+  cv::putText(image, y_label, {8, top - 6}, font, 0.5, black, 1, cv::LINE_AA);
   int legend_y = top + 20;
   const auto legend = [&](const std::string& name, const cv::Scalar& color, bool dashed) {
     const int x = ax.p0 + 15;

@@ -1,0 +1,42 @@
+#!/bin/bash
+# make bench-lifelong (issue 4, seed 000 Sec. IV): MISSIONS (default 50) missions in a row on one
+# map store, the logs replayed in shuffled order with a relocalization dropout (DROPOUT, default
+# 0.3: the paper's lighting failures), three times — without pruning, with naive pruning and with
+# cost-sorted pruning (ε_q = EPSILON_Q_PCT percent of the occupied cells, default 1) — then the
+# report: one `lifelong variant=...` line per variant and the plots, in out/bench-lifelong.
+# Logs: LOGS (paths separated by colons: file names may hold spaces), else the mrpt-common SENA log plus Intel and ACES from
+# ../shared/datasets when present.
+set -euo pipefail
+source "$(dirname "$0")/env.sh"
+lm_source_ws
+BIN="$LM_WS/devel/lib/lifelong_mapping"
+OUT="$LM_OUT/bench-lifelong"
+MISSIONS="${MISSIONS:-50}"
+DROPOUT="${DROPOUT:-0.3}"
+EPSILON_Q_PCT="${EPSILON_Q_PCT:-1}"
+SEED="${SEED:-1}"
+CORE="${BENCH_CORE:-0}"
+mkdir -p "$OUT"
+logs=()
+if [ -n "${LOGS:-}" ]; then
+  IFS=: read -r -a logs <<< "$LOGS"
+else
+  logs=("/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog")
+  DATASETS="${DATASETS:-$LM_ROOT/../shared/datasets}"
+  for f in "$DATASETS/intel-lab/intel.clf.bz2" "$DATASETS/aces/aces.clf.bz2"; do
+    if [ -f "$f" ]; then logs+=("$f"); else echo "bench-lifelong: $f not found (../shared), not used"; fi
+  done
+fi
+log_args=()
+for l in "${logs[@]}"; do log_args+=(--log "$l"); done
+echo "bench-lifelong: $MISSIONS missions, dropout $DROPOUT, epsilon_q $EPSILON_Q_PCT %, ${#logs[@]} log(s), output $OUT"
+for variant in none naive sorted; do
+  store="$OUT/$variant.db"
+  rm -f "$store" "$store-journal"
+  taskset -c "$CORE" "$BIN/lifelong_missions" --store "$store" --csv "$OUT/$variant.csv" --variant "$variant" \
+    --missions "$MISSIONS" --dropout "$DROPOUT" --seed "$SEED" --epsilon-q-pct "$EPSILON_Q_PCT" \
+    --config "$LM_ROOT/config/slam.yaml" --local-maps-config "$LM_ROOT/config/local_maps.yaml" "${log_args[@]}" \
+    2> >(tee "$OUT/$variant.log" >&2) > /dev/null
+done
+"$BIN/lifelong_report" --none "$OUT/none.csv" --naive "$OUT/naive.csv" --sorted "$OUT/sorted.csv" --out "$OUT" \
+  | tee "$OUT/results.txt"

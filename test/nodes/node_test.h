@@ -1,0 +1,43 @@
+// What the rostest nodes share: waiting on a condition in wall time, and a main that subscribes
+// the observers, spins them in the background and runs the gtest cases.
+#ifndef LIFELONG_MAPPING_TEST_NODES_NODE_TEST_H_
+#define LIFELONG_MAPPING_TEST_NODES_NODE_TEST_H_
+
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <functional>
+#include <vector>
+
+namespace lifelong_mapping {
+namespace testing_nodes {
+
+// Polls `done` every 50 ms until it holds or `seconds` of wall time have passed.
+template <typename F>
+bool WaitFor(F done, double seconds) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(seconds);
+  while (ros::ok() && ros::WallTime::now() < end) {
+    if (done()) return true;
+    ros::WallDuration(0.05).sleep();
+  }
+  return done();
+}
+
+// The body of a rostest node's main(): `subscribe` returns the subscribers to keep alive.
+inline int RunNodeTests(int argc, char** argv, const char* name,
+                        const std::function<std::vector<ros::Subscriber>(ros::NodeHandle&)>& subscribe) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, name);
+  ros::NodeHandle nh;
+  const std::vector<ros::Subscriber> subscribers = subscribe(nh);
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  const int result = RUN_ALL_TESTS();
+  spinner.stop();
+  return result;
+}
+
+}  // namespace testing_nodes
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_TEST_NODES_NODE_TEST_H_

@@ -1,0 +1,131 @@
+// lifelong_report: the figures of the lifelong experiment (seed 000 Sec. IV) from the CSVs that
+// lifelong_missions wrote for the variants none, naive and sorted (the same missions): one line per
+// variant, with the occupied / free deviations against the unpruned run,
+//   lifelong variant=V missions=N maps_m10=N maps_last=N occ_dev_max_pct=X free_dev_max_pct=X
+//            render_ms_m10=X render_ms_last=X store_mb_m10=X store_mb_last=X rss_mb_m10=X
+//            rss_mb_last=X prune_s_max=X
+// and PNG plots like the paper's: local maps per mission for each variant (Fig. 2 and 4), occupied
+// and free cells per mission with and without pruning (Fig. 5), render time, store size and
+// resident memory per mission.
+//   lifelong_report --none none.csv --naive naive.csv --sorted sorted.csv --out DIR
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/plot/line_plot.h"
+
+namespace lm = lifelong_mapping;
+
+namespace {
+
+// A CSV of lifelong_missions: column name → values, one per mission.
+using Table = std::map<std::string, std::vector<double>>;
+
+Table ReadCsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string f; std::getline(header, f, ',');) names.push_back(f);
+  Table table;
+  size_t row = 1;
+  while (std::getline(in, line)) {
+    ++row;
+    std::stringstream fields(line);
+    size_t i = 0;
+    for (std::string f; std::getline(fields, f, ','); ++i) {
+      if (i >= names.size()) throw std::runtime_error(path + ":" + std::to_string(row) + ": too many fields");
+      if (names[i] == "log") continue;
+      table[names[i]].push_back(std::stod(f));
+    }
+  }
+  if (table["mission"].empty()) throw std::runtime_error(path + ": no missions");
+  return table;
+}
+
+double At10(const std::vector<double>& v) { return v[std::min<size_t>(9, v.size() - 1)]; }
+
+// The largest |pruned − unpruned| / unpruned over the missions, in percent.
+double MaxDeviation(const std::vector<double>& pruned, const std::vector<double>& unpruned) {
+  double worst = 0.0;
+  for (size_t i = 0; i < std::min(pruned.size(), unpruned.size()); ++i) {
+    if (unpruned[i] > 0) worst = std::max(worst, 100.0 * std::abs(pruned[i] - unpruned[i]) / unpruned[i]);
+  }
+  return worst;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::map<std::string, std::string> paths;
+  std::string out;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string arg = argv[i];
+    if (arg == "--out") out = argv[i + 1];
+    else if (arg == "--none" || arg == "--naive" || arg == "--sorted") paths[arg.substr(2)] = argv[i + 1];
+  }
+  if (out.empty() || paths.count("none") == 0) {
+    std::cerr << "usage: lifelong_report --none none.csv [--naive naive.csv] [--sorted sorted.csv] --out DIR\n";
+    return 1;
+  }
+  try {
+    std::map<std::string, Table> tables;
+    for (const auto& [variant, path] : paths) tables[variant] = ReadCsv(path);
+    const Table& none = tables.at("none");
+    const std::map<std::string, cv::Scalar> colors = {
+        {"none", cv::Scalar(40, 40, 220)}, {"naive", cv::Scalar(40, 160, 40)}, {"sorted", cv::Scalar(200, 90, 0)}};
+    for (const auto& [variant, t] : tables) {
+      std::printf("lifelong variant=%s missions=%zu maps_m10=%.0f maps_last=%.0f occ_dev_max_pct=%.2f free_dev_max_pct=%.2f "
+                  "render_ms_m10=%.1f render_ms_last=%.1f store_mb_m10=%.2f store_mb_last=%.2f rss_mb_m10=%.0f "
+                  "rss_mb_last=%.0f prune_s_max=%.3f\n",
+                  variant.c_str(), t.at("mission").size(), At10(t.at("local_maps")), t.at("local_maps").back(),
+                  MaxDeviation(t.at("occupied"), none.at("occupied")), MaxDeviation(t.at("free"), none.at("free")),
+                  At10(t.at("render_ms")), t.at("render_ms").back(), At10(t.at("store_mb")), t.at("store_mb").back(),
+                  At10(t.at("rss_mb")), t.at("rss_mb").back(),
+                  *std::max_element(t.at("prune_s").begin(), t.at("prune_s").end()));
+    }
+    // One plot per quantity, a series per variant.
+    const std::vector<std::tuple<std::string, std::string, std::string, bool>> plots = {
+        {"local_maps", "Local maps per mission (seed 000 Fig. 2, 4)", "local maps", true},
+        {"render_ms", "Render time of the global grid per mission", "ms", false},
+        {"store_mb", "Map store size on disk per mission", "MB", false},
+        {"rss_mb", "Peak resident memory of a mission", "MB", false}};
+    for (const auto& [column, title, unit, log_y] : plots) {
+      lm::plot::LinePlot plot;
+      plot.title = title;
+      plot.x_label = "mission";
+      plot.y_label = unit;
+      plot.log_y = log_y;
+      for (const auto& [variant, t] : tables) {
+        plot.series.push_back({variant == "none" ? "no pruning" : variant + " pruning", t.at("mission"), t.at(column),
+                               colors.at(variant)});
+      }
+      plot.WritePng(out + "/" + column + ".png");
+    }
+    // Fig. 5: occupied and free cells with and without (cost-sorted) pruning.
+    const std::string pruned = tables.count("sorted") ? "sorted" : tables.rbegin()->first;
+    for (const std::string column : {"occupied", "free"}) {
+      lm::plot::LinePlot plot;
+      plot.title = column + " cells of the render per mission, with and without pruning (seed 000 Fig. 5)";
+      plot.x_label = "mission";
+      plot.y_label = "cells";
+      plot.series.push_back({"no pruning", none.at("mission"), none.at(column), colors.at("none")});
+      plot.series.push_back({pruned + " pruning", tables.at(pruned).at("mission"), tables.at(pruned).at(column),
+                             colors.at(pruned)});
+      plot.WritePng(out + "/" + column + ".png");
+    }
+    std::printf("plots in %s: local_maps.png occupied.png free.png render_ms.png store_mb.png rss_mb.png\n", out.c_str());
+  } catch (const std::exception& e) {
+    std::cerr << "lifelong_report: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
