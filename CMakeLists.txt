@@ -19,7 +19,7 @@ find_package(SQLite3 REQUIRED)
 find_package(mrpt-obs QUIET)
 
 add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg LocalMap.msg)
-add_service_files(FILES RelativeCovariance.srv SaveMap.srv GetLocalMaps.srv RemoveLocalMaps.srv RenderLocalMaps.srv PruneLocalMaps.srv)
+add_service_files(FILES RelativeCovariance.srv SaveMap.srv GetLocalMaps.srv RemoveLocalMaps.srv RenderLocalMaps.srv PruneLocalMaps.srv SaveStore.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs)
 
 catkin_package(
@@ -121,4 +121,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(pruning_node_test ${catkin_LIBRARIES})
   add_dependencies(pruning_node_test pruning_node local_maps_node slam_graph_node lifelong_mapping_test_bags ${PROJECT_NAME}_generate_messages_cpp)
   add_rostest(test/nodes/pruning_node.test ARGS bag:=${LM_SENA_BAG} DEPENDENCIES pruning_node_test)
+  catkin_add_executable_with_gtest(two_missions_test test/nodes/two_missions_test.cc EXCLUDE_FROM_ALL)
+  target_link_libraries(two_missions_test lifelong_mapping_core ${catkin_LIBRARIES})
+  add_dependencies(two_missions_test pruning_node local_maps_node slam_graph_node lifelong_mapping_test_bags ${PROJECT_NAME}_generate_messages_cpp)
+  add_rostest(test/nodes/two_missions.test ARGS bag:=${LM_SENA_BAG} DEPENDENCIES two_missions_test)
 endif()

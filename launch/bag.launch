@@ -5,12 +5,16 @@
   <arg name="rate" default="1.0"/>
   <arg name="start_delay" default="2.0"/>
   <arg name="rviz" default="false"/>
+  <arg name="store" default=""/>  <!-- a map store to continue: loaded at start, saved on shutdown -->
   <arg name="config" default="$(find lifelong_mapping)/config/slam.yaml"/>
   <param name="use_sim_time" value="true"/>
   <include file="$(find lifelong_mapping)/launch/slam.launch">
+    <arg name="store" value="$(arg store)"/>
     <arg name="config" value="$(arg config)"/>
   </include>
-  <include file="$(find lifelong_mapping)/launch/local_maps.launch"/>
+  <include file="$(find lifelong_mapping)/launch/local_maps.launch">
+    <arg name="store" value="$(arg store)"/>
+  </include>
   <include file="$(find lifelong_mapping)/launch/pruning.launch"/>
   <node pkg="rosbag" type="play" name="player" output="log"
         args="--clock --quiet -r $(arg rate) -d $(arg start_delay) $(arg bag)"/>

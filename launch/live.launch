@@ -2,11 +2,14 @@
 <launch>
   <arg name="scan_topic" default="scan"/>
   <arg name="rviz" default="false"/>
+  <arg name="store" default=""/>  <!-- a map store to continue: loaded at start, saved on shutdown -->
   <param name="use_sim_time" value="false"/>
   <include file="$(find lifelong_mapping)/launch/slam.launch">
+    <arg name="store" value="$(arg store)"/>
     <arg name="scan_topic" value="$(arg scan_topic)"/>
   </include>
   <include file="$(find lifelong_mapping)/launch/local_maps.launch">
+    <arg name="store" value="$(arg store)"/>
     <arg name="scan_topic" value="$(arg scan_topic)"/>
   </include>
   <include file="$(find lifelong_mapping)/launch/pruning.launch"/>

@@ -2,10 +2,12 @@
 <launch>
   <arg name="config" default="$(find lifelong_mapping)/config/slam.yaml"/>
   <arg name="scan_topic" default="scan"/>
-  <arg name="session" default="0"/>
+  <arg name="store" default=""/>  <!-- a map store (SQLite file) to load and, for local_maps_node, save -->
+  <arg name="session" default="-1"/>  <!-- -1: the one after the store's sessions (0 without a store) -->
   <node pkg="lifelong_mapping" type="slam_graph_node" name="slam_graph_node" output="screen">
     <rosparam file="$(arg config)" command="load"/>
     <param name="session" value="$(arg session)"/>
+    <param name="store" value="$(arg store)"/>
     <param name="map_frame" value="map"/>
     <param name="odom_frame" value="odom"/>
     <param name="base_frame" value="base_link"/>

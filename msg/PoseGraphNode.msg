@@ -3,3 +3,5 @@ int64 id
 int32 session
 time stamp
 geometry_msgs/Pose2D pose
+# Held constant by the optimizer (the gauge of its part of the graph).
+bool fixed

@@ -4,7 +4,9 @@
 // that node — or a new one anchored to it — so every cell is tied to an optimized graph pose.
 // The node renders the global grid incrementally (IncrementalRenderer) and publishes it on /map
 // (latched, at most every ~publish_period) with ~local_map_bounds, and serves ~get_local_maps,
-// ~remove_local_maps, ~render and ~save_map. Parameters: config/local_maps.yaml.
+// ~remove_local_maps, ~render and ~save_map. With ~store it continues a stored map: it loads the
+// local maps, keyframe scans and session log at start and saves the whole store (with the graph
+// slam_graph_node publishes) on ~save_store and on shutdown. Parameters: config/local_maps.yaml.
 //
 // Only the keyframe scans are integrated: their pose is exactly the graph node's, so a loop
 // closure that moves the node moves the scan's cells with it; in-between scans would be anchored
@@ -14,6 +16,7 @@
 #include <lifelong_mapping/RemoveLocalMaps.h>
 #include <lifelong_mapping/RenderLocalMaps.h>
 #include <lifelong_mapping/SaveMap.h>
+#include <lifelong_mapping/SaveStore.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
@@ -22,6 +25,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <deque>
 #include <filesystem>
@@ -32,6 +36,7 @@
 #include "lifelong_mapping/local_maps/incremental_renderer.h"
 #include "lifelong_mapping/local_maps/local_maps_options.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
+#include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/scan_input.h"
 
@@ -90,7 +95,9 @@ class LocalMapsNode {
     private_nh_.param("render_resolution", render_resolution_, 0.05);
     private_nh_.param("publish_period", publish_period_, 1.0);
     private_nh_.param("scan_buffer", scan_buffer_, 2000);
-    private_nh_.param("session", session_, 0);
+    private_nh_.param("session", session_, -1);
+    private_nh_.param<std::string>("store", store_, "");
+    private_nh_.param("save_on_shutdown", save_on_shutdown_, true);
     private_nh_.param("uncertainty_color_max", uncertainty_color_max_, 0.5);
     double tf_wait = 0.2;
     private_nh_.param("tf_wait", tf_wait, tf_wait);
@@ -100,6 +107,21 @@ class LocalMapsNode {
       throw std::invalid_argument("local_maps_node: render_resolution, publish_period and scan_buffer must be positive");
     }
     renderer_ = std::make_unique<lm::local_maps::IncrementalRenderer>(render_resolution_);
+    // A mission on a stored map: its local maps, and the keyframe scans and session log to save
+    // back with this mission's. A foreign or damaged store stops the node (never overwritten).
+    lm::store::MapSnapshot prior;
+    if (!store_.empty() && lm::store::StoreExists(store_)) prior = lm::store::LoadStore(store_, maps_->options().map);
+    if (session_ < 0) session_ = lm::store::NextSession(prior);
+    for (auto& map : prior.local_maps) maps_->Insert(std::move(map));
+    keyframe_scans_ = std::move(prior.scans);
+    sessions_ = std::move(prior.sessions);
+    graph_ = std::move(prior.graph);
+    for (const auto& [id, node] : graph_.nodes()) seen_.insert(id);
+    if (!store_.empty()) {
+      ROS_INFO("local_maps_node: store %s: %zu local maps, %zu keyframes of %zu session(s); this is session %d",
+               store_.c_str(), maps_->maps().size(), keyframe_scans_.size(), sessions_.size(), session_);
+    }
+    dirty_ = !maps_->maps().empty();
     scan_input_ = std::make_unique<conv::ScanInput>(tf_buffer_, base_frame_, tf_wait);
 
     map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
@@ -110,6 +132,7 @@ class LocalMapsNode {
     remove_srv_ = private_nh_.advertiseService("remove_local_maps", &LocalMapsNode::OnRemove, this);
     render_srv_ = private_nh_.advertiseService("render", &LocalMapsNode::OnRender, this);
     save_srv_ = private_nh_.advertiseService("save_map", &LocalMapsNode::OnSaveMap, this);
+    save_store_srv_ = private_nh_.advertiseService("save_store", &LocalMapsNode::OnSaveStore, this);
     timer_ = nh_.createWallTimer(ros::WallDuration(publish_period_), &LocalMapsNode::OnTimer, this);
     const auto& o = maps_->options();
     ROS_INFO("local_maps_node: sigma_min %.3f, local maps %.1f m at %.3f m, graph from %s", o.sigma_min, o.map.size,
@@ -167,6 +190,9 @@ class LocalMapsNode {
         continue;
       }
       const auto result = maps_->Integrate(graph_, id, lm::geometry::Pose2(), *it, stamp, session_);
+      keyframe_scans_[id] = *it;
+      if (first_stamp_ < 0.0) first_stamp_ = stamp;
+      last_stamp_ = stamp;
       ++integrated_;
       if (result.created) ROS_DEBUG("local_maps_node: local map %ld anchored to node %ld", static_cast<long>(result.map), static_cast<long>(id));
       scans_.erase(scans_.begin(), it + 1);  // older scans can no longer match a newer node
@@ -316,12 +342,55 @@ class LocalMapsNode {
     return true;
   }
 
+  // The whole map in one transaction (store::SaveStore): the graph as slam_graph_node last
+  // published it, every keyframe scan, the local maps and the session log with this session.
+  std::string SaveStore(const std::string& path) {
+    if (path.empty()) throw std::runtime_error("no store: give a path or set ~store");
+    if (graph_.nodes().empty()) throw std::runtime_error("no graph received yet; nothing to save");
+    lm::store::MapSnapshot snapshot;
+    snapshot.graph = graph_;
+    for (const auto& [id, scan] : keyframe_scans_) {
+      if (graph_.HasNode(id)) snapshot.scans.emplace(id, scan);
+    }
+    for (const auto& [id, map] : maps_->maps()) snapshot.local_maps.push_back(map);
+    snapshot.sessions = sessions_;
+    if (first_stamp_ >= 0.0) snapshot.sessions.push_back({session_, first_stamp_, last_stamp_, "local_maps_node"});
+    lm::store::SaveStore(path, snapshot);
+    return "saved " + std::to_string(snapshot.graph.nodes().size()) + " nodes, " + std::to_string(snapshot.scans.size()) +
+           " keyframe scans, " + std::to_string(snapshot.local_maps.size()) + " local maps, " +
+           std::to_string(snapshot.sessions.size()) + " session(s) to " + path;
+  }
+
+  bool OnSaveStore(lifelong_mapping::SaveStore::Request& req, lifelong_mapping::SaveStore::Response& res) {
+    try {
+      res.message = SaveStore(req.path.empty() ? store_ : req.path);
+      res.success = true;
+      ROS_INFO("local_maps_node: %s", res.message.c_str());
+    } catch (const std::exception& e) {
+      res.success = false;
+      res.message = e.what();
+    }
+    return true;
+  }
+
+ public:
+  // With a store and save_on_shutdown: the end of a mission.
+  void SaveOnShutdown() {
+    if (store_.empty() || !save_on_shutdown_ || graph_.nodes().empty()) return;
+    try {
+      std::fprintf(stderr, "local_maps_node: %s\n", SaveStore(store_).c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "local_maps_node: saving the store on shutdown failed: %s\n", e.what());
+    }
+  }
+
+ private:
   ros::NodeHandle nh_, private_nh_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Publisher map_pub_, bounds_pub_;
   ros::Subscriber scan_sub_, graph_sub_;
-  ros::ServiceServer get_srv_, remove_srv_, render_srv_, save_srv_;
+  ros::ServiceServer get_srv_, remove_srv_, render_srv_, save_srv_, save_store_srv_;
   ros::WallTimer timer_;
   std::string map_frame_, base_frame_;
   double render_resolution_ = 0.05, publish_period_ = 1.0, uncertainty_color_max_ = 0.5;
@@ -337,6 +406,11 @@ class LocalMapsNode {
   std::deque<lm::pose_graph::NodeId> pending_;
   size_t integrated_ = 0, lost_ = 0;
   bool dirty_ = false;
+  std::string store_;
+  bool save_on_shutdown_ = true;
+  std::map<lm::pose_graph::NodeId, lm::sensor::LaserScan> keyframe_scans_;  // of every node, prior and new
+  std::vector<lm::store::SessionRecord> sessions_;                           // the store's, before this one
+  double first_stamp_ = -1.0, last_stamp_ = -1.0;                            // of this session's keyframes
 };
 
 }  // namespace
@@ -346,6 +420,7 @@ int main(int argc, char** argv) {
   try {
     LocalMapsNode node;
     ros::spin();
+    node.SaveOnShutdown();
   } catch (const std::exception& e) {
     ROS_FATAL("%s", e.what());
     return 1;

@@ -29,6 +29,7 @@
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/scan_input.h"
 #include "lifelong_mapping/slam/laser_slam.h"
+#include "lifelong_mapping/store/map_store.h"
 
 namespace lm = lifelong_mapping;
 namespace conv = lifelong_mapping::ros_conversions;
@@ -60,10 +61,27 @@ class SlamGraphNode {
     private_nh_.param("transform_tolerance", transform_tolerance_, 0.1);
     private_nh_.param("tf_wait", tf_wait_, 0.2);
     private_nh_.param("queue_size", queue_size_, 1000);
-    private_nh_.param("session", session_, 0);
+    private_nh_.param("session", session_, -1);
     ray_.max_range = options.max_range;
     scan_input_ = std::make_unique<conv::ScanInput>(tf_buffer_, base_frame_, tf_wait_);
+    // A mission on a stored map (~store): the earlier sessions' graph and keyframe scans, and this
+    // session's number after theirs unless ~session says otherwise. A foreign or damaged store
+    // stops the node (it is never overwritten).
+    std::string store;
+    private_nh_.param<std::string>("store", store, "");
+    lm::store::MapSnapshot prior;
+    if (!store.empty() && lm::store::StoreExists(store)) prior = lm::store::LoadStore(store, {});
+    if (session_ < 0) session_ = lm::store::NextSession(prior);
     slam_ = std::make_unique<lm::slam::LaserSlam>(options, session_);
+    if (!prior.graph.nodes().empty()) {
+      double x = 0.0, y = 0.0, theta = 0.0;
+      private_nh_.param("start_x", x, 0.0);
+      private_nh_.param("start_y", y, 0.0);
+      private_nh_.param("start_theta", theta, 0.0);
+      slam_->LoadPrior(prior.graph, prior.scans, lm::geometry::Pose2(x, y, theta));
+      ROS_INFO("slam_graph_node: loaded %zu nodes of %zu session(s) from %s; this is session %d", prior.graph.nodes().size(),
+               prior.sessions.size(), store.c_str(), session_);
+    }
 
     graph_pub_ = private_nh_.advertise<lifelong_mapping::PoseGraph>("graph", 1, true);
     path_pub_ = private_nh_.advertise<nav_msgs::Path>("path", 1, true);
@@ -353,9 +371,14 @@ class SlamGraphNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "slam_graph_node");
-  SlamGraphNode node;
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  ros::waitForShutdown();
+  try {
+    SlamGraphNode node;
+    ros::AsyncSpinner spinner(2);
+    spinner.start();
+    ros::waitForShutdown();
+  } catch (const std::exception& e) {
+    ROS_FATAL("slam_graph_node: %s", e.what());
+    return 1;
+  }
   return 0;
 }

@@ -109,6 +109,7 @@ lifelong_mapping::PoseGraph ToPoseGraphMsg(const pose_graph::PoseGraph& graph, c
     n.session = node.session;
     n.stamp = ToRosTime(node.stamp);
     n.pose = ToPose2D(node.pose);
+    n.fixed = node.fixed;
     msg.nodes.push_back(n);
   }
   msg.edges.reserve(graph.edges().size());
@@ -134,6 +135,7 @@ pose_graph::PoseGraph FromPoseGraphMsg(const lifelong_mapping::PoseGraph& msg) {
     node.session = n.session;
     node.stamp = n.stamp.toSec();
     node.pose = FromPose2D(n.pose);
+    node.fixed = n.fixed;
     graph.AddNode(node);
   }
   for (const auto& e : msg.edges) {

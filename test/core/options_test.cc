@@ -42,7 +42,8 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   const YAML::Node root = YAML::LoadFile(std::string(LM_SOURCE_DIR) + "/config/local_maps.yaml");
   // The node's own parameters, next to the core's.
   const std::set<std::string> node_only = {"graph_topic", "render_resolution", "publish_period", "scan_buffer",
-                                           "uncertainty_color_max", "map_frame", "base_frame", "session"};
+                                           "uncertainty_color_max", "map_frame", "base_frame", "session", "store",
+                                           "save_on_shutdown"};
   const local_maps::AdaptiveLocalMapsOptions defaults;
   EXPECT_EQ(local_maps::ValidateOptions(defaults), "");
   std::set<std::string> in_yaml;

@@ -54,6 +54,9 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
 // Throws StoreError, writing nothing, if the file is foreign or damaged.
 void SaveStore(const std::string& path, const MapSnapshot& snapshot);
 
+// The session number after every one in `snapshot` (its session log and its nodes); 0 if empty.
+int32_t NextSession(const MapSnapshot& snapshot);
+
 // The file's size on disk in bytes (0 if missing), journal included.
 size_t StoreBytes(const std::string& path);
 

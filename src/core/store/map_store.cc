@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <memory>
@@ -329,6 +330,13 @@ void SaveStore(const std::string& path, const MapSnapshot& snapshot) {
     sqlite3_exec(db.get(), "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
+}
+
+int32_t NextSession(const MapSnapshot& snapshot) {
+  int32_t next = 0;
+  for (const SessionRecord& r : snapshot.sessions) next = std::max(next, r.id + 1);
+  for (const auto& [id, node] : snapshot.graph.nodes()) next = std::max(next, node.session + 1);
+  return next;
 }
 
 size_t StoreBytes(const std::string& path) {

@@ -1,0 +1,114 @@
+// rostest of a lifelong pair of missions through the nodes: `roslaunch lifelong_mapping bag.launch
+// store:=FILE` twice in a row on the real SENA bag. The first mission creates the store on
+// shutdown; the second loads it, relocalizes against it (a loop closure between the sessions in
+// the live graph), reuses its local maps instead of creating a second set, and saves both sessions.
+#include <gtest/gtest.h>
+#include <lifelong_mapping/PoseGraph.h>
+#include <ros/ros.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <mutex>
+#include <set>
+
+#include "lifelong_mapping/store/map_store.h"
+#include "node_test.h"
+
+namespace {
+
+using lifelong_mapping::testing_nodes::WaitFor;
+namespace store = lifelong_mapping::store;
+
+std::string bag_path;
+
+struct Observed {
+  std::mutex mutex;
+  lifelong_mapping::PoseGraph graph;
+  ros::WallTime last_graph;
+  size_t graphs = 0;
+};
+Observed observed;
+
+void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
+  std::lock_guard<std::mutex> l(observed.mutex);
+  observed.graph = *msg;
+  observed.last_graph = ros::WallTime::now();
+  ++observed.graphs;
+}
+
+// One mission: roslaunch bag.launch on the store until the graph has `nodes` nodes and has settled,
+// then SIGINT (local_maps_node saves the store on shutdown). The last graph of the mission.
+lifelong_mapping::PoseGraph RunMission(const std::string& store_path, size_t nodes) {
+  {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    observed.graph = lifelong_mapping::PoseGraph();
+    observed.graphs = 0;
+  }
+  const pid_t child = fork();
+  if (child == 0) {
+    const std::string bag = "bag:=" + bag_path, st = "store:=" + store_path;
+    execlp("roslaunch", "roslaunch", "lifelong_mapping", "bag.launch", bag.c_str(), st.c_str(), "rate:=4",
+           static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  EXPECT_GT(child, 0);
+  const bool settled = WaitFor([&] {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    return observed.graph.nodes.size() >= nodes && (ros::WallTime::now() - observed.last_graph).toSec() > 6.0;
+  }, 180.0);
+  kill(child, SIGINT);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_TRUE(settled) << "the mission's graph did not reach " << nodes << " nodes and settle";
+  std::lock_guard<std::mutex> l(observed.mutex);
+  return observed.graph;
+}
+
+TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("lm_two_missions_" + std::to_string(getpid()) + ".db")).string();
+  std::filesystem::remove(path);
+
+  // Mission 1: no store yet; it is written when the mission ends.
+  const auto first = RunMission(path, 150);
+  ASSERT_TRUE(store::StoreExists(path)) << "no store after the first mission";
+  const store::MapSnapshot after_first = store::LoadStore(path, {});
+  ASSERT_EQ(after_first.sessions.size(), 1u);
+  EXPECT_EQ(after_first.sessions.front().id, 0);
+  EXPECT_EQ(after_first.graph.nodes().size(), first.nodes.size());
+  EXPECT_EQ(after_first.scans.size(), first.nodes.size()) << "every keyframe's scan is stored";
+  ASSERT_GE(after_first.local_maps.size(), 2u);
+
+  // Mission 2 on the same store: session 1, tied to session 0 by relocalization.
+  const size_t prior_nodes = after_first.graph.nodes().size();
+  const auto second = RunMission(path, prior_nodes + 150);
+  std::set<int> sessions;
+  for (const auto& n : second.nodes) sessions.insert(n.session);
+  EXPECT_EQ(sessions, std::set<int>({0, 1}));
+  const int64_t first_new = static_cast<int64_t>(prior_nodes);
+  size_t between_sessions = 0;
+  for (const auto& e : second.edges) {
+    between_sessions += e.type == lifelong_mapping::PoseGraphEdge::LOOP_CLOSURE && ((e.from_id < first_new) != (e.to_id < first_new));
+  }
+  EXPECT_GT(between_sessions, 0u) << "the second mission never closed a loop with the first";
+
+  const store::MapSnapshot after_second = store::LoadStore(path, {});
+  ASSERT_EQ(after_second.sessions.size(), 2u);
+  EXPECT_EQ(after_second.sessions.back().id, 1);
+  EXPECT_EQ(after_second.graph.nodes().size(), second.nodes.size());
+  // Relocalized, the second mission maps into the first one's local maps: far fewer than a second set.
+  EXPECT_LT(after_second.local_maps.size(), after_first.local_maps.size() + after_first.local_maps.size() / 2 + 1)
+      << after_first.local_maps.size() << " local maps after the first mission";
+  std::filesystem::remove(path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1) bag_path = argv[1];
+  return lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "two_missions_test", [](ros::NodeHandle& nh) {
+    return std::vector<ros::Subscriber>{nh.subscribe("slam_graph_node/graph", 10, OnGraph)};
+  });
+}
