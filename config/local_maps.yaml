@@ -28,3 +28,11 @@ base_frame: base_link
 session: -1                # session of the local maps this run creates; -1: the one after the store's (0 without a store)
 store: ""                  # the map store (SQLite file) to load at start and save with ~save_store and on shutdown; "": none
 save_on_shutdown: true     # with a store: save it when the node shuts down
+
+# --- pruning at the end of a mission (seed 000 Algorithm 1; also on demand: pruning_node ~prune) ---
+prune_at_end: false        # prune when the node shuts down, before the store is saved
+prune_epsilon_q_pct: 1.0   # epsilon_q as a share (%) of the render's occupied cells
+prune_gain: 1.0            # p(s) for s > 1 (Eq. 9)
+prune_penalty: -10.0       # p(1)
+prune_lambda: 0.0          # weight of u (Eq. 10)
+prune_sort_by_cost: true   # false: the naive order

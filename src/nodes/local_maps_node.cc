@@ -25,6 +25,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cmath>
 #include <deque>
@@ -36,6 +37,8 @@
 #include "lifelong_mapping/local_maps/incremental_renderer.h"
 #include "lifelong_mapping/local_maps/local_maps_options.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
+#include "lifelong_mapping/pruning/local_map_pruner.h"
+#include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/scan_input.h"
@@ -98,6 +101,16 @@ class LocalMapsNode {
     private_nh_.param("session", session_, -1);
     private_nh_.param<std::string>("store", store_, "");
     private_nh_.param("save_on_shutdown", save_on_shutdown_, true);
+    private_nh_.param("prune_at_end", prune_at_end_, false);
+    private_nh_.param("prune_epsilon_q_pct", prune_epsilon_pct_, 1.0);
+    private_nh_.param("prune_gain", prune_.gain, prune_.gain);
+    private_nh_.param("prune_penalty", prune_.penalty, prune_.penalty);
+    private_nh_.param("prune_lambda", prune_.lambda, prune_.lambda);
+    private_nh_.param("prune_sort_by_cost", prune_.sort_by_cost, prune_.sort_by_cost);
+    prune_.resolution = render_resolution_;
+    if (prune_epsilon_pct_ < 0.0 || !lm::pruning::ValidatePruningOptions(prune_).empty()) {
+      throw std::invalid_argument("local_maps_node: bad prune_* parameters: " + lm::pruning::ValidatePruningOptions(prune_));
+    }
     private_nh_.param("uncertainty_color_max", uncertainty_color_max_, 0.5);
     double tf_wait = 0.2;
     private_nh_.param("tf_wait", tf_wait, tf_wait);
@@ -374,8 +387,22 @@ class LocalMapsNode {
   }
 
  public:
-  // With a store and save_on_shutdown: the end of a mission.
+  // The end of a mission: pruning (seed 000 Algorithm 1, "at the end of a mapping run") when
+  // prune_at_end, then, with a store and save_on_shutdown, the store.
   void SaveOnShutdown() {
+    if (prune_at_end_ && !maps_->maps().empty()) {
+      lm::pruning::PruningOptions options = prune_;
+      const auto placed = maps_->Placed(graph_);
+      const auto render = lm::local_maps::Render(placed, render_resolution_);
+      options.epsilon_q = std::floor(prune_epsilon_pct_ / 100.0 * render.CountCells(lm::grid::CellState::kOccupied));
+      std::vector<const lm::local_maps::LocalMap*> pointers;
+      for (const auto& [id, map] : maps_->maps()) pointers.push_back(&map);
+      const auto result =
+          lm::pruning::PruneLocalMaps(placed, lm::pruning::LocalMapUncertainties(graph_, pointers, 100.0), options);
+      for (auto id : result.pruned) maps_->Remove(id);
+      std::fprintf(stderr, "local_maps_node: pruned %zu of %zu local maps at the end of the mission, q %ld -> %ld\n",
+                   result.pruned.size(), result.maps_before, result.q_before, result.q_after);
+    }
     if (store_.empty() || !save_on_shutdown_ || graph_.nodes().empty()) return;
     try {
       std::fprintf(stderr, "local_maps_node: %s\n", SaveStore(store_).c_str());
@@ -407,7 +434,9 @@ class LocalMapsNode {
   size_t integrated_ = 0, lost_ = 0;
   bool dirty_ = false;
   std::string store_;
-  bool save_on_shutdown_ = true;
+  bool save_on_shutdown_ = true, prune_at_end_ = false;
+  double prune_epsilon_pct_ = 1.0;
+  lm::pruning::PruningOptions prune_;
   std::map<lm::pose_graph::NodeId, lm::sensor::LaserScan> keyframe_scans_;  // of every node, prior and new
   std::vector<lm::store::SessionRecord> sessions_;                           // the store's, before this one
   double first_stamp_ = -1.0, last_stamp_ = -1.0;                            // of this session's keyframes

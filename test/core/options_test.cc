@@ -43,7 +43,8 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   // The node's own parameters, next to the core's.
   const std::set<std::string> node_only = {"graph_topic", "render_resolution", "publish_period", "scan_buffer",
                                            "uncertainty_color_max", "map_frame", "base_frame", "session", "store",
-                                           "save_on_shutdown"};
+                                           "save_on_shutdown", "prune_at_end", "prune_epsilon_q_pct", "prune_gain",
+                                           "prune_penalty", "prune_lambda", "prune_sort_by_cost"};
   const local_maps::AdaptiveLocalMapsOptions defaults;
   EXPECT_EQ(local_maps::ValidateOptions(defaults), "");
   std::set<std::string> in_yaml;

@@ -1,0 +1,25 @@
+<!-- One mission of a lifelong run through the nodes: the bag is played into slam_graph_node and
+     local_maps_node on the map store, which relocalize against it; at shutdown (Ctrl-C, or the end
+     of the bag with required player) the local maps are pruned and the store is saved.
+     N missions in a row:  for i in $(seq 50); do roslaunch lifelong_mapping lifelong.launch bag:=run.bag store:=map.db; done -->
+<launch>
+  <arg name="bag"/>
+  <arg name="store"/>
+  <arg name="rate" default="1.0"/>
+  <arg name="relocalization" default="true"/>   <!-- false: a mission that cannot relocalize (dropout) -->
+  <arg name="epsilon_q_pct" default="1.0"/>
+  <param name="use_sim_time" value="true"/>
+  <include file="$(find lifelong_mapping)/launch/slam.launch">
+    <arg name="store" value="$(arg store)"/>
+  </include>
+  <param name="slam_graph_node/relocalization" value="$(arg relocalization)"/>
+  <include file="$(find lifelong_mapping)/launch/local_maps.launch">
+    <arg name="store" value="$(arg store)"/>
+  </include>
+  <param name="local_maps_node/prune_at_end" value="true"/>
+  <param name="local_maps_node/prune_epsilon_q_pct" value="$(arg epsilon_q_pct)"/>
+  <include file="$(find lifelong_mapping)/launch/pruning.launch"/>
+  <!-- The mission ends with the bag: the player is required, so roslaunch then stops every node. -->
+  <node pkg="rosbag" type="play" name="player" required="true" output="log"
+        args="--clock --quiet -r $(arg rate) -d 2 $(arg bag)"/>
+</launch>
