@@ -26,19 +26,27 @@ long QualityOfGrid(const RenderedGrid& grid, Quality quality) {
   return q;
 }
 
-// Eq. 10's cell sum: Σ p(s) · s over the cells where the map contributes. O(covered cells).
-double CellCost(const Rasterized& raster, const RenderedGrid& all, const PruningOptions& options) {
-  double cost = 0.0;
+// Calls visit(state, occupied, free) for each cell where the rasterized map contributes (state 1
+// free, 2 occupied) with the grid's counts there. O(covered cells).
+template <typename Visit>
+void ForEachContribution(const Rasterized& raster, const RenderedGrid& grid, Visit visit) {
   for (int r = 0; r < raster.roi.height; ++r) {
     const uint8_t* states = raster.states.ptr<uint8_t>(r);
-    const uint16_t* occupied = all.occupied.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
-    const uint16_t* free = all.free.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
+    const uint16_t* occupied = grid.occupied.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
+    const uint16_t* free = grid.free.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
     for (int c = 0; c < raster.roi.width; ++c) {
-      if (states[c] == 0) continue;
-      const int s = occupied[c] + free[c];
-      cost += (s > 1 ? options.gain : options.penalty) * s;  // p(s) · s, Eq. 9
+      if (states[c] != 0) visit(states[c], occupied[c], free[c]);
     }
   }
+}
+
+// Eq. 10's cell sum: Σ p(s) · s over the cells where the map contributes, s from `all`.
+double CellCost(const Rasterized& raster, const RenderedGrid& all, const PruningOptions& options) {
+  double cost = 0.0;
+  ForEachContribution(raster, all, [&](uint8_t, int occupied, int free) {
+    const int s = occupied + free;
+    cost += (s > 1 ? options.gain : options.penalty) * s;  // p(s) · s, Eq. 9
+  });
   return cost;
 }
 
@@ -46,17 +54,10 @@ double CellCost(const Rasterized& raster, const RenderedGrid& all, const Pruning
 // on its cells only.
 long QualityChange(const Rasterized& raster, const RenderedGrid& current, Quality quality) {
   long change = 0;
-  for (int r = 0; r < raster.roi.height; ++r) {
-    const uint8_t* states = raster.states.ptr<uint8_t>(r);
-    const uint16_t* occupied = current.occupied.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
-    const uint16_t* free = current.free.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
-    for (int c = 0; c < raster.roi.width; ++c) {
-      if (states[c] == 0) continue;
-      const int o = occupied[c], f = free[c];
-      const grid::CellState after = RenderedGrid::StateOf(o - (states[c] == 2), f - (states[c] == 1));
-      change += QualityOf(after, quality) - QualityOf(RenderedGrid::StateOf(o, f), quality);
-    }
-  }
+  ForEachContribution(raster, current, [&](uint8_t state, int occupied, int free) {
+    const grid::CellState after = RenderedGrid::StateOf(occupied - (state == 2), free - (state == 1));
+    change += QualityOf(after, quality) - QualityOf(RenderedGrid::StateOf(occupied, free), quality);
+  });
   return change;
 }
 
