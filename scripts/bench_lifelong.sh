@@ -3,7 +3,8 @@
 # map store, the logs replayed in shuffled order with a relocalization dropout (DROPOUT, default
 # 0.3: the paper's lighting failures), three times — without pruning, with naive pruning and with
 # cost-sorted pruning (ε_q = EPSILON_Q_PCT percent of the occupied cells, default 1) — then the
-# report: one `lifelong variant=...` line per variant and the plots, in out/bench-lifelong.
+# report: one `lifelong variant=...` line per variant, the plots, and the local maps that pruning
+# leaves of the unpruned run's final set for several ε_q (Fig. 8), in out/bench-lifelong.
 # Logs: LOGS (paths separated by colons: file names may hold spaces), else the mrpt-common SENA log plus Intel and ACES from
 # ../shared/datasets when present.
 set -euo pipefail
@@ -39,4 +40,5 @@ for variant in none naive sorted; do
     2> >(tee "$OUT/$variant.log" >&2) > /dev/null
 done
 "$BIN/lifelong_report" --none "$OUT/none.csv" --naive "$OUT/naive.csv" --sorted "$OUT/sorted.csv" --out "$OUT" \
+  --store "$OUT/none.db" \
   | tee "$OUT/results.txt"

@@ -7,7 +7,9 @@
 // and PNG plots like the paper's: local maps per mission for each variant (Fig. 2 and 4), occupied
 // and free cells per mission with and without pruning (Fig. 5), render time, store size and
 // resident memory per mission.
-//   lifelong_report --none none.csv --naive naive.csv --sorted sorted.csv --out DIR
+// With --store FILE (the unpruned run's store), also the local maps that cost-sorted pruning
+// leaves of its final set for several ε_q (like seed 000 Fig. 8), one line each and a plot.
+//   lifelong_report --none none.csv --naive naive.csv --sorted sorted.csv --out DIR [--store none.db]
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -18,7 +20,11 @@
 #include <string>
 #include <vector>
 
+#include "lifelong_mapping/local_maps/renderer.h"
 #include "lifelong_mapping/plot/line_plot.h"
+#include "lifelong_mapping/pruning/local_map_pruner.h"
+#include "lifelong_mapping/pruning/map_uncertainty.h"
+#include "lifelong_mapping/store/map_store.h"
 
 namespace lm = lifelong_mapping;
 
@@ -62,14 +68,45 @@ double MaxDeviation(const std::vector<double>& pruned, const std::vector<double>
   return worst;
 }
 
+// Fig. 8-like: cost-sorted pruning of the final unpruned set for several ε_q (a share of q).
+void EpsilonSweep(const std::string& store_path, const std::string& out) {
+  const lm::store::MapSnapshot snapshot = lm::store::LoadStore(store_path, {});
+  std::vector<lm::local_maps::PlacedLocalMap> placed;
+  std::vector<const lm::local_maps::LocalMap*> pointers;
+  for (const auto& m : snapshot.local_maps) {
+    if (!snapshot.graph.HasNode(m.anchor())) continue;
+    placed.push_back({&m, snapshot.graph.node(m.anchor()).pose});
+    pointers.push_back(&m);
+  }
+  const auto u = lm::pruning::LocalMapUncertainties(snapshot.graph, pointers, 100.0);
+  const long q = static_cast<long>(lm::local_maps::Render(placed, 0.05).CountCells(lm::grid::CellState::kOccupied));
+  lm::plot::Series left{"local maps left (cost-sorted pruning)", {}, {}, cv::Scalar(200, 90, 0)};
+  for (double pct : {0.0, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0}) {
+    lm::pruning::PruningOptions options;
+    options.epsilon_q = std::floor(pct / 100.0 * q);
+    const auto result = lm::pruning::PruneLocalMaps(placed, u, options);
+    std::printf("epsilon_q_pct=%.2f epsilon_q=%.0f local_maps=%zu left=%zu q_loss_pct=%.2f\n", pct, options.epsilon_q,
+                result.maps_before, result.maps_after, q ? 100.0 * (result.q_before - result.q_after) / q : 0.0);
+    left.x.push_back(pct);
+    left.y.push_back(static_cast<double>(result.maps_after));
+  }
+  lm::plot::LinePlot plot;
+  plot.title = "Local maps left of the unpruned run's final " + std::to_string(placed.size()) + " for each epsilon_q (seed 000 Fig. 8)";
+  plot.x_label = "epsilon_q (% of the occupied cells)";
+  plot.y_label = "local maps";
+  plot.series = {left};
+  plot.WritePng(out + "/epsilon_q.png");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> paths;
-  std::string out;
+  std::string out, store_path;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string arg = argv[i];
     if (arg == "--out") out = argv[i + 1];
+    else if (arg == "--store") store_path = argv[i + 1];
     else if (arg == "--none" || arg == "--naive" || arg == "--sorted") paths[arg.substr(2)] = argv[i + 1];
   }
   if (out.empty() || paths.count("none") == 0) {
@@ -122,7 +159,9 @@ int main(int argc, char** argv) {
                              colors.at(pruned)});
       plot.WritePng(out + "/" + column + ".png");
     }
-    std::printf("plots in %s: local_maps.png occupied.png free.png render_ms.png store_mb.png rss_mb.png\n", out.c_str());
+    if (!store_path.empty()) EpsilonSweep(store_path, out);
+    std::printf("plots in %s: local_maps.png occupied.png free.png render_ms.png store_mb.png rss_mb.png%s\n", out.c_str(),
+                store_path.empty() ? "" : " epsilon_q.png");
   } catch (const std::exception& e) {
     std::cerr << "lifelong_report: " << e.what() << "\n";
     return 2;
