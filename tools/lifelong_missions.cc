@@ -132,7 +132,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   const auto start = std::chrono::steady_clock::now();
   lm::store::MapSnapshot snapshot;
   if (lm::store::StoreExists(args.store)) snapshot = lm::store::LoadStore(args.store, map_options.map);
-  const int32_t session = plan.mission;
+  const int32_t session = lm::store::NextSession(snapshot);
   // The dock of this log: its region's origin, where the log's first mission started.
   const lm::geometry::Pose2 dock(2000.0 * static_cast<double>(plan.log), 0.0, 0.0);
   std::vector<std::string> warnings;

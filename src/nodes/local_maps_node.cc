@@ -163,7 +163,11 @@ class LocalMapsNode {
     if (!scans_.empty() && scan.stamp < scans_.back().stamp) scans_.clear();  // time jumped back (bag restarted)
     scans_.push_back(std::move(scan));
     while (static_cast<int>(scans_.size()) > scan_buffer_) scans_.pop_front();
-    IntegratePending();
+    try {
+      IntegratePending();
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(5.0, "local_maps_node: integrating a scan failed: %s", e.what());
+    }
   }
 
   void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
@@ -178,7 +182,11 @@ class LocalMapsNode {
         pending_.push_back(id);
       }
     }
-    IntegratePending();
+    try {
+      IntegratePending();
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(5.0, "local_maps_node: integrating a scan failed: %s", e.what());
+    }
     dirty_ = true;
   }
 
@@ -223,7 +231,12 @@ class LocalMapsNode {
   }
 
   void OnTimer(const ros::WallTimerEvent&) {
-    if (dirty_) Publish();
+    if (!dirty_) return;
+    try {
+      Publish();
+    } catch (const std::exception& e) {  // never let a callback end the node (and skip the store)
+      ROS_ERROR_THROTTLE(5.0, "local_maps_node: publishing /map failed: %s", e.what());
+    }
   }
 
   void Publish() {
@@ -233,7 +246,7 @@ class LocalMapsNode {
     map_pub_.publish(conv::ToOccupancyGridMsg(renderer_->grid(), map_frame_, stamp));
     ROS_DEBUG("local_maps_node: /map from %zu local maps (%zu re-rasterized%s)", maps_->maps().size(), stats.rasterized,
               stats.full ? ", full" : "");
-    PublishBounds(stamp);
+    if (bounds_pub_.getNumSubscribers() > 0) PublishBounds(stamp);  // a graph search over every session
   }
 
   void PublishBounds(const ros::Time& stamp) {
@@ -390,7 +403,7 @@ class LocalMapsNode {
   // The end of a mission: pruning (seed 000 Algorithm 1, "at the end of a mapping run") when
   // prune_at_end, then, with a store and save_on_shutdown, the store.
   void SaveOnShutdown() {
-    if (prune_at_end_ && !maps_->maps().empty()) {
+    if (prune_at_end_ && !maps_->maps().empty()) try {
       lm::pruning::PruningOptions options = prune_;
       const auto placed = maps_->Placed(graph_);
       const auto render = lm::local_maps::Render(placed, render_resolution_);
@@ -402,6 +415,8 @@ class LocalMapsNode {
       for (auto id : result.pruned) maps_->Remove(id);
       std::fprintf(stderr, "local_maps_node: pruned %zu of %zu local maps at the end of the mission, q %ld -> %ld\n",
                    result.pruned.size(), result.maps_before, result.q_before, result.q_after);
+    } catch (const std::exception& e) {  // the mission is still saved, unpruned
+      std::fprintf(stderr, "local_maps_node: pruning at the end of the mission failed: %s\n", e.what());
     }
     if (store_.empty() || !save_on_shutdown_ || graph_.nodes().empty()) return;
     try {

@@ -72,6 +72,12 @@ class SlamGraphNode {
     lm::store::MapSnapshot prior;
     if (!store.empty() && lm::store::StoreExists(store)) prior = lm::store::LoadStore(store, {});
     if (session_ < 0) session_ = lm::store::NextSession(prior);
+    for (const auto& [id, node] : prior.graph.nodes()) {
+      if (node.session == session_) {
+        throw std::invalid_argument("~session " + std::to_string(session_) + " is already in the store " + store +
+                                    "; leave ~session at -1 for the next one");
+      }
+    }
     slam_ = std::make_unique<lm::slam::LaserSlam>(options, session_);
     if (!prior.graph.nodes().empty()) {
       double x = 0.0, y = 0.0, theta = 0.0;

@@ -147,6 +147,7 @@ TEST(MapStore, ASaveKilledAtAnyMomentLeavesThePreviousOrTheNewMap) {
     ASSERT_TRUE(WIFSIGNALED(status));
     interrupted += std::filesystem::exists(path + "-journal");  // killed inside a transaction
     MapSnapshot loaded;
+    ASSERT_NO_THROW(ASSERT_TRUE(StoreExists(path))) << "trial " << trial << ": the store is refused after the kill";
     ASSERT_NO_THROW(loaded = LoadStore(path, {})) << "trial " << trial;
     ASSERT_TRUE(loaded.graph.nodes().size() == 120 || loaded.graph.nodes().size() == 60) << loaded.graph.nodes().size();
     if (loaded.graph.nodes().size() == 120) {

@@ -52,6 +52,24 @@ TEST(Renderer, CellsMoveWithTheirAnchor) {
   EXPECT_LT((moved - Eigen::Vector2d(-0.025, 3.025)).norm(), 0.036);
 }
 
+TEST(Renderer, AMapFarFromTheOriginRendersLikeTheSameMapNearIt) {
+  // 2 km is exactly 40,000 cells: the two renders must be the same cells, shifted.
+  testing_data::SyntheticWorld world;
+  world.AddBox(-2.013, -2.021, 2.517, 2.012);
+  LocalMapOptions options;
+  options.size = 6.0;
+  LocalMap map(0, 0, 0, 0.0, options);
+  map.Integrate(world.Scan(geometry::Pose2(0.1, 0.2, 0.0), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2(0.1, 0.2, 0.0));
+  const RenderedGrid near = Render({{&map, geometry::Pose2(0.013, 0.51, 0.3)}}, 0.05);
+  const RenderedGrid far = Render({{&map, geometry::Pose2(2000.013, 0.51, 0.3)}}, 0.05);
+  ASSERT_EQ(near.width(), far.width());
+  ASSERT_EQ(near.height(), far.height());
+  EXPECT_NEAR(far.origin.x() - near.origin.x(), 2000.0, 1e-6);
+  EXPECT_EQ(cv::countNonZero(near.occupied != far.occupied), 0);
+  EXPECT_EQ(cv::countNonZero(near.free != far.free), 0);
+  EXPECT_GT(near.CountCells(grid::CellState::kOccupied), 100u);
+}
+
 TEST(Renderer, SubsetRendersLikeThoseMapsAloneAndCountsAreExact) {
   testing_data::SyntheticWorld world;
   world.AddBox(-2.0, -2.0, 2.5, 2.0);

@@ -1,7 +1,7 @@
 // The global grid G (seed 000 Eq. 5-6) rendered from any subset of local maps at their anchors'
 // current poses, with the per-cell count s(x, y) of contributing local maps that pruning needs
-// (Eq. 9). Each local map is resampled into the global raster by cv::warpAffine (nearest
-// neighbour, inverse map) over its bounding box only: O(Σ bounding-box cells).
+// (Eq. 9). Each local map is sampled into the global raster (nearest neighbour through the
+// inverse of its grid pose, fixed point, over the cells it covers only): O(Σ covered cells).
 //
 // Combination function c (Eq. 5), our choice: a cell is occupied if any contributing local map
 // holds it occupied, else free if any holds it free, else unknown; s(x, y) counts the maps that

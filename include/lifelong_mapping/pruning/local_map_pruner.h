@@ -12,8 +12,8 @@
 // occupied plus free cells.
 //
 // The constraint is evaluated incrementally: the render of L \ S is kept, and a candidate's effect
-// is read from the cells it covers only (the combination is a sum of log-odds, so removing a map
-// is a subtraction). A call costs O(Σ covered cells) for two rasterizations per map, not a
+// is read from the cells it covers only (the render is per-cell counts of occupied and free maps,
+// so removing a map is a subtraction). A call costs O(Σ covered cells) for two rasterizations per map, not a
 // re-render of all maps per candidate.
 #ifndef LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
 #define LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_

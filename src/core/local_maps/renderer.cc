@@ -126,11 +126,18 @@ cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d&
   const int64_t max_y = (static_cast<int64_t>(m.height()) << kFractionBits) - 1;
   const uint8_t* cells = m.cells().data;
   const size_t step = m.cells().step;
+  // Each row starts from the exact value at the map's own first column (absolute, so the same in
+  // every raster), so the rounding of dx adds up over the map's width only, not over the distance
+  // from the map frame's origin (0.3 cell at 2 km otherwise).
+  Eigen::Vector2d lo, hi;
+  MapBounds(placed, &lo, &hi);
+  const int64_t map_col = static_cast<int64_t>(std::floor(lo.x() / resolution));
+  const int64_t start_col = map_col - origin_col;  // in raster columns, unclipped
   for (int r = roi.y; r < roi.y + roi.height; ++r) {
-    // l at raster column 0 of row r: absolute row R = r + origin_row, absolute column origin_col.
-    const double row = static_cast<double>(r + origin_row);
-    const int64_t x0 = std::llround((a(0, 1) * row + b.x()) * scale) + origin_col * dx;
-    const int64_t y0 = std::llround((a(1, 1) * row + b.y()) * scale) + origin_col * dy;
+    // l at raster column 0 of row r (extrapolated from the map's first column, in integers).
+    const double row = static_cast<double>(r + origin_row), col = static_cast<double>(map_col);
+    const int64_t x0 = std::llround((a(0, 0) * col + a(0, 1) * row + b.x()) * scale) - start_col * dx;
+    const int64_t y0 = std::llround((a(1, 0) * col + a(1, 1) * row + b.y()) * scale) - start_col * dy;
     int64_t from = roi.x, to = roi.x + roi.width - 1;
     SolveSpan(x0, dx, 0, max_x, &from, &to);
     SolveSpan(y0, dy, 0, max_y, &from, &to);

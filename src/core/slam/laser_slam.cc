@@ -165,7 +165,7 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
     }
     if (options_.loop_closure && node.id % std::max(1, options_.loop_query_every) == 0) {
       const auto loop_start = std::chrono::steady_clock::now();
-      result.loop_closures = SearchLoopClosures(node.id);
+      result.loop_closures += SearchLoopClosures(node.id);
       stats_.loop_seconds += SecondsSince(loop_start);
       loops_since_optimization_ += result.loop_closures;
       if (result.loop_closures > 0 && loops_since_optimization_ >= options_.optimize_every_loops) {
@@ -192,7 +192,9 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
 void LaserSlam::RebuildLocalField() {
   std::vector<Eigen::Vector2d> points;
   int count = 0;
+  // This session's latest keyframes only: a loaded prior's are not tied to it (yet).
   for (auto it = keyframes_.rbegin(); it != keyframes_.rend() && count < options_.local_keyframes; ++it, ++count) {
+    if (has_prior_ && it->first < session_first_) break;
     const Pose2& pose = graph_.node(it->first).pose;
     for (const auto& p : it->second.points) points.push_back(pose * p);
   }

@@ -220,7 +220,9 @@ CREATE TABLE IF NOT EXISTS local_maps (id INTEGER PRIMARY KEY, anchor INTEGER, s
 
 bool StoreExists(const std::string& path) {
   if (!std::filesystem::exists(path)) return false;
-  Database db(path, false);
+  // Read-write: after a save was killed, SQLite must be able to roll its hot journal back (a
+  // read-only open reports the file as unreadable).
+  Database db(path, true);
   Validate(db, false);
   return true;
 }
