@@ -312,6 +312,19 @@ class LocalMapsNode {
 
   bool OnRemove(lifelong_mapping::RemoveLocalMaps::Request& req, lifelong_mapping::RemoveLocalMaps::Response& res) {
     res.message = CheckIds(req.ids, maps_->maps(), false);
+    if (res.message.empty() && !req.versions.empty()) {
+      if (req.versions.size() != req.ids.size()) {
+        res.message = "versions must be empty or give one version per id; nothing changed";
+      } else {
+        for (size_t i = 0; i < req.ids.size() && res.message.empty(); ++i) {
+          const uint64_t now = maps_->maps().at(req.ids[i]).version();
+          if (now != req.versions[i]) {
+            res.message = "local map " + std::to_string(req.ids[i]) + " changed since (version " +
+                          std::to_string(req.versions[i]) + ", now " + std::to_string(now) + "); nothing changed";
+          }
+        }
+      }
+    }
     res.success = res.message.empty();
     if (res.success) {
       for (int64_t id : req.ids) {

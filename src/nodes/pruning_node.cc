@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <deque>
+#include <map>
 #include <mutex>
 
 #include "lifelong_mapping/pruning/local_map_pruner.h"
@@ -75,10 +76,12 @@ class PruningNode {
     }
     // The maps, at the anchor poses local_maps_node renders them at.
     std::deque<lm::local_maps::LocalMap> maps;
+    std::map<int64_t, uint64_t> versions;
     std::vector<lm::local_maps::PlacedLocalMap> placed;
     std::vector<const lm::local_maps::LocalMap*> pointers;
     try {
       for (const auto& m : get.response.local_maps) {
+        versions[m.id] = m.version;
         maps.push_back(conv::FromLocalMapMsg(m, {}));
         placed.push_back({&maps.back(), conv::FromPose2D(m.anchor_pose)});
         pointers.push_back(&maps.back());
@@ -106,8 +109,11 @@ class PruningNode {
     res.q_after = result.q_after;
     res.seconds = result.seconds;
     if (!req.dry_run && !result.pruned.empty()) {
+      // With the versions the maps had when fetched: if mapping changed one since, nothing is
+      // removed (the check was made on other cells) and the caller can prune again.
       lifelong_mapping::RemoveLocalMaps remove;
       remove.request.ids = res.pruned_ids;
+      for (int64_t id : res.pruned_ids) remove.request.versions.push_back(versions.at(id));
       if (!ros::service::call(remove_name, remove) || !remove.response.success) {
         res.message = "pruning found " + std::to_string(result.pruned.size()) +
                       " maps but removing them failed: " + remove.response.message;

@@ -165,6 +165,17 @@ TEST(LocalMapsNode, MapsARealBagAndServesItsLocalMaps) {
   expect_refused({}, "empty");
   expect_refused({victim, 1000000}, "unknown local map id(s): 1000000");
   expect_refused({victim, victim}, "twice");
+  {
+    lifelong_mapping::RemoveLocalMaps stale;  // a version the map no longer has
+    stale.request.ids = {victim};
+    stale.request.versions = {all.local_maps.front().version + 1000};
+    for (const auto& m : all.local_maps) {
+      if (m.id == victim) stale.request.versions = {m.version + 1000};
+    }
+    ASSERT_TRUE(ros::service::call("local_maps_node/remove_local_maps", stale));
+    EXPECT_FALSE(stale.response.success);
+    EXPECT_NE(stale.response.message.find("changed since"), std::string::npos) << stale.response.message;
+  }
   const auto unknown_get = GetMaps(false, {-5});
   EXPECT_FALSE(unknown_get.success);
   EXPECT_NE(unknown_get.message.find("-5"), std::string::npos) << unknown_get.message;
