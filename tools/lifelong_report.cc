@@ -91,7 +91,7 @@ void EpsilonSweep(const std::string& store_path, const std::string& out) {
     left.y.push_back(static_cast<double>(result.maps_after));
   }
   lm::plot::LinePlot plot;
-  plot.title = "Local maps left of the unpruned run's final " + std::to_string(placed.size()) + " for each epsilon_q (seed 000 Fig. 8)";
+  plot.title = "Local maps left of " + std::to_string(placed.size()) + " for each epsilon_q (seed 000 Fig. 8)";
   plot.x_label = "epsilon_q (% of the occupied cells)";
   plot.y_label = "local maps";
   plot.series = {left};
@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
     const std::string pruned = tables.count("sorted") ? "sorted" : tables.rbegin()->first;
     for (const std::string column : {"occupied", "free"}) {
       lm::plot::LinePlot plot;
-      plot.title = column + " cells of the render per mission, with and without pruning (seed 000 Fig. 5)";
+      plot.title = column + " cells of the render per mission (seed 000 Fig. 5)";
       plot.x_label = "mission";
       plot.y_label = "cells";
       plot.series.push_back({"no pruning", none.at("mission"), none.at(column), colors.at("none")});
