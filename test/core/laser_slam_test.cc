@@ -142,6 +142,47 @@ TEST(LaserSlam, ASecondSessionRelocalizesAgainstTheFirst) {
   EXPECT_THROW(mission0.LoadPrior(mission0.graph(), scans, Pose2()), std::logic_error);
 }
 
+// An earlier mission that never relocalized is an island at the same place; a new mission must
+// tie to the first mission's map (its gauge), not to the island.
+TEST(LaserSlam, ANewSessionTiesToTheMapNotToAnIsland) {
+  const Simulation run = Simulate(42);
+  const size_t half = run.scans.size() / 2;  // one lap
+  const std::vector<sensor::LaserScan> lap(run.scans.begin(), run.scans.begin() + static_cast<long>(half));
+  LaserSlam mission0(LaserSlamOptions{}, 0);
+  for (const auto& scan : lap) mission0.AddScan(scan);
+  mission0.Finish();
+  std::map<pose_graph::NodeId, sensor::LaserScan> scans;
+  for (const auto& [id, keyframe] : mission0.keyframes()) scans[id] = keyframe.scan;
+  LaserSlamOptions no_reloc;
+  no_reloc.relocalization = false;
+  // Started 1 m behind the dock, where the new mission will think it starts too: the island's
+  // submaps are the nearest to it, the map's lie 1 m further.
+  LaserSlam island(no_reloc, 1);
+  island.LoadPrior(mission0.graph(), scans, Pose2(-1.0, 0.0, 0.0));
+  for (const auto& scan : lap) island.AddScan(scan);
+  island.Finish();
+  ASSERT_FALSE(island.ConnectedToPrior());
+  for (const auto& [id, keyframe] : island.keyframes()) scans[id] = keyframe.scan;
+  const pose_graph::NodeId island_first = static_cast<pose_graph::NodeId>(mission0.graph().nodes().size());
+  const pose_graph::NodeId new_first = static_cast<pose_graph::NodeId>(island.graph().nodes().size());
+
+  LaserSlamOptions one_candidate;
+  one_candidate.reloc_max_candidates = 1;  // only the nearest submap is tried: it must be the map's
+  LaserSlam mission2(one_candidate, 2);
+  mission2.LoadPrior(island.graph(), scans, Pose2(-1.0, 0.0, 0.0));
+  for (const auto& scan : lap) mission2.AddScan(scan);
+  mission2.Finish();
+  ASSERT_TRUE(mission2.ConnectedToPrior());
+  size_t to_map = 0, to_island = 0;
+  for (const auto& e : mission2.graph().edges()) {
+    if (e.type != pose_graph::EdgeType::kLoopClosure || (e.from >= new_first) == (e.to >= new_first)) continue;
+    const pose_graph::NodeId old_end = e.from >= new_first ? e.to : e.from;
+    (old_end < island_first ? to_map : to_island) += 1;
+  }
+  EXPECT_GT(to_map, 0u);
+  EXPECT_EQ(to_island, 0u) << "the new mission closed loops with the island";
+}
+
 TEST(LaserSlam, RefusesBadInputWithAReason) {
   const Simulation sim = Simulate();
   LaserSlam slam(LaserSlamOptions{});

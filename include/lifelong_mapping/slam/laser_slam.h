@@ -9,6 +9,7 @@
 
 #include <list>
 #include <map>
+#include <set>
 #include <memory>
 #include <string>
 #include <utility>
@@ -56,7 +57,9 @@ class LaserSlam {
   // std::logic_error after the first scan.
   void LoadPrior(const pose_graph::PoseGraph& graph, const std::map<pose_graph::NodeId, sensor::LaserScan>& scans,
                  const geometry::Pose2& start);
-  // Whether this session is tied to the prior by a loop closure (true without a prior).
+  // Whether this session is tied by a loop closure to the prior's main component — the part
+  // holding the first mission's gauge, not an earlier session that never relocalized (true
+  // without a prior).
   bool ConnectedToPrior() const { return !has_prior_ || connected_; }
 
   AddScanResult AddScan(const sensor::LaserScan& scan);
@@ -103,8 +106,10 @@ class LaserSlam {
   bool MatchSubmap(pose_graph::NodeId query, size_t submap_index, const geometry::Pose2& predicted,
                    const scan_matching::SearchWindow& window, double min_score, pose_graph::Edge* edge,
                    double* score);
-  // Tries to tie a session that is not yet connected to the prior graph (LoadPrior).
+  // Tries to tie a session that is not yet connected to the prior graph (LoadPrior), to the
+  // prior's main component (the one holding its oldest gauge; see MainComponent).
   bool Relocalize(pose_graph::NodeId query);
+  std::set<pose_graph::NodeId> MainComponent() const;
   void UpdateConnection();
   const scan_matching::BranchAndBoundMatcher& MatcherFor(size_t submap_index);
   void AfterOptimization();

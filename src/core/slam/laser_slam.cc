@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <stdexcept>
 
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
@@ -279,11 +280,36 @@ void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<Nod
   next_submap_start_ = next_id_;
 }
 
+std::set<NodeId> LaserSlam::MainComponent() const {
+  // The prior's part that holds its oldest gauge (the first mission's first node): earlier sessions
+  // that never relocalized stay islands, and a new session must tie to the map, not to an island.
+  std::set<NodeId> reached;
+  std::vector<NodeId> stack;
+  for (const auto& [id, node] : graph_.nodes()) {
+    if (id >= session_first_) break;
+    if (node.fixed) {
+      stack.push_back(id);
+      break;
+    }
+  }
+  while (!stack.empty()) {
+    const NodeId id = stack.back();
+    stack.pop_back();
+    if (id >= session_first_ || !reached.insert(id).second) continue;
+    for (size_t e : graph_.EdgesOf(id)) {
+      const Edge& edge = graph_.edges()[e];
+      stack.push_back(edge.from == id ? edge.to : edge.from);
+    }
+  }
+  return reached;
+}
+
 bool LaserSlam::Relocalize(NodeId query) {
   const Pose2& query_pose = graph_.node(query).pose;
-  std::vector<std::pair<double, size_t>> nearest;  // (distance, submap) among the prior's submaps
+  const std::set<NodeId> main = MainComponent();
+  std::vector<std::pair<double, size_t>> nearest;  // (distance, submap) among the map's submaps
   for (size_t i = 0; i < submaps_.size(); ++i) {
-    if (submaps_[i].anchor >= session_first_) continue;
+    if (submaps_[i].anchor >= session_first_ || main.count(submaps_[i].anchor) == 0) continue;
     const double d = geometry::Between(graph_.node(submaps_[i].anchor).pose, query_pose).translation().norm();
     if (d <= options_.reloc_max_distance) nearest.emplace_back(d, i);
   }
@@ -318,8 +344,10 @@ bool LaserSlam::Relocalize(NodeId query) {
 void LaserSlam::UpdateConnection() {
   if (!has_prior_ || session_first_ < 0) return;
   connected_ = false;
+  const std::set<NodeId> main = MainComponent();
   for (const Edge& e : graph_.edges()) {
-    if (e.type == EdgeType::kLoopClosure && ((e.from < session_first_) != (e.to < session_first_))) {
+    const bool from_new = e.from >= session_first_, to_new = e.to >= session_first_;
+    if (e.type == EdgeType::kLoopClosure && from_new != to_new && main.count(from_new ? e.to : e.from)) {
       connected_ = true;
       break;
     }
