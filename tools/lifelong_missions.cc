@@ -161,10 +161,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   if (args.variant != "none") {
     lm::pruning::PruningOptions pruning;
     pruning.epsilon_q = args.epsilon_q;
-    if (args.epsilon_q_pct > 0.0) {  // a share of the occupied cells the render has now
-      const auto before = lm::local_maps::Render(maps.Placed(slam.graph()), map_options.map.resolution);
-      pruning.epsilon_q = std::floor(args.epsilon_q_pct / 100.0 * before.CountCells(lm::grid::CellState::kOccupied));
-    }
+    pruning.epsilon_q_fraction = args.epsilon_q_pct / 100.0;  // a share of the occupied cells, when given
     pruning.sort_by_cost = args.variant == "sorted";
     pruning.resolution = map_options.map.resolution;
     std::vector<const lm::local_maps::LocalMap*> pointers;

@@ -108,7 +108,7 @@ class LocalMapsNode {
     private_nh_.param("prune_lambda", prune_.lambda, prune_.lambda);
     private_nh_.param("prune_sort_by_cost", prune_.sort_by_cost, prune_.sort_by_cost);
     prune_.resolution = render_resolution_;
-    if (prune_epsilon_pct_ < 0.0 || !lm::pruning::ValidatePruningOptions(prune_).empty()) {
+    if (prune_epsilon_pct_ < 0.0 || prune_epsilon_pct_ > 100.0 || !lm::pruning::ValidatePruningOptions(prune_).empty()) {
       throw std::invalid_argument("local_maps_node: bad prune_* parameters: " + lm::pruning::ValidatePruningOptions(prune_));
     }
     private_nh_.param("uncertainty_color_max", uncertainty_color_max_, 0.5);
@@ -419,8 +419,7 @@ class LocalMapsNode {
     if (prune_at_end_ && !maps_->maps().empty()) try {
       lm::pruning::PruningOptions options = prune_;
       const auto placed = maps_->Placed(graph_);
-      const auto render = lm::local_maps::Render(placed, render_resolution_);
-      options.epsilon_q = std::floor(prune_epsilon_pct_ / 100.0 * render.CountCells(lm::grid::CellState::kOccupied));
+      options.epsilon_q_fraction = prune_epsilon_pct_ / 100.0;
       std::vector<const lm::local_maps::LocalMap*> pointers;
       for (const auto& [id, map] : maps_->maps()) pointers.push_back(&map);
       const auto result =

@@ -14,6 +14,7 @@
 #include <map>
 #include <mutex>
 
+#include "lifelong_mapping/local_maps/local_maps_options.h"
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping_ros/conversions.h"
@@ -42,6 +43,23 @@ class PruningNode {
   }
 
  private:
+  // The local maps node's own options (thresholds of Eq. 1), read from its parameters, so that
+  // the render pruning checks is the one that node publishes.
+  lm::local_maps::LocalMapOptions MapOptions() const {
+    lm::local_maps::AdaptiveLocalMapsOptions options;
+    const ros::NodeHandle maps_nh("/" + local_maps_node_);
+    for (const std::string& name : lm::local_maps::OptionNames()) {
+      double value = 0.0;
+      int integer = 0;
+      if (maps_nh.getParam(name, value)) {
+        lm::local_maps::SetOption(name, value, &options);
+      } else if (maps_nh.getParam(name, integer)) {
+        lm::local_maps::SetOption(name, integer, &options);
+      }
+    }
+    return options.map;
+  }
+
   void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     graph_ = msg;
@@ -82,7 +100,7 @@ class PruningNode {
     try {
       for (const auto& m : get.response.local_maps) {
         versions[m.id] = m.version;
-        maps.push_back(conv::FromLocalMapMsg(m, {}));
+        maps.push_back(conv::FromLocalMapMsg(m, MapOptions()));
         placed.push_back({&maps.back(), conv::FromPose2D(m.anchor_pose)});
         pointers.push_back(&maps.back());
       }

@@ -95,6 +95,14 @@ TEST(Pruning, EpsilonBoundsTheLossAndTheIncrementalCountIsExact) {
     previous = result.pruned.size();
   }
   EXPECT_EQ(previous, 8u);  // with no bound on the loss every map goes
+  // ε_q as a share of q(L): the same as the absolute bound it stands for.
+  PruningOptions share;
+  share.epsilon_q_fraction = 0.05;
+  const PruningResult by_share = PruneLocalMaps(room.All(), {}, share);
+  PruningOptions absolute;
+  absolute.epsilon_q = std::floor(0.05 * by_share.q_before);
+  EXPECT_EQ(by_share.pruned, PruneLocalMaps(room.All(), {}, absolute).pruned);
+  EXPECT_LE(by_share.q_before - by_share.q_after, absolute.epsilon_q);
 }
 
 TEST(Pruning, OrderFollowsTheCostOfEq10) {

@@ -31,6 +31,7 @@ enum class Quality { kOccupied, kOccupiedAndFree };
 
 struct PruningOptions {
   double epsilon_q = 0.0;  // ε_q (cells): the largest allowed |q(L) − q(L \ S)| (Eq. 8)
+  double epsilon_q_fraction = 0.0;  // when > 0, ε_q = floor(this · q(L)) instead (a share of the render)
   double gain = 1.0;       // p(s) for s > 1 (Eq. 9)
   double penalty = -10.0;  // p(1), negative: cells only this map holds lower its cost (keep it)
   double lambda = 0.0;     // λ, weight of u(ℓ) in Eq. 10 (per m² + rad²)

@@ -65,6 +65,7 @@ long QualityChange(const Rasterized& raster, const RenderedGrid& current, Qualit
 
 std::string ValidatePruningOptions(const PruningOptions& options) {
   if (!(options.epsilon_q >= 0.0)) return "epsilon_q must be ≥ 0";
+  if (!(options.epsilon_q_fraction >= 0.0 && options.epsilon_q_fraction <= 1.0)) return "epsilon_q_fraction must lie in [0, 1]";
   if (!(options.resolution > 0.0)) return "resolution must be positive";
   if (!std::isfinite(options.gain) || !std::isfinite(options.penalty) || !std::isfinite(options.lambda)) {
     return "gain, penalty and lambda must be finite";
@@ -90,6 +91,9 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   RenderedGrid current = local_maps::Render(maps, options.resolution);
   const cv::Rect bounds(0, 0, current.width(), current.height());
   result.q_before = QualityOfGrid(current, options.quality);
+  const double epsilon_q = options.epsilon_q_fraction > 0.0
+                               ? std::floor(options.epsilon_q_fraction * static_cast<double>(result.q_before))
+                               : options.epsilon_q;
 
   // Alg. 1, lines 2-3: the cost of every local map (Eq. 10).
   std::vector<std::pair<PruningCandidate, const PlacedLocalMap*>> order;
@@ -115,7 +119,7 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   for (auto& [candidate, placed] : order) {
     const Rasterized raster = local_maps::Rasterize(*placed, current.origin, options.resolution, bounds);
     candidate.q_change = QualityChange(raster, current, options.quality);
-    if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= options.epsilon_q) {
+    if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= epsilon_q) {
       local_maps::Accumulate(raster, -1, &current);
       q += candidate.q_change;
       candidate.pruned = true;
