@@ -41,6 +41,7 @@
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/param_options.h"
 #include "lifelong_mapping_ros/scan_input.h"
 
 namespace lm = lifelong_mapping;
@@ -56,15 +57,8 @@ constexpr double kStampMatch = 1e-4;
 // The core's parameters from the private namespace (names of local_maps::OptionNames()).
 lm::local_maps::AdaptiveLocalMapsOptions ReadOptions(const ros::NodeHandle& nh) {
   lm::local_maps::AdaptiveLocalMapsOptions options;
-  for (const std::string& name : lm::local_maps::OptionNames()) {
-    double value = lm::local_maps::GetOption(name, options);
-    int integer = 0;
-    if (nh.getParam(name, value)) {
-      lm::local_maps::SetOption(name, value, &options);
-    } else if (nh.getParam(name, integer)) {
-      lm::local_maps::SetOption(name, integer, &options);
-    }
-  }
+  conv::ReadParams(nh, lm::local_maps::OptionNames(),
+                   [&](const std::string& name, double value) { lm::local_maps::SetOption(name, value, &options); });
   const std::string invalid = lm::local_maps::ValidateOptions(options);
   if (!invalid.empty()) throw std::invalid_argument("local_maps_node: " + invalid);
   return options;

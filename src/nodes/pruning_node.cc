@@ -18,6 +18,7 @@
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/param_options.h"
 
 namespace lm = lifelong_mapping;
 namespace conv = lifelong_mapping::ros_conversions;
@@ -47,16 +48,8 @@ class PruningNode {
   // the render pruning checks is the one that node publishes.
   lm::local_maps::LocalMapOptions MapOptions() const {
     lm::local_maps::AdaptiveLocalMapsOptions options;
-    const ros::NodeHandle maps_nh("/" + local_maps_node_);
-    for (const std::string& name : lm::local_maps::OptionNames()) {
-      double value = 0.0;
-      int integer = 0;
-      if (maps_nh.getParam(name, value)) {
-        lm::local_maps::SetOption(name, value, &options);
-      } else if (maps_nh.getParam(name, integer)) {
-        lm::local_maps::SetOption(name, integer, &options);
-      }
-    }
+    conv::ReadParams(ros::NodeHandle("/" + local_maps_node_), lm::local_maps::OptionNames(),
+                     [&](const std::string& name, double value) { lm::local_maps::SetOption(name, value, &options); });
     return options.map;
   }
 

@@ -27,6 +27,7 @@
 #include "lifelong_mapping/io/graph_file.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/param_options.h"
 #include "lifelong_mapping_ros/scan_input.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/store/map_store.h"
@@ -40,18 +41,8 @@ class SlamGraphNode {
  public:
   SlamGraphNode() : private_nh_("~"), tf_listener_(tf_buffer_) {
     lm::slam::LaserSlamOptions options;
-    for (const std::string& name : lm::slam::OptionNames()) {
-      double value = lm::slam::GetOption(name, options);
-      bool flag = false;
-      if (private_nh_.getParam(name, value)) {
-        lm::slam::SetOption(name, value, &options);
-      } else if (private_nh_.getParam(name, flag)) {
-        lm::slam::SetOption(name, flag ? 1.0 : 0.0, &options);
-      } else {
-        int integer = 0;
-        if (private_nh_.getParam(name, integer)) lm::slam::SetOption(name, integer, &options);
-      }
-    }
+    conv::ReadParams(private_nh_, lm::slam::OptionNames(),
+                     [&](const std::string& name, double value) { lm::slam::SetOption(name, value, &options); });
     private_nh_.param<std::string>("map_frame", map_frame_, "map");
     private_nh_.param<std::string>("odom_frame", odom_frame_, "odom");
     private_nh_.param<std::string>("base_frame", base_frame_, "base_link");
