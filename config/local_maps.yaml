@@ -28,6 +28,8 @@ base_frame: base_link
 session: -1                # session of the local maps this run creates; -1: the one after the store's (0 without a store)
 store: ""                  # the map store (SQLite file) to load at start and save with ~save_store and on shutdown; "": none
 save_on_shutdown: true     # with a store: save it when the node shuts down
+store_place_radius: 1.0    # before a save the graph keeps one node per place: none kept closer than this (m) ... (0: keep all)
+store_place_heading: 0.785 # ... and this (rad); anchors of local maps always stay (pose_graph/graph_reduction.h)
 
 # --- pruning at the end of a mission (seed 000 Algorithm 1; also on demand: pruning_node ~prune) ---
 prune_at_end: false        # prune when the node shuts down, before the store is saved

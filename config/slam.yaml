@@ -63,6 +63,7 @@ reloc_window_linear: 3.0       # search window (± m) ...
 reloc_window_angular: 0.8      # ... and (± rad)
 reloc_min_score: 0.6           # score needed (stricter than loop_min_score)
 reloc_max_candidates: 3        # nearest prior submaps tried per keyframe
+prior_submap_max_gap: 3.0      # a loaded map's submap never spans two keyframes farther apart than this (m): a reduced graph keeps scattered keyframes
 matcher_cache_size: 40         # branch-and-bound matchers kept in memory
 
 # --- optimization (Ceres, Huber loss on loop closures) ---

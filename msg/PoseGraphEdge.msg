@@ -3,6 +3,9 @@ uint8 ODOMETRY=0
 uint8 SCAN_MATCH=1
 uint8 LOOP_CLOSURE=2
 uint8 PRIOR=3
+# Composed by graph reduction from a chain through removed nodes, without / with a loop closure.
+uint8 REDUCED_CHAIN=4
+uint8 REDUCED_LOOP=5
 int64 from_id
 int64 to_id
 geometry_msgs/Pose2D relative_pose

@@ -2,7 +2,9 @@
 // missions in a row on one map store: each mission loads the store, replays one of the logs (in a
 // shuffled order) as a new session that relocalizes against the loaded map — or, with probability
 // `dropout`, cannot (the paper's lighting failures: new local maps are created) — maps it into the
-// adaptive local maps, prunes (variant naive or sorted) and saves the store. Each mission runs in a
+// adaptive local maps, prunes (variant naive or sorted), reduces the graph to one node per place
+// (store/snapshot_reduction.h, every variant alike; the local-maps YAML's store_place_radius and
+// store_place_heading) and saves the store. Each mission runs in a
 // child process, as a robot's would, so its resident memory is its own. Per mission one CSV row;
 // at the end one summary line:
 //   lifelong variant=V missions=N maps_m10=N maps_last=N render_ms_m10=X render_ms_last=X
@@ -37,6 +39,7 @@
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/store/map_store.h"
+#include "lifelong_mapping/store/snapshot_reduction.h"
 #include "read_scans.h"
 
 namespace lm = lifelong_mapping;
@@ -128,7 +131,8 @@ struct MissionPlan {
 
 // One mission, in the child process: the CSV row (without the mission number and log), or throws.
 std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm::slam::LaserSlamOptions& slam_options,
-                       const lm::local_maps::AdaptiveLocalMapsOptions& map_options) {
+                       const lm::local_maps::AdaptiveLocalMapsOptions& map_options,
+                       const lm::pose_graph::GraphReductionOptions& reduction) {
   const auto start = std::chrono::steady_clock::now();
   lm::store::MapSnapshot snapshot;
   if (lm::store::StoreExists(args.store)) snapshot = lm::store::LoadStore(args.store, map_options.map);
@@ -182,6 +186,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   for (const auto& [id, m] : maps.maps()) out.local_maps.push_back(m);
   out.sessions = snapshot.sessions;
   out.sessions.push_back({session, scans.front().stamp, scans.back().stamp, args.logs[plan.log]});
+  lm::store::ReduceSnapshot(reduction, &out);
   lm::store::SaveStore(args.store, out);
 
   std::ostringstream row;
@@ -189,7 +194,8 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
       << slam.graph().nodes().size() << "," << maps.maps().size() << "," << created << "," << pruned << ","
       << render.CountCells(lm::grid::CellState::kOccupied) << "," << render.CountCells(lm::grid::CellState::kFree) << ","
       << render_ms << "," << lm::store::StoreBytes(args.store) / 1e6 << "," << PeakRssMb() << "," << prune_seconds << ","
-      << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << ","
+      << out.graph.nodes().size() << "," << out.graph.edges().size();
   return row.str();
 }
 
@@ -199,9 +205,16 @@ int main(int argc, char** argv) {
   const Arguments args = Parse(argc, argv);
   lm::slam::LaserSlamOptions slam_options;
   lm::local_maps::AdaptiveLocalMapsOptions map_options;
+  lm::pose_graph::GraphReductionOptions reduction;
   try {
     LoadYaml(args.config, [&](const std::string& n, double v) { return lm::slam::SetOption(n, v, &slam_options); });
-    LoadYaml(args.local_maps_config, [&](const std::string& n, double v) { return lm::local_maps::SetOption(n, v, &map_options); });
+    LoadYaml(args.local_maps_config, [&](const std::string& n, double v) {
+      if (n == "store_place_radius") reduction.place_radius = v;
+      if (n == "store_place_heading") reduction.place_heading = v;
+      return lm::local_maps::SetOption(n, v, &map_options);
+    });
+    const std::string invalid = lm::pose_graph::ValidateGraphReductionOptions(reduction);
+    if (!invalid.empty()) throw std::invalid_argument("store_place_*: " + invalid);
   } catch (const std::exception& e) {
     std::cerr << "lifelong_missions: " << e.what() << "\n";
     return 1;
@@ -226,7 +239,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   csv << "mission,log,relocalization,connected,keyframes,graph_nodes,local_maps,created,pruned,occupied,free,render_ms,"
-         "store_mb,rss_mb,prune_s,mission_s\n";
+         "store_mb,rss_mb,prune_s,mission_s,stored_nodes,stored_edges\n";
   std::vector<std::vector<double>> rows;
   for (const MissionPlan& p : plan) {
     int fds[2];
@@ -237,7 +250,7 @@ int main(int argc, char** argv) {
       std::string row;
       int code = 0;
       try {
-        row = RunMission(args, p, slam_options, map_options);
+        row = RunMission(args, p, slam_options, map_options, reduction);
       } catch (const std::exception& e) {
         row = std::string("error: ") + e.what();
         code = 2;
@@ -263,12 +276,16 @@ int main(int argc, char** argv) {
     std::stringstream fields(row);
     for (std::string f; std::getline(fields, f, ',');) values.push_back(std::stod(f));
     rows.push_back(values);
-    std::fprintf(stderr, "lifelong_missions: %s mission %d/%d (%s%s): %.0f local maps, %.0f created, %.0f pruned, %.1f s\n",
+    std::fprintf(stderr,
+                 "lifelong_missions: %s mission %d/%d (%s%s): %.0f local maps, %.0f created, %.0f pruned, "
+                 "%.0f of %.0f graph nodes kept, %.1f s\n",
                  args.variant.c_str(), p.mission, args.missions, log_name.c_str(),
-                 p.relocalize ? "" : ", no relocalization", values[4], values[5], values[6], values[13]);
+                 p.relocalize ? "" : ", no relocalization", values[4], values[5], values[6], values[14], values[3],
+                 values[13]);
   }
   // Columns of a row: 0 relocalization, 1 connected, 2 keyframes, 3 graph nodes, 4 local maps,
-  // 5 created, 6 pruned, 7 occupied, 8 free, 9 render ms, 10 store MB, 11 RSS MB, 12 prune s, 13 mission s.
+  // 5 created, 6 pruned, 7 occupied, 8 free, 9 render ms, 10 store MB, 11 RSS MB, 12 prune s, 13 mission s,
+  // 14 nodes and 15 edges saved (after the reduction).
   const auto& m10 = rows[std::min<size_t>(9, rows.size() - 1)];
   const auto& last = rows.back();
   double prune_max = 0.0;

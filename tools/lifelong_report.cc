@@ -129,13 +129,23 @@ int main(int argc, char** argv) {
                   At10(t.at("rss_mb")), t.at("rss_mb").back(),
                   *std::max_element(t.at("prune_s").begin(), t.at("prune_s").end()));
     }
+    // What graph reduction bounds (not part of the line): nodes stored and mission time.
+    for (const auto& [variant, t] : tables) {
+      if (!t.count("stored_nodes")) continue;  // a CSV of before the reduction
+      std::printf("lifelong_graph variant=%s stored_nodes_m10=%.0f stored_nodes_last=%.0f mission_s_m10=%.1f mission_s_last=%.1f\n",
+                  variant.c_str(), At10(t.at("stored_nodes")), t.at("stored_nodes").back(), At10(t.at("mission_s")),
+                  t.at("mission_s").back());
+    }
     // One plot per quantity, a series per variant.
     const std::vector<std::tuple<std::string, std::string, std::string, bool>> plots = {
         {"local_maps", "Local maps per mission (seed 000 Fig. 2, 4)", "local maps", true},
         {"render_ms", "Render time of the global grid per mission", "ms", false},
         {"store_mb", "Map store size on disk per mission", "MB", false},
-        {"rss_mb", "Peak resident memory of a mission", "MB", false}};
+        {"rss_mb", "Peak resident memory of a mission", "MB", false},
+        {"stored_nodes", "Graph nodes in the store after each mission", "nodes", false},
+        {"mission_s", "Wall time of a mission", "s", false}};
     for (const auto& [column, title, unit, log_y] : plots) {
+      if (!none.count(column)) continue;
       lm::plot::LinePlot plot;
       plot.title = title;
       plot.x_label = "mission";

@@ -40,6 +40,7 @@
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping/store/map_store.h"
+#include "lifelong_mapping/store/snapshot_reduction.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/param_options.h"
 #include "lifelong_mapping_ros/scan_input.h"
@@ -95,6 +96,11 @@ class LocalMapsNode {
     private_nh_.param("session", session_, -1);
     private_nh_.param<std::string>("store", store_, "");
     private_nh_.param("save_on_shutdown", save_on_shutdown_, true);
+    private_nh_.param("store_place_radius", reduction_.place_radius, reduction_.place_radius);
+    private_nh_.param("store_place_heading", reduction_.place_heading, reduction_.place_heading);
+    if (const std::string invalid = lm::pose_graph::ValidateGraphReductionOptions(reduction_); !invalid.empty()) {
+      throw std::invalid_argument("local_maps_node: bad store_place_* parameters: " + invalid);
+    }
     private_nh_.param("prune_at_end", prune_at_end_, false);
     private_nh_.param("prune_epsilon_q_pct", prune_epsilon_pct_, 1.0);
     private_nh_.param("prune_gain", prune_.gain, prune_.gain);
@@ -376,7 +382,8 @@ class LocalMapsNode {
   }
 
   // The whole map in one transaction (store::SaveStore): the graph as slam_graph_node last
-  // published it, every keyframe scan, the local maps and the session log with this session.
+  // published it, reduced to one node per place (store_place_*) with the keyframe scans of the
+  // nodes it keeps, the local maps and the session log with this session.
   std::string SaveStore(const std::string& path) {
     if (path.empty()) throw std::runtime_error("no store: give a path or set ~store");
     if (graph_.nodes().empty()) throw std::runtime_error("no graph received yet; nothing to save");
@@ -388,8 +395,11 @@ class LocalMapsNode {
     for (const auto& [id, map] : maps_->maps()) snapshot.local_maps.push_back(map);
     snapshot.sessions = sessions_;
     if (first_stamp_ >= 0.0) snapshot.sessions.push_back({session_, first_stamp_, last_stamp_, "local_maps_node"});
+    const size_t nodes = snapshot.graph.nodes().size();
+    lm::store::ReduceSnapshot(reduction_, &snapshot);
     lm::store::SaveStore(path, snapshot);
-    return "saved " + std::to_string(snapshot.graph.nodes().size()) + " nodes, " + std::to_string(snapshot.scans.size()) +
+    return "saved " + std::to_string(snapshot.graph.nodes().size()) + " of " + std::to_string(nodes) +
+           " graph nodes (one per place), " + std::to_string(snapshot.scans.size()) +
            " keyframe scans, " + std::to_string(snapshot.local_maps.size()) + " local maps, " +
            std::to_string(snapshot.sessions.size()) + " session(s) to " + path;
   }
@@ -455,6 +465,7 @@ class LocalMapsNode {
   size_t integrated_ = 0, lost_ = 0;
   bool dirty_ = false;
   std::string store_;
+  lm::pose_graph::GraphReductionOptions reduction_;
   bool save_on_shutdown_ = true, prune_at_end_ = false;
   double prune_epsilon_pct_ = 1.0;
   lm::pruning::PruningOptions prune_;

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "lifelong_mapping/slam/laser_slam.h"
+#include "lifelong_mapping/store/snapshot_reduction.h"
 #include "synthetic_world.h"
 
 namespace lifelong_mapping {
@@ -140,6 +141,52 @@ TEST(LaserSlam, ASecondSessionRelocalizesAgainstTheFirst) {
     }
   }
   EXPECT_THROW(mission0.LoadPrior(mission0.graph(), scans, Pose2()), std::logic_error);
+}
+
+// Missions on a reduced store (store/snapshot_reduction.h): each mission relocalizes against the
+// one-node-per-place graph the last one left, follows the truth without bending that map, and
+// leaves a graph no larger than a few nodes beyond the first mission's places (55 of 429 here,
+// the same after every mission).
+TEST(LaserSlam, MissionsOnAReducedMapRelocalizeAndTheGraphStaysBounded) {
+  store::MapSnapshot snapshot;
+  std::vector<size_t> sizes;
+  for (int32_t session = 0; session < 3; ++session) {
+    const Simulation run = Simulate(42 + static_cast<unsigned>(session));
+    LaserSlam mission(LaserSlamOptions{}, session);
+    // The first mission defines the frame; later ones start off the dock.
+    mission.LoadPrior(snapshot.graph, snapshot.scans, session == 0 ? Pose2() : Pose2(0.3, -0.2, 0.05));
+    for (const auto& scan : run.scans) ASSERT_TRUE(mission.AddScan(scan).accepted);
+    mission.Finish();
+    EXPECT_TRUE(mission.ConnectedToPrior()) << "session " << session;
+    if (session > 0) {
+      double worst = 0.0;
+      const auto trajectory = mission.Trajectory();
+      for (size_t i = 0; i < trajectory.size(); ++i) {
+        const Pose2 truth = geometry::Between(run.truth.front(), run.truth[i]);  // the first mission's frame
+        worst = std::max(worst, (trajectory[i].second.translation() - truth.translation()).norm());
+      }
+      double prior_worst = 0.0;
+      for (const auto& [id, node] : mission.graph().nodes()) {
+        if (node.session == session) continue;
+        const size_t i = static_cast<size_t>(std::lround((node.stamp - 100.0) / 0.1));
+        const Pose2 truth = geometry::Between(run.truth.front(), run.truth[i]);
+        prior_worst = std::max(prior_worst, (node.pose.translation() - truth.translation()).norm());
+      }
+      EXPECT_LT(worst, 0.1) << "session " << session << " is off the reduced map";
+      EXPECT_LT(prior_worst, 0.1) << "session " << session << " bent the reduced map";
+    }
+    snapshot.graph = mission.graph();
+    snapshot.scans.clear();
+    for (const auto& [id, keyframe] : mission.keyframes()) snapshot.scans.emplace(id, keyframe.scan);
+    const size_t full = snapshot.graph.nodes().size();
+    store::ReduceSnapshot({}, &snapshot);
+    EXPECT_LT(snapshot.graph.nodes().size(), full);
+    EXPECT_EQ(snapshot.scans.size(), snapshot.graph.nodes().size());
+    sizes.push_back(snapshot.graph.nodes().size());
+  }
+  // The same ring each time: later missions add few places (other headings at the corners).
+  EXPECT_LE(sizes[2], sizes[0] + sizes[0] / 5);
+  EXPECT_LE(sizes[2], sizes[1] + 5);
 }
 
 // An earlier mission that never relocalized is an island at the same place; a new mission must

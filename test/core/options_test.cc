@@ -5,6 +5,7 @@
 #include <set>
 
 #include "lifelong_mapping/local_maps/local_maps_options.h"
+#include "lifelong_mapping/pose_graph/graph_reduction.h"
 #include "lifelong_mapping/slam/laser_slam_options.h"
 
 namespace lifelong_mapping {
@@ -43,7 +44,7 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   // The node's own parameters, next to the core's.
   const std::set<std::string> node_only = {"graph_topic", "render_resolution", "publish_period", "scan_buffer",
                                            "uncertainty_color_max", "map_frame", "base_frame", "session", "store",
-                                           "save_on_shutdown", "prune_at_end", "prune_epsilon_q_pct", "prune_gain",
+                                           "save_on_shutdown", "store_place_radius", "store_place_heading", "prune_at_end", "prune_epsilon_q_pct", "prune_gain",
                                            "prune_penalty", "prune_lambda", "prune_sort_by_cost"};
   const local_maps::AdaptiveLocalMapsOptions defaults;
   EXPECT_EQ(local_maps::ValidateOptions(defaults), "");
@@ -59,6 +60,9 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   }
   for (const std::string& name : local_maps::OptionNames()) EXPECT_EQ(in_yaml.count(name), 1u) << name << " missing";
   for (const std::string& name : node_only) EXPECT_EQ(in_yaml.count(name), 1u) << name << " missing";
+  const pose_graph::GraphReductionOptions reduction;
+  EXPECT_NEAR(root["store_place_radius"].as<double>(), reduction.place_radius, 1e-9);
+  EXPECT_NEAR(root["store_place_heading"].as<double>(), reduction.place_heading, 1e-3);
   local_maps::AdaptiveLocalMapsOptions bad;
   bad.map.resolution = 50.0;
   EXPECT_NE(local_maps::ValidateOptions(bad), "");

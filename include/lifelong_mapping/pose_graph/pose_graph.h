@@ -18,7 +18,16 @@ namespace pose_graph {
 
 using NodeId = int64_t;
 
-enum class EdgeType : uint8_t { kOdometry = 0, kScanMatch = 1, kLoopClosure = 2, kPrior = 3 };
+// kReducedChain / kReducedLoop: composed by graph reduction (graph_reduction.h) from a chain of
+// edges through eliminated nodes, without / with a loop closure in it.
+enum class EdgeType : uint8_t {
+  kOdometry = 0,
+  kScanMatch = 1,
+  kLoopClosure = 2,
+  kPrior = 3,
+  kReducedChain = 4,
+  kReducedLoop = 5
+};
 const char* EdgeTypeName(EdgeType type);
 
 struct Node {

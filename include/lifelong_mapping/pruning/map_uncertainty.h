@@ -2,7 +2,8 @@
 // path covariance between the map's anchor node and the nearest "landmark" node of the graph.
 //
 // Landmarks in our laser graph: the nodes that carry a verified loop-closure edge — places the
-// robot has re-observed and tied back into the map, as the paper's visual landmarks are. A graph
+// robot has re-observed and tied back into the map, as the paper's visual landmarks are — and the
+// ends of the edges graph reduction composed from chains holding one (kReducedLoop). A graph
 // without loop closures has its fixed (gauge) nodes as landmarks, or else its first node.
 #ifndef LIFELONG_MAPPING_PRUNING_MAP_UNCERTAINTY_H_
 #define LIFELONG_MAPPING_PRUNING_MAP_UNCERTAINTY_H_

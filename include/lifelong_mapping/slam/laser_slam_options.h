@@ -74,6 +74,7 @@ struct LaserSlamOptions {
   double reloc_window_angular = 0.8;     // ± rad
   double reloc_min_score = 0.6;          // stricter than loop_min_score: nothing else vouches for the match
   int reloc_max_candidates = 3;          // nearest prior submaps tried per keyframe
+  double prior_submap_max_gap = 3.0;     // m; a prior submap never spans two kept keyframes farther apart (reduced graphs)
 
   pose_graph::OptimizerOptions optimizer;
   double loop_outlier_chi2 = 25.0;       // after optimizing, drop loop closures with eᵀΩe above this (0: keep all)

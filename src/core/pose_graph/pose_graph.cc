@@ -13,6 +13,8 @@ const char* EdgeTypeName(EdgeType type) {
     case EdgeType::kScanMatch: return "scan_match";
     case EdgeType::kLoopClosure: return "loop_closure";
     case EdgeType::kPrior: return "prior";
+    case EdgeType::kReducedChain: return "reduced_chain";
+    case EdgeType::kReducedLoop: return "reduced_loop";
   }
   return "unknown";
 }

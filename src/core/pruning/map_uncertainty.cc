@@ -10,7 +10,7 @@ namespace pruning {
 std::vector<pose_graph::NodeId> LandmarkNodes(const pose_graph::PoseGraph& graph) {
   std::set<pose_graph::NodeId> landmarks;
   for (const pose_graph::Edge& edge : graph.edges()) {
-    if (edge.type != pose_graph::EdgeType::kLoopClosure) continue;
+    if (edge.type != pose_graph::EdgeType::kLoopClosure && edge.type != pose_graph::EdgeType::kReducedLoop) continue;
     landmarks.insert(edge.from);
     landmarks.insert(edge.to);
   }

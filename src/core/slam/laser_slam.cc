@@ -268,13 +268,33 @@ void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<Nod
     keyframes_.emplace(id, std::move(keyframe));
     by_session[node.session].push_back(id);
   }
+  // A reduced graph (graph_reduction.h) keeps scattered keyframes of later sessions: a submap only
+  // spans runs of keyframes whose neighbours are within prior_submap_max_gap, and a run shorter
+  // than a submap (but of 3 or more) makes one submap of its own; the last window of a run ends
+  // at the run's end.
   const size_t length = static_cast<size_t>(std::max(2, options_.submap_keyframes));
   const size_t stride = std::max<size_t>(1, length / 2);
-  for (const auto& [session, ids] : by_session) {
-    for (size_t begin = 0; begin + length <= ids.size(); begin += stride) {
-      AddSubmap(std::vector<NodeId>(ids.begin() + static_cast<long>(begin), ids.begin() + static_cast<long>(begin + length)),
-                false);
+  auto add_run = [&](const std::vector<NodeId>& run) {
+    if (run.size() < std::min<size_t>(3, length)) return;
+    size_t begin = 0;
+    for (;; begin += stride) {
+      const size_t end = std::min(run.size(), begin + length);
+      const size_t start = end - std::min(run.size(), length);
+      AddSubmap(std::vector<NodeId>(run.begin() + static_cast<long>(start), run.begin() + static_cast<long>(end)), false);
+      if (end == run.size()) break;
     }
+  };
+  for (const auto& [session, ids] : by_session) {
+    std::vector<NodeId> run;
+    for (NodeId id : ids) {
+      if (!run.empty() && geometry::Between(graph.node(run.back()).pose, graph.node(id).pose).translation().norm() >
+                              options_.prior_submap_max_gap) {
+        add_run(run);
+        run.clear();
+      }
+      run.push_back(id);
+    }
+    add_run(run);
   }
   next_id_ = graph.nodes().empty() ? 0 : graph.nodes().rbegin()->first + 1;
   next_submap_start_ = next_id_;

@@ -64,6 +64,7 @@ const Table& Options() {
       {"reloc_window_angular", Field(&LaserSlamOptions::reloc_window_angular)},
       {"reloc_min_score", Field(&LaserSlamOptions::reloc_min_score)},
       {"reloc_max_candidates", Field(&LaserSlamOptions::reloc_max_candidates)},
+      {"prior_submap_max_gap", Field(&LaserSlamOptions::prior_submap_max_gap)},
       {"optimizer_huber_scale", Nested(&LaserSlamOptions::optimizer, &pose_graph::OptimizerOptions::loop_closure_huber_scale)},
       {"optimizer_max_iterations", Nested(&LaserSlamOptions::optimizer, &pose_graph::OptimizerOptions::max_iterations)},
       {"loop_outlier_chi2", Field(&LaserSlamOptions::loop_outlier_chi2)},
