@@ -6,12 +6,15 @@
 # report: one `lifelong variant=...` line per variant, the plots, and the local maps that pruning
 # leaves of the unpruned run's final set for several ε_q (Fig. 8), in out/bench-lifelong.
 # Logs: LOGS (paths separated by colons: file names may hold spaces), else the mrpt-common SENA log plus Intel and ACES from
-# ../shared/datasets when present.
+# ../shared/datasets when present. BENCH_CORES (e.g. "0,1") runs the variants side by side, one per
+# core (a variant is one process at a time, so its memory and times stay its own); default: one
+# after the other on BENCH_CORE (0). OUT and LM_BIN override the output folder and the binaries.
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
 lm_source_ws
-BIN="$LM_WS/devel/lib/lifelong_mapping"
-OUT="$LM_OUT/bench-lifelong"
+BIN="${LM_BIN:-$LM_WS/devel/lib/lifelong_mapping}"
+[ -n "${LM_BIN:-}" ] && export LD_LIBRARY_PATH="$LM_BIN:$LD_LIBRARY_PATH"  # its own copy of the libraries too
+OUT="${OUT:-$LM_OUT/bench-lifelong}"
 MISSIONS="${MISSIONS:-50}"
 DROPOUT="${DROPOUT:-0.3}"
 EPSILON_Q_PCT="${EPSILON_Q_PCT:-1}"
@@ -31,14 +34,27 @@ fi
 log_args=()
 for l in "${logs[@]}"; do log_args+=(--log "$l"); done
 echo "bench-lifelong: $MISSIONS missions, dropout $DROPOUT, epsilon_q $EPSILON_Q_PCT %, ${#logs[@]} log(s), output $OUT"
-for variant in none naive sorted; do
-  store="$OUT/$variant.db"
+IFS=, read -r -a cores <<< "${BENCH_CORES:-$CORE}"
+run_variant() {  # variant core
+  local store="$OUT/$1.db"
   rm -f "$store" "$store-journal"
-  taskset -c "$CORE" "$BIN/lifelong_missions" --store "$store" --csv "$OUT/$variant.csv" --variant "$variant" \
+  taskset -c "$2" "$BIN/lifelong_missions" --store "$store" --csv "$OUT/$1.csv" --variant "$1" \
     --missions "$MISSIONS" --dropout "$DROPOUT" --seed "$SEED" --epsilon-q-pct "$EPSILON_Q_PCT" \
     --config "$LM_ROOT/config/slam.yaml" --local-maps-config "$LM_ROOT/config/local_maps.yaml" "${log_args[@]}" \
-    2> >(tee "$OUT/$variant.log" >&2) > /dev/null
+    2> >(tee "$OUT/$1.log" >&2) > /dev/null
+}
+pids=()
+slot=0
+for variant in none naive sorted; do
+  if [ "${#pids[@]}" -ge "${#cores[@]}" ]; then  # every core busy: wait for the oldest variant
+    wait "${pids[0]}" || { echo "bench-lifelong: a variant failed" >&2; exit 1; }
+    pids=("${pids[@]:1}")
+  fi
+  run_variant "$variant" "${cores[$((slot % ${#cores[@]}))]}" &
+  pids+=($!)
+  slot=$((slot + 1))
 done
+for pid in "${pids[@]}"; do wait "$pid" || { echo "bench-lifelong: a variant failed" >&2; exit 1; }; done
 "$BIN/lifelong_report" --none "$OUT/none.csv" --naive "$OUT/naive.csv" --sorted "$OUT/sorted.csv" --out "$OUT" \
   --store "$OUT/none.db" \
   | tee "$OUT/results.txt"

@@ -176,8 +176,18 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
     prune_seconds = result.seconds;
     pruned = result.pruned.size();
   }
+  // The render of the whole store, one raster per building (a group of overlapping maps): the
+  // logs' regions lie 2 km apart, and one raster over all would be almost all empty space.
   const auto render_start = std::chrono::steady_clock::now();
-  const lm::local_maps::RenderedGrid render = lm::local_maps::Render(maps.Placed(slam.graph()), map_options.map.resolution);
+  const std::vector<lm::local_maps::PlacedLocalMap> placed = maps.Placed(slam.graph());
+  size_t occupied = 0, free = 0;
+  for (const auto& group : lm::local_maps::OverlappingGroups(placed, 2.0 * map_options.map.resolution)) {
+    std::vector<lm::local_maps::PlacedLocalMap> members;
+    for (size_t i : group) members.push_back(placed[i]);
+    const lm::local_maps::RenderedGrid render = lm::local_maps::Render(members, map_options.map.resolution);
+    occupied += render.CountCells(lm::grid::CellState::kOccupied);
+    free += render.CountCells(lm::grid::CellState::kFree);
+  }
   const double render_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
 
   lm::store::MapSnapshot out;
@@ -192,7 +202,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   std::ostringstream row;
   row << (plan.relocalize ? 1 : 0) << "," << (slam.ConnectedToPrior() ? 1 : 0) << "," << slam.stats().keyframes << ","
       << slam.graph().nodes().size() << "," << maps.maps().size() << "," << created << "," << pruned << ","
-      << render.CountCells(lm::grid::CellState::kOccupied) << "," << render.CountCells(lm::grid::CellState::kFree) << ","
+      << occupied << "," << free << ","
       << render_ms << "," << lm::store::StoreBytes(args.store) / 1e6 << "," << PeakRssMb() << "," << prune_seconds << ","
       << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << ","
       << out.graph.nodes().size() << "," << out.graph.edges().size();

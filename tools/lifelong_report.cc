@@ -79,12 +79,13 @@ void EpsilonSweep(const std::string& store_path, const std::string& out) {
     pointers.push_back(&m);
   }
   const auto u = lm::pruning::LocalMapUncertainties(snapshot.graph, pointers, 100.0);
-  const long q = static_cast<long>(lm::local_maps::Render(placed, 0.05).CountCells(lm::grid::CellState::kOccupied));
   lm::plot::Series left{"local maps left (cost-sorted pruning)", {}, {}, cv::Scalar(200, 90, 0)};
   for (double pct : {0.0, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0}) {
     lm::pruning::PruningOptions options;
-    options.epsilon_q = std::floor(pct / 100.0 * q);
+    options.epsilon_q_fraction = pct / 100.0;  // of q(L), which the pruner renders (per building)
     const auto result = lm::pruning::PruneLocalMaps(placed, u, options);
+    const long q = result.q_before;
+    options.epsilon_q = std::floor(options.epsilon_q_fraction * static_cast<double>(q));
     std::printf("epsilon_q_pct=%.2f epsilon_q=%.0f local_maps=%zu left=%zu q_loss_pct=%.2f\n", pct, options.epsilon_q,
                 result.maps_before, result.maps_after, q ? 100.0 * (result.q_before - result.q_after) / q : 0.0);
     left.x.push_back(pct);

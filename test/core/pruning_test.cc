@@ -20,19 +20,19 @@ using local_maps::PlacedLocalMap;
 // Local maps of a closed room, each with the scans from a few robot poses (in its own frame).
 class RoomMaps {
  public:
-  RoomMaps() {
+  explicit RoomMaps(local_maps::LocalMapId first_id = 0) : first_id_(first_id) {
     world_.AddBox(-4.013, -3.021, 5.017, 3.012);
     world_.AddBox(0.512, 0.509, 1.013, 1.518);
     options_.size = 12.0;
   }
   LocalMap& Add(const std::vector<geometry::Pose2>& robots, double max_range = 10.0) {
-    maps_.emplace_back(static_cast<local_maps::LocalMapId>(maps_.size()), 0, 0, 0.0, options_);
+    maps_.emplace_back(first_id_ + static_cast<local_maps::LocalMapId>(maps_.size()), 0, 0, 0.0, options_);
     for (const auto& robot : robots) maps_.back().Integrate(world_.Scan(robot, 361, 2 * M_PI - 0.02, max_range), robot);
     return maps_.back();
   }
-  std::vector<PlacedLocalMap> All() const {
+  std::vector<PlacedLocalMap> All(const geometry::Pose2& at = geometry::Pose2()) const {
     std::vector<PlacedLocalMap> placed;
-    for (const auto& m : maps_) placed.push_back({&m, geometry::Pose2()});
+    for (const auto& m : maps_) placed.push_back({&m, at});
     return placed;
   }
   std::vector<PlacedLocalMap> Without(const std::vector<local_maps::LocalMapId>& removed) const {
@@ -44,6 +44,7 @@ class RoomMaps {
   }
 
  private:
+  local_maps::LocalMapId first_id_;
   testing_data::SyntheticWorld world_;
   local_maps::LocalMapOptions options_;
   std::deque<LocalMap> maps_;
@@ -138,6 +139,28 @@ TEST(Pruning, OrderFollowsTheCostOfEq10) {
   options.sort_by_cost = false;
   const PruningResult naive = PruneLocalMaps(room.All(), u, options);
   for (size_t i = 0; i < naive.order.size(); ++i) EXPECT_EQ(naive.order[i].id, static_cast<long>(i));
+}
+
+// Two buildings 2 km apart in one store: each is pruned on a raster of its own (no 2 km raster),
+// with the same result as the single-raster algorithm — checked against each building alone,
+// whose budgets add up at ε_q = 0.
+TEST(Pruning, BuildingsFarApartArePrunedOnRastersOfTheirOwnAsOne) {
+  RoomMaps here, there(10);
+  for (RoomMaps* room : {&here, &there}) {
+    room->Add({{-2.0, -1.0, 0.0}, {2.0, 1.5, 1.0}});
+    room->Add({{-2.0, -1.0, 0.0}, {2.0, 1.5, 1.0}});  // a duplicate
+    room->Add({{3.8, 2.0, -2.0}}, 3.0);
+  }
+  std::vector<PlacedLocalMap> both = here.All();
+  for (const auto& placed : there.All(geometry::Pose2(2000.0, 0.0, 0.5))) both.push_back(placed);
+  EXPECT_EQ(local_maps::OverlappingGroups(both, 0.1), std::vector<std::vector<size_t>>({{0, 1, 2}, {3, 4, 5}}));
+  const PruningResult together = PruneLocalMaps(both, {}, PruningOptions());
+  const PruningResult alone_here = PruneLocalMaps(here.All(), {}, PruningOptions());
+  const PruningResult alone_there = PruneLocalMaps(there.All(geometry::Pose2(2000.0, 0.0, 0.5)), {}, PruningOptions());
+  EXPECT_EQ(together.q_before, alone_here.q_before + alone_there.q_before);
+  EXPECT_EQ(together.q_after, together.q_before);
+  EXPECT_EQ(together.pruned.size(), alone_here.pruned.size() + alone_there.pruned.size());
+  EXPECT_EQ(together.pruned.size(), 2u);  // one duplicate in each building
 }
 
 TEST(Pruning, RefusesBadInput) {

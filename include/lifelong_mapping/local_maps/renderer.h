@@ -65,6 +65,13 @@ void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2
 // The union of those boxes over a set of maps.
 void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Eigen::Vector2d* hi);
 
+// The maps in groups whose bounding boxes overlap, or come within `margin` of each other,
+// transitively: maps of different groups share no cell, so each group can be rendered and pruned
+// on its own raster — a store holding several buildings far apart then never allocates the empty
+// space between them. Indices into `maps`, each group ascending, groups by their first index.
+// O(L log L + pairs overlapping in x) by a sweep along x.
+std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocalMap>& maps, double margin);
+
 // The lattice point (a multiple of `resolution` in x and y) at or below `point`. Every render
 // starts its raster on this lattice, so renders of any subsets, and the incremental renderer's,
 // put a local map's cells into the same global cells and compare cell for cell.

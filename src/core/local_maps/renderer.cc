@@ -50,6 +50,43 @@ void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Ei
   }
 }
 
+std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocalMap>& maps, double margin) {
+  const size_t n = maps.size();
+  std::vector<Eigen::Vector2d> lo(n), hi(n);
+  for (size_t i = 0; i < n; ++i) {
+    MapBounds(maps[i], &lo[i], &hi[i]);
+    lo[i].array() -= margin / 2.0;
+    hi[i].array() += margin / 2.0;
+  }
+  std::vector<size_t> parent(n);
+  for (size_t i = 0; i < n; ++i) parent[i] = i;
+  auto find = [&](size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::vector<size_t> by_x(n);
+  for (size_t i = 0; i < n; ++i) by_x[i] = i;
+  std::sort(by_x.begin(), by_x.end(), [&](size_t a, size_t b) { return lo[a].x() < lo[b].x(); });
+  for (size_t a = 0; a < n; ++a) {
+    const size_t i = by_x[a];
+    for (size_t b = a + 1; b < n && lo[by_x[b]].x() <= hi[i].x(); ++b) {
+      const size_t j = by_x[b];
+      if (lo[j].y() <= hi[i].y() && lo[i].y() <= hi[j].y()) parent[find(i)] = find(j);
+    }
+  }
+  std::vector<std::vector<size_t>> groups;
+  std::vector<long> group_of_root(n, -1);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t root = find(i);
+    if (group_of_root[root] < 0) {
+      group_of_root[root] = static_cast<long>(groups.size());
+      groups.emplace_back();
+    }
+    groups[static_cast<size_t>(group_of_root[root])].push_back(i);
+  }
+  return groups;
+}
+
 Eigen::Vector2d LatticeFloor(const Eigen::Vector2d& point, double resolution) {
   return (point / resolution).array().floor().matrix() * resolution;
 }

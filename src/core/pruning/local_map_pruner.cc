@@ -87,27 +87,41 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   }
   PruningResult result;
   result.maps_before = maps.size();
-  // The render of L: s(x, y) for the costs, and the starting point of the render of L \ S.
-  RenderedGrid current = local_maps::Render(maps, options.resolution);
-  const cv::Rect bounds(0, 0, current.width(), current.height());
-  result.q_before = QualityOfGrid(current, options.quality);
+  // The render of L: s(x, y) for the costs, and the starting point of the render of L \ S. Maps
+  // that share no cell are rendered on rasters of their own (a store of buildings far apart), one
+  // per overlapping group; q and the budget stay global, so this is the single-raster algorithm.
+  const std::vector<std::vector<size_t>> groups = local_maps::OverlappingGroups(maps, 2.0 * options.resolution);
+  std::vector<RenderedGrid> current(groups.size());
+  std::vector<size_t> group_of(maps.size());
+  for (size_t g = 0; g < groups.size(); ++g) {
+    std::vector<PlacedLocalMap> members;
+    for (size_t i : groups[g]) {
+      members.push_back(maps[i]);
+      group_of[i] = g;
+    }
+    current[g] = local_maps::Render(members, options.resolution);
+    result.q_before += QualityOfGrid(current[g], options.quality);
+  }
+  auto rasterize = [&](size_t i) {
+    const RenderedGrid& grid = current[group_of[i]];
+    return local_maps::Rasterize(maps[i], grid.origin, options.resolution, cv::Rect(0, 0, grid.width(), grid.height()));
+  };
   const double epsilon_q = options.epsilon_q_fraction > 0.0
                                ? std::floor(options.epsilon_q_fraction * static_cast<double>(result.q_before))
                                : options.epsilon_q;
 
   // Alg. 1, lines 2-3: the cost of every local map (Eq. 10).
-  std::vector<std::pair<PruningCandidate, const PlacedLocalMap*>> order;
+  std::vector<std::pair<PruningCandidate, size_t>> order;
   order.reserve(maps.size());
-  for (const PlacedLocalMap& placed : maps) {
+  for (size_t i = 0; i < maps.size(); ++i) {
     PruningCandidate candidate;
-    candidate.id = placed.map->id();
+    candidate.id = maps[i].map->id();
     auto u = uncertainty.find(candidate.id);
     candidate.uncertainty = u == uncertainty.end() ? 0.0 : u->second;
     if (options.sort_by_cost) {
-      const Rasterized raster = local_maps::Rasterize(placed, current.origin, options.resolution, bounds);
-      candidate.cost = CellCost(raster, current, options) + options.lambda * candidate.uncertainty;
+      candidate.cost = CellCost(rasterize(i), current[group_of[i]], options) + options.lambda * candidate.uncertainty;
     }
-    order.emplace_back(candidate, &placed);
+    order.emplace_back(candidate, i);
   }
   // Line 4: descending cost (ties: ascending id); the naive variant keeps ascending id.
   std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
@@ -116,11 +130,12 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   });
   // From here on `current` is the render of L \ S. Lines 5-9: add ℓ to S while |q(L) − q(L \ S_i)| ≤ ε_q.
   long q = result.q_before;
-  for (auto& [candidate, placed] : order) {
-    const Rasterized raster = local_maps::Rasterize(*placed, current.origin, options.resolution, bounds);
-    candidate.q_change = QualityChange(raster, current, options.quality);
+  for (auto& [candidate, i] : order) {
+    const Rasterized raster = rasterize(i);
+    RenderedGrid& grid = current[group_of[i]];
+    candidate.q_change = QualityChange(raster, grid, options.quality);
     if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= epsilon_q) {
-      local_maps::Accumulate(raster, -1, &current);
+      local_maps::Accumulate(raster, -1, &grid);
       q += candidate.q_change;
       candidate.pruned = true;
       result.pruned.push_back(candidate.id);
