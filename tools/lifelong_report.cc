@@ -11,6 +11,7 @@
 // leaves of its final set for several ε_q (like seed 000 Fig. 8), one line each and a plot.
 //   lifelong_report --none none.csv --naive naive.csv --sorted sorted.csv --out DIR [--store none.db]
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -33,7 +34,8 @@ namespace {
 // A CSV of lifelong_missions: column name → values, one per mission.
 using Table = std::map<std::string, std::vector<double>>;
 
-Table ReadCsv(const std::string& path) {
+// `logs` (optional) gets the log column, one name per mission.
+Table ReadCsv(const std::string& path, std::vector<std::string>* logs = nullptr) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
   std::string line;
@@ -49,7 +51,10 @@ Table ReadCsv(const std::string& path) {
     size_t i = 0;
     for (std::string f; std::getline(fields, f, ','); ++i) {
       if (i >= names.size()) throw std::runtime_error(path + ":" + std::to_string(row) + ": too many fields");
-      if (names[i] == "log") continue;
+      if (names[i] == "log") {
+        if (logs) logs->push_back(f);
+        continue;
+      }
       table[names[i]].push_back(std::stod(f));
     }
   }
@@ -115,8 +120,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
+    std::filesystem::create_directories(out);
     std::map<std::string, Table> tables;
-    for (const auto& [variant, path] : paths) tables[variant] = ReadCsv(path);
+    std::map<std::string, std::vector<std::string>> logs;
+    for (const auto& [variant, path] : paths) tables[variant] = ReadCsv(path, &logs[variant]);
     const Table& none = tables.at("none");
     const std::map<std::string, cv::Scalar> colors = {
         {"none", cv::Scalar(40, 40, 220)}, {"naive", cv::Scalar(40, 160, 40)}, {"sorted", cv::Scalar(200, 90, 0)}};
@@ -136,6 +143,22 @@ int main(int argc, char** argv) {
       std::printf("lifelong_graph variant=%s stored_nodes_m10=%.0f stored_nodes_last=%.0f mission_s_m10=%.1f mission_s_last=%.1f\n",
                   variant.c_str(), At10(t.at("stored_nodes")), t.at("stored_nodes").back(), At10(t.at("mission_s")),
                   t.at("mission_s").back());
+    }
+    // Per-mission figures that depend on the log replayed (memory, mission time), compared per
+    // log: its first mission from mission 10 on against its last.
+    for (const auto& [variant, t] : tables) {
+      std::map<std::string, std::vector<size_t>> missions_of;
+      for (size_t i = 0; i < logs[variant].size(); ++i) missions_of[logs[variant][i]].push_back(i);
+      for (const auto& [log, rows] : missions_of) {
+        std::string name = log;
+        std::replace(name.begin(), name.end(), ' ', '_');  // one key=value token
+        auto first10 = std::find_if(rows.begin(), rows.end(), [](size_t i) { return i >= 9; });
+        if (first10 == rows.end()) continue;
+        std::printf("lifelong_log variant=%s log=%s missions=%zu from_mission=%zu rss_mb_first=%.0f rss_mb_last=%.0f "
+                    "mission_s_first=%.1f mission_s_last=%.1f\n",
+                    variant.c_str(), name.c_str(), rows.size(), *first10 + 1, t.at("rss_mb")[*first10],
+                    t.at("rss_mb")[rows.back()], t.at("mission_s")[*first10], t.at("mission_s")[rows.back()]);
+      }
     }
     // One plot per quantity, a series per variant.
     const std::vector<std::tuple<std::string, std::string, std::string, bool>> plots = {
@@ -171,7 +194,8 @@ int main(int argc, char** argv) {
       plot.WritePng(out + "/" + column + ".png");
     }
     if (!store_path.empty()) EpsilonSweep(store_path, out);
-    std::printf("plots in %s: local_maps.png occupied.png free.png render_ms.png store_mb.png rss_mb.png%s\n", out.c_str(),
+    std::printf("plots in %s: local_maps.png occupied.png free.png render_ms.png store_mb.png rss_mb.png stored_nodes.png "
+                "mission_s.png%s\n", out.c_str(),
                 store_path.empty() ? "" : " epsilon_q.png");
   } catch (const std::exception& e) {
     std::cerr << "lifelong_report: " << e.what() << "\n";

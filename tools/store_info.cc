@@ -1,0 +1,81 @@
+// store_info: what a map store holds, and what its map looks like. Prints the session log, the
+// graph (nodes per session, edges per type), the keyframe scans and the local maps; with --out,
+// writes the render of the local maps at their anchors' stored poses as PREFIX_N.pgm/.yaml/.png,
+// one per building (group of overlapping maps, local_maps::OverlappingGroups).
+//
+//   store_info STORE [--out PREFIX] [--resolution 0.05]
+//
+// The store is only read (a damaged or foreign file is refused, as a mission would refuse it).
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "lifelong_mapping/grid/occupancy_grid.h"
+#include "lifelong_mapping/local_maps/renderer.h"
+#include "lifelong_mapping/store/map_store.h"
+
+namespace lm = lifelong_mapping;
+
+int main(int argc, char** argv) {
+  if (argc < 2 || std::string(argv[1]) == "--help") {
+    std::cerr << "usage: store_info STORE [--out PREFIX] [--resolution 0.05]\n";
+    return 1;
+  }
+  const std::string path = argv[1];
+  std::string out;
+  double resolution = 0.05;
+  for (int i = 2; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (i + 1 >= argc) {
+      std::cerr << "store_info: missing value after " << arg << "\n";
+      return 1;
+    }
+    if (arg == "--out") out = argv[++i];
+    else if (arg == "--resolution") resolution = std::stod(argv[++i]);
+    else {
+      std::cerr << "store_info: unknown argument " << arg << "\n";
+      return 1;
+    }
+  }
+  try {
+    if (!lm::store::StoreExists(path)) throw lm::store::StoreError("no store at " + path);
+    const lm::store::MapSnapshot snapshot = lm::store::LoadStore(path, {});
+    std::printf("store %s: %.2f MB\n", path.c_str(), lm::store::StoreBytes(path) / 1e6);
+    std::printf("sessions %zu\n", snapshot.sessions.size());
+    for (const auto& s : snapshot.sessions) {
+      std::printf("  session %d: %.1f .. %.1f s, %s\n", s.id, s.started, s.ended, s.note.c_str());
+    }
+    std::map<int32_t, size_t> per_session;
+    for (const auto& [id, node] : snapshot.graph.nodes()) ++per_session[node.session];
+    std::printf("graph nodes %zu (", snapshot.graph.nodes().size());
+    for (const auto& [session, n] : per_session) std::printf(" s%d:%zu", session, n);
+    std::map<std::string, size_t> per_type;
+    for (const auto& e : snapshot.graph.edges()) ++per_type[lm::pose_graph::EdgeTypeName(e.type)];
+    std::printf(" ), edges %zu (", snapshot.graph.edges().size());
+    for (const auto& [type, n] : per_type) std::printf(" %s:%zu", type.c_str(), n);
+    std::printf(" ), keyframe scans %zu, local maps %zu\n", snapshot.scans.size(), snapshot.local_maps.size());
+
+    std::vector<lm::local_maps::PlacedLocalMap> placed;
+    for (const auto& m : snapshot.local_maps) placed.push_back({&m, snapshot.graph.node(m.anchor()).pose});
+    const auto groups = lm::local_maps::OverlappingGroups(placed, 2.0 * resolution);
+    for (size_t g = 0; g < groups.size(); ++g) {
+      std::vector<lm::local_maps::PlacedLocalMap> members;
+      for (size_t i : groups[g]) members.push_back(placed[i]);
+      const lm::local_maps::RenderedGrid render = lm::local_maps::Render(members, resolution);
+      std::printf("building %zu: %zu local maps, %d x %d cells from (%.1f, %.1f), %zu occupied, %zu free\n", g,
+                  members.size(), render.width(), render.height(), render.origin.x(), render.origin.y(),
+                  render.CountCells(lm::grid::CellState::kOccupied), render.CountCells(lm::grid::CellState::kFree));
+      if (out.empty()) continue;
+      for (const auto& file : lm::grid::WriteMapFiles(out + "_" + std::to_string(g), render.ToImage(), render.origin,
+                                                      resolution)) {
+        std::printf("  wrote %s\n", file.c_str());
+      }
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "store_info: " << e.what() << "\n";
+    return 2;
+  }
+  return 0;
+}
