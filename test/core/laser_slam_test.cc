@@ -230,6 +230,43 @@ TEST(LaserSlam, ANewSessionTiesToTheMapNotToAnIsland) {
   EXPECT_EQ(to_island, 0u) << "the new mission closed loops with the island";
 }
 
+// A store of two buildings (lifelong_missions puts each log 2 km from the others): the first
+// mission maps building A, the second building B (nothing of A near it: its own component, a
+// younger gauge). A third mission in B must tie to B's map, the oldest one near it — not give
+// up because the store's oldest gauge lies in A.
+TEST(LaserSlam, AMissionInASecondBuildingTiesToThatBuildingsMap) {
+  const Simulation run = Simulate(42);
+  const size_t half = run.scans.size() / 2;  // one lap
+  const std::vector<sensor::LaserScan> lap(run.scans.begin(), run.scans.begin() + static_cast<long>(half));
+  std::map<pose_graph::NodeId, sensor::LaserScan> scans;
+  auto keep_scans = [&](const LaserSlam& slam) {
+    for (const auto& [id, keyframe] : slam.keyframes()) scans[id] = keyframe.scan;
+  };
+  LaserSlam building_a(LaserSlamOptions{}, 0);
+  for (const auto& scan : lap) building_a.AddScan(scan);
+  building_a.Finish();
+  keep_scans(building_a);
+  const Pose2 dock_b(2000.0, 0.0, 0.0);
+  LaserSlam building_b(LaserSlamOptions{}, 1);
+  building_b.LoadPrior(building_a.graph(), scans, dock_b);
+  for (const auto& scan : lap) building_b.AddScan(scan);
+  building_b.Finish();
+  ASSERT_FALSE(building_b.ConnectedToPrior());  // nothing of A within reach: B's first map
+  keep_scans(building_b);
+  LaserSlam again_b(LaserSlamOptions{}, 2);
+  again_b.LoadPrior(building_b.graph(), scans, geometry::Compose(dock_b, Pose2(0.3, -0.2, 0.05)));
+  for (const auto& scan : lap) again_b.AddScan(scan);
+  again_b.Finish();
+  EXPECT_TRUE(again_b.ConnectedToPrior());
+  double worst = 0.0;
+  const auto trajectory = again_b.Trajectory();
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    const Pose2 truth = geometry::Compose(dock_b, geometry::Between(run.truth.front(), run.truth[i]));
+    worst = std::max(worst, (trajectory[i].second.translation() - truth.translation()).norm());
+  }
+  EXPECT_LT(worst, 0.1) << "not on building B's map";
+}
+
 TEST(LaserSlam, RefusesBadInputWithAReason) {
   const Simulation sim = Simulate();
   LaserSlam slam(LaserSlamOptions{});

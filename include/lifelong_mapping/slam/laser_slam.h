@@ -57,9 +57,9 @@ class LaserSlam {
   // std::logic_error after the first scan.
   void LoadPrior(const pose_graph::PoseGraph& graph, const std::map<pose_graph::NodeId, sensor::LaserScan>& scans,
                  const geometry::Pose2& start);
-  // Whether this session is tied by a loop closure to the prior's main component — the part
-  // holding the first mission's gauge, not an earlier session that never relocalized (true
-  // without a prior).
+  // Whether this session is tied by a loop closure to the map where it runs: of the prior's
+  // components near its estimate, the one with the oldest gauge — the first mission in this
+  // building, not an earlier session here that never relocalized (true without a prior).
   bool ConnectedToPrior() const { return !has_prior_ || connected_; }
 
   AddScanResult AddScan(const sensor::LaserScan& scan);
@@ -107,9 +107,8 @@ class LaserSlam {
                    const scan_matching::SearchWindow& window, double min_score, pose_graph::Edge* edge,
                    double* score);
   // Tries to tie a session that is not yet connected to the prior graph (LoadPrior), to the
-  // prior's main component (the one holding its oldest gauge; see MainComponent).
+  // prior's component with the oldest gauge among those with submaps near the estimate.
   bool Relocalize(pose_graph::NodeId query);
-  std::set<pose_graph::NodeId> MainComponent() const;
   void UpdateConnection();
   const scan_matching::BranchAndBoundMatcher& MatcherFor(size_t submap_index);
   void AfterOptimization();
@@ -125,6 +124,9 @@ class LaserSlam {
 
   bool initialized_ = false;
   bool has_prior_ = false, connected_ = false;
+  std::map<pose_graph::NodeId, pose_graph::NodeId> prior_component_;  // prior node → its component's label
+  std::map<pose_graph::NodeId, pose_graph::NodeId> component_gauge_;  // label → oldest fixed node
+  pose_graph::NodeId home_component_ = -1;                           // the one relocalization tied to
   geometry::Pose2 start_pose_;
   pose_graph::NodeId session_first_ = -1;  // this session's first node
   double last_stamp_ = 0.0;

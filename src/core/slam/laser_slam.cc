@@ -298,40 +298,47 @@ void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<Nod
   }
   next_id_ = graph.nodes().empty() ? 0 : graph.nodes().rbegin()->first + 1;
   next_submap_start_ = next_id_;
-}
-
-std::set<NodeId> LaserSlam::MainComponent() const {
-  // The prior's part that holds its oldest gauge (the first mission's first node): earlier sessions
-  // that never relocalized stay islands, and a new session must tie to the map, not to an island.
-  std::set<NodeId> reached;
-  std::vector<NodeId> stack;
-  for (const auto& [id, node] : graph_.nodes()) {
-    if (id >= session_first_) break;
-    if (node.fixed) {
-      stack.push_back(id);
-      break;
+  // Components of the prior (labelled by their smallest id) and each one's gauge: its oldest
+  // fixed node, else its first node.
+  prior_component_.clear();
+  component_gauge_.clear();
+  for (const auto& [id, node] : graph.nodes()) {
+    if (prior_component_.count(id)) continue;
+    std::vector<NodeId> stack{id};
+    prior_component_[id] = id;
+    NodeId gauge = -1;
+    while (!stack.empty()) {
+      const NodeId n = stack.back();
+      stack.pop_back();
+      if (graph.node(n).fixed && (gauge < 0 || n < gauge)) gauge = n;
+      for (size_t e : graph.EdgesOf(n)) {
+        const Edge& edge = graph.edges()[e];
+        const NodeId other = edge.from == n ? edge.to : edge.from;
+        if (prior_component_.emplace(other, id).second) stack.push_back(other);
+      }
     }
+    component_gauge_[id] = gauge < 0 ? id : gauge;
   }
-  while (!stack.empty()) {
-    const NodeId id = stack.back();
-    stack.pop_back();
-    if (id >= session_first_ || !reached.insert(id).second) continue;
-    for (size_t e : graph_.EdgesOf(id)) {
-      const Edge& edge = graph_.edges()[e];
-      stack.push_back(edge.from == id ? edge.to : edge.from);
-    }
-  }
-  return reached;
 }
 
 bool LaserSlam::Relocalize(NodeId query) {
   const Pose2& query_pose = graph_.node(query).pose;
-  const std::set<NodeId> main = MainComponent();
-  std::vector<std::pair<double, size_t>> nearest;  // (distance, submap) among the map's submaps
+  // The prior submaps near the estimate, of the map here: the component with the oldest gauge
+  // among those near (a later session that never relocalized is an island with a younger one).
+  std::vector<std::pair<double, size_t>> near;
   for (size_t i = 0; i < submaps_.size(); ++i) {
-    if (submaps_[i].anchor >= session_first_ || main.count(submaps_[i].anchor) == 0) continue;
+    if (submaps_[i].anchor >= session_first_) continue;
     const double d = geometry::Between(graph_.node(submaps_[i].anchor).pose, query_pose).translation().norm();
-    if (d <= options_.reloc_max_distance) nearest.emplace_back(d, i);
+    if (d <= options_.reloc_max_distance) near.emplace_back(d, i);
+  }
+  NodeId home = -1;
+  for (const auto& [d, i] : near) {
+    const NodeId c = prior_component_.at(submaps_[i].anchor);
+    if (home < 0 || component_gauge_.at(c) < component_gauge_.at(home)) home = c;
+  }
+  std::vector<std::pair<double, size_t>> nearest;  // (distance, submap) among the home map's submaps
+  for (const auto& [d, i] : near) {
+    if (prior_component_.at(submaps_[i].anchor) == home) nearest.emplace_back(d, i);
   }
   std::sort(nearest.begin(), nearest.end());
   if (static_cast<int>(nearest.size()) > options_.reloc_max_candidates) nearest.resize(options_.reloc_max_candidates);
@@ -350,6 +357,7 @@ bool LaserSlam::Relocalize(NodeId query) {
     }
   }
   if (best_score < 0.0) return false;
+  home_component_ = home;
   graph_.AddEdge(best);
   ++stats_.loop_closures;
   // Move this session as a whole onto the prior's frame, so the optimizer starts near the optimum.
@@ -364,10 +372,10 @@ bool LaserSlam::Relocalize(NodeId query) {
 void LaserSlam::UpdateConnection() {
   if (!has_prior_ || session_first_ < 0) return;
   connected_ = false;
-  const std::set<NodeId> main = MainComponent();
   for (const Edge& e : graph_.edges()) {
     const bool from_new = e.from >= session_first_, to_new = e.to >= session_first_;
-    if (e.type == EdgeType::kLoopClosure && from_new != to_new && main.count(from_new ? e.to : e.from)) {
+    if (e.type == EdgeType::kLoopClosure && from_new != to_new && home_component_ >= 0 &&
+        prior_component_.at(from_new ? e.to : e.from) == home_component_) {
       connected_ = true;
       break;
     }
