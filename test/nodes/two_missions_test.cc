@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <set>
 
@@ -77,27 +78,36 @@ TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
   const store::MapSnapshot after_first = store::LoadStore(path, {});
   ASSERT_EQ(after_first.sessions.size(), 1u);
   EXPECT_EQ(after_first.sessions.front().id, 0);
-  EXPECT_EQ(after_first.graph.nodes().size(), first.nodes.size());
-  EXPECT_EQ(after_first.scans.size(), first.nodes.size()) << "every keyframe's scan is stored";
+  // The graph is stored reduced to one node per place (store_place_*), every anchor kept, with
+  // the scan of every node it keeps.
+  EXPECT_LT(after_first.graph.nodes().size(), first.nodes.size());
+  EXPECT_EQ(after_first.scans.size(), after_first.graph.nodes().size()) << "every kept keyframe's scan is stored";
   ASSERT_GE(after_first.local_maps.size(), 2u);
+  for (const auto& m : after_first.local_maps) EXPECT_TRUE(after_first.graph.HasNode(m.anchor())) << m.id();
 
   // Mission 2 on the same store: session 1, tied to session 0 by relocalization.
   const size_t prior_nodes = after_first.graph.nodes().size();
   const auto second = RunMission(path, prior_nodes + 150);
   std::set<int> sessions;
-  for (const auto& n : second.nodes) sessions.insert(n.session);
+  std::map<int64_t, int> session_of;
+  for (const auto& n : second.nodes) {
+    sessions.insert(n.session);
+    session_of[n.id] = n.session;
+  }
   EXPECT_EQ(sessions, std::set<int>({0, 1}));
-  const int64_t first_new = static_cast<int64_t>(prior_nodes);
   size_t between_sessions = 0;
   for (const auto& e : second.edges) {
-    between_sessions += e.type == lifelong_mapping::PoseGraphEdge::LOOP_CLOSURE && ((e.from_id < first_new) != (e.to_id < first_new));
+    between_sessions += e.type == lifelong_mapping::PoseGraphEdge::LOOP_CLOSURE && session_of[e.from_id] != session_of[e.to_id];
   }
   EXPECT_GT(between_sessions, 0u) << "the second mission never closed a loop with the first";
 
   const store::MapSnapshot after_second = store::LoadStore(path, {});
   ASSERT_EQ(after_second.sessions.size(), 2u);
   EXPECT_EQ(after_second.sessions.back().id, 1);
-  EXPECT_EQ(after_second.graph.nodes().size(), second.nodes.size());
+  // The same places again: the store keeps few of the second mission's nodes.
+  const size_t added = second.nodes.size() - prior_nodes;
+  EXPECT_LT(after_second.graph.nodes().size(), prior_nodes + added / 2)
+      << prior_nodes << " nodes stored after the first mission, " << added << " added by the second";
   // Relocalized, the second mission maps into the first one's local maps: far fewer than a second set.
   EXPECT_LT(after_second.local_maps.size(), after_first.local_maps.size() + after_first.local_maps.size() / 2 + 1)
       << after_first.local_maps.size() << " local maps after the first mission";
