@@ -33,7 +33,7 @@ store_place_heading: 0.785 # ... and this (rad); anchors of local maps always st
 
 # --- pruning at the end of a mission (seed 000 Algorithm 1; also on demand: pruning_node ~prune) ---
 prune_at_end: false        # prune when the node shuts down, before the store is saved
-prune_epsilon_q_pct: 1.0   # epsilon_q as a share (%) of the render's occupied cells
+prune_epsilon_q_pct: 0.0   # epsilon_q as a share (%) of the render's occupied cells (0, as in seed 000 Sec. IV: none lost)
 prune_gain: 1.0            # p(s) for s > 1 (Eq. 9)
 prune_penalty: -10.0       # p(1)
 prune_lambda: 0.0          # weight of u (Eq. 10)

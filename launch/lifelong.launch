@@ -7,7 +7,7 @@
   <arg name="store"/>
   <arg name="rate" default="1.0"/>
   <arg name="relocalization" default="true"/>   <!-- false: a mission that cannot relocalize (dropout) -->
-  <arg name="epsilon_q_pct" default="1.0"/>
+  <arg name="epsilon_q_pct" default="0.0"/>   <!-- seed 000 Sec. IV: 0, no occupied cell lost -->
   <param name="use_sim_time" value="true"/>
   <include file="$(find lifelong_mapping)/launch/slam.launch">
     <arg name="store" value="$(arg store)"/>

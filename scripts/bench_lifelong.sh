@@ -2,7 +2,8 @@
 # make bench-lifelong (issue 4, seed 000 Sec. IV): MISSIONS (default 50) missions in a row on one
 # map store, the logs replayed in shuffled order with a relocalization dropout (DROPOUT, default
 # 0.3: the paper's lighting failures), three times — without pruning, with naive pruning and with
-# cost-sorted pruning (ε_q = EPSILON_Q_PCT percent of the occupied cells, default 1) — then the
+# cost-sorted pruning (ε_q = EPSILON_Q_PCT percent of the occupied cells, default 0 as in the
+# paper's experiment: no pruning call may lose an occupied cell) — then the
 # report: one `lifelong variant=...` line per variant, the plots, and the local maps that pruning
 # leaves of the unpruned run's final set for several ε_q (Fig. 8), in out/bench-lifelong.
 # Logs: LOGS (paths separated by colons: file names may hold spaces), else the mrpt-common SENA log plus Intel and ACES from
@@ -17,7 +18,7 @@ BIN="${LM_BIN:-$LM_WS/devel/lib/lifelong_mapping}"
 OUT="${OUT:-$LM_OUT/bench-lifelong}"
 MISSIONS="${MISSIONS:-50}"
 DROPOUT="${DROPOUT:-0.3}"
-EPSILON_Q_PCT="${EPSILON_Q_PCT:-1}"
+EPSILON_Q_PCT="${EPSILON_Q_PCT:-0}"
 SEED="${SEED:-1}"
 CORE="${BENCH_CORE:-0}"
 mkdir -p "$OUT"

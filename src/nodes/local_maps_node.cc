@@ -102,7 +102,7 @@ class LocalMapsNode {
       throw std::invalid_argument("local_maps_node: bad store_place_* parameters: " + invalid);
     }
     private_nh_.param("prune_at_end", prune_at_end_, false);
-    private_nh_.param("prune_epsilon_q_pct", prune_epsilon_pct_, 1.0);
+    private_nh_.param("prune_epsilon_q_pct", prune_epsilon_pct_, 0.0);
     private_nh_.param("prune_gain", prune_.gain, prune_.gain);
     private_nh_.param("prune_penalty", prune_.penalty, prune_.penalty);
     private_nh_.param("prune_lambda", prune_.lambda, prune_.lambda);
@@ -467,7 +467,7 @@ class LocalMapsNode {
   std::string store_;
   lm::pose_graph::GraphReductionOptions reduction_;
   bool save_on_shutdown_ = true, prune_at_end_ = false;
-  double prune_epsilon_pct_ = 1.0;
+  double prune_epsilon_pct_ = 0.0;
   lm::pruning::PruningOptions prune_;
   std::map<lm::pose_graph::NodeId, lm::sensor::LaserScan> keyframe_scans_;  // of every node, prior and new
   std::vector<lm::store::SessionRecord> sessions_;                           // the store's, before this one

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <set>
 
 #include "lifelong_mapping/pose_graph/optimizer.h"
 #include "lifelong_mapping/pose_graph/pose_graph.h"
@@ -73,6 +74,41 @@ TEST(Optimizer, RecoversASquareLoopFromNoisyInitialization) {
   EXPECT_LT(summary.final_cost, 1e-12);
   for (size_t i = 0; i < truth.size(); ++i) EXPECT_LT(PoseError(g.node(i).pose, truth[i]), 1e-6) << "node " << i;
   EXPECT_NEAR(EvaluateCost(CostModel::kMahalanobis, g), summary.final_cost, 1e-9);
+}
+
+// A store of two components (another building): optimizing only the component of a node gives
+// that component the same optimum as a whole solve, and leaves the other one untouched.
+TEST(Optimizer, OnlyTheGivenComponentIsSolvedAndTheResultIsTheSame) {
+  const std::vector<Pose2> truth = {Pose2(0, 0, 0), Pose2(2, 0, M_PI / 2), Pose2(2, 2, M_PI), Pose2(0, 2, -M_PI / 2)};
+  PoseGraph g;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.2);
+  for (NodeId offset : {NodeId{0}, NodeId{10}}) {  // nodes 0-3 and 10-13, the second 2 km away
+    for (size_t i = 0; i < truth.size(); ++i) {
+      Pose2 init = truth[i];
+      if (i > 0) init = Pose2(init.x + noise(rng), init.y + noise(rng), init.theta + noise(rng));
+      if (offset > 0) init.x += 2000.0;
+      Node n;
+      n.id = offset + static_cast<NodeId>(i);
+      n.pose = init;
+      n.fixed = i == 0;
+      g.AddNode(n);
+    }
+    for (size_t i = 0; i < truth.size(); ++i) {
+      const size_t j = (i + 1) % truth.size();
+      g.AddEdge(MakeEdge(offset + i, offset + j, geometry::Between(truth[i], truth[j]), {0.05, 0.05, 0.01}));
+    }
+  }
+  PoseGraph whole = g;
+  Optimize(OptimizerOptions(), &whole);
+  const std::set<NodeId> first = ComponentOf(g, 2);
+  EXPECT_EQ(first, std::set<NodeId>({0, 1, 2, 3}));
+  const PoseGraph before = g;
+  Optimize(OptimizerOptions(), &g, &first);
+  // Both solves stop at the solver tolerance: the same optimum to 1e-6.
+  for (NodeId id : {0, 1, 2, 3}) EXPECT_LT(PoseError(g.node(id).pose, whole.node(id).pose), 1e-6) << id;
+  for (NodeId id : {10, 11, 12, 13}) EXPECT_EQ(PoseError(g.node(id).pose, before.node(id).pose), 0.0) << id;
+  EXPECT_GT(PoseError(before.node(12).pose, whole.node(12).pose), 1e-3);  // the whole solve did move it
 }
 
 TEST(Optimizer, AveragesConflictingMeasurementsByTheirInformation) {

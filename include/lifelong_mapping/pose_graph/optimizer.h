@@ -6,6 +6,7 @@
 #ifndef LIFELONG_MAPPING_POSE_GRAPH_OPTIMIZER_H_
 #define LIFELONG_MAPPING_POSE_GRAPH_OPTIMIZER_H_
 
+#include <set>
 #include <string>
 
 #include "lifelong_mapping/pose_graph/pose_graph.h"
@@ -36,8 +37,14 @@ struct OptimizerSummary {
   std::string report;
 };
 
-// Optimizes every non-fixed node of `graph` in place. Angles come back normalized.
-OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph);
+// Optimizes every non-fixed node of `graph` in place. Angles come back normalized. With `only`,
+// just those nodes and the edges between them: a store of many missions holds components (other
+// buildings, sessions that never relocalized) a new session has no edge to, already at their
+// optimum, so leaving them out is exact and keeps each solve the size of the session's component.
+OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph, const std::set<NodeId>* only = nullptr);
+
+// The nodes connected to `node` (its component), `node` included. O(V + E) over the component.
+std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node);
 
 // eᵀΩe of one edge at the graph's current poses (its Mahalanobis χ², 3 degrees of freedom).
 double EdgeChiSquared(const PoseGraph& graph, const Edge& edge);

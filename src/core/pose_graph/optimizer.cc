@@ -6,6 +6,7 @@
 #include <Eigen/LU>
 #include <chrono>
 #include <map>
+#include <vector>
 
 #include "lifelong_mapping/pose_graph/internal/cost_functions.h"
 
@@ -40,9 +41,13 @@ struct Problem {
   std::map<NodeId, Eigen::Vector3d> values;
 };
 
-void Build(CostModel model, double huber_scale, const PoseGraph& graph, Problem* out) {
-  for (const auto& [id, node] : graph.nodes()) out->values[id] = node.pose.vector();
+void Build(CostModel model, double huber_scale, const PoseGraph& graph, Problem* out,
+           const std::set<NodeId>* only = nullptr) {
+  for (const auto& [id, node] : graph.nodes()) {
+    if (!only || only->count(id)) out->values[id] = node.pose.vector();
+  }
   for (const Edge& edge : graph.edges()) {
+    if (only && (!only->count(edge.from) || !only->count(edge.to))) continue;
     ceres::CostFunction* cost = model == CostModel::kSeSync
                                     ? internal::SeSyncEdgeCost::Create(edge.measurement, edge.information)
                                     : internal::MahalanobisEdgeCost::Create(edge.measurement, edge.information);
@@ -51,7 +56,7 @@ void Build(CostModel model, double huber_scale, const PoseGraph& graph, Problem*
     out->problem.AddResidualBlock(cost, loss, out->values[edge.from].data(), out->values[edge.to].data());
   }
   for (const auto& [id, node] : graph.nodes()) {
-    if (node.fixed && out->problem.HasParameterBlock(out->values[id].data())) {
+    if (node.fixed && out->values.count(id) && out->problem.HasParameterBlock(out->values[id].data())) {
       out->problem.SetParameterBlockConstant(out->values[id].data());
     }
   }
@@ -59,12 +64,28 @@ void Build(CostModel model, double huber_scale, const PoseGraph& graph, Problem*
 
 }  // namespace
 
-OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph) {
+std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node) {
+  std::set<NodeId> reached{node};
+  std::vector<NodeId> stack{node};
+  while (!stack.empty()) {
+    const NodeId n = stack.back();
+    stack.pop_back();
+    for (size_t e : graph.EdgesOf(n)) {
+      const Edge& edge = graph.edges()[e];
+      const NodeId other = edge.from == n ? edge.to : edge.from;
+      if (reached.insert(other).second) stack.push_back(other);
+    }
+  }
+  return reached;
+}
+
+OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph, const std::set<NodeId>* only) {
   OptimizerSummary summary;
   if (graph->edges().empty()) return summary;
   const auto start = std::chrono::steady_clock::now();
   Problem p;
-  Build(options.cost_model, options.loop_closure_huber_scale, *graph, &p);
+  Build(options.cost_model, options.loop_closure_huber_scale, *graph, &p, only);
+  if (p.problem.NumResidualBlocks() == 0) return summary;
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   solver_options.max_num_iterations = options.max_iterations;

@@ -485,16 +485,21 @@ bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& pred
 void LaserSlam::Optimize() {
   if (graph_.edges().empty()) return;
   const auto start = std::chrono::steady_clock::now();
-  pose_graph::Optimize(options_.optimizer, &graph_);
+  // Only this session's component: the rest of a loaded store has no edge to it (exact).
+  const std::set<NodeId> component =
+      last_keyframe_ >= 0 ? pose_graph::ComponentOf(graph_, last_keyframe_) : std::set<NodeId>();
+  const std::set<NodeId>* only = last_keyframe_ >= 0 ? &component : nullptr;
+  pose_graph::Optimize(options_.optimizer, &graph_, only);
   // Loop closures the optimum cannot agree with are wrong matches: drop them, solve again.
   if (options_.loop_outlier_chi2 > 0.0) {
-    const size_t removed = graph_.RemoveEdges([this](const Edge& e) {
-      return e.type == EdgeType::kLoopClosure && pose_graph::EdgeChiSquared(graph_, e) > options_.loop_outlier_chi2;
+    const size_t removed = graph_.RemoveEdges([&](const Edge& e) {
+      return e.type == EdgeType::kLoopClosure && (!only || only->count(e.from)) &&
+             pose_graph::EdgeChiSquared(graph_, e) > options_.loop_outlier_chi2;
     });
     if (removed > 0) {
       stats_.loop_closures_rejected += removed;
       UpdateConnection();  // a rejected relocalization leaves the session on its own again
-      pose_graph::Optimize(options_.optimizer, &graph_);
+      pose_graph::Optimize(options_.optimizer, &graph_, only);  // the same nodes, now maybe in two parts
     }
   }
   stats_.optimize_seconds += SecondsSince(start);
