@@ -43,9 +43,6 @@ struct OptimizerSummary {
 // optimum, so leaving them out is exact and keeps each solve the size of the session's component.
 OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph, const std::set<NodeId>* only = nullptr);
 
-// The nodes connected to `node` (its component), `node` included. O(V + E) over the component.
-std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node);
-
 // eᵀΩe of one edge at the graph's current poses (its Mahalanobis χ², 3 degrees of freedom).
 double EdgeChiSquared(const PoseGraph& graph, const Edge& edge);
 

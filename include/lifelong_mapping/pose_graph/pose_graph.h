@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -74,6 +75,11 @@ class PoseGraph {
   std::vector<Edge> edges_;
   std::map<NodeId, std::vector<size_t>> adjacency_;
 };
+
+// Every node's connected component, labelled by the smallest node id in it. O(V + E).
+std::map<NodeId, NodeId> ConnectedComponents(const PoseGraph& graph);
+// The nodes connected to `node`, `node` included. O(V + E) over its component.
+std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node);
 
 }  // namespace pose_graph
 }  // namespace lifelong_mapping

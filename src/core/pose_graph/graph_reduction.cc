@@ -25,26 +25,6 @@ UncertainPose2 OtherInFrameOf(const Edge& edge, NodeId node) {
 
 std::pair<NodeId, NodeId> Key(NodeId a, NodeId b) { return a < b ? std::make_pair(a, b) : std::make_pair(b, a); }
 
-// Component label of every node (the smallest id in it).
-std::map<NodeId, NodeId> Components(const PoseGraph& graph) {
-  std::map<NodeId, NodeId> label;
-  for (const auto& [id, node] : graph.nodes()) {
-    if (label.count(id)) continue;
-    std::vector<NodeId> stack{id};
-    label[id] = id;
-    while (!stack.empty()) {
-      const NodeId n = stack.back();
-      stack.pop_back();
-      for (size_t e : graph.EdgesOf(n)) {
-        const Edge& edge = graph.edges()[e];
-        const NodeId other = edge.from == n ? edge.to : edge.from;
-        if (label.emplace(other, id).second) stack.push_back(other);
-      }
-    }
-  }
-  return label;
-}
-
 }  // namespace
 
 std::string ValidateGraphReductionOptions(const GraphReductionOptions& options) {
@@ -64,7 +44,7 @@ std::set<NodeId> NodesToRetain(const PoseGraph& graph, const std::set<NodeId>& r
     for (const auto& [id, node] : graph.nodes()) retain.insert(id);
     return retain;
   }
-  const std::map<NodeId, NodeId> component = Components(graph);
+  const std::map<NodeId, NodeId> component = ConnectedComponents(graph);
   // The map's gauge (the oldest fixed node) is always kept: relocalization ties to its component.
   std::set<NodeId> must = required;
   for (const auto& [id, node] : graph.nodes()) {

@@ -64,21 +64,6 @@ void Build(CostModel model, double huber_scale, const PoseGraph& graph, Problem*
 
 }  // namespace
 
-std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node) {
-  std::set<NodeId> reached{node};
-  std::vector<NodeId> stack{node};
-  while (!stack.empty()) {
-    const NodeId n = stack.back();
-    stack.pop_back();
-    for (size_t e : graph.EdgesOf(n)) {
-      const Edge& edge = graph.edges()[e];
-      const NodeId other = edge.from == n ? edge.to : edge.from;
-      if (reached.insert(other).second) stack.push_back(other);
-    }
-  }
-  return reached;
-}
-
 OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph, const std::set<NodeId>* only) {
   OptimizerSummary summary;
   if (graph->edges().empty()) return summary;

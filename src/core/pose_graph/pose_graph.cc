@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <stdexcept>
+#include <vector>
 
 namespace lifelong_mapping {
 namespace pose_graph {
@@ -96,6 +97,30 @@ void PoseGraph::Clear() {
   nodes_.clear();
   edges_.clear();
   adjacency_.clear();
+}
+
+std::map<NodeId, NodeId> ConnectedComponents(const PoseGraph& graph) {
+  std::map<NodeId, NodeId> label;
+  for (const auto& [id, node] : graph.nodes()) {  // ascending: the first reached is the smallest
+    if (label.count(id)) continue;
+    for (NodeId member : ComponentOf(graph, id)) label[member] = id;
+  }
+  return label;
+}
+
+std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node) {
+  std::set<NodeId> reached{node};
+  std::vector<NodeId> stack{node};
+  while (!stack.empty()) {
+    const NodeId n = stack.back();
+    stack.pop_back();
+    for (size_t e : graph.EdgesOf(n)) {
+      const Edge& edge = graph.edges()[e];
+      const NodeId other = edge.from == n ? edge.to : edge.from;
+      if (reached.insert(other).second) stack.push_back(other);
+    }
+  }
+  return reached;
 }
 
 }  // namespace pose_graph

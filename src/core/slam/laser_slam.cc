@@ -300,24 +300,11 @@ void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<Nod
   next_submap_start_ = next_id_;
   // Components of the prior (labelled by their smallest id) and each one's gauge: its oldest
   // fixed node, else its first node.
-  prior_component_.clear();
+  prior_component_ = pose_graph::ConnectedComponents(graph);
   component_gauge_.clear();
-  for (const auto& [id, node] : graph.nodes()) {
-    if (prior_component_.count(id)) continue;
-    std::vector<NodeId> stack{id};
-    prior_component_[id] = id;
-    NodeId gauge = -1;
-    while (!stack.empty()) {
-      const NodeId n = stack.back();
-      stack.pop_back();
-      if (graph.node(n).fixed && (gauge < 0 || n < gauge)) gauge = n;
-      for (size_t e : graph.EdgesOf(n)) {
-        const Edge& edge = graph.edges()[e];
-        const NodeId other = edge.from == n ? edge.to : edge.from;
-        if (prior_component_.emplace(other, id).second) stack.push_back(other);
-      }
-    }
-    component_gauge_[id] = gauge < 0 ? id : gauge;
+  for (const auto& [id, label] : prior_component_) {
+    auto it = component_gauge_.emplace(label, label).first;  // no fixed node: its first one
+    if (graph.node(id).fixed && (!graph.node(it->second).fixed || id < it->second)) it->second = id;
   }
 }
 
