@@ -215,6 +215,7 @@ TEST(LaserSlam, ANewSessionTiesToTheMapNotToAnIsland) {
 
   LaserSlamOptions one_candidate;
   one_candidate.reloc_max_candidates = 1;  // only the nearest submap is tried: it must be the map's
+  one_candidate.merge_islands = false;     // (merging the island afterwards: the test below)
   LaserSlam mission2(one_candidate, 2);
   mission2.LoadPrior(island.graph(), scans, Pose2(-1.0, 0.0, 0.0));
   for (const auto& scan : lap) mission2.AddScan(scan);
@@ -228,6 +229,28 @@ TEST(LaserSlam, ANewSessionTiesToTheMapNotToAnIsland) {
   }
   EXPECT_GT(to_map, 0u);
   EXPECT_EQ(to_island, 0u) << "the new mission closed loops with the island";
+
+  // With merge_islands, once tied to the map the mission also ties the island, which moves onto
+  // the map (it started 1 m off) and gives up its gauge; the map's gauge holds both.
+  one_candidate.merge_islands = true;
+  LaserSlam mission3(one_candidate, 2);
+  mission3.LoadPrior(island.graph(), scans, Pose2(-1.0, 0.0, 0.0));
+  for (const auto& scan : lap) mission3.AddScan(scan);
+  mission3.Finish();
+  ASSERT_TRUE(mission3.ConnectedToPrior());
+  const auto tied = pose_graph::ComponentOf(mission3.graph(), 0);
+  EXPECT_TRUE(tied.count(island_first)) << "the island was not merged";
+  EXPECT_FALSE(mission3.graph().node(island_first).fixed);
+  EXPECT_TRUE(mission3.graph().node(0).fixed);
+  double island_before = 0.0, island_after = 0.0;
+  for (pose_graph::NodeId id = island_first; id < new_first; ++id) {
+    const size_t i = static_cast<size_t>(std::lround((island.graph().node(id).stamp - 100.0) / 0.1));
+    const Pose2 truth = geometry::Between(run.truth.front(), run.truth[i]);
+    island_before = std::max(island_before, (island.graph().node(id).pose.translation() - truth.translation()).norm());
+    island_after = std::max(island_after, (mission3.graph().node(id).pose.translation() - truth.translation()).norm());
+  }
+  EXPECT_GT(island_before, 0.5);
+  EXPECT_LT(island_after, 0.15) << "the merged island is not on the map";
 }
 
 // A store of two buildings (lifelong_missions puts each log 2 km from the others): the first

@@ -109,6 +109,12 @@ class LaserSlam {
   // Tries to tie a session that is not yet connected to the prior graph (LoadPrior), to the
   // prior's component with the oldest gauge among those with submaps near the estimate.
   bool Relocalize(pose_graph::NodeId query);
+  // Once connected: matches keyframe `query` against submaps of other prior components near it
+  // (islands: sessions here that never relocalized); on a match the island is moved onto the map
+  // as a whole, tied by the closure, and its fixed nodes released. Whether one was merged.
+  bool MergeIsland(pose_graph::NodeId query);
+  // After outlier rejection: a merged island no longer tied to this session gets its gauge back.
+  void RefixDetachedIslands();
   void UpdateConnection();
   const scan_matching::BranchAndBoundMatcher& MatcherFor(size_t submap_index);
   void AfterOptimization();
@@ -127,6 +133,7 @@ class LaserSlam {
   std::map<pose_graph::NodeId, pose_graph::NodeId> prior_component_;  // prior node → its component's label
   std::map<pose_graph::NodeId, pose_graph::NodeId> component_gauge_;  // label → oldest fixed node
   pose_graph::NodeId home_component_ = -1;                           // the one relocalization tied to
+  std::map<pose_graph::NodeId, std::vector<pose_graph::NodeId>> merged_;  // island label → its released fixed nodes
   geometry::Pose2 start_pose_;
   pose_graph::NodeId session_first_ = -1;  // this session's first node
   double last_stamp_ = 0.0;

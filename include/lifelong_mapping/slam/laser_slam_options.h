@@ -69,6 +69,9 @@ struct LaserSlamOptions {
   // a match ties the session to the prior graph, the keyframes are matched against the prior
   // submaps near the pose estimate, in a wide window.
   bool relocalization = true;
+  // Once tied to the map, also tie earlier sessions here that never relocalized (islands) when a
+  // keyframe matches one of their submaps: the island moves onto the map and its gauge is released.
+  bool merge_islands = true;
   double reloc_max_distance = 10.0;      // m, prior submap anchors this close to the estimate are tried
   double reloc_window_linear = 3.0;      // ± m
   double reloc_window_angular = 0.8;     // ± rad

@@ -163,6 +163,13 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
         Optimize();
       }
       stats_.loop_seconds += SecondsSince(reloc_start);
+    } else if (has_prior_ && connected_ && options_.merge_islands && node.id % std::max(1, options_.loop_query_every) == 0) {
+      const auto merge_start = std::chrono::steady_clock::now();
+      if (MergeIsland(node.id)) {
+        ++result.loop_closures;
+        Optimize();
+      }
+      stats_.loop_seconds += SecondsSince(merge_start);
     }
     if (options_.loop_closure && node.id % std::max(1, options_.loop_query_every) == 0) {
       const auto loop_start = std::chrono::steady_clock::now();
@@ -356,6 +363,67 @@ bool LaserSlam::Relocalize(NodeId query) {
   return true;
 }
 
+bool LaserSlam::MergeIsland(NodeId query) {
+  const Pose2& query_pose = graph_.node(query).pose;
+  std::vector<std::pair<double, size_t>> nearest;  // (distance, submap) of islands near the query
+  for (size_t i = 0; i < submaps_.size(); ++i) {
+    if (submaps_[i].anchor >= session_first_) continue;
+    const NodeId c = prior_component_.at(submaps_[i].anchor);
+    if (c == home_component_ || merged_.count(c)) continue;
+    const double d = geometry::Between(graph_.node(submaps_[i].anchor).pose, query_pose).translation().norm();
+    if (d <= options_.reloc_max_distance) nearest.emplace_back(d, i);
+  }
+  if (nearest.empty()) return false;
+  std::sort(nearest.begin(), nearest.end());
+  if (static_cast<int>(nearest.size()) > options_.reloc_max_candidates) nearest.resize(options_.reloc_max_candidates);
+  Edge best;
+  double best_score = -1.0;
+  for (const auto& [distance, index] : nearest) {
+    ++stats_.loop_matches_tried;
+    Edge edge;
+    double score = 0.0;
+    const Pose2 predicted = geometry::Between(graph_.node(submaps_[index].anchor).pose, query_pose);
+    if (MatchSubmap(query, index, predicted, {options_.reloc_window_linear, options_.reloc_window_angular},
+                    options_.reloc_min_score, &edge, &score) &&
+        score > best_score) {
+      best = edge;
+      best_score = score;
+    }
+  }
+  if (best_score < 0.0) return false;
+  // Move the island as a whole so that the matched anchor agrees with the closure, release its
+  // gauge (the map's holds the merged component), and tie it in.
+  const NodeId island = prior_component_.at(best.from);
+  const Pose2 anchor_now = geometry::Compose(query_pose, geometry::Inverse(best.measurement));
+  const Pose2 correction = geometry::Compose(anchor_now, geometry::Inverse(graph_.node(best.from).pose));
+  std::vector<NodeId>& released = merged_[island];
+  for (const auto& [id, label] : prior_component_) {
+    if (label != island) continue;
+    pose_graph::Node& node = graph_.mutable_node(id);
+    node.pose = geometry::Compose(correction, node.pose);
+    if (node.fixed) {
+      node.fixed = false;
+      released.push_back(id);
+    }
+  }
+  graph_.AddEdge(best);
+  ++stats_.loop_closures;
+  return true;
+}
+
+void LaserSlam::RefixDetachedIslands() {
+  if (merged_.empty() || last_keyframe_ < 0) return;
+  const std::set<NodeId> tied = pose_graph::ComponentOf(graph_, last_keyframe_);
+  for (auto it = merged_.begin(); it != merged_.end();) {
+    if (tied.count(it->first)) {
+      ++it;
+      continue;
+    }
+    for (NodeId id : it->second) graph_.mutable_node(id).fixed = true;
+    it = merged_.erase(it);
+  }
+}
+
 void LaserSlam::UpdateConnection() {
   if (!has_prior_ || session_first_ < 0) return;
   connected_ = false;
@@ -486,6 +554,7 @@ void LaserSlam::Optimize() {
     if (removed > 0) {
       stats_.loop_closures_rejected += removed;
       UpdateConnection();  // a rejected relocalization leaves the session on its own again
+      RefixDetachedIslands();
       pose_graph::Optimize(options_.optimizer, &graph_, only);  // the same nodes, now maybe in two parts
     }
   }
