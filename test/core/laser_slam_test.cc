@@ -215,7 +215,6 @@ TEST(LaserSlam, ANewSessionTiesToTheMapNotToAnIsland) {
 
   LaserSlamOptions one_candidate;
   one_candidate.reloc_max_candidates = 1;  // only the nearest submap is tried: it must be the map's
-  one_candidate.merge_islands = false;     // (merging the island afterwards: the test below)
   LaserSlam mission2(one_candidate, 2);
   mission2.LoadPrior(island.graph(), scans, Pose2(-1.0, 0.0, 0.0));
   for (const auto& scan : lap) mission2.AddScan(scan);

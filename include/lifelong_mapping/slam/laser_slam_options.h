@@ -71,7 +71,7 @@ struct LaserSlamOptions {
   bool relocalization = true;
   // Once tied to the map, also tie earlier sessions here that never relocalized (islands) when a
   // keyframe matches one of their submaps: the island moves onto the map and its gauge is released.
-  bool merge_islands = true;
+  bool merge_islands = false;  // off: see docs/benchmarks.md (replayed logs make islands exact duplicates)
   double reloc_max_distance = 10.0;      // m, prior submap anchors this close to the estimate are tried
   double reloc_window_linear = 3.0;      // ± m
   double reloc_window_angular = 0.8;     // ± rad
