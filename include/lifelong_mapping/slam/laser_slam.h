@@ -106,6 +106,10 @@ class LaserSlam {
   bool MatchSubmap(pose_graph::NodeId query, size_t submap_index, const geometry::Pose2& predicted,
                    const scan_matching::SearchWindow& window, double min_score, pose_graph::Edge* edge,
                    double* score);
+  // The best match of keyframe `query` in the relocalization window against the nearest
+  // reloc_max_candidates of `candidates` ((distance, submap) pairs, sorted here); false if none.
+  bool BestWideMatch(pose_graph::NodeId query, std::vector<std::pair<double, size_t>>* candidates,
+                     pose_graph::Edge* best);
   // Tries to tie a session that is not yet connected to the prior graph (LoadPrior), to the
   // prior's component with the oldest gauge among those with submaps near the estimate.
   bool Relocalize(pose_graph::NodeId query);

@@ -315,6 +315,26 @@ void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<Nod
   }
 }
 
+bool LaserSlam::BestWideMatch(NodeId query, std::vector<std::pair<double, size_t>>* candidates, Edge* best) {
+  std::sort(candidates->begin(), candidates->end());
+  if (static_cast<int>(candidates->size()) > options_.reloc_max_candidates) candidates->resize(options_.reloc_max_candidates);
+  const Pose2& query_pose = graph_.node(query).pose;
+  double best_score = -1.0;
+  for (const auto& [distance, index] : *candidates) {
+    ++stats_.loop_matches_tried;
+    Edge edge;
+    double score = 0.0;
+    const Pose2 predicted = geometry::Between(graph_.node(submaps_[index].anchor).pose, query_pose);
+    if (MatchSubmap(query, index, predicted, {options_.reloc_window_linear, options_.reloc_window_angular},
+                    options_.reloc_min_score, &edge, &score) &&
+        score > best_score) {
+      *best = edge;
+      best_score = score;
+    }
+  }
+  return best_score >= 0.0;
+}
+
 bool LaserSlam::Relocalize(NodeId query) {
   const Pose2& query_pose = graph_.node(query).pose;
   // The prior submaps near the estimate, of the map here: the component with the oldest gauge
@@ -334,23 +354,8 @@ bool LaserSlam::Relocalize(NodeId query) {
   for (const auto& [d, i] : near) {
     if (prior_component_.at(submaps_[i].anchor) == home) nearest.emplace_back(d, i);
   }
-  std::sort(nearest.begin(), nearest.end());
-  if (static_cast<int>(nearest.size()) > options_.reloc_max_candidates) nearest.resize(options_.reloc_max_candidates);
   Edge best;
-  double best_score = -1.0;
-  for (const auto& [distance, index] : nearest) {
-    ++stats_.loop_matches_tried;
-    Edge edge;
-    double score = 0.0;
-    const Pose2 predicted = geometry::Between(graph_.node(submaps_[index].anchor).pose, query_pose);
-    if (MatchSubmap(query, index, predicted, {options_.reloc_window_linear, options_.reloc_window_angular},
-                    options_.reloc_min_score, &edge, &score) &&
-        score > best_score) {
-      best = edge;
-      best_score = score;
-    }
-  }
-  if (best_score < 0.0) return false;
+  if (!BestWideMatch(query, &nearest, &best)) return false;
   home_component_ = home;
   graph_.AddEdge(best);
   ++stats_.loop_closures;
@@ -374,23 +379,8 @@ bool LaserSlam::MergeIsland(NodeId query) {
     if (d <= options_.reloc_max_distance) nearest.emplace_back(d, i);
   }
   if (nearest.empty()) return false;
-  std::sort(nearest.begin(), nearest.end());
-  if (static_cast<int>(nearest.size()) > options_.reloc_max_candidates) nearest.resize(options_.reloc_max_candidates);
   Edge best;
-  double best_score = -1.0;
-  for (const auto& [distance, index] : nearest) {
-    ++stats_.loop_matches_tried;
-    Edge edge;
-    double score = 0.0;
-    const Pose2 predicted = geometry::Between(graph_.node(submaps_[index].anchor).pose, query_pose);
-    if (MatchSubmap(query, index, predicted, {options_.reloc_window_linear, options_.reloc_window_angular},
-                    options_.reloc_min_score, &edge, &score) &&
-        score > best_score) {
-      best = edge;
-      best_score = score;
-    }
-  }
-  if (best_score < 0.0) return false;
+  if (!BestWideMatch(query, &nearest, &best)) return false;
   // Move the island as a whole so that the matched anchor agrees with the closure, release its
   // gauge (the map's holds the merged component), and tie it in.
   const NodeId island = prior_component_.at(best.from);
