@@ -181,12 +181,9 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   const auto render_start = std::chrono::steady_clock::now();
   const std::vector<lm::local_maps::PlacedLocalMap> placed = maps.Placed(slam.graph());
   size_t occupied = 0, free = 0;
-  for (const auto& group : lm::local_maps::OverlappingGroups(placed, 2.0 * map_options.map.resolution)) {
-    std::vector<lm::local_maps::PlacedLocalMap> members;
-    for (size_t i : group) members.push_back(placed[i]);
-    const lm::local_maps::RenderedGrid render = lm::local_maps::Render(members, map_options.map.resolution);
-    occupied += render.CountCells(lm::grid::CellState::kOccupied);
-    free += render.CountCells(lm::grid::CellState::kFree);
+  for (const auto& group : lm::local_maps::RenderGroups(placed, map_options.map.resolution)) {
+    occupied += group.grid.CountCells(lm::grid::CellState::kOccupied);
+    free += group.grid.CountCells(lm::grid::CellState::kFree);
   }
   const double render_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
 

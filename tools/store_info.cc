@@ -59,13 +59,11 @@ int main(int argc, char** argv) {
 
     std::vector<lm::local_maps::PlacedLocalMap> placed;
     for (const auto& m : snapshot.local_maps) placed.push_back({&m, snapshot.graph.node(m.anchor()).pose});
-    const auto groups = lm::local_maps::OverlappingGroups(placed, 2.0 * resolution);
+    const auto groups = lm::local_maps::RenderGroups(placed, resolution);
     for (size_t g = 0; g < groups.size(); ++g) {
-      std::vector<lm::local_maps::PlacedLocalMap> members;
-      for (size_t i : groups[g]) members.push_back(placed[i]);
-      const lm::local_maps::RenderedGrid render = lm::local_maps::Render(members, resolution);
+      const lm::local_maps::RenderedGrid& render = groups[g].grid;
       std::printf("building %zu: %zu local maps, %d x %d cells from (%.1f, %.1f), %zu occupied, %zu free\n", g,
-                  members.size(), render.width(), render.height(), render.origin.x(), render.origin.y(),
+                  groups[g].members.size(), render.width(), render.height(), render.origin.x(), render.origin.y(),
                   render.CountCells(lm::grid::CellState::kOccupied), render.CountCells(lm::grid::CellState::kFree));
       if (out.empty()) continue;
       for (const auto& file : lm::grid::WriteMapFiles(out + "_" + std::to_string(g), render.ToImage(), render.origin,

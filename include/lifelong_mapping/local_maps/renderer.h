@@ -72,6 +72,14 @@ void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Ei
 // O(L log L + pairs overlapping in x) by a sweep along x.
 std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocalMap>& maps, double margin);
 
+// One render per group of OverlappingGroups (margin: two cells), in the groups' order, with the
+// maps' indices of each: a store of several buildings rendered building by building.
+struct GroupRender {
+  std::vector<size_t> members;  // indices into the maps given
+  RenderedGrid grid;
+};
+std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution);
+
 // The lattice point (a multiple of `resolution` in x and y) at or below `point`. Every render
 // starts its raster on this lattice, so renders of any subsets, and the incremental renderer's,
 // put a local map's cells into the same global cells and compare cell for cell.

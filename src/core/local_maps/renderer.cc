@@ -87,6 +87,16 @@ std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocal
   return groups;
 }
 
+std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution) {
+  std::vector<GroupRender> out;
+  for (auto& group : OverlappingGroups(maps, 2.0 * resolution)) {
+    std::vector<PlacedLocalMap> members;
+    for (size_t i : group) members.push_back(maps[i]);
+    out.push_back({std::move(group), Render(members, resolution)});
+  }
+  return out;
+}
+
 Eigen::Vector2d LatticeFloor(const Eigen::Vector2d& point, double resolution) {
   return (point / resolution).array().floor().matrix() * resolution;
 }

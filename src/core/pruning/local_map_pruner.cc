@@ -90,17 +90,12 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   // The render of L: s(x, y) for the costs, and the starting point of the render of L \ S. Maps
   // that share no cell are rendered on rasters of their own (a store of buildings far apart), one
   // per overlapping group; q and the budget stay global, so this is the single-raster algorithm.
-  const std::vector<std::vector<size_t>> groups = local_maps::OverlappingGroups(maps, 2.0 * options.resolution);
-  std::vector<RenderedGrid> current(groups.size());
+  std::vector<RenderedGrid> current;
   std::vector<size_t> group_of(maps.size());
-  for (size_t g = 0; g < groups.size(); ++g) {
-    std::vector<PlacedLocalMap> members;
-    for (size_t i : groups[g]) {
-      members.push_back(maps[i]);
-      group_of[i] = g;
-    }
-    current[g] = local_maps::Render(members, options.resolution);
-    result.q_before += QualityOfGrid(current[g], options.quality);
+  for (auto& group : local_maps::RenderGroups(maps, options.resolution)) {
+    for (size_t i : group.members) group_of[i] = current.size();
+    result.q_before += QualityOfGrid(group.grid, options.quality);
+    current.push_back(std::move(group.grid));
   }
   auto rasterize = [&](size_t i) {
     const RenderedGrid& grid = current[group_of[i]];
