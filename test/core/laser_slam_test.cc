@@ -289,6 +289,46 @@ TEST(LaserSlam, AMissionInASecondBuildingTiesToThatBuildingsMap) {
   EXPECT_LT(worst, 0.1) << "not on building B's map";
 }
 
+// A mission's result depends on its scans and the map it ties to, not on the node ids the store
+// happens to hold: the same lap without relocalization on two stores whose ids differ by one
+// (loop queries run on every 2nd keyframe) gives the same trajectory to the last bit. (With the
+// queries scheduled by id, the second run closed other loops and ended elsewhere.)
+TEST(LaserSlam, AMissionDoesNotDependOnTheStoresNodeIds) {
+  const Simulation run = Simulate(42);
+  LaserSlam mission0(LaserSlamOptions{}, 0);
+  for (const auto& scan : run.scans) mission0.AddScan(scan);
+  mission0.Finish();
+  std::map<pose_graph::NodeId, sensor::LaserScan> scans;
+  for (const auto& [id, keyframe] : mission0.keyframes()) scans[id] = keyframe.scan;
+  pose_graph::PoseGraph shifted = mission0.graph();
+  pose_graph::Node extra;  // a lone node of an old session: one more id, nothing else
+  extra.id = shifted.nodes().rbegin()->first + 1;
+  extra.pose = Pose2(500.0, 0.0, 0.0);
+  extra.fixed = true;
+  shifted.AddNode(extra);
+
+  LaserSlamOptions options;
+  options.relocalization = false;
+  ASSERT_EQ(options.loop_query_every, 2);
+  const Simulation second = Simulate(7);
+  std::vector<std::vector<std::pair<double, Pose2>>> trajectories;
+  for (const pose_graph::PoseGraph* prior : std::vector<const pose_graph::PoseGraph*>{&mission0.graph(), &shifted}) {
+    LaserSlam island(options, 1);
+    island.LoadPrior(*prior, scans, Pose2());
+    for (const auto& scan : second.scans) island.AddScan(scan);
+    island.Finish();
+    EXPECT_GT(island.stats().loop_closures, 5u);
+    trajectories.push_back(island.Trajectory());
+  }
+  ASSERT_EQ(trajectories[0].size(), trajectories[1].size());
+  double worst = 0.0;
+  for (size_t i = 0; i < trajectories[0].size(); ++i) {
+    const Pose2 d = geometry::Between(trajectories[0][i].second, trajectories[1][i].second);
+    worst = std::max({worst, d.translation().norm(), std::abs(d.theta)});
+  }
+  EXPECT_EQ(worst, 0.0);
+}
+
 TEST(LaserSlam, RefusesBadInputWithAReason) {
   const Simulation sim = Simulate();
   LaserSlam slam(LaserSlamOptions{});

@@ -155,7 +155,10 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
     result.keyframe = true;
     keyframe_matched_since_last_ = true;
     MaybeCloseSubmap();
-    if (has_prior_ && !connected_ && options_.relocalization && node.id % std::max(1, options_.loop_query_every) == 0) {
+    // Every Nth keyframe of this session (counted from its first, not by id: a mission's result
+    // must not depend on how many nodes the loaded store happens to hold).
+    const bool query_now = (node.id - session_first_) % std::max(1, options_.loop_query_every) == 0;
+    if (has_prior_ && !connected_ && options_.relocalization && query_now) {
       const auto reloc_start = std::chrono::steady_clock::now();
       if (Relocalize(node.id)) {
         ++result.loop_closures;
@@ -163,7 +166,7 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
         Optimize();
       }
       stats_.loop_seconds += SecondsSince(reloc_start);
-    } else if (has_prior_ && connected_ && options_.merge_islands && node.id % std::max(1, options_.loop_query_every) == 0) {
+    } else if (has_prior_ && connected_ && options_.merge_islands && query_now) {
       const auto merge_start = std::chrono::steady_clock::now();
       if (MergeIsland(node.id)) {
         ++result.loop_closures;
@@ -171,7 +174,7 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
       }
       stats_.loop_seconds += SecondsSince(merge_start);
     }
-    if (options_.loop_closure && node.id % std::max(1, options_.loop_query_every) == 0) {
+    if (options_.loop_closure && query_now) {
       const auto loop_start = std::chrono::steady_clock::now();
       result.loop_closures += SearchLoopClosures(node.id);
       stats_.loop_seconds += SecondsSince(loop_start);
