@@ -141,6 +141,24 @@ TEST(Pruning, OrderFollowsTheCostOfEq10) {
   for (size_t i = 0; i < naive.order.size(); ++i) EXPECT_EQ(naive.order[i].id, static_cast<long>(i));
 }
 
+// Of exact duplicates (a mission that could not relocalize and mapped the same rooms again) the
+// cost-sorted order prunes the newest copy and keeps the oldest, the one later missions tie to;
+// the naive order, creation order, prunes the oldest.
+TEST(Pruning, OfExactDuplicatesTheSortedOrderKeepsTheOldest) {
+  RoomMaps room;
+  const std::vector<geometry::Pose2> poses = {{-2.0, -1.0, 0.0}, {2.0, 1.5, 1.0}};
+  room.Add(poses);
+  room.Add({{3.8, 2.0, -2.0}}, 3.0);
+  room.Add(poses);  // the duplicate of map 0
+  PruningOptions options;
+  const PruningResult sorted = PruneLocalMaps(room.All(), {}, options);
+  EXPECT_EQ(sorted.pruned, std::vector<local_maps::LocalMapId>({2}));
+  EXPECT_EQ(sorted.q_after, sorted.q_before);
+  options.sort_by_cost = false;
+  const PruningResult naive = PruneLocalMaps(room.All(), {}, options);
+  EXPECT_EQ(naive.pruned, std::vector<local_maps::LocalMapId>({0}));
+}
+
 // Two buildings 2 km apart in one store: each is pruned on a raster of its own (no 2 km raster),
 // with the same result as the single-raster algorithm — checked against each building alone,
 // whose budgets add up at ε_q = 0.

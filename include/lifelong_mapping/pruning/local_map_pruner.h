@@ -1,7 +1,8 @@
 // Pruning of redundant local maps (seed 000 Sec. III-D): the largest set S whose removal changes
 // the render's quality q by at most ε_q (Eq. 8), built greedily by Algorithm 1 in the order of the
 // cost of Eq. 10 (most redundant first), or in the naive order (creation order) for Fig. 4's
-// comparison.
+// comparison. Among equal costs the newest map comes first: of exact duplicates (a mission that
+// repeats one whose maps it could not find) the oldest copy stays, the one later sessions tie to.
 //
 //   p(s) = gain if s > 1, penalty if s = 1                                   (Eq. 9)
 //   Cost(ℓ) = Σ_{(x,y) ∈ ℓ} p(s(x,y)) · s(x,y) + λ u(ℓ)                      (Eq. 10)

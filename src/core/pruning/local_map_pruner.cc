@@ -118,10 +118,13 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
     }
     order.emplace_back(candidate, i);
   }
-  // Line 4: descending cost (ties: ascending id); the naive variant keeps ascending id.
+  // Line 4: descending cost; among equal costs (exact duplicates cost the same) the newest first,
+  // so the oldest copy — the one later sessions relocalize against — stays. The naive variant
+  // keeps the creation order (ascending id).
   std::sort(order.begin(), order.end(), [&](const auto& a, const auto& b) {
-    if (options.sort_by_cost && a.first.cost != b.first.cost) return a.first.cost > b.first.cost;
-    return a.first.id < b.first.id;
+    if (!options.sort_by_cost) return a.first.id < b.first.id;
+    if (a.first.cost != b.first.cost) return a.first.cost > b.first.cost;
+    return a.first.id > b.first.id;
   });
   // From here on `current` is the render of L \ S. Lines 5-9: add ℓ to S while |q(L) − q(L \ S_i)| ≤ ε_q.
   long q = result.q_before;
