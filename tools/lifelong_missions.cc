@@ -12,7 +12,10 @@
 //
 //   lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...
 //                     [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q CELLS | --epsilon-q-pct P] [--max-scans N]
-//                     [--config config/slam.yaml] [--local-maps-config config/local_maps.yaml]
+//                     [--config config/slam.yaml] [--local-maps-config config/local_maps.yaml] [--resume]
+//
+// --resume continues an interrupted experiment: the missions the CSV already holds (which must
+// follow the same plan, and the store must hold exactly their sessions) are skipped.
 //
 // Each log gets its own region of the map frame (2 km apart), so that logs of different buildings
 // share one store without overlapping; a mission starts at its log's first start pose (the dock).
@@ -26,6 +29,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <random>
@@ -53,6 +57,7 @@ struct Arguments {
   double dropout = 0.3, epsilon_q = 0.0, epsilon_q_pct = 0.0;
   unsigned seed = 1;
   size_t max_scans = 0;
+  bool resume = false;
 };
 
 [[noreturn]] void Usage(const std::string& why) {
@@ -60,7 +65,7 @@ struct Arguments {
             << "usage: lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...\n"
                "                         [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q CELLS | --epsilon-q-pct P]\n"
                "                         [--max-scans N]\n"
-               "                         [--config slam.yaml] [--local-maps-config local_maps.yaml]\n";
+               "                         [--config slam.yaml] [--local-maps-config local_maps.yaml] [--resume]\n";
   std::exit(1);
 }
 
@@ -68,6 +73,10 @@ Arguments Parse(int argc, char** argv) {
   Arguments a;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    if (arg == "--resume") {
+      a.resume = true;
+      continue;
+    }
     if (i + 1 >= argc) Usage("missing value after " + arg);
     const std::string value = argv[++i];
     if (arg == "--store") a.store = value;
@@ -128,6 +137,49 @@ struct MissionPlan {
   size_t log = 0;
   bool relocalize = true;
 };
+
+// The values of the missions an interrupted run left in its CSV (--resume), checked against the
+// plan and the store: the rows must be missions 1, 2, ... of this plan with their logs and
+// dropout draws, and the
+// store must hold one session per row (a mission whose store was saved but whose row was not
+// written cannot be resumed: its figures are lost).
+std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const std::string& header,
+                                                  const std::vector<MissionPlan>& plan,
+                                                  const std::function<std::string(const MissionPlan&)>& log_name) {
+  std::vector<std::vector<double>> rows;
+  std::ifstream in(args.csv);
+  if (!in) return rows;  // nothing done yet
+  std::string line;
+  if (!std::getline(in, line) || line != header) throw std::runtime_error(args.csv + " is not a lifelong_missions CSV");
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    std::stringstream fields(line);
+    std::string mission, log, f;
+    std::getline(fields, mission, ',');
+    std::getline(fields, log, ',');
+    const size_t index = rows.size();
+    if (index >= plan.size() || std::stoi(mission) != plan[index].mission || log != log_name(plan[index])) {
+      throw std::runtime_error(args.csv + " row " + std::to_string(index + 1) + " (" + mission + ", " + log +
+                               ") is not this plan's mission " + std::to_string(index + 1) +
+                               ": same --log list, --seed, --dropout?");
+    }
+    std::vector<double> values;
+    while (std::getline(fields, f, ',')) values.push_back(std::stod(f));
+    if (values.empty() || (values[0] != 0.0) != plan[index].relocalize) {
+      throw std::runtime_error(args.csv + " row " + std::to_string(index + 1) +
+                               " has another dropout draw than this plan: same --seed and --dropout?");
+    }
+    rows.push_back(values);
+  }
+  const size_t sessions = lm::store::StoreExists(args.store)
+                              ? lm::store::LoadStore(args.store, lm::local_maps::LocalMapOptions()).sessions.size()
+                              : 0;
+  if (sessions != rows.size()) {
+    throw std::runtime_error("the store holds " + std::to_string(sessions) + " sessions, the CSV " +
+                             std::to_string(rows.size()) + " missions");
+  }
+  return rows;
+}
 
 // One mission, in the child process: the CSV row (without the mission number and log), or throws.
 std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm::slam::LaserSlamOptions& slam_options,
@@ -240,15 +292,30 @@ int main(int argc, char** argv) {
     plan.push_back({m, order.back(), !drop(rng)});
     order.pop_back();
   }
-  std::ofstream csv(args.csv);
+  const std::string header =
+      "mission,log,relocalization,connected,keyframes,graph_nodes,local_maps,created,pruned,occupied,free,render_ms,"
+      "store_mb,rss_mb,prune_s,mission_s,stored_nodes,stored_edges";
+  auto log_name = [&](const MissionPlan& p) {
+    return args.logs[p.log].substr(args.logs[p.log].find_last_of('/') + 1);
+  };
+  std::vector<std::vector<double>> rows;
+  if (args.resume) {
+    try {
+      rows = ReadDoneMissions(args, header, plan, log_name);
+    } catch (const std::exception& e) {
+      std::cerr << "lifelong_missions: cannot resume: " << e.what() << "\n";
+      return 1;
+    }
+    std::fprintf(stderr, "lifelong_missions: resuming after mission %zu of %d\n", rows.size(), args.missions);
+  }
+  std::ofstream csv(args.csv, rows.empty() ? std::ios::trunc : std::ios::app);
   if (!csv) {
     std::cerr << "lifelong_missions: cannot write " << args.csv << "\n";
     return 1;
   }
-  csv << "mission,log,relocalization,connected,keyframes,graph_nodes,local_maps,created,pruned,occupied,free,render_ms,"
-         "store_mb,rss_mb,prune_s,mission_s,stored_nodes,stored_edges\n";
-  std::vector<std::vector<double>> rows;
+  if (rows.empty()) csv << header << "\n";
   for (const MissionPlan& p : plan) {
+    if (static_cast<size_t>(p.mission) <= rows.size()) continue;  // done before (--resume)
     int fds[2];
     if (pipe(fds) != 0) return 1;
     const pid_t child = fork();
@@ -277,8 +344,7 @@ int main(int argc, char** argv) {
       std::cerr << "lifelong_missions: mission " << p.mission << " failed: " << row << "\n";
       return 2;
     }
-    const std::string log_name = args.logs[p.log].substr(args.logs[p.log].find_last_of('/') + 1);
-    csv << p.mission << "," << log_name << "," << row << "\n" << std::flush;
+    csv << p.mission << "," << log_name(p) << "," << row << "\n" << std::flush;
     std::vector<double> values;
     std::stringstream fields(row);
     for (std::string f; std::getline(fields, f, ',');) values.push_back(std::stod(f));
@@ -286,7 +352,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "lifelong_missions: %s mission %d/%d (%s%s): %.0f local maps, %.0f created, %.0f pruned, "
                  "%.0f of %.0f graph nodes kept, %.1f s\n",
-                 args.variant.c_str(), p.mission, args.missions, log_name.c_str(),
+                 args.variant.c_str(), p.mission, args.missions, log_name(p).c_str(),
                  p.relocalize ? "" : ", no relocalization", values[4], values[5], values[6], values[14], values[3],
                  values[13]);
   }

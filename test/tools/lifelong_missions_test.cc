@@ -1,0 +1,76 @@
+// lifelong_missions --resume: an interrupted experiment continues where it stopped, with nothing
+// lost or run twice, and a CSV or store of another plan is refused, never appended to. Runs the
+// tool on Debian mrpt-common's SENA log (a few seconds per mission).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "../core/test_data.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+class LifelongMissions : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    LM_REQUIRE_FILE(lifelong_mapping::testing_data::SenaRawlogPath());
+    dir_ = fs::temp_directory_path() / ("lm_missions_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Exit status of the tool with these extra arguments on the SENA log.
+  int Run(const std::string& extra) const {
+    const std::string source = LM_SOURCE_DIR;
+    const std::string command = std::string("'") + LM_LIFELONG_MISSIONS + "' --store '" + (dir_ / "s.db").string() +
+                                "' --csv '" + csv().string() + "' --variant sorted --log '" +
+                                lifelong_mapping::testing_data::SenaRawlogPath() + "' --config '" + source +
+                                "/config/slam.yaml' --local-maps-config '" + source + "/config/local_maps.yaml' " +
+                                extra + " > /dev/null 2>> '" + (dir_ / "stderr.txt").string() + "'";
+    const int status = std::system(command.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  fs::path csv() const { return dir_ / "s.csv"; }
+  std::vector<std::string> Lines() const {
+    std::ifstream in(csv());
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    return lines;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(LifelongMissions, ResumesWhereItStoppedAndRefusesAnotherPlan) {
+  // Seed 3, dropout 0.5: missions 1-3 of this plan are not all alike, so a wrong plan shows.
+  const std::string plan = "--seed 3 --dropout 0.5 ";
+  ASSERT_EQ(Run(plan + "--missions 2"), 0);
+  const std::vector<std::string> two = Lines();
+  ASSERT_EQ(two.size(), 3u);  // header + 2 missions
+
+  ASSERT_EQ(Run(plan + "--missions 3 --resume"), 0);
+  const std::vector<std::string> three = Lines();
+  ASSERT_EQ(three.size(), 4u);
+  EXPECT_EQ(std::vector<std::string>(three.begin(), three.begin() + 3), two) << "the done missions were rewritten";
+  EXPECT_EQ(three[3].rfind("3,", 0), 0u);
+
+  // Another plan (other dropout draws) or a CSV that lost a row: refused, nothing written.
+  EXPECT_NE(Run("--seed 3 --dropout 1.0 --missions 4 --resume"), 0);
+  EXPECT_EQ(Lines(), three);
+  {
+    std::ofstream out(csv(), std::ios::trunc);
+    for (size_t i = 0; i < 3; ++i) out << three[i] << "\n";
+  }
+  EXPECT_NE(Run(plan + "--missions 4 --resume"), 0) << "the store holds a mission the CSV does not";
+  EXPECT_EQ(Lines().size(), 3u);
+}
+
+}  // namespace
