@@ -210,6 +210,12 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   }
   slam.Finish();
   const size_t created = maps.maps().size() - maps_before;
+  if (plan.relocalize && !snapshot.graph.nodes().empty()) {
+    const auto& stats = slam.stats();
+    std::fprintf(stderr, "lifelong_missions: mission %d: %zu relocalization(s), the first at keyframe %ld of %zu; %s\n",
+                 plan.mission, stats.relocalizations, stats.first_relocalization_keyframe, stats.keyframes,
+                 slam.ConnectedToPrior() ? "tied to the map" : "not tied to the map");
+  }
 
   // Pruning at the end of the mission (seed 000: "performed at the end of a mapping run").
   double prune_seconds = 0.0;

@@ -37,6 +37,10 @@ struct LaserSlamStats {
   size_t scans = 0, skipped = 0, keyframes = 0, local_match_failures = 0, matches_skipped = 0;
   size_t loop_queries = 0, loop_matches_tried = 0, loop_closures = 0, loop_closures_rejected = 0, optimizations = 0;
   double local_seconds = 0, loop_seconds = 0, optimize_seconds = 0;
+  // On a loaded map: relocalizations accepted, and the session keyframe (0-based) at which the
+  // first was (-1: never).
+  size_t relocalizations = 0;
+  long first_relocalization_keyframe = -1;
 };
 
 struct Keyframe {

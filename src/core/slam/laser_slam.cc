@@ -162,6 +162,7 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
       const auto reloc_start = std::chrono::steady_clock::now();
       if (Relocalize(node.id)) {
         ++result.loop_closures;
+        if (stats_.relocalizations++ == 0) stats_.first_relocalization_keyframe = static_cast<long>(stats_.keyframes) - 1;
         UpdateConnection();
         Optimize();
       }
