@@ -138,6 +138,14 @@ struct MissionPlan {
   bool relocalize = true;
 };
 
+// The numbers of a mission's CSV row without its mission and log columns (RunMission's output).
+std::vector<double> RowValues(const std::string& row) {
+  std::vector<double> values;
+  std::stringstream fields(row);
+  for (std::string f; std::getline(fields, f, ',');) values.push_back(std::stod(f));
+  return values;
+}
+
 // The values of the missions an interrupted run left in its CSV (--resume), checked against the
 // plan and the store: the rows must be missions 1, 2, ... of this plan with their logs and
 // dropout draws, and the
@@ -154,7 +162,7 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     std::stringstream fields(line);
-    std::string mission, log, f;
+    std::string mission, log;
     std::getline(fields, mission, ',');
     std::getline(fields, log, ',');
     const size_t index = rows.size();
@@ -163,8 +171,9 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
                                ") is not this plan's mission " + std::to_string(index + 1) +
                                ": same --log list, --seed, --dropout?");
     }
-    std::vector<double> values;
-    while (std::getline(fields, f, ',')) values.push_back(std::stod(f));
+    std::string rest;
+    std::getline(fields, rest);
+    const std::vector<double> values = RowValues(rest);
     if (values.empty() || (values[0] != 0.0) != plan[index].relocalize) {
       throw std::runtime_error(args.csv + " row " + std::to_string(index + 1) +
                                " has another dropout draw than this plan: same --seed and --dropout?");
@@ -351,9 +360,7 @@ int main(int argc, char** argv) {
       return 2;
     }
     csv << p.mission << "," << log_name(p) << "," << row << "\n" << std::flush;
-    std::vector<double> values;
-    std::stringstream fields(row);
-    for (std::string f; std::getline(fields, f, ',');) values.push_back(std::stod(f));
+    const std::vector<double> values = RowValues(row);
     rows.push_back(values);
     std::fprintf(stderr,
                  "lifelong_missions: %s mission %d/%d (%s%s): %.0f local maps, %.0f created, %.0f pruned, "
