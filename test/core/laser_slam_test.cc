@@ -329,6 +329,42 @@ TEST(LaserSlam, AMissionDoesNotDependOnTheStoresNodeIds) {
   EXPECT_EQ(worst, 0.0);
 }
 
+// An odometry glitch between two scans (here 0.5 rad and 0.2 m; a mission on the ACES log met
+// one of 0.25 rad) is more than the local window and than the Ceres refinement recovers alone.
+// Searched again in the wider recovery window, the match keeps the heading; without that search
+// the glitch stays in it, and no loop closure is there to undo it.
+TEST(LaserSlam, ALocalMatchRecoversFromAnOdometryGlitch) {
+  Simulation sim = Simulate(42);
+  const size_t glitch = 60;  // on the first straight, 6 m in
+  const Pose2 slip(0.0, 0.2, 0.5);
+  for (size_t i = glitch; i < sim.scans.size(); ++i) {
+    // The odometry from here on is the old one with the slip inserted before scan `glitch`.
+    const Pose2 since = geometry::Between(sim.odometry[glitch - 1], sim.odometry[i]);
+    sim.scans[i].odometry = geometry::Compose(geometry::Compose(sim.odometry[glitch - 1], slip), since);
+  }
+  const size_t end = 150;  // well before the loop closes
+  auto heading_error = [&](const LaserSlamOptions& options) {
+    LaserSlam slam(options);
+    for (size_t i = 0; i < end; ++i) slam.AddScan(sim.scans[i]);
+    const auto trajectory = slam.Trajectory();
+    double worst = 0.0;
+    for (size_t i = 0; i < trajectory.size(); ++i) {
+      worst = std::max(worst, std::abs(geometry::NormalizeAngle(trajectory[i].second.theta - sim.truth[i].theta)));
+    }
+    return std::make_pair(worst, slam.stats().local_match_failures);
+  };
+  LaserSlamOptions options;
+  options.loop_closure = false;
+  options.local_recovery_window_angular = 0.6;
+  const auto [recovered, failures] = heading_error(options);
+  EXPECT_LT(recovered, 0.03);
+  EXPECT_EQ(failures, 0u);
+  options.local_recovery_window_angular = 0.0;
+  const auto [kept, failures_without] = heading_error(options);
+  EXPECT_GT(kept, 0.2);
+  EXPECT_GE(failures_without, 1u);
+}
+
 TEST(LaserSlam, RefusesBadInputWithAReason) {
   const Simulation sim = Simulate();
   LaserSlam slam(LaserSlamOptions{});

@@ -30,6 +30,10 @@ struct LaserSlamOptions {
   double local_window_angular = 0.1; // rad
   double local_good_score = 0.55;    // Ceres-only result accepted above this, else correlative first
   double local_min_score = 0.25;     // below: the match is refused and odometry is used
+  // A match refused in the window above is searched again in this wider one before odometry is
+  // used: an odometry glitch of a few tenths of a radian otherwise stays in the heading for good.
+  double local_recovery_window_linear = 0.3;   // m
+  double local_recovery_window_angular = 0.35; // rad
   double match_min_linear = 0.0;     // m: scans that moved less since the last matched one are not matched (0: match all)
   double match_min_angular = 0.0;    // rad
   scan_matching::CeresScanMatcherOptions ceres;

@@ -98,6 +98,14 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
             scan_matching::CeresRefine(local_field_, points, coarse.pose, options_.ceres);
         if (fine.score > best.score) best = fine;
       }
+      if (!(best.success && best.score >= options_.local_min_score) && options_.local_recovery_window_angular > 0.0) {
+        const scan_matching::ScanMatchResult coarse = scan_matching::CorrelativeMatch(
+            local_field_, points, predicted,
+            {options_.local_recovery_window_linear, options_.local_recovery_window_angular});
+        const scan_matching::ScanMatchResult fine =
+            scan_matching::CeresRefine(local_field_, points, coarse.pose, options_.ceres);
+        if (fine.score > best.score) best = fine;
+      }
       if (best.success && best.score >= options_.local_min_score) {
         pose = best.pose;
         result.matched = true;

@@ -24,6 +24,8 @@ const Table& Options() {
       {"local_window_angular", Field(&LaserSlamOptions::local_window_angular)},
       {"local_good_score", Field(&LaserSlamOptions::local_good_score)},
       {"local_min_score", Field(&LaserSlamOptions::local_min_score)},
+      {"local_recovery_window_linear", Field(&LaserSlamOptions::local_recovery_window_linear)},
+      {"local_recovery_window_angular", Field(&LaserSlamOptions::local_recovery_window_angular)},
       {"match_min_linear", Field(&LaserSlamOptions::match_min_linear)},
       {"match_min_angular", Field(&LaserSlamOptions::match_min_angular)},
       {"ceres_translation_weight", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::translation_weight)},
