@@ -41,6 +41,21 @@ TEST(LocalMap, RayCastingInTheAnchorFrameMarksExactCells) {
   EXPECT_LE(map.MemoryBytes(), static_cast<size_t>(map.width() * map.height()));
 }
 
+// The renderer samples a map only inside known_bounds(): the cells written, exactly, after ray
+// casting and after a round trip through the store's bytes; empty for a map never written.
+TEST(LocalMap, KnownBoundsHoldExactlyTheCellsWritten) {
+  LocalMap map(1, 1, 0, 0.0, TenMetres());
+  EXPECT_TRUE(map.known_bounds().empty());
+  map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));  // cells 50..70 of row 50
+  EXPECT_EQ(map.known_bounds(), cv::Rect(50, 50, 21, 1));
+  map.Integrate(SingleBeam(1.0f), geometry::Pose2(-1.05, -2.05, M_PI / 2));  // column 39, rows 29..39
+  EXPECT_EQ(map.known_bounds(), cv::Rect(39, 29, 32, 22));
+  EXPECT_EQ(map.known_bounds(), cv::boundingRect(map.cells() != 0));
+  const LocalMap restored = LocalMap::Deserialize(map.Serialize(), TenMetres());
+  EXPECT_EQ(restored.known_bounds(), map.known_bounds());
+  EXPECT_TRUE(LocalMap::Deserialize(LocalMap(2, 2, 0, 0.0, TenMetres()).Serialize(), TenMetres()).known_bounds().empty());
+}
+
 TEST(LocalMap, ClampsLikeTheOptionsSay) {
   LocalMap map(1, 0, 0, 0.0, TenMetres());
   for (int i = 0; i < 50; ++i) map.Integrate(SingleBeam(1.0f), geometry::Pose2(0.05, 0.05, 0.0));

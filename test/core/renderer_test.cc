@@ -70,6 +70,38 @@ TEST(Renderer, AMapFarFromTheOriginRendersLikeTheSameMapNearIt) {
   EXPECT_GT(near.CountCells(grid::CellState::kOccupied), 100u);
 }
 
+// A rotated map whose scan leaves most of it unknown (the renderer samples its known rectangle
+// only): every raster cell has the state of the local cell nearest its centre, computed here
+// directly in floating point (the renderer runs in fixed point: a sample exactly on a cell edge
+// may round the other way, so a few cells in a thousand may differ).
+TEST(Renderer, ARotatedMapRendersTheNearestLocalCellOfEveryRasterCell) {
+  testing_data::SyntheticWorld world;
+  world.AddBox(-1.5, -1.2, 1.7, 1.3);
+  LocalMapOptions options;
+  options.size = 8.0;
+  LocalMap map(0, 0, 0, 0.0, options);
+  const geometry::Pose2 robot(0.3, -0.2, 0.4);
+  map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 8.0), robot);
+  ASSERT_LT(map.known_bounds().area(), map.width() * map.height() / 3);
+  const PlacedLocalMap placed{&map, geometry::Pose2(3.21, -1.07, 0.7)};
+  const RenderedGrid g = Render({placed}, 0.05);
+  const geometry::Pose2 to_grid = geometry::Inverse(GridPose(placed));
+  size_t known = 0, differ = 0;
+  for (int r = 0; r < g.height(); ++r) {
+    for (int c = 0; c < g.width(); ++c) {
+      const Eigen::Vector2d centre = g.origin + Eigen::Vector2d((c + 0.5) * g.resolution, (r + 0.5) * g.resolution);
+      const Eigen::Vector2d l = (to_grid * centre - map.origin()) / map.resolution();
+      const int lc = static_cast<int>(std::floor(l.x())), lr = static_cast<int>(std::floor(l.y()));
+      const bool inside = lc >= 0 && lr >= 0 && lc < map.width() && lr < map.height();
+      const grid::CellState expected = inside ? map.State(lc, lr) : grid::CellState::kUnknown;
+      known += expected != grid::CellState::kUnknown;
+      differ += g.State(c, r) != expected;
+    }
+  }
+  EXPECT_GT(known, 2000u);
+  EXPECT_LE(differ, known / 200) << differ << " of " << known;
+}
+
 TEST(Renderer, SubsetRendersLikeThoseMapsAloneAndCountsAreExact) {
   testing_data::SyntheticWorld world;
   world.AddBox(-2.0, -2.0, 2.5, 2.0);

@@ -1,5 +1,7 @@
 #include "lifelong_mapping/local_maps/local_map.h"
 
+#include <limits>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -55,16 +57,27 @@ void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& r
   const grid::RayCastOptions& ray = options_.ray;
   const int miss = ToUnits(ray.miss_log_odds), hit = ToUnits(ray.hit_log_odds);
   const int lo = ToUnits(ray.min_log_odds), hi = ToUnits(ray.max_log_odds);
+  // The rectangle of the cells written, kept as corners while casting (4 compares per cell).
+  int c0 = known_bounds_.x, r0 = known_bounds_.y;
+  int c1 = known_bounds_.x + known_bounds_.width, r1 = known_bounds_.y + known_bounds_.height;  // exclusive
+  if (known_bounds_.empty()) c0 = r0 = std::numeric_limits<int>::max(), c1 = r1 = std::numeric_limits<int>::min();
+  const auto grow = [&](int c, int r) {
+    c0 = std::min(c0, c), c1 = std::max(c1, c + 1);
+    r0 = std::min(r0, r), r1 = std::max(r1, r + 1);
+  };
   grid::CastScan(
       geometry::Compose(anchor_in_frame_, robot_in_anchor), scan, ray, origin_, options_.resolution, cells_.size(),
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r, c);
         v = static_cast<int8_t>(std::max(lo, v + miss));
+        grow(c, r);
       },
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r, c);
         v = static_cast<int8_t>(std::min(hi, v + hit));
+        grow(c, r);
       });
+  if (c1 > c0) known_bounds_ = cv::Rect(c0, r0, c1 - c0, r1 - r0);
   ++version_;
 }
 
@@ -147,6 +160,7 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   restored.size = width * resolution;
   LocalMap map(id, anchor, session, created, restored, frame);
   shifted.convertTo(map.cells_, CV_8S, 1.0, -127.0);
+  map.known_bounds_ = cv::boundingRect(map.cells_ != 0);
   map.version_ = version;
   return map;
 }

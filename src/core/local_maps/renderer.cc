@@ -147,13 +147,16 @@ int FreeUpTo(const LocalMap& map) {
 }
 
 // Visits the global cells inside `bounds` whose nearest-neighbour sample falls inside the local
-// map: begin_row(row) once per row, then visit(col, units) for each such cell. The inverse affine
-// map runs in 16.16 fixed point and each row's span of columns inside the rotated map is solved
-// exactly, so only the ~W·H cells the map covers are touched, with no test per cell, in one pass.
+// map, a row's span at a time: span(row, from, to, units) with units[c - from] the log-odds units
+// sampled for column c ∈ [from, to]. The inverse affine map runs in 16.16 fixed point and each
+// row's span of columns inside the rotated map is solved exactly, so only the ~W·H cells the map
+// covers are touched (of those, only the ones sampling its known rectangle), with no test per
+// cell. The samples are gathered into a buffer first, so the caller's pass over a span is a plain
+// loop over contiguous arrays that the compiler vectorizes.
 constexpr int kFractionBits = 16;
-template <typename BeginRow, typename Visit>
-cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
-                            const cv::Rect& bounds, BeginRow begin_row, Visit visit) {
+template <typename Span>
+cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
+                            const cv::Rect& bounds, Span span) {
   const LocalMap& m = *placed.map;
   const cv::Rect roi = MapRoi(placed, origin, resolution, bounds);
   if (roi.empty()) return roi;
@@ -169,8 +172,14 @@ cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d&
       (inverse * (residual + Eigen::Vector2d(0.5 * resolution, 0.5 * resolution)) - m.origin()) / m.resolution();
   const double scale = static_cast<double>(int64_t{1} << kFractionBits);
   const int64_t dx = std::llround(a(0, 0) * scale), dy = std::llround(a(1, 0) * scale);
-  const int64_t max_x = (static_cast<int64_t>(m.width()) << kFractionBits) - 1;
-  const int64_t max_y = (static_cast<int64_t>(m.height()) << kFractionBits) - 1;
+  // Only the samples inside the map's known rectangle: every cell outside it is unknown, and an
+  // unknown sample adds to neither count (a map's border of never-seen cells costs nothing).
+  const cv::Rect known = m.known_bounds();
+  if (known.empty()) return roi;
+  const int64_t min_x = static_cast<int64_t>(known.x) << kFractionBits;
+  const int64_t min_y = static_cast<int64_t>(known.y) << kFractionBits;
+  const int64_t max_x = (static_cast<int64_t>(known.x + known.width) << kFractionBits) - 1;
+  const int64_t max_y = (static_cast<int64_t>(known.y + known.height) << kFractionBits) - 1;
   const uint8_t* cells = m.cells().data;
   const size_t step = m.cells().step;
   // Each row starts from the exact value at the map's own first column (absolute, so the same in
@@ -180,20 +189,23 @@ cv::Rect ForEachCoveredCell(const PlacedLocalMap& placed, const Eigen::Vector2d&
   MapBounds(placed, &lo, &hi);
   const int64_t map_col = static_cast<int64_t>(std::floor(lo.x() / resolution));
   const int64_t start_col = map_col - origin_col;  // in raster columns, unclipped
+  thread_local std::vector<int8_t> units;
   for (int r = roi.y; r < roi.y + roi.height; ++r) {
     // l at raster column 0 of row r (extrapolated from the map's first column, in integers).
     const double row = static_cast<double>(r + origin_row), col = static_cast<double>(map_col);
     const int64_t x0 = std::llround((a(0, 0) * col + a(0, 1) * row + b.x()) * scale) - start_col * dx;
     const int64_t y0 = std::llround((a(1, 0) * col + a(1, 1) * row + b.y()) * scale) - start_col * dy;
     int64_t from = roi.x, to = roi.x + roi.width - 1;
-    SolveSpan(x0, dx, 0, max_x, &from, &to);
-    SolveSpan(y0, dy, 0, max_y, &from, &to);
+    SolveSpan(x0, dx, min_x, max_x, &from, &to);
+    SolveSpan(y0, dy, min_y, max_y, &from, &to);
     if (from > to) continue;
-    begin_row(r);
+    const size_t n = static_cast<size_t>(to - from + 1);
+    if (units.size() < n) units.resize(n);
     int64_t lx = x0 + from * dx, ly = y0 + from * dy;
-    for (int64_t c = from; c <= to; ++c, lx += dx, ly += dy) {
-      visit(static_cast<int>(c), static_cast<int8_t>(cells[(ly >> kFractionBits) * step + (lx >> kFractionBits)]));
+    for (size_t i = 0; i < n; ++i, lx += dx, ly += dy) {
+      units[i] = static_cast<int8_t>(cells[(ly >> kFractionBits) * step + (lx >> kFractionBits)]);
     }
+    span(r, static_cast<int>(from), static_cast<int>(to), units.data());
   }
   return roi;
 }
@@ -208,10 +220,12 @@ Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin
   out.states = cv::Mat(out.roi.size(), CV_8U, cv::Scalar(0));
   const int occupied_from = OccupiedFrom(*placed.map), free_up_to = FreeUpTo(*placed.map);
   const cv::Point corner = out.roi.tl();
-  uint8_t* row = nullptr;
-  ForEachCoveredCell(
-      placed, origin, resolution, bounds, [&](int r) { row = out.states.ptr<uint8_t>(r - corner.y) - corner.x; },
-      [&](int c, int8_t units) { row[c] = units >= occupied_from ? 2 : (units <= free_up_to ? 1 : 0); });
+  ForEachCoveredSpan(placed, origin, resolution, bounds, [&](int r, int from, int to, const int8_t* units) {
+    uint8_t* row = out.states.ptr<uint8_t>(r - corner.y) - corner.x + from;
+    for (int i = 0; i <= to - from; ++i) {
+      row[i] = static_cast<uint8_t>(2 * (units[i] >= occupied_from) + (units[i] <= free_up_to));
+    }
+  });
   return out;
 }
 
@@ -281,18 +295,14 @@ RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Ve
   // One pass per map straight into the counts (no intermediate raster).
   for (const PlacedLocalMap& placed : maps) {
     const int occupied_from = OccupiedFrom(*placed.map), free_up_to = FreeUpTo(*placed.map);
-    uint16_t* occupied = nullptr;
-    uint16_t* free = nullptr;
-    ForEachCoveredCell(
-        placed, origin, resolution, bounds,
-        [&](int r) {
-          occupied = out.occupied.ptr<uint16_t>(r);
-          free = out.free.ptr<uint16_t>(r);
-        },
-        [&](int c, int8_t units) {
-          occupied[c] += units >= occupied_from;
-          free[c] += units <= free_up_to;
-        });
+    ForEachCoveredSpan(placed, origin, resolution, bounds, [&](int r, int from, int to, const int8_t* units) {
+      uint16_t* __restrict occupied = out.occupied.ptr<uint16_t>(r) + from;
+      uint16_t* __restrict free = out.free.ptr<uint16_t>(r) + from;
+      for (int i = 0; i <= to - from; ++i) {
+        occupied[i] += static_cast<uint16_t>(units[i] >= occupied_from);
+        free[i] += static_cast<uint16_t>(units[i] <= free_up_to);
+      }
+    });
   }
   return out;
 }
