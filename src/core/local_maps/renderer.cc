@@ -189,7 +189,8 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
   MapBounds(placed, &lo, &hi);
   const int64_t map_col = static_cast<int64_t>(std::floor(lo.x() / resolution));
   const int64_t start_col = map_col - origin_col;  // in raster columns, unclipped
-  thread_local std::vector<int8_t> units;
+  std::vector<int8_t> buffer(static_cast<size_t>(roi.width));  // a row's samples
+  int8_t* const units = buffer.data();
   for (int r = roi.y; r < roi.y + roi.height; ++r) {
     // l at raster column 0 of row r (extrapolated from the map's first column, in integers).
     const double row = static_cast<double>(r + origin_row), col = static_cast<double>(map_col);
@@ -199,13 +200,12 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
     SolveSpan(x0, dx, min_x, max_x, &from, &to);
     SolveSpan(y0, dy, min_y, max_y, &from, &to);
     if (from > to) continue;
-    const size_t n = static_cast<size_t>(to - from + 1);
-    if (units.size() < n) units.resize(n);
+    const size_t n = static_cast<size_t>(to - from + 1);  // ≤ roi.width: from, to lie in the roi
     int64_t lx = x0 + from * dx, ly = y0 + from * dy;
     for (size_t i = 0; i < n; ++i, lx += dx, ly += dy) {
       units[i] = static_cast<int8_t>(cells[(ly >> kFractionBits) * step + (lx >> kFractionBits)]);
     }
-    span(r, static_cast<int>(from), static_cast<int>(to), units.data());
+    span(r, static_cast<int>(from), static_cast<int>(to), units);
   }
   return roi;
 }
