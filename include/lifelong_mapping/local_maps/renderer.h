@@ -85,8 +85,9 @@ std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, d
 // put a local map's cells into the same global cells and compare cell for cell.
 Eigen::Vector2d LatticeFloor(const Eigen::Vector2d& point, double resolution);
 
-// One local map resampled into a global raster: its bounding box there and its states inside it
-// (0 unknown, 1 free, 2 occupied, CV_8U). O(covered cells).
+// One local map resampled into a global raster: the bounding box there of its known cells
+// (LocalMap::known_bounds; empty for a map never written) and its states inside it (0 unknown,
+// 1 free, 2 occupied, CV_8U). O(covered cells).
 struct Rasterized {
   cv::Rect roi;
   cv::Mat states;

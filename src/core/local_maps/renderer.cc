@@ -11,14 +11,17 @@ namespace local_maps {
 
 namespace {
 
-// The map-frame corners of a local map at its anchor pose.
-std::vector<Eigen::Vector2d> Corners(const PlacedLocalMap& placed) {
+// The map-frame corners of a rectangle of a local map's cells (default: the whole grid) at its
+// anchor pose.
+std::vector<Eigen::Vector2d> Corners(const PlacedLocalMap& placed, cv::Rect cells = cv::Rect()) {
   const LocalMap& m = *placed.map;
-  const double w = m.width() * m.resolution(), h = m.height() * m.resolution();
+  if (cells.empty()) cells = cv::Rect(0, 0, m.width(), m.height());
+  const Eigen::Vector2d lo = m.origin() + Eigen::Vector2d(cells.x, cells.y) * m.resolution();
+  const double w = cells.width * m.resolution(), h = cells.height * m.resolution();
   std::vector<Eigen::Vector2d> corners;
-  for (const Eigen::Vector2d& local : {m.origin(), Eigen::Vector2d(m.origin() + Eigen::Vector2d(w, 0)),
-                                       Eigen::Vector2d(m.origin() + Eigen::Vector2d(0, h)),
-                                       Eigen::Vector2d(m.origin() + Eigen::Vector2d(w, h))}) {
+  for (const Eigen::Vector2d& local : {lo, Eigen::Vector2d(lo + Eigen::Vector2d(w, 0)),
+                                       Eigen::Vector2d(lo + Eigen::Vector2d(0, h)),
+                                       Eigen::Vector2d(lo + Eigen::Vector2d(w, h))}) {
     corners.push_back(GridPose(placed) * local);
   }
   return corners;
@@ -120,10 +123,15 @@ void SolveSpan(int64_t x0, int64_t d, int64_t lo, int64_t hi, int64_t* from, int
   }
 }
 
-// The global cells of a placed map's bounding box, inside `bounds`.
+// The global cells of the bounding box of a placed map's known rectangle (the cells it can
+// contribute to), inside `bounds`; empty for a map never written.
 cv::Rect MapRoi(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution, const cv::Rect& bounds) {
-  Eigen::Vector2d lo, hi;
-  MapBounds(placed, &lo, &hi);
+  if (placed.map->known_bounds().empty()) return cv::Rect();
+  Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
+  for (const auto& corner : Corners(placed, placed.map->known_bounds())) {
+    lo = lo.cwiseMin(corner);
+    hi = hi.cwiseMax(corner);
+  }
   const int c0 = static_cast<int>(std::floor((lo.x() - origin.x()) / resolution));
   const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
   const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
