@@ -136,7 +136,10 @@ cv::Rect MapRoi(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, dou
   const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
   const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
   const int r1 = static_cast<int>(std::ceil((hi.y() - origin.y()) / resolution));
-  return cv::Rect(c0, r0, c1 - c0, r1 - r0) & bounds;
+  // One cell of margin: the fixed-point samples may stray up to ~0.01 cell from the exact centres
+  // (dx rounded, summed over a row), so a cell just outside this box in exact arithmetic can still
+  // sample a known cell; the spans below clip exactly, in the samples' own arithmetic.
+  return cv::Rect(c0 - 1, r0 - 1, c1 - c0 + 2, r1 - r0 + 2) & bounds;
 }
 
 // The least log-odds units a map reads as occupied and the greatest it reads as free, with the
