@@ -2,6 +2,8 @@
 // and a duplicate local map changes the counts but not the render.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include "lifelong_mapping/local_maps/renderer.h"
 #include "synthetic_world.h"
 
@@ -17,6 +19,18 @@ LocalMap BeamMap(LocalMapId id, float range) {
   options.resolution = 0.05;
   LocalMap map(id, id, 0, 0.0, options);
   for (int i = 0; i < 2; ++i) map.Integrate(SingleBeam(range), geometry::Pose2(0.025, 0.025, 0.0));
+  return map;
+}
+
+// A local map of `size` metres holding one all-round scan of a box room (corners x0, y0, x1, y1),
+// taken at `robot`, which is also the robot's pose in the anchor's frame.
+LocalMap BoxRoomMap(const std::array<double, 4>& box, double size, const geometry::Pose2& robot) {
+  testing_data::SyntheticWorld world;
+  world.AddBox(box[0], box[1], box[2], box[3]);
+  LocalMapOptions options;
+  options.size = size;
+  LocalMap map(0, 0, 0, 0.0, options);
+  map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 8.0), robot);
   return map;
 }
 
@@ -54,12 +68,7 @@ TEST(Renderer, CellsMoveWithTheirAnchor) {
 
 TEST(Renderer, AMapFarFromTheOriginRendersLikeTheSameMapNearIt) {
   // 2 km is exactly 40,000 cells: the two renders must be the same cells, shifted.
-  testing_data::SyntheticWorld world;
-  world.AddBox(-2.013, -2.021, 2.517, 2.012);
-  LocalMapOptions options;
-  options.size = 6.0;
-  LocalMap map(0, 0, 0, 0.0, options);
-  map.Integrate(world.Scan(geometry::Pose2(0.1, 0.2, 0.0), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2(0.1, 0.2, 0.0));
+  const LocalMap map = BoxRoomMap({-2.013, -2.021, 2.517, 2.012}, 6.0, geometry::Pose2(0.1, 0.2, 0.0));
   const RenderedGrid near = Render({{&map, geometry::Pose2(0.013, 0.51, 0.3)}}, 0.05);
   const RenderedGrid far = Render({{&map, geometry::Pose2(2000.013, 0.51, 0.3)}}, 0.05);
   ASSERT_EQ(near.width(), far.width());
@@ -75,13 +84,7 @@ TEST(Renderer, AMapFarFromTheOriginRendersLikeTheSameMapNearIt) {
 // directly in floating point (the renderer runs in fixed point: a sample exactly on a cell edge
 // may round the other way, so a few cells in a thousand may differ).
 TEST(Renderer, ARotatedMapRendersTheNearestLocalCellOfEveryRasterCell) {
-  testing_data::SyntheticWorld world;
-  world.AddBox(-1.5, -1.2, 1.7, 1.3);
-  LocalMapOptions options;
-  options.size = 8.0;
-  LocalMap map(0, 0, 0, 0.0, options);
-  const geometry::Pose2 robot(0.3, -0.2, 0.4);
-  map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 8.0), robot);
+  const LocalMap map = BoxRoomMap({-1.5, -1.2, 1.7, 1.3}, 8.0, geometry::Pose2(0.3, -0.2, 0.4));
   ASSERT_LT(map.known_bounds().area(), map.width() * map.height() / 3);
   const PlacedLocalMap placed{&map, geometry::Pose2(3.21, -1.07, 0.7)};
   const RenderedGrid g = Render({placed}, 0.05);
