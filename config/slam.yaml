@@ -19,7 +19,7 @@ local_window_angular: 0.1  # correlative search window (± rad)
 local_good_score: 0.55     # mean likelihood above which the Ceres-only match is accepted directly
 local_min_score: 0.25      # below: the match is refused and odometry is used (an odometry edge)
 local_recovery_window_linear: 0.3    # a refused match is searched again in this wider window (± m) ...
-local_recovery_window_angular: 0.35  # ... and (± rad) before odometry is used
+local_recovery_window_angular: 0.35  # ... and (± rad) before odometry is used (no wider than local_window_*: off)
 match_min_linear: 0.0      # a scan that moved less than this (m) and ...
 match_min_angular: 0.0     # ... this (rad) since the last matched scan takes the odometry prediction (0: match every scan; 0.02 m made ACES worse)
 ceres_translation_weight: 2.0   # prior keeping the refined pose near the prediction (translation)

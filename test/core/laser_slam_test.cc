@@ -347,6 +347,7 @@ TEST(LaserSlam, ALocalMatchRecoversFromAnOdometryGlitch) {
     LaserSlam slam(options);
     for (size_t i = 0; i < end; ++i) slam.AddScan(sim.scans[i]);
     const auto trajectory = slam.Trajectory();
+    EXPECT_EQ(trajectory.size(), end);
     double worst = 0.0;
     for (size_t i = 0; i < trajectory.size(); ++i) {
       worst = std::max(worst, std::abs(geometry::NormalizeAngle(trajectory[i].second.theta - sim.truth[i].theta)));
@@ -359,7 +360,8 @@ TEST(LaserSlam, ALocalMatchRecoversFromAnOdometryGlitch) {
   const auto [recovered, failures] = heading_error(options);
   EXPECT_LT(recovered, 0.03);
   EXPECT_EQ(failures, 0u);
-  options.local_recovery_window_angular = 0.0;
+  options.local_recovery_window_angular = options.local_window_angular;  // no wider: no second search
+  options.local_recovery_window_linear = options.local_window_linear;
   const auto [kept, failures_without] = heading_error(options);
   EXPECT_GT(kept, 0.2);
   EXPECT_GE(failures_without, 1u);

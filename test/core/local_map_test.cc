@@ -41,8 +41,9 @@ TEST(LocalMap, RayCastingInTheAnchorFrameMarksExactCells) {
   EXPECT_LE(map.MemoryBytes(), static_cast<size_t>(map.width() * map.height()));
 }
 
-// The renderer samples a map only inside known_bounds(): the cells written, exactly, after ray
-// casting and after a round trip through the store's bytes; empty for a map never written.
+// The renderer samples a map only inside known_bounds(): here the cells written, exactly, after
+// ray casting and after a round trip through the store's bytes (no written cell is back at 0
+// units); empty for a map never written.
 TEST(LocalMap, KnownBoundsHoldExactlyTheCellsWritten) {
   LocalMap map(1, 1, 0, 0.0, TenMetres());
   EXPECT_TRUE(map.known_bounds().empty());

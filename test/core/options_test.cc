@@ -69,6 +69,9 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   bad = defaults;
   bad.map.ray.max_log_odds = 7.0f;  // beyond one byte per cell
   EXPECT_NE(local_maps::ValidateOptions(bad).find("byte"), std::string::npos);
+  bad = defaults;
+  bad.map.ray.free_threshold = 0.1f;  // a never-seen cell would read free
+  EXPECT_NE(local_maps::ValidateOptions(bad).find("unknown"), std::string::npos);
 }
 
 }  // namespace

@@ -62,8 +62,9 @@ class LocalMap {
   // Corner of cell (0, 0) in the grid's frame (frame_in_anchor()).
   const Eigen::Vector2d& origin() const { return origin_; }
   const cv::Mat& cells() const { return cells_; }  // CV_8S log-odds units, row = y
-  // The cells ever written (by ray casting or from the store) lie inside this rectangle, and every
-  // cell outside it holds 0 units (unknown): the renderer samples only inside it. Empty: none.
+  // Every cell outside this rectangle holds 0 units (unknown; the options keep 0 unknown), so the
+  // renderer samples only inside it. In memory it bounds every cell written by ray casting; after
+  // Deserialize, the cells holding non-zero units (a written cell may be back at 0). Empty: none.
   const cv::Rect& known_bounds() const { return known_bounds_; }
   const LocalMapOptions& options() const { return options_; }
   size_t MemoryBytes() const { return cells_.total() * cells_.elemSize(); }

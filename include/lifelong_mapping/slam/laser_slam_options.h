@@ -32,6 +32,7 @@ struct LaserSlamOptions {
   double local_min_score = 0.25;     // below: the match is refused and odometry is used
   // A match refused in the window above is searched again in this wider one before odometry is
   // used: an odometry glitch of a few tenths of a radian otherwise stays in the heading for good.
+  // No wider than the local window (e.g. both 0): no second search.
   double local_recovery_window_linear = 0.3;   // m
   double local_recovery_window_angular = 0.35; // rad
   double match_min_linear = 0.0;     // m: scans that moved less since the last matched one are not matched (0: match all)

@@ -1,6 +1,7 @@
 #include "lifelong_mapping/local_maps/local_map.h"
 
 #include <limits>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -51,6 +51,10 @@ std::string ValidateOptions(const AdaptiveLocalMapsOptions& o) {
     return "the log-odds clamps must lie within ±6.35 (one byte per cell)";
   }
   if (!(o.map.ray.free_threshold < o.map.ray.occupied_threshold)) return "free_threshold must be below occupied_threshold";
+  // A never-seen cell (0 log-odds) must read unknown: the renderer skips them (known_bounds).
+  if (!(o.map.ray.free_threshold < 0.0 && o.map.ray.occupied_threshold > 0.0)) {
+    return "free_threshold must be negative and occupied_threshold positive (0 log-odds is unknown)";
+  }
   return "";
 }
 

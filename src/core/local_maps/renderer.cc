@@ -158,7 +158,7 @@ int FreeUpTo(const LocalMap& map) {
 }
 
 // Visits the global cells inside `bounds` whose nearest-neighbour sample falls inside the local
-// map, a row's span at a time: span(row, from, to, units) with units[c - from] the log-odds units
+// map's known rectangle (outside it every cell is unknown), a row's span at a time: span(row, from, to, units) with units[c - from] the log-odds units
 // sampled for column c ∈ [from, to]. The inverse affine map runs in 16.16 fixed point and each
 // row's span of columns inside the rotated map is solved exactly, so only the ~W·H cells the map
 // covers are touched (of those, only the ones sampling its known rectangle), with no test per
@@ -232,7 +232,7 @@ Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin
   const int occupied_from = OccupiedFrom(*placed.map), free_up_to = FreeUpTo(*placed.map);
   const cv::Point corner = out.roi.tl();
   ForEachCoveredSpan(placed, origin, resolution, bounds, [&](int r, int from, int to, const int8_t* units) {
-    uint8_t* row = out.states.ptr<uint8_t>(r - corner.y) - corner.x + from;
+    uint8_t* row = out.states.ptr<uint8_t>(r - corner.y) + (from - corner.x);
     for (int i = 0; i <= to - from; ++i) {
       row[i] = static_cast<uint8_t>(2 * (units[i] >= occupied_from) + (units[i] <= free_up_to));
     }

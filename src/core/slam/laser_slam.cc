@@ -98,7 +98,9 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
             scan_matching::CeresRefine(local_field_, points, coarse.pose, options_.ceres);
         if (fine.score > best.score) best = fine;
       }
-      if (!(best.success && best.score >= options_.local_min_score) && options_.local_recovery_window_angular > 0.0) {
+      const bool wider = options_.local_recovery_window_angular > options_.local_window_angular ||
+                         options_.local_recovery_window_linear > options_.local_window_linear;
+      if (!(best.success && best.score >= options_.local_min_score) && wider) {
         const scan_matching::ScanMatchResult coarse = scan_matching::CorrelativeMatch(
             local_field_, points, predicted,
             {options_.local_recovery_window_linear, options_.local_recovery_window_angular});
