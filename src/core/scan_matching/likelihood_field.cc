@@ -21,10 +21,12 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   const int rows = static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin) / resolution)) + 1;
   // Every cell within 3σ of a point holds exp(−d²/2σ²) of its exact distance d to the nearest
   // point (cell centre to the true point position, so there is no quantization bias); beyond 3σ
-  // (likelihood < 0.012) cells stay 0. O(points · (6σ/res)²).
+  // (likelihood < 0.012) cells stay 0. O(points · (6σ/res)²) to find each cell's nearest d², then
+  // one exp per cell: exp is monotone, so the exp of the least d² is the greatest exp, bit for bit.
   values_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
   max_distance_ = 3.0 * sigma;
   distances_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(static_cast<float>(max_distance_)));
+  cv::Mat nearest(rows, cols, CV_64F, cv::Scalar(std::numeric_limits<double>::infinity()));  // least d²
   const int radius = static_cast<int>(std::ceil(3.0 * sigma / resolution));
   const double inv_two_sigma_sq = 1.0 / (2.0 * sigma * sigma);
   for (const auto& p : points) {
@@ -32,18 +34,22 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
     const double pr = (p.y() - origin_.y()) / resolution - 0.5;
     const int c0 = static_cast<int>(std::lround(pc)), r0 = static_cast<int>(std::lround(pr));
     for (int r = std::max(0, r0 - radius); r <= std::min(rows - 1, r0 + radius); ++r) {
-      float* row = values_.ptr<float>(r);
-      float* distance_row = distances_.ptr<float>(r);
+      double* row = nearest.ptr<double>(r);
       const double dy = (r - pr) * resolution;
       for (int c = std::max(0, c0 - radius); c <= std::min(cols - 1, c0 + radius); ++c) {
         const double dx = (c - pc) * resolution;
-        const double d2 = dx * dx + dy * dy;
-        const float v = std::exp(static_cast<float>(-d2 * inv_two_sigma_sq));
-        if (v > row[c]) {
-          row[c] = v;
-          distance_row[c] = static_cast<float>(std::min(std::sqrt(d2), max_distance_));
-        }
+        row[c] = std::min(row[c], dx * dx + dy * dy);
       }
+    }
+  }
+  for (int r = 0; r < rows; ++r) {
+    const double* d2 = nearest.ptr<double>(r);
+    float* row = values_.ptr<float>(r);
+    float* distance_row = distances_.ptr<float>(r);
+    for (int c = 0; c < cols; ++c) {
+      if (!std::isfinite(d2[c])) continue;
+      row[c] = std::exp(static_cast<float>(-d2[c] * inv_two_sigma_sq));
+      distance_row[c] = static_cast<float>(std::min(std::sqrt(d2[c]), max_distance_));
     }
   }
 }
