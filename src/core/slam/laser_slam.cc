@@ -91,22 +91,18 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
       ++stats_.matches_skipped;
     } else if (!local_field_.empty()) {
       scan_matching::ScanMatchResult best = scan_matching::CeresRefine(local_field_, points, predicted, options_.ceres);
-      if (best.score < options_.local_good_score) {
-        const scan_matching::ScanMatchResult coarse = scan_matching::CorrelativeMatch(
-            local_field_, points, predicted, {options_.local_window_linear, options_.local_window_angular});
+      // A correlative search in `window` around the prediction, refined; kept if it scores better.
+      const auto search = [&](const scan_matching::SearchWindow& window) {
+        const scan_matching::ScanMatchResult coarse = scan_matching::CorrelativeMatch(local_field_, points, predicted, window);
         const scan_matching::ScanMatchResult fine =
             scan_matching::CeresRefine(local_field_, points, coarse.pose, options_.ceres);
         if (fine.score > best.score) best = fine;
-      }
+      };
+      if (best.score < options_.local_good_score) search({options_.local_window_linear, options_.local_window_angular});
       const bool wider = options_.local_recovery_window_angular > options_.local_window_angular ||
                          options_.local_recovery_window_linear > options_.local_window_linear;
       if (!(best.success && best.score >= options_.local_min_score) && wider) {
-        const scan_matching::ScanMatchResult coarse = scan_matching::CorrelativeMatch(
-            local_field_, points, predicted,
-            {options_.local_recovery_window_linear, options_.local_recovery_window_angular});
-        const scan_matching::ScanMatchResult fine =
-            scan_matching::CeresRefine(local_field_, points, coarse.pose, options_.ceres);
-        if (fine.score > best.score) best = fine;
+        search({options_.local_recovery_window_linear, options_.local_recovery_window_angular});
       }
       if (best.success && best.score >= options_.local_min_score) {
         pose = best.pose;
