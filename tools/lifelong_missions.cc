@@ -148,9 +148,8 @@ std::vector<double> RowValues(const std::string& row) {
 
 // The values of the missions an interrupted run left in its CSV (--resume), checked against the
 // plan and the store: the rows must be missions 1, 2, ... of this plan with their logs and
-// dropout draws, and the
-// store must hold one session per row (a mission whose store was saved but whose row was not
-// written cannot be resumed: its figures are lost).
+// dropout draws, and the store must hold one session per row (a mission whose store was saved
+// but whose row was not written cannot be resumed: its figures are lost).
 std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const std::string& header,
                                                   const std::vector<MissionPlan>& plan,
                                                   const std::function<std::string(const MissionPlan&)>& log_name) {

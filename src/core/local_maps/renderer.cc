@@ -27,6 +27,16 @@ std::vector<Eigen::Vector2d> Corners(const PlacedLocalMap& placed, cv::Rect cell
   return corners;
 }
 
+// The map-frame axis-aligned box of Corners(placed, cells).
+void CornersBounds(const PlacedLocalMap& placed, const cv::Rect& cells, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+  *lo = Eigen::Vector2d(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
+  *hi = -*lo;
+  for (const auto& corner : Corners(placed, cells)) {
+    *lo = lo->cwiseMin(corner);
+    *hi = hi->cwiseMax(corner);
+  }
+}
+
 }  // namespace
 
 geometry::Pose2 GridPose(const PlacedLocalMap& placed) {
@@ -34,12 +44,7 @@ geometry::Pose2 GridPose(const PlacedLocalMap& placed) {
 }
 
 void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
-  *lo = Eigen::Vector2d(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
-  *hi = -*lo;
-  for (const auto& corner : Corners(placed)) {
-    *lo = lo->cwiseMin(corner);
-    *hi = hi->cwiseMax(corner);
-  }
+  CornersBounds(placed, cv::Rect(), lo, hi);
 }
 
 void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
@@ -127,11 +132,8 @@ void SolveSpan(int64_t x0, int64_t d, int64_t lo, int64_t hi, int64_t* from, int
 // contribute to), inside `bounds`; empty for a map never written.
 cv::Rect MapRoi(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution, const cv::Rect& bounds) {
   if (placed.map->known_bounds().empty()) return cv::Rect();
-  Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max()), hi = -lo;
-  for (const auto& corner : Corners(placed, placed.map->known_bounds())) {
-    lo = lo.cwiseMin(corner);
-    hi = hi.cwiseMax(corner);
-  }
+  Eigen::Vector2d lo, hi;
+  CornersBounds(placed, placed.map->known_bounds(), &lo, &hi);
   const int c0 = static_cast<int>(std::floor((lo.x() - origin.x()) / resolution));
   const int r0 = static_cast<int>(std::floor((lo.y() - origin.y()) / resolution));
   const int c1 = static_cast<int>(std::ceil((hi.x() - origin.x()) / resolution));
@@ -158,12 +160,12 @@ int FreeUpTo(const LocalMap& map) {
 }
 
 // Visits the global cells inside `bounds` whose nearest-neighbour sample falls inside the local
-// map's known rectangle (outside it every cell is unknown), a row's span at a time: span(row, from, to, units) with units[c - from] the log-odds units
-// sampled for column c ∈ [from, to]. The inverse affine map runs in 16.16 fixed point and each
-// row's span of columns inside the rotated map is solved exactly, so only the ~W·H cells the map
-// covers are touched (of those, only the ones sampling its known rectangle), with no test per
-// cell. The samples are gathered into a buffer first, so the caller's pass over a span is a plain
-// loop over contiguous arrays that the compiler vectorizes.
+// map's known rectangle (outside it every cell is unknown), a row's span at a time:
+// span(row, from, to, units) with units[c - from] the log-odds units sampled for column
+// c ∈ [from, to]. The inverse affine map runs in 16.16 fixed point and each row's span of columns
+// is solved exactly, so only the cells that sample the known rectangle are touched, with no test
+// per cell. The samples are gathered into a buffer first, so the caller's pass over a span is a
+// plain loop over contiguous arrays that the compiler vectorizes.
 constexpr int kFractionBits = 16;
 template <typename Span>
 cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
