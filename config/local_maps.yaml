@@ -4,7 +4,8 @@
 # --- adaptive local maps (seed 000 Sec. III-B) ---
 sigma_min: 0.05            # tr(Sigma) (m^2 + rad^2) between a scan's node and an anchor below which the anchor is "nearby"
 min_coverage: 0.9          # share of the scan's returns a nearby local map must contain to take the scan
-local_map_size: 40.0       # side of each square local map, centred on its anchor node (2 x max_range: a scan from the centre fits)
+rebuild_min_shift: 0.025   # a map made in this run is cast again from its scans once one moved this far (m; a turn counts at max_range) relative to its anchor; 0: never
+local_map_size: 50.0       # side of each square local map, centred on its anchor node (more than 2 x max_range: a scan from near the centre fits)
 local_map_resolution: 0.05 # cell size of the local maps
 
 # --- ray casting into a local map (Eq. 4) and the cell states (Eq. 1) ---
@@ -15,7 +16,7 @@ miss_log_odds: -0.4        # added along a beam
 min_log_odds: -4.0         # clamps
 max_log_odds: 4.0
 occupied_threshold: 0.5    # log-odds above: occupied
-free_threshold: -0.5       # log-odds below: free
+free_threshold: -0.3       # log-odds below: free (one miss, as OctoMap's defaults: p_miss 0.4 against 0.5)
 
 # --- the node ---
 graph_topic: slam_graph_node/graph  # the SLAM graph (lifelong_mapping/PoseGraph)

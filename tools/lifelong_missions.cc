@@ -217,6 +217,11 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
     maps.Integrate(slam.graph(), id, lm::geometry::Pose2(), keyframe.scan, keyframe.stamp, session);
   }
   slam.Finish();
+  // This mission's maps whose scans its loop closures moved, cast again at the final poses.
+  maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) -> const lm::sensor::LaserScan* {
+    auto it = slam.keyframes().find(id);
+    return it == slam.keyframes().end() ? nullptr : &it->second.scan;
+  });
   const size_t created = maps.maps().size() - maps_before;
   if (plan.relocalize && !snapshot.graph.nodes().empty()) {
     const auto& stats = slam.stats();

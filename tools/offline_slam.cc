@@ -192,6 +192,17 @@ int main(int argc, char** argv) {
 
       // The local maps at the final poses against one grid of the same scans with the same
       // ray casting (issue 3's map-quality benchmark).
+      // The maps whose scans the loop closures moved, cast again at the final poses.
+      const auto rebuild_start = std::chrono::steady_clock::now();
+      const size_t rebuilt = local_maps
+                                 .RebuildMoved(slam.graph(),
+                                               [&](lm::pose_graph::NodeId id) -> const lm::sensor::LaserScan* {
+                                                 auto it = slam.keyframes().find(id);
+                                                 return it == slam.keyframes().end() ? nullptr : &it->second.scan;
+                                               })
+                                 .size();
+      const double rebuild_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - rebuild_start).count();
       const auto placed = local_maps.Placed(slam.graph());
       const lm::grid::RayCastOptions& lm_ray = local_maps_options.map.ray;
       const lm::grid::OccupancyGrid reference = lm::grid::BuildGrid(keyframe_scans, map_resolution, lm_ray);
@@ -209,10 +220,10 @@ int main(int argc, char** argv) {
       std::snprintf(lm_line, sizeof(lm_line),
                     "local_maps maps=%zu agreement_known_pct=%.2f agreement_all_pct=%.2f known_cells=%zu "
                     "occ_ref=%zu occ_lm=%zu occ_both=%zu free_ref=%zu free_lm=%zu free_both=%zu integrate_s=%.2f "
-                    "render_ms=%.1f memory_mb=%.1f",
+                    "rebuilt=%zu rebuild_s=%.2f render_ms=%.1f memory_mb=%.1f",
                     local_maps.maps().size(), agreement.PercentKnown(), agreement.PercentAll(), agreement.known,
                     n[2][0] + n[2][1] + n[2][2], n[0][2] + n[1][2] + n[2][2], n[2][2], n[1][0] + n[1][1] + n[1][2],
-                    n[0][1] + n[1][1] + n[2][1], n[1][1], local_maps_seconds, render_ms, bytes / 1e6);
+                    n[0][1] + n[1][1] + n[2][1], n[1][1], local_maps_seconds, rebuilt, rebuild_seconds, render_ms, bytes / 1e6);
       local_maps_line = lm_line;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

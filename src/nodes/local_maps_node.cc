@@ -239,8 +239,19 @@ class LocalMapsNode {
     }
   }
 
+  // The maps of this run whose scans the loop closures moved, cast again at the current poses
+  // (AdaptiveLocalMaps::RebuildMoved; rebuild_min_shift).
+  void RebuildMovedMaps() {
+    const auto rebuilt = maps_->RebuildMoved(graph_, [this](lm::pose_graph::NodeId id) -> const lm::sensor::LaserScan* {
+      auto it = keyframe_scans_.find(id);
+      return it == keyframe_scans_.end() ? nullptr : &it->second;
+    });
+    if (!rebuilt.empty()) ROS_DEBUG("local_maps_node: %zu local maps cast again at corrected poses", rebuilt.size());
+  }
+
   void Publish() {
     dirty_ = false;
+    RebuildMovedMaps();
     const auto stats = renderer_->Update(maps_->Placed(graph_));
     const ros::Time stamp = graph_.nodes().empty() ? ros::Time::now() : conv::ToRosTime(graph_.nodes().rbegin()->second.stamp);
     map_pub_.publish(conv::ToOccupancyGridMsg(renderer_->grid(), map_frame_, stamp));
@@ -387,6 +398,7 @@ class LocalMapsNode {
   std::string SaveStore(const std::string& path) {
     if (path.empty()) throw std::runtime_error("no store: give a path or set ~store");
     if (graph_.nodes().empty()) throw std::runtime_error("no graph received yet; nothing to save");
+    RebuildMovedMaps();
     lm::store::MapSnapshot snapshot;
     snapshot.graph = graph_;
     for (const auto& [id, scan] : keyframe_scans_) {
@@ -421,6 +433,7 @@ class LocalMapsNode {
   // prune_at_end, then, with a store and save_on_shutdown, the store.
   void SaveOnShutdown() {
     if (prune_at_end_ && !maps_->maps().empty()) try {
+      RebuildMovedMaps();
       lm::pruning::PruningOptions options = prune_;
       const auto placed = maps_->Placed(graph_);
       options.epsilon_q_fraction = prune_epsilon_pct_ / 100.0;

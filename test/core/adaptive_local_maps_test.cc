@@ -2,6 +2,10 @@
 // their extent say; the least uncertain candidate wins; removal keeps the index consistent.
 #include <gtest/gtest.h>
 
+#include <map>
+#include <opencv2/core.hpp>
+#include <vector>
+
 #include "lifelong_mapping/local_maps/adaptive_local_maps.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "synthetic_world.h"
@@ -108,6 +112,61 @@ TEST(AdaptiveLocalMaps, AMapMustCoverTheScanAndRemovalKeepsTheIndex) {
   EXPECT_TRUE(c.created);
   EXPECT_NE(c.map, b.map);
   EXPECT_EQ(maps.maps().size(), 2u);
+}
+
+
+// Re-integration: a loop closure moves a scan's node relative to the anchor; the rebuilt map equals
+// one cast directly at the corrected poses, cell for cell. Below the tolerance, for a map restored
+// from the store, or with a scan missing, nothing is rebuilt.
+TEST(AdaptiveLocalMaps, AMapIsCastAgainWhenItsScansMoved) {
+  pose_graph::PoseGraph g = Chain(2);
+  const Pose2 truth0(0.0, 0.0, 0.0), truth1(0.5, 0.0, 0.0);
+  const std::map<pose_graph::NodeId, sensor::LaserScan> scans = {{0, RoomScan(truth0)}, {1, RoomScan(truth1)}};
+  const ScanLookup lookup = [&](pose_graph::NodeId id) -> const sensor::LaserScan* {
+    auto it = scans.find(id);
+    return it == scans.end() ? nullptr : &it->second;
+  };
+  AdaptiveLocalMapsOptions options;
+  options.map.size = 12.0;
+  g.mutable_node(1).pose = Pose2(0.7, 0.1, 0.05);  // the estimate when the scan was cast: 0.22 m, 0.05 rad off
+  AdaptiveLocalMaps maps(options);
+  const LocalMapId id = maps.Integrate(g, 0, Pose2(), scans.at(0), 1.0, 0).map;
+  ASSERT_EQ(maps.Integrate(g, 1, Pose2(), scans.at(1), 2.0, 0).map, id);
+  LocalMap expected(id, 0, 0, 1.0, options.map);
+  expected.Integrate(scans.at(0), truth0);
+  expected.Integrate(scans.at(1), truth1);
+  const auto differing = [&](const LocalMap& m) { return cv::countNonZero(m.cells() != expected.cells()); };
+  ASSERT_GT(differing(maps.maps().at(id)), 100);  // the smeared room
+
+  g.mutable_node(1).pose = truth1;  // the loop closure
+  const uint64_t version = maps.maps().at(id).version();
+  EXPECT_TRUE(maps.RebuildMoved(g, [](pose_graph::NodeId) -> const sensor::LaserScan* { return nullptr; }).empty());
+  EXPECT_EQ(maps.maps().at(id).version(), version);
+  EXPECT_EQ(maps.RebuildMoved(g, lookup), std::vector<LocalMapId>{id});
+  EXPECT_GT(maps.maps().at(id).version(), version);
+  EXPECT_EQ(differing(maps.maps().at(id)), 0);
+  EXPECT_EQ(maps.maps().at(id).known_bounds(), expected.known_bounds());
+  EXPECT_TRUE(maps.RebuildMoved(g, lookup).empty());  // nothing moved since
+  g.mutable_node(1).pose = Pose2(0.5 + 0.004, 0.0, 0.0003);  // moved, but by less than the tolerance (0.01 m)
+  EXPECT_TRUE(maps.RebuildMoved(g, lookup).empty());
+  EXPECT_EQ(differing(maps.maps().at(id)), 0);
+  g.mutable_node(1).pose = truth1;
+
+  // A map restored from the store holds scans of earlier runs: never rebuilt, even when a scan of
+  // this run went into it and has moved.
+  AdaptiveLocalMaps restored(options);
+  restored.Insert(maps.maps().at(id));
+  g.mutable_node(1).pose = Pose2(0.7, 0.1, 0.05);
+  ASSERT_EQ(restored.Integrate(g, 1, Pose2(), scans.at(1), 3.0, 0).map, id);
+  g.mutable_node(1).pose = truth1;
+  EXPECT_TRUE(restored.RebuildMoved(g, lookup).empty());
+  options.rebuild_min_shift = 0.0;  // off
+  AdaptiveLocalMaps off(options);
+  off.Integrate(g, 0, Pose2(), scans.at(0), 1.0, 0);
+  g.mutable_node(0).pose = Pose2(0.3, 0.0, 0.0);
+  off.Integrate(g, 1, Pose2(), scans.at(1), 2.0, 0);
+  g.mutable_node(0).pose = truth0;
+  EXPECT_TRUE(off.RebuildMoved(g, lookup).empty());
 }
 
 }  // namespace

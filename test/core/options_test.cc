@@ -64,7 +64,7 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   EXPECT_NEAR(root["store_place_radius"].as<double>(), reduction.place_radius, 1e-9);
   EXPECT_NEAR(root["store_place_heading"].as<double>(), reduction.place_heading, 1e-3);
   local_maps::AdaptiveLocalMapsOptions bad;
-  bad.map.resolution = 50.0;
+  bad.map.resolution = 2.0 * bad.map.size;  // coarser than the map
   EXPECT_NE(local_maps::ValidateOptions(bad), "");
   bad = defaults;
   bad.map.ray.max_log_odds = 7.0f;  // beyond one byte per cell
@@ -72,6 +72,9 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   bad = defaults;
   bad.map.ray.free_threshold = 0.1f;  // a never-seen cell would read free
   EXPECT_NE(local_maps::ValidateOptions(bad).find("unknown"), std::string::npos);
+  bad = defaults;
+  bad.rebuild_min_shift = -0.01;
+  EXPECT_NE(local_maps::ValidateOptions(bad).find("rebuild_min_shift"), std::string::npos);
 }
 
 }  // namespace

@@ -3,9 +3,16 @@
 // between the scan's graph node and the anchor (seed 000 Eq. 7, least-trace path) — and whose
 // extent covers the scan are candidates; the least uncertain takes the scan. When none is nearby
 // a new local map is anchored to the scan's node. The scan is then ray-cast in the anchor's frame.
+//
+// Re-integration (ours, not in seed 000): a scan is cast at its pose relative to the anchor as the
+// graph knows it then; later loop closures may move it there, and its cells would stay behind.
+// Every map made in this run remembers where each of its scans went, and RebuildMoved casts them
+// again at the current poses once one of them has moved more than a tolerance. Maps restored from
+// the store (Insert) hold scans of earlier runs and are never rebuilt.
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_ADAPTIVE_LOCAL_MAPS_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_ADAPTIVE_LOCAL_MAPS_H_
 
+#include <functional>
 #include <map>
 #include <vector>
 
@@ -19,10 +26,22 @@ namespace local_maps {
 struct AdaptiveLocalMapsOptions {
   double sigma_min = 0.05;    // σ_min: tr(Σ) below which an anchor is nearby (m² + rad²)
   double min_coverage = 0.9;  // share of the scan's returns that must fall inside a candidate map
-  // 40 m: twice the 20 m range, so a scan taken near the anchor fits whole (a scan's beams
-  // beyond the map's edge are lost to it).
-  LocalMapOptions map = {40.0, 0.05, {}};
+  // 50 m: more than twice the 20 m range, so a scan taken near the anchor fits whole (a scan's
+  // beams beyond the map's edge are lost to it). A cell is free after one miss (log-odds below
+  // -0.3, as with OctoMap's defaults p_miss = 0.4 against a 0.5 threshold): with two, a cell
+  // missed once from each of two maps stayed unknown in both (docs/benchmarks.md, map quality).
+  LocalMapOptions map = [] {
+    LocalMapOptions m{50.0, 0.05, {}};
+    m.ray.free_threshold = -0.3f;
+    return m;
+  }();
+  // A map is rebuilt once one of its scans moved this far (m) relative to its anchor, a turn
+  // counting as the shift it makes at max_range; 0: never.
+  double rebuild_min_shift = 0.025;
 };
+
+// The scan integrated at a graph node, or nullptr when it is not known (any more).
+using ScanLookup = std::function<const sensor::LaserScan*(pose_graph::NodeId)>;
 
 struct IntegrationResult {
   LocalMapId map = -1;
@@ -41,6 +60,11 @@ class AdaptiveLocalMaps {
                               int32_t session);
 
   const std::map<LocalMapId, LocalMap>& maps() const { return maps_; }
+  // Casts again, at the graph's current poses, the scans of every map made in this run one of
+  // whose scans has moved relative to the anchor by more than rebuild_min_shift (see above); a map
+  // some of whose nodes or scans are gone keeps its cells. Returns the ids rebuilt. O(maps ·
+  // scans) to check, plus one ray cast per scan of each map rebuilt.
+  std::vector<LocalMapId> RebuildMoved(const pose_graph::PoseGraph& graph, const ScanLookup& scan_of);
   // Removes a local map; false if there is none with that id.
   bool Remove(LocalMapId id);
   // Adds a restored map (from the store); replaces one with the same id.
@@ -53,8 +77,15 @@ class AdaptiveLocalMaps {
   // Share of `points_in_anchor` inside `map`.
   static double Coverage(const LocalMap& map, const std::vector<Eigen::Vector2d>& points_in_anchor);
 
+  // Where one scan went: its node, the robot in that node, the robot in the anchor as cast.
+  struct IntegratedScan {
+    pose_graph::NodeId node;
+    geometry::Pose2 robot_in_node, robot_in_anchor;
+  };
+
   AdaptiveLocalMapsOptions options_;
   std::map<LocalMapId, LocalMap> maps_;
+  std::map<LocalMapId, std::vector<IntegratedScan>> history_;  // of the maps made in this run only
   std::multimap<pose_graph::NodeId, LocalMapId> by_anchor_;
   LocalMapId next_id_ = 0;
 };

@@ -42,6 +42,9 @@ class LocalMap {
   // Ray-casts a scan taken with the robot at `robot_in_anchor` (the robot pose in the anchor's
   // frame) into the grid (seed 000 Eq. 4). Bumps the version.
   void Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor);
+  // Forgets every cell (all unknown again) and bumps the version: the start of a re-integration
+  // of the map's scans at corrected poses (AdaptiveLocalMaps::RebuildMoved).
+  void Clear();
 
   // Eq. 1: occupied above the occupied threshold, free below the free one, else unknown.
   grid::CellState State(int col, int row) const;

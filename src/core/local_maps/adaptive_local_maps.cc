@@ -63,10 +63,43 @@ IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& grap
     best.trace = 0.0;
     best_robot_in_anchor = robot_in_node;
     by_anchor_.emplace(node, created.id());
+    history_[created.id()];
     maps_.emplace(created.id(), std::move(created));
   }
   maps_.at(best.map).Integrate(scan, best_robot_in_anchor);
+  auto history = history_.find(best.map);
+  if (history != history_.end()) history->second.push_back({node, robot_in_node, best_robot_in_anchor});
   return best;
+}
+
+std::vector<LocalMapId> AdaptiveLocalMaps::RebuildMoved(const pose_graph::PoseGraph& graph, const ScanLookup& scan_of) {
+  std::vector<LocalMapId> rebuilt;
+  if (!(options_.rebuild_min_shift > 0.0)) return rebuilt;
+  const double lever = options_.map.ray.max_range;
+  for (auto& [id, scans] : history_) {
+    LocalMap& map = maps_.at(id);
+    if (!graph.HasNode(map.anchor())) continue;
+    const geometry::Pose2& anchor = graph.node(map.anchor()).pose;
+    bool moved = false, complete = true;
+    std::vector<geometry::Pose2> now(scans.size());
+    for (size_t i = 0; i < scans.size() && complete; ++i) {
+      if (!graph.HasNode(scans[i].node) || scan_of(scans[i].node) == nullptr) {
+        complete = false;
+        break;
+      }
+      now[i] = geometry::Compose(geometry::Between(anchor, graph.node(scans[i].node).pose), scans[i].robot_in_node);
+      const geometry::Pose2 change = geometry::Between(scans[i].robot_in_anchor, now[i]);
+      moved = moved || change.translation().norm() + std::abs(change.theta) * lever > options_.rebuild_min_shift;
+    }
+    if (!complete || !moved) continue;
+    map.Clear();
+    for (size_t i = 0; i < scans.size(); ++i) {
+      map.Integrate(*scan_of(scans[i].node), now[i]);
+      scans[i].robot_in_anchor = now[i];
+    }
+    rebuilt.push_back(id);
+  }
+  return rebuilt;
 }
 
 bool AdaptiveLocalMaps::Remove(LocalMapId id) {
@@ -80,6 +113,7 @@ bool AdaptiveLocalMaps::Remove(LocalMapId id) {
     }
   }
   maps_.erase(it);
+  history_.erase(id);
   return true;
 }
 

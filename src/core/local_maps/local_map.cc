@@ -54,6 +54,12 @@ LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, do
   cells_ = cv::Mat(cells, cells, CV_8S, cv::Scalar(0));
 }
 
+void LocalMap::Clear() {
+  cells_.setTo(cv::Scalar(0));
+  known_bounds_ = cv::Rect();
+  ++version_;
+}
+
 void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor) {
   const grid::RayCastOptions& ray = options_.ray;
   const int miss = ToUnits(ray.miss_log_odds), hit = ToUnits(ray.hit_log_odds);

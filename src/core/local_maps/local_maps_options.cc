@@ -15,6 +15,7 @@ const Table& Options() {
   static const Table table({
       {"sigma_min", Table::Field(&O::sigma_min)},
       {"min_coverage", Table::Field(&O::min_coverage)},
+      {"rebuild_min_shift", Table::Field(&O::rebuild_min_shift)},
       {"local_map_size", Table::Of([](O& o) -> auto& { return o.map.size; })},
       {"local_map_resolution", Table::Of([](O& o) -> auto& { return o.map.resolution; })},
       {"max_range", Table::Of([](O& o) -> auto& { return o.map.ray.max_range; })},
@@ -42,6 +43,7 @@ std::vector<std::string> OptionNames() { return Options().Names(); }
 std::string ValidateOptions(const AdaptiveLocalMapsOptions& o) {
   if (!(o.sigma_min > 0.0)) return "sigma_min must be positive";
   if (!(o.min_coverage >= 0.0 && o.min_coverage <= 1.0)) return "min_coverage must lie in [0, 1]";
+  if (!(o.rebuild_min_shift >= 0.0)) return "rebuild_min_shift must not be negative";
   if (!(o.map.size > 0.0) || !(o.map.resolution > 0.0)) return "local_map_size and local_map_resolution must be positive";
   if (o.map.resolution > o.map.size) return "local_map_resolution must be smaller than local_map_size";
   if (!(o.map.ray.max_range > 0.0)) return "max_range must be positive";
