@@ -231,6 +231,33 @@ TEST(RelativeCovariance, LoopTakesTheLeastTracePathAndBoundsTheExactMarginal) {
   EXPECT_FALSE(PathCovariance(g, 0, 1234).has_value());
 }
 
+// Targets: the search stops once they are settled, with the same labels as a full search; the
+// nodes more uncertain than the last target are not explored.
+TEST(RelativeCovariance, TargetsEndTheSearchWithTheSameLabels) {
+  std::mt19937 rng(11);
+  PoseGraph g = RandomChain(30, &rng);
+  g.AddEdge(MakeEdge(0, 20, geometry::Between(g.node(0).pose, g.node(20).pose), {0.01, 0.01, 0.002},
+                     EdgeType::kLoopClosure));
+  const auto all = PathCovariances(g, 5);
+  ASSERT_EQ(all.size(), 31u);
+  PathCovarianceOptions options;
+  options.targets = {21, 3, 12345};  // 12345 is not in the graph: ignored
+  const auto some = PathCovariances(g, 5, options);
+  for (NodeId t : {21, 3}) {
+    ASSERT_EQ(some.count(t), 1u) << t;
+    EXPECT_EQ(some.at(t).trace, all.at(t).trace) << t;
+    EXPECT_EQ(some.at(t).relative.mean.vector(), all.at(t).relative.mean.vector()) << t;
+    EXPECT_EQ(some.at(t).relative.covariance, all.at(t).relative.covariance) << t;
+  }
+  const double last = std::max(all.at(21).trace, all.at(3).trace);
+  for (const auto& [id, label] : all) {
+    if (label.trace > last) EXPECT_EQ(some.count(id), 0u) << id << " explored beyond the last target";
+  }
+  EXPECT_LT(some.size(), all.size());
+  options.targets = {12345};  // none in the graph: nothing to search
+  EXPECT_TRUE(PathCovariances(g, 5, options).empty());
+}
+
 }  // namespace
 }  // namespace pose_graph
 }  // namespace lifelong_mapping

@@ -30,11 +30,15 @@ struct PathCovarianceOptions {
   // Stop expanding labels whose trace exceeds this (the search is bounded by the gate).
   double max_trace = std::numeric_limits<double>::infinity();
   bool record_paths = false;
+  // When not empty, the search stops once every one of these nodes is settled (or out of reach):
+  // their labels are the same as without it; other nodes may be missing from the result.
+  std::vector<NodeId> targets;
 };
 
 // Single-source search (seed 000 Eq. 7): for every node reachable from `source` with
 // tr(Σ) ≤ max_trace, the relative pose compounded from edge measurements along the least-trace
-// path and its covariance. O(E log V) per call.
+// path and its covariance. O(E log V) per call (less with targets: the nodes less uncertain than
+// the last target to settle).
 std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, NodeId source,
                                                       const PathCovarianceOptions& options = {});
 

@@ -3,6 +3,8 @@
 #include <ceres/ceres.h>
 
 #include <queue>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "lifelong_mapping/pose_graph/internal/cost_functions.h"
 
@@ -19,8 +21,14 @@ std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, No
 std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& graph, const std::vector<NodeId>& sources,
                                                              const PathCovarianceOptions& options) {
   std::map<NodeId, RelativeUncertainty> settled;
-  std::map<NodeId, RelativeUncertainty> best;   // tentative labels
-  std::map<NodeId, NodeId> parent;
+  std::unordered_map<NodeId, RelativeUncertainty> best;  // tentative labels
+  std::unordered_map<NodeId, NodeId> parent;
+  std::unordered_set<NodeId> targets;
+  for (NodeId t : options.targets) {
+    if (graph.HasNode(t)) targets.insert(t);
+  }
+  const bool stop_at_targets = !options.targets.empty();
+  if (stop_at_targets && targets.empty()) return settled;
   using Entry = std::pair<double, NodeId>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
   for (NodeId source : sources) {
@@ -35,9 +43,10 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
     const auto [trace, id] = queue.top();
     queue.pop();
     if (settled.count(id)) continue;
-    const RelativeUncertainty& label = best[id];
-    if (label.trace != trace) continue;  // stale queue entry
-    settled[id] = label;
+    const auto found = best.find(id);
+    if (found->second.trace != trace) continue;  // stale queue entry
+    const RelativeUncertainty& label = settled.emplace(id, found->second).first->second;
+    if (stop_at_targets && targets.erase(id) && targets.empty()) break;
     for (size_t edge_index : graph.EdgesOf(id)) {
       const Edge& edge = graph.edges()[edge_index];
       // The edge as a relative pose out of `id`, reversed (⊖z, J Σ Jᵀ) when traversed backwards.
@@ -53,12 +62,11 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
       if (next_trace > options.max_trace) continue;
       auto it = best.find(next);
       if (it != best.end() && it->second.trace <= next_trace) continue;
-      RelativeUncertainty candidate;
+      RelativeUncertainty& candidate = best[next];
       candidate.to = next;
       candidate.from = label.from;
       candidate.relative = compounded;
       candidate.trace = next_trace;
-      best[next] = candidate;
       parent[next] = id;
       queue.push({next_trace, next});
     }

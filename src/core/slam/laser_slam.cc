@@ -454,10 +454,19 @@ const scan_matching::BranchAndBoundMatcher& LaserSlam::MatcherFor(size_t submap_
 
 int LaserSlam::SearchLoopClosures(NodeId query) {
   ++stats_.loop_queries;
+  const Pose2& query_pose = graph_.node(query).pose;
+  const auto old_and_near = [&](const Submap& submap) {
+    return submap.last <= query - options_.loop_min_keyframe_gap &&
+           geometry::Between(graph_.node(submap.anchor).pose, query_pose).translation().norm() <= options_.loop_max_distance;
+  };
+  // Σ to the anchors of the submaps that could be tried: the search ends once they are settled.
   pose_graph::PathCovarianceOptions gate;
   gate.max_trace = options_.loop_max_trace;
+  for (const Submap& submap : submaps_) {
+    if (old_and_near(submap)) gate.targets.push_back(submap.anchor);
+  }
+  if (gate.targets.empty()) return 0;
   const auto reachable = pose_graph::PathCovariances(graph_, query, gate);
-  const Pose2& query_pose = graph_.node(query).pose;
   struct Candidate {
     double distance;
     double trace;  // tr Σ(query, anchor)
@@ -466,10 +475,8 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
   std::vector<Candidate> candidates;
   for (size_t i = 0; i < submaps_.size(); ++i) {
     const Submap& submap = submaps_[i];
-    if (submap.last > query - options_.loop_min_keyframe_gap) continue;
-    if (!reachable.count(submap.anchor)) continue;  // outside the uncertainty gate
+    if (!old_and_near(submap) || !reachable.count(submap.anchor)) continue;  // or outside the uncertainty gate
     const double distance = geometry::Between(graph_.node(submap.anchor).pose, query_pose).translation().norm();
-    if (distance > options_.loop_max_distance) continue;
     candidates.push_back({distance, reachable.at(submap.anchor).trace, i});
   }
   // The nearest submaps (mostly those just behind us on this pass, which keep the pass straight)
