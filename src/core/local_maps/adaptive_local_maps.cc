@@ -82,7 +82,7 @@ std::vector<LocalMapId> AdaptiveLocalMaps::RebuildMoved(const pose_graph::PoseGr
     const geometry::Pose2& anchor = graph.node(map.anchor()).pose;
     bool moved = false, complete = true;
     std::vector<geometry::Pose2> now(scans.size());
-    for (size_t i = 0; i < scans.size() && complete; ++i) {
+    for (size_t i = 0; i < scans.size(); ++i) {
       if (!graph.HasNode(scans[i].node) || scan_of(scans[i].node) == nullptr) {
         complete = false;
         break;
