@@ -1,7 +1,9 @@
 #include "lifelong_mapping/scan_matching/likelihood_field.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace lifelong_mapping {
 namespace scan_matching {
@@ -26,17 +28,29 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   values_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
   max_distance_ = 3.0 * sigma;
   distances_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(static_cast<float>(max_distance_)));
-  cv::Mat nearest(rows, cols, CV_64F, cv::Scalar(std::numeric_limits<double>::infinity()));  // least d²
+  // Least d² per cell, valid between the first and last column a point reached in each row (the
+  // rest of the raster stays at the fills above, and neither needs nor gets a second pass).
+  cv::Mat nearest(rows, cols, CV_64F);
+  std::vector<int> first(rows, cols), last(rows, -1);
+  const double infinity = std::numeric_limits<double>::infinity();
   const int radius = static_cast<int>(std::ceil(3.0 * sigma / resolution));
   const double inv_two_sigma_sq = 1.0 / (2.0 * sigma * sigma);
   for (const auto& p : points) {
     const double pc = (p.x() - origin_.x()) / resolution - 0.5;  // continuous cell coordinates
     const double pr = (p.y() - origin_.y()) / resolution - 0.5;
     const int c0 = static_cast<int>(std::lround(pc)), r0 = static_cast<int>(std::lround(pr));
+    const int ca = std::max(0, c0 - radius), cb = std::min(cols - 1, c0 + radius);
     for (int r = std::max(0, r0 - radius); r <= std::min(rows - 1, r0 + radius); ++r) {
       double* row = nearest.ptr<double>(r);
+      if (last[r] < first[r]) {
+        std::fill(row + ca, row + cb + 1, infinity);
+        first[r] = ca, last[r] = cb;
+      } else {
+        if (ca < first[r]) std::fill(row + ca, row + first[r], infinity), first[r] = ca;
+        if (cb > last[r]) std::fill(row + last[r] + 1, row + cb + 1, infinity), last[r] = cb;
+      }
       const double dy = (r - pr) * resolution;
-      for (int c = std::max(0, c0 - radius); c <= std::min(cols - 1, c0 + radius); ++c) {
+      for (int c = ca; c <= cb; ++c) {
         const double dx = (c - pc) * resolution;
         row[c] = std::min(row[c], dx * dx + dy * dy);
       }
@@ -46,7 +60,7 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
     const double* d2 = nearest.ptr<double>(r);
     float* row = values_.ptr<float>(r);
     float* distance_row = distances_.ptr<float>(r);
-    for (int c = 0; c < cols; ++c) {
+    for (int c = first[r]; c <= last[r]; ++c) {
       if (!std::isfinite(d2[c])) continue;
       row[c] = std::exp(static_cast<float>(-d2[c] * inv_two_sigma_sq));
       distance_row[c] = static_cast<float>(std::min(std::sqrt(d2[c]), max_distance_));
