@@ -33,7 +33,17 @@ class BranchAndBoundMatcher {
     int dy;
     double score;
   };
-  double ScoreAt(int level, const std::vector<Eigen::Vector2i>& cells, int dx, int dy) const;
+  // A scan rotated by one of the search angles: its cells in the field, the same as offsets into
+  // the (equally sized, padded) levels, and their bounding box.
+  struct RotatedScan {
+    std::vector<Eigen::Vector2i> cells;
+    std::vector<int> offsets;  // (row + pad) · cols + col + pad
+    int min_col, max_col, min_row, max_row;
+  };
+  // The points rotated by theta and moved by (x, y) (theta as given: not normalized).
+  RotatedScan Rotate(const std::vector<Eigen::Vector2d>& points, double x, double y, double theta) const;
+  // Mean of the level's values over the rotated scan's cells shifted by (dx, dy).
+  double ScoreAt(int level, const RotatedScan& scan, int dx, int dy) const;
 
   std::shared_ptr<const LikelihoodField> field_;
   int depth_;

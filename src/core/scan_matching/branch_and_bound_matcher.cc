@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 namespace lifelong_mapping {
@@ -29,15 +30,44 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
   }
 }
 
-double BranchAndBoundMatcher::ScoreAt(int level, const std::vector<Eigen::Vector2i>& cells, int dx, int dy) const {
+BranchAndBoundMatcher::RotatedScan BranchAndBoundMatcher::Rotate(const std::vector<Eigen::Vector2d>& points, double x0,
+                                                                 double y0, double theta) const {
+  const double res = field_->resolution();
+  const int pad = Padding(depth_), cols = levels_[0].cols;
+  const double c = std::cos(theta), s = std::sin(theta);
+  RotatedScan scan;
+  scan.cells.reserve(points.size());
+  scan.offsets.reserve(points.size());
+  scan.min_col = scan.min_row = std::numeric_limits<int>::max();
+  scan.max_col = scan.max_row = std::numeric_limits<int>::min();
+  for (const auto& p : points) {
+    const double x = c * p.x() - s * p.y() + x0, y = s * p.x() + c * p.y() + y0;
+    const Eigen::Vector2i cell(static_cast<int>(std::floor((x - field_->origin().x()) / res)),
+                               static_cast<int>(std::floor((y - field_->origin().y()) / res)));
+    scan.cells.push_back(cell);
+    scan.offsets.push_back((cell.y() + pad) * cols + cell.x() + pad);
+    scan.min_col = std::min(scan.min_col, cell.x()), scan.max_col = std::max(scan.max_col, cell.x());
+    scan.min_row = std::min(scan.min_row, cell.y()), scan.max_row = std::max(scan.max_row, cell.y());
+  }
+  return scan;
+}
+
+double BranchAndBoundMatcher::ScoreAt(int level, const RotatedScan& scan, int dx, int dy) const {
   const cv::Mat& grid = levels_[level];
   const int pad = Padding(depth_);
-  double sum = 0.0;
-  for (const auto& cell : cells) {
-    const int c = cell.x() + dx + pad, r = cell.y() + dy + pad;
-    if (c >= 0 && r >= 0 && c < grid.cols && r < grid.rows) sum += grid.at<float>(r, c);
+  double sum = 0.0;  // summed in the cells' order either way: the same score bit for bit
+  if (scan.min_col + dx + pad >= 0 && scan.min_row + dy + pad >= 0 && scan.max_col + dx + pad < grid.cols &&
+      scan.max_row + dy + pad < grid.rows) {
+    const float* values = grid.ptr<float>(0);  // continuous: cv::copyMakeBorder and cv::dilate made it
+    const int shift = dy * grid.cols + dx;
+    for (int offset : scan.offsets) sum += values[offset + shift];
+  } else {
+    for (const auto& cell : scan.cells) {
+      const int c = cell.x() + dx + pad, r = cell.y() + dy + pad;
+      if (c >= 0 && r >= 0 && c < grid.cols && r < grid.rows) sum += grid.at<float>(r, c);
+    }
   }
-  return sum / static_cast<double>(cells.size());
+  return sum / static_cast<double>(scan.cells.size());
 }
 
 ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>& points,
@@ -51,17 +81,10 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
   const double step = AngularStep(res, max_range);
   const int n_angles = static_cast<int>(std::ceil(window.angular / step));
   const int n_lin = static_cast<int>(std::ceil(window.linear / res));
-  std::vector<std::vector<Eigen::Vector2i>> rotated(2 * n_angles + 1);
+  std::vector<RotatedScan> rotated;
+  rotated.reserve(2 * n_angles + 1);
   for (int a = -n_angles; a <= n_angles; ++a) {
-    const double theta = initial.theta + a * step;
-    const double c = std::cos(theta), s = std::sin(theta);
-    auto& cells = rotated[a + n_angles];
-    cells.reserve(points.size());
-    for (const auto& p : points) {
-      const double x = c * p.x() - s * p.y() + initial.x, y = s * p.x() + c * p.y() + initial.y;
-      cells.emplace_back(static_cast<int>(std::floor((x - field_->origin().x()) / res)),
-                         static_cast<int>(std::floor((y - field_->origin().y()) / res)));
-    }
+    rotated.push_back(Rotate(points, initial.x, initial.y, initial.theta + a * step));
   }
   // Hess et al. 2016, Algorithm 3: depth-first branch and bound, best child first.
   const int top = depth_ - 1;
