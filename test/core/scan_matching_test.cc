@@ -96,6 +96,55 @@ TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {
   EXPECT_LT(std::abs(near.pose.theta - truth.theta), 0.003);
 }
 
+// The matchers skip the per-point bounds test when a rotated scan stays inside the field for every
+// shift of the window. Against a direct search that tests every point (AtCell): the same best
+// score, bit for bit, at the same pose, on a field with a wide margin (both matchers' unchecked
+// path) and on one whose margin is narrower than the window (the correlative matcher's checked
+// path; branch and bound's padded levels keep its optimum on the unchecked one).
+TEST(ScanMatching, MatchersScoreLikeADirectSearchInsideAndAtTheEdgeOfTheField) {
+  const std::vector<Eigen::Vector2d> room = SyntheticRoom();
+  const Pose2 truth(0.43, -0.27, 0.12);
+  const std::vector<Eigen::Vector2d> scan = Transform(geometry::Inverse(truth), room);
+  std::vector<Eigen::Vector2d> sparse;
+  for (size_t i = 0; i < scan.size(); i += 5) sparse.push_back(scan[i]);
+  const SearchWindow window{0.6, 0.15};
+  for (const double margin : {3.0, 0.2}) {
+    auto field = std::make_shared<LikelihoodField>(room, 0.05, 0.05, margin);
+    double max_range = 0.0;
+    for (const auto& p : sparse) max_range = std::max(max_range, p.norm());
+    const double res = field->resolution(), step = AngularStep(res, max_range);
+    const int n_angles = static_cast<int>(std::ceil(window.angular / step));
+    const int n_lin = static_cast<int>(std::ceil(window.linear / res));
+    double best = -1.0;
+    Pose2 best_pose;
+    for (int a = -n_angles; a <= n_angles; ++a) {
+      const double theta = a * step, c = std::cos(theta), s = std::sin(theta);
+      std::vector<Eigen::Vector2i> cells;
+      for (const auto& p : sparse) {
+        cells.emplace_back(static_cast<int>(std::floor((c * p.x() - s * p.y() - field->origin().x()) / res)),
+                           static_cast<int>(std::floor((s * p.x() + c * p.y() - field->origin().y()) / res)));
+      }
+      for (int dy = -n_lin; dy <= n_lin; ++dy) {
+        for (int dx = -n_lin; dx <= n_lin; ++dx) {
+          double sum = 0.0;
+          for (const auto& cell : cells) sum += field->AtCell(cell.x() + dx, cell.y() + dy);
+          const double score = sum / static_cast<double>(sparse.size());
+          if (score > best) best = score, best_pose = Pose2(dx * res, dy * res, theta);
+        }
+      }
+    }
+    const ScanMatchResult exhaustive = CorrelativeMatch(*field, sparse, Pose2(), window);
+    EXPECT_EQ(exhaustive.score, best) << "margin " << margin;
+    EXPECT_LT((exhaustive.pose.translation() - best_pose.translation()).norm(), 1e-9) << "margin " << margin;
+    EXPECT_NEAR(exhaustive.pose.theta, best_pose.theta, 1e-12) << "margin " << margin;
+    const ScanMatchResult bnb = BranchAndBoundMatcher(field, 5).Match(sparse, Pose2(), window, 0.1);
+    ASSERT_TRUE(bnb.success) << "margin " << margin;
+    EXPECT_NEAR(bnb.score, best, 1e-12) << "margin " << margin;
+    EXPECT_LT((bnb.pose.translation() - best_pose.translation()).norm(), 1e-9) << "margin " << margin;
+    EXPECT_NEAR(bnb.pose.theta, best_pose.theta, 1e-12) << "margin " << margin;
+  }
+}
+
 TEST(ScanMatching, CorridorCovarianceIsLongAlongTheCorridor) {
   std::vector<Eigen::Vector2d> corridor;
   for (double x = -10.0; x <= 10.0; x += 0.02) {
