@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <numeric>
@@ -65,6 +67,45 @@ TEST(ScanMatching, LikelihoodFieldHoldsExactDistances) {
   // A point off the cell centres: the value is from its true position.
   const LikelihoodField off({{0.0, 0.0}, {0.513, 0.0}}, 0.05, 0.05, 0.525);
   EXPECT_NEAR(off.At(0.501, 0.001), std::exp(-0.013 * 0.013 / (2 * 0.05 * 0.05)), 1e-5);
+}
+
+// Every cell of the field against a direct computation: the least d² over the points whose 3σ
+// stamp (a square of cells) covers it, its exp and its distance. Scattered points make rows whose
+// covered columns grow left, right and across gaps (the field fills and reads only those spans).
+TEST(ScanMatching, TheFieldHoldsTheLeastDistanceOfEveryCoveredCell) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> ux(0.0, 3.0), uy(0.0, 2.0);
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < 60; ++i) points.emplace_back(ux(rng), uy(rng));
+  const double res = 0.05, sigma = 0.05;
+  const LikelihoodField field(points, res, sigma, 0.3);
+  const int radius = static_cast<int>(std::ceil(3.0 * sigma / res));
+  cv::Mat nearest(field.values().size(), CV_64F, cv::Scalar(std::numeric_limits<double>::infinity()));
+  for (const auto& p : points) {
+    const double pc = field.ColOf(p.x()), pr = field.RowOf(p.y());
+    const int c0 = static_cast<int>(std::lround(pc)), r0 = static_cast<int>(std::lround(pr));
+    for (int r = std::max(0, r0 - radius); r <= std::min(nearest.rows - 1, r0 + radius); ++r) {
+      for (int c = std::max(0, c0 - radius); c <= std::min(nearest.cols - 1, c0 + radius); ++c) {
+        const double dx = (c - pc) * res, dy = (r - pr) * res;
+        nearest.at<double>(r, c) = std::min(nearest.at<double>(r, c), dx * dx + dy * dy);
+      }
+    }
+  }
+  int covered = 0, differing = 0;
+  for (int r = 0; r < nearest.rows; ++r) {
+    for (int c = 0; c < nearest.cols; ++c) {
+      const double d2 = nearest.at<double>(r, c);
+      float value = 0.0f, distance = static_cast<float>(field.max_distance());
+      if (std::isfinite(d2)) {
+        ++covered;
+        value = std::exp(static_cast<float>(-d2 * (1.0 / (2.0 * sigma * sigma))));
+        distance = static_cast<float>(std::min(std::sqrt(d2), field.max_distance()));
+      }
+      differing += field.values().at<float>(r, c) != value || field.distances().at<float>(r, c) != distance;
+    }
+  }
+  EXPECT_GT(covered, 1000);
+  EXPECT_EQ(differing, 0);
 }
 
 TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {
