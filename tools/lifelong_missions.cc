@@ -218,10 +218,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   }
   slam.Finish();
   // This mission's maps whose scans its loop closures moved, cast again at the final poses.
-  maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) -> const lm::sensor::LaserScan* {
-    auto it = slam.keyframes().find(id);
-    return it == slam.keyframes().end() ? nullptr : &it->second.scan;
-  });
+  maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) { return slam.KeyframeScan(id); });
   const size_t created = maps.maps().size() - maps_before;
   if (plan.relocalize && !snapshot.graph.nodes().empty()) {
     const auto& stats = slam.stats();

@@ -190,19 +190,14 @@ int main(int argc, char** argv) {
       lm::grid::WriteMapPreview(output + "/map_preview.png", grid, ray, 1600);
       map_files.push_back(output + "/map_preview.png");
 
-      // The local maps at the final poses against one grid of the same scans with the same
-      // ray casting (issue 3's map-quality benchmark).
       // The maps whose scans the loop closures moved, cast again at the final poses.
       const auto rebuild_start = std::chrono::steady_clock::now();
-      const size_t rebuilt = local_maps
-                                 .RebuildMoved(slam.graph(),
-                                               [&](lm::pose_graph::NodeId id) -> const lm::sensor::LaserScan* {
-                                                 auto it = slam.keyframes().find(id);
-                                                 return it == slam.keyframes().end() ? nullptr : &it->second.scan;
-                                               })
-                                 .size();
+      const size_t rebuilt =
+          local_maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) { return slam.KeyframeScan(id); }).size();
       const double rebuild_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - rebuild_start).count();
+      // The local maps at the final poses against one grid of the same scans with the same
+      // ray casting (issue 3's map-quality benchmark).
       const auto placed = local_maps.Placed(slam.graph());
       const lm::grid::RayCastOptions& lm_ray = local_maps_options.map.ray;
       const lm::grid::OccupancyGrid reference = lm::grid::BuildGrid(keyframe_scans, map_resolution, lm_ray);

@@ -74,6 +74,11 @@ class LaserSlam {
 
   const pose_graph::PoseGraph& graph() const { return graph_; }
   const std::map<pose_graph::NodeId, Keyframe>& keyframes() const { return keyframes_; }
+  // The scan of a keyframe of this run, or nullptr (a prior node, or no such node).
+  const sensor::LaserScan* KeyframeScan(pose_graph::NodeId id) const {
+    auto it = keyframes_.find(id);
+    return it == keyframes_.end() ? nullptr : &it->second.scan;
+  }
   // The map-frame pose of every accepted scan (original stamp, pose) at the current graph estimate.
   std::vector<std::pair<double, geometry::Pose2>> Trajectory() const;
   geometry::Pose2 CurrentPose() const { return current_pose_; }
