@@ -455,29 +455,32 @@ const scan_matching::BranchAndBoundMatcher& LaserSlam::MatcherFor(size_t submap_
 int LaserSlam::SearchLoopClosures(NodeId query) {
   ++stats_.loop_queries;
   const Pose2& query_pose = graph_.node(query).pose;
-  const auto old_and_near = [&](const Submap& submap) {
-    return submap.last <= query - options_.loop_min_keyframe_gap &&
-           geometry::Between(graph_.node(submap.anchor).pose, query_pose).translation().norm() <= options_.loop_max_distance;
-  };
-  // Σ to the anchors of the submaps that could be tried: the search ends once they are settled.
-  pose_graph::PathCovarianceOptions gate;
-  gate.max_trace = options_.loop_max_trace;
-  for (const Submap& submap : submaps_) {
-    if (old_and_near(submap)) gate.targets.push_back(submap.anchor);
-  }
-  if (gate.targets.empty()) return 0;
-  const auto reachable = pose_graph::PathCovariances(graph_, query, gate);
   struct Candidate {
     double distance;
     double trace;  // tr Σ(query, anchor)
     size_t submap;
   };
-  std::vector<Candidate> candidates;
+  // The submaps that could be tried (old enough, near enough), and Σ to their anchors: the search
+  // ends once those are settled.
+  std::vector<Candidate> near;
+  pose_graph::PathCovarianceOptions gate;
+  gate.max_trace = options_.loop_max_trace;
   for (size_t i = 0; i < submaps_.size(); ++i) {
     const Submap& submap = submaps_[i];
-    if (!old_and_near(submap) || !reachable.count(submap.anchor)) continue;  // or outside the uncertainty gate
+    if (submap.last > query - options_.loop_min_keyframe_gap) continue;
     const double distance = geometry::Between(graph_.node(submap.anchor).pose, query_pose).translation().norm();
-    candidates.push_back({distance, reachable.at(submap.anchor).trace, i});
+    if (distance > options_.loop_max_distance) continue;
+    near.push_back({distance, 0.0, i});
+    gate.targets.push_back(submap.anchor);
+  }
+  if (near.empty()) return 0;
+  const auto reachable = pose_graph::PathCovariances(graph_, query, gate);
+  std::vector<Candidate> candidates;
+  for (Candidate c : near) {
+    auto it = reachable.find(submaps_[c.submap].anchor);
+    if (it == reachable.end()) continue;  // outside the uncertainty gate
+    c.trace = it->second.trace;
+    candidates.push_back(c);
   }
   // The nearest submaps (mostly those just behind us on this pass, which keep the pass straight)
   // and, when enabled, as many of the most uncertain ones (a closure to a submap we are unsure of
