@@ -26,6 +26,8 @@ ceres_translation_weight: 2.0   # prior keeping the refined pose near the predic
 ceres_rotation_weight: 2.0      # same for rotation
 ceres_distance_residuals: false # true: residual = distance to the nearest point; false: 1 - likelihood (steadier in corridors)
 ceres_max_iterations: 20
+ceres_function_tolerance: 1.0e-6    # the refinement stops when the cost changes by less than this fraction of the initial cost ...
+ceres_parameter_tolerance: 1.0e-8   # ... or a step is this small relative to the distance from the initial guess
 ceres_min_translation_stddev: 0.01  # floor of a match's translational standard deviation (m)
 ceres_min_rotation_stddev: 0.004    # floor of a match's rotational standard deviation (rad)
 
@@ -74,4 +76,5 @@ optimizer_huber_scale: 1.0     # in whitened units; 0 disables the robust loss
 optimizer_max_iterations: 100
 loop_outlier_chi2: 25.0        # after optimizing, drop loop closures whose chi^2 (3 dof) exceeds this; 0 keeps all
 optimize_every_loops: 20       # optimize after this many new loop closures
+running_function_tolerance: 1.0e-4  # those solves stop when the cost changes by less than this fraction (the final one at 1e-9)
 final_optimization: true       # optimize once more at the end of a run

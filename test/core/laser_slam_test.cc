@@ -4,6 +4,7 @@
 
 #include <random>
 
+#include "lifelong_mapping/pose_graph/optimizer.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
 #include "synthetic_world.h"
@@ -99,6 +100,37 @@ TEST(LaserSlam, ClosesTheLoopAndFollowsTheTruth) {
   // map → odom composes with the last odometry to the last pose.
   const Pose2 last = geometry::Compose(slam.MapToOdom(), sim.odometry.back());
   EXPECT_LT((last.translation() - estimate.back().translation()).norm(), 1e-9);
+}
+
+// The solves during a run stop early (running_function_tolerance); Finish() still ends at the
+// optimum of the tight tolerance: solving its graph again moves no node.
+TEST(LaserSlam, TheFinalOptimizationReachesTheOptimumTheRunningOnesStopShortOf) {
+  const Simulation sim = Simulate();
+  const auto largest_move = [](const pose_graph::PoseGraph& graph, const pose_graph::OptimizerOptions& optimizer) {
+    pose_graph::PoseGraph solved = graph;
+    pose_graph::Optimize(optimizer, &solved);
+    double largest = 0.0;
+    for (const auto& [id, node] : graph.nodes()) {
+      largest = std::max(largest, (solved.node(id).pose.translation() - node.pose.translation()).norm());
+    }
+    return largest;
+  };
+  for (const bool final_optimization : {false, true}) {
+    LaserSlamOptions options;
+    options.running_function_tolerance = 0.5;  // one step or so per running solve
+    options.optimize_every_loops = 1;
+    options.final_optimization = final_optimization;
+    LaserSlam slam(options);
+    for (const auto& scan : sim.scans) ASSERT_TRUE(slam.AddScan(scan).accepted);
+    slam.Finish();
+    ASSERT_GT(slam.stats().optimizations, 2u);
+    const double moved = largest_move(slam.graph(), options.optimizer);
+    if (final_optimization) {
+      EXPECT_LT(moved, 1e-4) << "the final optimization stopped short of the optimum";
+    } else {
+      EXPECT_GT(moved, 1e-3) << "the running solves were not loose: the test shows nothing";
+    }
+  }
 }
 
 // A second mission on the map of the first (lifelong use): it starts 0.5 m and 5° off the first

@@ -1,9 +1,10 @@
-// Sub-cell refinement of a scan pose against a likelihood field with Ceres: minimizes
-// Σ d(T·p)² / σ² over the points, d the field's truncated distance to its nearest point,
-// bicubically interpolated (ceres::BiCubicInterpolator); distances rather than likelihoods because
-// 1 − L is flat at its minimum and would let the priors win. Then
-// plus weak priors that keep the pose near the initial guess (as Cartographer's 2D matcher). The
-// covariance is the inverse Gauss-Newton Hessian scaled by the residual variance, with floors.
+// Sub-cell refinement of a scan pose against a likelihood field with Ceres' TinySolver (its
+// Levenberg-Marquardt for small dense problems: a 3-parameter problem solved thousands of times
+// a run, where the general ceres::Solver's per-problem set-up took ~30 % of it). Minimizes, over the
+// points, (1 − L(T·p))² (default) or d(T·p)²/σ² with d the field's truncated distance to its
+// nearest point, bicubically interpolated (ceres::BiCubicInterpolator), plus weak priors that
+// keep the pose near the initial guess (as Cartographer's 2D matcher). The covariance is the
+// inverse Gauss-Newton Hessian scaled by the residual variance, with floors.
 #ifndef LIFELONG_MAPPING_SCAN_MATCHING_CERES_SCAN_MATCHER_H_
 #define LIFELONG_MAPPING_SCAN_MATCHING_CERES_SCAN_MATCHER_H_
 
@@ -22,6 +23,11 @@ struct CeresScanMatcherOptions {
   double translation_weight = 2.0;  // prior weight on the translation from the initial guess
   double rotation_weight = 2.0;     // prior weight on the rotation from the initial guess
   int max_iterations = 20;
+  // Levenberg-Marquardt stops when the cost changes by less than this fraction of the initial
+  // cost, or when a step (from the initial guess, m and rad) is shorter than parameter_tolerance
+  // times the distance from the initial guess plus parameter_tolerance.
+  double function_tolerance = 1e-6;
+  double parameter_tolerance = 1e-8;
   double min_translation_stddev = 0.01;  // m, covariance floor
   double min_rotation_stddev = 0.004;    // rad, covariance floor
 };

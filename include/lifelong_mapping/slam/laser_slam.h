@@ -67,8 +67,8 @@ class LaserSlam {
   bool ConnectedToPrior() const { return !has_prior_ || connected_; }
 
   AddScanResult AddScan(const sensor::LaserScan& scan);
-  // Optimizes the whole graph now.
-  void Optimize();
+  // Optimizes the whole graph now, to optimizer.function_tolerance.
+  void Optimize() { Optimize(options_.optimizer.function_tolerance); }
   // Ends the run: final optimization (if enabled).
   void Finish();
 
@@ -130,6 +130,10 @@ class LaserSlam {
   void RefixDetachedIslands();
   void UpdateConnection();
   const scan_matching::BranchAndBoundMatcher& MatcherFor(size_t submap_index);
+  // Optimizes this session's component (dropping loop closures the optimum rejects).
+  void Optimize(double function_tolerance);
+  // During a run: to running_function_tolerance.
+  void OptimizeRunning() { Optimize(options_.running_function_tolerance); }
   void AfterOptimization();
 
   LaserSlamOptions options_;

@@ -170,14 +170,14 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
         ++result.loop_closures;
         if (stats_.relocalizations++ == 0) stats_.first_relocalization_keyframe = static_cast<long>(stats_.keyframes) - 1;
         UpdateConnection();
-        Optimize();
+        OptimizeRunning();
       }
       stats_.loop_seconds += SecondsSince(reloc_start);
     } else if (has_prior_ && connected_ && options_.merge_islands && query_now) {
       const auto merge_start = std::chrono::steady_clock::now();
       if (MergeIsland(node.id)) {
         ++result.loop_closures;
-        Optimize();
+        OptimizeRunning();
       }
       stats_.loop_seconds += SecondsSince(merge_start);
     }
@@ -187,7 +187,7 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
       stats_.loop_seconds += SecondsSince(loop_start);
       loops_since_optimization_ += result.loop_closures;
       if (result.loop_closures > 0 && loops_since_optimization_ >= options_.optimize_every_loops) {
-        Optimize();
+        OptimizeRunning();
       }
     }
   }
@@ -547,14 +547,16 @@ bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& pred
   return true;
 }
 
-void LaserSlam::Optimize() {
+void LaserSlam::Optimize(double function_tolerance) {
   if (graph_.edges().empty()) return;
+  pose_graph::OptimizerOptions optimizer = options_.optimizer;
+  optimizer.function_tolerance = function_tolerance;
   const auto start = std::chrono::steady_clock::now();
   // Only this session's component: the rest of a loaded store has no edge to it (exact).
   const std::set<NodeId> component =
       last_keyframe_ >= 0 ? pose_graph::ComponentOf(graph_, last_keyframe_) : std::set<NodeId>();
   const std::set<NodeId>* only = last_keyframe_ >= 0 ? &component : nullptr;
-  pose_graph::Optimize(options_.optimizer, &graph_, only);
+  pose_graph::Optimize(optimizer, &graph_, only);
   // Loop closures the optimum cannot agree with are wrong matches: drop them, solve again.
   if (options_.loop_outlier_chi2 > 0.0) {
     const size_t removed = graph_.RemoveEdges([&](const Edge& e) {
@@ -565,7 +567,7 @@ void LaserSlam::Optimize() {
       stats_.loop_closures_rejected += removed;
       UpdateConnection();  // a rejected relocalization leaves the session on its own again
       RefixDetachedIslands();
-      pose_graph::Optimize(options_.optimizer, &graph_, only);  // the same nodes, now maybe in two parts
+      pose_graph::Optimize(optimizer, &graph_, only);  // the same nodes, now maybe in two parts
     }
   }
   stats_.optimize_seconds += SecondsSince(start);

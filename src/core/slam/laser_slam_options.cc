@@ -32,6 +32,8 @@ const Table& Options() {
       {"ceres_rotation_weight", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::rotation_weight)},
       {"ceres_distance_residuals", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::distance_residuals)},
       {"ceres_max_iterations", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::max_iterations)},
+      {"ceres_function_tolerance", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::function_tolerance)},
+      {"ceres_parameter_tolerance", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::parameter_tolerance)},
       {"ceres_min_translation_stddev", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::min_translation_stddev)},
       {"ceres_min_rotation_stddev", Nested(&LaserSlamOptions::ceres, &scan_matching::CeresScanMatcherOptions::min_rotation_stddev)},
       {"odom_trans_per_m", Field(&LaserSlamOptions::odom_trans_per_m)},
@@ -72,6 +74,7 @@ const Table& Options() {
       {"optimizer_max_iterations", Nested(&LaserSlamOptions::optimizer, &pose_graph::OptimizerOptions::max_iterations)},
       {"loop_outlier_chi2", Field(&LaserSlamOptions::loop_outlier_chi2)},
       {"optimize_every_loops", Field(&LaserSlamOptions::optimize_every_loops)},
+      {"running_function_tolerance", Field(&LaserSlamOptions::running_function_tolerance)},
       {"final_optimization", Field(&LaserSlamOptions::final_optimization)},
   });
   return table;
