@@ -26,7 +26,7 @@ ceres_translation_weight: 2.0   # prior keeping the refined pose near the predic
 ceres_rotation_weight: 2.0      # same for rotation
 ceres_distance_residuals: false # true: residual = distance to the nearest point; false: 1 - likelihood (steadier in corridors)
 ceres_max_iterations: 20
-ceres_function_tolerance: 1.0e-6    # the refinement stops when the cost changes by less than this fraction of the initial cost ...
+ceres_function_tolerance: 1.0e-4    # the refinement stops when the cost changes by less than this fraction of the initial cost ...
 ceres_parameter_tolerance: 1.0e-8   # ... or a step is this small relative to the distance from the initial guess
 ceres_min_translation_stddev: 0.01  # floor of a match's translational standard deviation (m)
 ceres_min_rotation_stddev: 0.004    # floor of a match's rotational standard deviation (rad)
@@ -55,6 +55,9 @@ loop_min_score: 0.55           # branch-and-bound and refined score needed to ac
 loop_max_candidates: 3         # nearest submaps tried per query ...
 loop_most_uncertain_first: true  # ... and as many of those with the largest tr(Sigma) (the loops of earlier passes)
 loop_query_every: 2            # try loop closure at every Nth keyframe
+loop_unique_min_window: 1.0    # a loop match in a window this wide (m) or wider must be unique: ...
+loop_unique_separation: 1.0    # ... no pose farther than this (m) from it may score ...
+loop_unique_ratio: 0.95        # ... this fraction of its score or more (a corridor seen again after a long loop; 0: no test)
 branch_and_bound_depth: 6      # precomputed levels: the coarsest block is 2^(depth-1) cells
 loop_covariance_scale: 1.0     # scales the covariance of loop-closure edges
 loop_covariance_window_linear: 0.3    # window (± m) of the score spread that gives a closure its covariance (Olson 2009)

@@ -142,6 +142,52 @@ TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {
 // score, bit for bit, at the same pose, on a field with a wide margin (both matchers' unchecked
 // path) and on one whose margin is narrower than the window (the correlative matcher's checked
 // path; branch and bound's padded levels keep its optimum on the unchecked one).
+// The rival search (a match's uniqueness test): in a corridor whose doors repeat every 2 m the
+// best pose away from the true one is a door period along it and scores as well; in a room of
+// distinct walls nothing 1 m away comes near the optimum.
+TEST(ScanMatching, BranchAndBoundFindsTheRivalOfAMatchOnlyWhereTheMapRepeats) {
+  std::vector<Eigen::Vector2d> corridor, corridor_scan;
+  for (double x = -12.0; x <= 12.0; x += 0.02) {
+    const double phase = std::fmod(x + 100.0, 2.0);
+    if (phase > 0.8) corridor.emplace_back(x, -1.0);  // doors on one side only
+    corridor.emplace_back(x, 1.0);
+    if (std::abs(x) < 4.0) {
+      if (phase > 0.8) corridor_scan.emplace_back(x, -1.0);
+      corridor_scan.emplace_back(x, 1.0);
+    }
+  }
+  const std::vector<Eigen::Vector2d> room = SyntheticRoom();
+  const Pose2 truth(0.13, -0.07, 0.02);
+  const SearchWindow window{3.0, 0.1};
+  struct World {
+    std::vector<Eigen::Vector2d> map, scan;
+    bool repeats;
+  };
+  for (const World& world : {World{corridor, corridor_scan, true}, World{room, room, false}}) {
+    const auto field = std::make_shared<LikelihoodField>(world.map, 0.05, 0.05, 0.5);
+    const BranchAndBoundMatcher matcher(field, 6);
+    const std::vector<Eigen::Vector2d> scan = Transform(geometry::Inverse(truth), world.scan);
+    const ScanMatchResult best = matcher.Match(scan, Pose2(), window, 0.3);
+    ASSERT_TRUE(best.success);
+    // In the corridor any door period along it is as good as the truth.
+    const double periods = world.repeats ? std::round((best.pose.x - truth.x) / 2.0) : 0.0;
+    EXPECT_LT((best.pose.translation() - truth.translation() - Eigen::Vector2d(2.0 * periods, 0.0)).norm(), 0.05)
+        << "repeats " << world.repeats;
+    const ScanMatchResult rival = matcher.Match(scan, Pose2(), window, 0.95 * best.score, &best.pose, 1.0);
+    EXPECT_EQ(rival.success, world.repeats);
+    if (world.repeats && rival.success) {
+      EXPECT_GT((rival.pose.translation() - best.pose.translation()).norm(), 1.0);
+      const double shift = std::abs(rival.pose.x - best.pose.x);  // whole door periods along the corridor
+      EXPECT_NEAR(shift, 2.0 * std::max(1.0, std::round(shift / 2.0)), 0.1);
+      EXPECT_NEAR(rival.pose.y, best.pose.y, 0.1);
+    }
+    // Without the exclusion the same call returns the optimum itself.
+    const ScanMatchResult again = matcher.Match(scan, Pose2(), window, 0.95 * best.score);
+    ASSERT_TRUE(again.success);
+    EXPECT_EQ(again.score, best.score);
+  }
+}
+
 TEST(ScanMatching, MatchersScoreLikeADirectSearchInsideAndAtTheEdgeOfTheField) {
   const std::vector<Eigen::Vector2d> room = SyntheticRoom();
   const Pose2 truth(0.43, -0.27, 0.12);

@@ -22,7 +22,15 @@ class BranchAndBoundMatcher {
   // Best pose within `window` of `initial` whose score is at least `min_score`; success=false if
   // none. The covariance is not computed here (refine with the Ceres matcher).
   ScanMatchResult Match(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& initial,
-                        const SearchWindow& window, double min_score) const;
+                        const SearchWindow& window, double min_score) const {
+    return Match(points, initial, window, min_score, nullptr, 0.0);
+  }
+  // The same, among the translations farther than `separation` (m) from `away_from`'s, at any
+  // angle: the best rival of a match elsewhere in the window (an uniqueness test; the bounds of
+  // blocks that reach into the excluded disc stay valid upper bounds).
+  ScanMatchResult Match(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& initial,
+                        const SearchWindow& window, double min_score, const geometry::Pose2* away_from,
+                        double separation) const;
 
   const LikelihoodField& field() const { return *field_; }
 

@@ -26,7 +26,7 @@ struct CeresScanMatcherOptions {
   // Levenberg-Marquardt stops when the cost changes by less than this fraction of the initial
   // cost, or when a step (from the initial guess, m and rad) is shorter than parameter_tolerance
   // times the distance from the initial guess plus parameter_tolerance.
-  double function_tolerance = 1e-6;
+  double function_tolerance = 1e-4;
   double parameter_tolerance = 1e-8;
   double min_translation_stddev = 0.01;  // m, covariance floor
   double min_rotation_stddev = 0.004;    // rad, covariance floor

@@ -36,6 +36,7 @@ struct AddScanResult {
 struct LaserSlamStats {
   size_t scans = 0, skipped = 0, keyframes = 0, local_match_failures = 0, matches_skipped = 0;
   size_t loop_queries = 0, loop_matches_tried = 0, loop_closures = 0, loop_closures_rejected = 0, optimizations = 0;
+  size_t loop_matches_ambiguous = 0;  // loop matches refused for a rival as good elsewhere in the window
   double local_seconds = 0, loop_seconds = 0, optimize_seconds = 0;
   // On a loaded map: relocalizations accepted, and the session keyframe (0-based) at which the
   // first was (-1: never).
@@ -111,10 +112,11 @@ class LaserSlam {
   int SearchLoopClosures(pose_graph::NodeId query);
   // Matches keyframe `query` against a submap around `predicted` (query in the anchor's frame):
   // branch and bound, Ceres refinement, Olson covariance. The loop-closure edge and its score, or
-  // false.
+  // false; with `require_unique`, also false when a rival elsewhere in a wide window scores
+  // nearly as well (loop_unique_*).
   bool MatchSubmap(pose_graph::NodeId query, size_t submap_index, const geometry::Pose2& predicted,
-                   const scan_matching::SearchWindow& window, double min_score, pose_graph::Edge* edge,
-                   double* score);
+                   const scan_matching::SearchWindow& window, double min_score, bool require_unique,
+                   pose_graph::Edge* edge, double* score);
   // The best match of keyframe `query` in the relocalization window against the nearest
   // reloc_max_candidates of `candidates` ((distance, submap) pairs, sorted here); false if none.
   bool BestWideMatch(pose_graph::NodeId query, std::vector<std::pair<double, size_t>>* candidates,

@@ -64,6 +64,11 @@ struct LaserSlamOptions {
   int loop_max_candidates = 3;           // nearest submaps tried per query keyframe
   bool loop_most_uncertain_first = true; // and as many of those with the largest tr Σ
   int loop_query_every = 2;              // try loop closure every Nth keyframe
+  // Uniqueness of a loop match in a wide window: refused when a pose farther than the separation
+  // from it scores at least ratio × its score (0: no test).
+  double loop_unique_min_window = 1.0;   // m; narrower windows are not tested
+  double loop_unique_separation = 1.0;   // m
+  double loop_unique_ratio = 0.95;
   int branch_and_bound_depth = 6;
   double loop_covariance_scale = 1.0;
   double loop_covariance_window_linear = 0.3;   // m, window of the score spread giving a closure's covariance

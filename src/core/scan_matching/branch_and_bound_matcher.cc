@@ -72,7 +72,8 @@ double BranchAndBoundMatcher::ScoreAt(int level, const RotatedScan& scan, int dx
 
 ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>& points,
                                              const geometry::Pose2& initial, const SearchWindow& window,
-                                             double min_score) const {
+                                             double min_score, const geometry::Pose2* away_from,
+                                             double separation) const {
   ScanMatchResult result;
   if (points.empty() || field_->empty()) return result;
   double max_range = 0.0;
@@ -104,6 +105,10 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
   std::function<void(const Candidate&, int)> search = [&](const Candidate& candidate, int level) {
     if (candidate.score <= best.score) return;
     if (level == 0) {
+      if (away_from != nullptr && (Eigen::Vector2d(initial.x + candidate.dx * res, initial.y + candidate.dy * res) -
+                                   away_from->translation()).norm() <= separation) {
+        return;
+      }
       best = candidate;
       found = true;
       return;

@@ -336,7 +336,7 @@ bool LaserSlam::BestWideMatch(NodeId query, std::vector<std::pair<double, size_t
     double score = 0.0;
     const Pose2 predicted = geometry::Between(graph_.node(submaps_[index].anchor).pose, query_pose);
     if (MatchSubmap(query, index, predicted, {options_.reloc_window_linear, options_.reloc_window_angular},
-                    options_.reloc_min_score, &edge, &score) &&
+                    options_.reloc_min_score, false, &edge, &score) &&
         score > best_score) {
       *best = edge;
       best_score = score;
@@ -511,7 +511,7 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
                                 options_.loop_min_window_angular, options_.loop_max_window_angular);
     const Pose2 predicted = geometry::Between(graph_.node(submap.anchor).pose, query_pose);
     Edge edge;
-    if (!MatchSubmap(query, candidate.submap, predicted, window, options_.loop_min_score, &edge, nullptr)) continue;
+    if (!MatchSubmap(query, candidate.submap, predicted, window, options_.loop_min_score, true, &edge, nullptr)) continue;
     graph_.AddEdge(edge);
     ++found;
     ++stats_.loop_closures;
@@ -520,13 +520,25 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
 }
 
 bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& predicted,
-                            const scan_matching::SearchWindow& window, double min_score, Edge* edge,
-                            double* score) {
+                            const scan_matching::SearchWindow& window, double min_score, bool require_unique,
+                            Edge* edge, double* score) {
   const Submap& submap = submaps_[submap_index];
   const std::vector<Eigen::Vector2d>& points = keyframes_.at(query).points;
   const scan_matching::BranchAndBoundMatcher& matcher = MatcherFor(submap_index);
   const scan_matching::ScanMatchResult coarse = matcher.Match(points, predicted, window, min_score);
   if (!coarse.success) return false;
+  // In a window wider than the map's structure repeats (a corridor with its doors, seen again
+  // after a long loop) the best score may be one of several: accept it only when no pose farther
+  // than loop_unique_separation scores within loop_unique_ratio of it (cf. Olson 2009, Sec. V:
+  // a match is only as good as it is unique).
+  if (require_unique && window.linear >= options_.loop_unique_min_window && options_.loop_unique_ratio > 0.0) {
+    const scan_matching::ScanMatchResult rival = matcher.Match(
+        points, predicted, window, options_.loop_unique_ratio * coarse.score, &coarse.pose, options_.loop_unique_separation);
+    if (rival.success) {
+      ++stats_.loop_matches_ambiguous;
+      return false;
+    }
+  }
   const scan_matching::LikelihoodField& field = matcher.field();
   const scan_matching::ScanMatchResult fine = scan_matching::CeresRefine(field, points, coarse.pose, options_.ceres);
   if (!fine.success || fine.score < min_score) return false;
