@@ -106,6 +106,15 @@ TEST(ScanMatching, TheFieldHoldsTheLeastDistanceOfEveryCoveredCell) {
   }
   EXPECT_GT(covered, 1000);
   EXPECT_EQ(differing, 0);
+  // Made without distances: the same likelihoods, no distances, and the distance residuals refuse it.
+  const LikelihoodField likelihoods_only(points, res, sigma, 0.3, false);
+  EXPECT_TRUE(likelihoods_only.distances().empty());
+  ASSERT_EQ(likelihoods_only.values().size(), field.values().size());
+  EXPECT_EQ(cv::norm(likelihoods_only.values(), field.values(), cv::NORM_INF), 0.0);
+  CeresScanMatcherOptions distance;
+  distance.distance_residuals = true;
+  EXPECT_THROW(CeresRefine(likelihoods_only, points, Pose2(), distance), std::invalid_argument);
+  EXPECT_NO_THROW(CeresRefine(likelihoods_only, points, Pose2(), CeresScanMatcherOptions()));
 }
 
 TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {

@@ -16,8 +16,11 @@ namespace scan_matching {
 class LikelihoodField {
  public:
   LikelihoodField() = default;
-  // Covers the bounding box of `points` plus `margin` metres on every side. O(cells).
-  LikelihoodField(const std::vector<Eigen::Vector2d>& points, double resolution, double sigma, double margin);
+  // Covers the bounding box of `points` plus `margin` metres on every side. O(cells). Without
+  // `with_distances` only the likelihoods are kept (distances() is empty): all the matchers need
+  // unless the Ceres matcher uses distance residuals.
+  LikelihoodField(const std::vector<Eigen::Vector2d>& points, double resolution, double sigma, double margin,
+                  bool with_distances = true);
 
   double resolution() const { return resolution_; }
   const Eigen::Vector2d& origin() const { return origin_; }  // world position of cell (0, 0)'s corner
@@ -25,7 +28,8 @@ class LikelihoodField {
   int height() const { return values_.rows; }
   const cv::Mat& values() const { return values_; }  // CV_32F, row = y index, col = x index
   // Distance from each cell centre to the nearest point, truncated at max_distance() (3σ): the
-  // Ceres matcher's residual, quadratic near the optimum where the likelihood is flat.
+  // Ceres matcher's residual, quadratic near the optimum where the likelihood is flat. Empty for a
+  // field made without distances.
   const cv::Mat& distances() const { return distances_; }
   double max_distance() const { return max_distance_; }
   bool empty() const { return values_.empty(); }

@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <stdexcept>
 
 namespace lifelong_mapping {
 namespace scan_matching {
@@ -77,6 +78,7 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
   ScanMatchResult result;
   if (field.empty() || points.empty()) return result;
   const cv::Mat& values = options.distance_residuals ? field.distances() : field.values();
+  if (values.empty()) throw std::invalid_argument("CeresRefine: distance residuals need a field made with distances");
   CV_Assert(values.isContinuous());
   Grid grid(values.ptr<float>(), 0, values.rows, 0, values.cols);
   Interpolator interpolator(grid);

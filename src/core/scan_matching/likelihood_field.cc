@@ -9,7 +9,7 @@ namespace lifelong_mapping {
 namespace scan_matching {
 
 LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, double resolution, double sigma,
-                                 double margin)
+                                 double margin, bool with_distances)
     : resolution_(resolution) {
   if (points.empty()) return;
   Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
@@ -27,7 +27,7 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   // one exp per cell: exp is monotone, so the exp of the least d² is the greatest exp, bit for bit.
   values_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
   max_distance_ = 3.0 * sigma;
-  distances_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(static_cast<float>(max_distance_)));
+  if (with_distances) distances_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(static_cast<float>(max_distance_)));
   // Least d² per cell, valid between the first and last column a point reached in each row (the
   // rest of the raster stays at the fills above, and neither needs nor gets a second pass).
   cv::Mat nearest(rows, cols, CV_64F);
@@ -59,11 +59,13 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   for (int r = 0; r < rows; ++r) {
     const double* d2 = nearest.ptr<double>(r);
     float* row = values_.ptr<float>(r);
+    for (int c = first[r]; c <= last[r]; ++c) {
+      if (std::isfinite(d2[c])) row[c] = std::exp(static_cast<float>(-d2[c] * inv_two_sigma_sq));
+    }
+    if (!with_distances) continue;
     float* distance_row = distances_.ptr<float>(r);
     for (int c = first[r]; c <= last[r]; ++c) {
-      if (!std::isfinite(d2[c])) continue;
-      row[c] = std::exp(static_cast<float>(-d2[c] * inv_two_sigma_sq));
-      distance_row[c] = static_cast<float>(std::min(std::sqrt(d2[c]), max_distance_));
+      if (std::isfinite(d2[c])) distance_row[c] = static_cast<float>(std::min(std::sqrt(d2[c]), max_distance_));
     }
   }
 }

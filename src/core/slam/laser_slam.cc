@@ -216,7 +216,8 @@ void LaserSlam::RebuildLocalField() {
     const Pose2& pose = graph_.node(it->first).pose;
     for (const auto& p : it->second.points) points.push_back(pose * p);
   }
-  local_field_ = scan_matching::LikelihoodField(points, options_.resolution, options_.field_sigma, 1.0);
+  local_field_ = scan_matching::LikelihoodField(points, options_.resolution, options_.field_sigma, 1.0,
+                                                options_.ceres.distance_residuals);
   local_field_dirty_ = false;
 }
 
@@ -247,7 +248,8 @@ void LaserSlam::BuildField(size_t index) {
     const Pose2 relative = geometry::Between(anchor, graph_.node(id).pose);
     for (const auto& p : keyframes_.at(id).points) points.push_back(relative * p);
   }
-  submap.field = std::make_shared<scan_matching::LikelihoodField>(points, options_.resolution, options_.field_sigma, 0.5);
+  submap.field = std::make_shared<scan_matching::LikelihoodField>(points, options_.resolution, options_.field_sigma, 0.5,
+                                                                  options_.ceres.distance_residuals);
 }
 
 const scan_matching::LikelihoodField& LaserSlam::FieldFor(size_t index) {
