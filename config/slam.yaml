@@ -78,6 +78,6 @@ matcher_cache_size: 40         # branch-and-bound matchers kept in memory
 optimizer_huber_scale: 1.0     # in whitened units; 0 disables the robust loss
 optimizer_max_iterations: 100
 loop_outlier_chi2: 25.0        # after optimizing, drop loop closures whose chi^2 (3 dof) exceeds this; 0 keeps all
-optimize_every_loops: 20       # optimize after this many new loop closures
+optimize_every_loops: 40       # optimize after this many new loop closures
 running_function_tolerance: 1.0e-4  # those solves stop when the cost changes by less than this fraction (the final one at 1e-9)
 final_optimization: true       # optimize once more at the end of a run

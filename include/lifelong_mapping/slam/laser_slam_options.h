@@ -91,7 +91,7 @@ struct LaserSlamOptions {
 
   pose_graph::OptimizerOptions optimizer;
   double loop_outlier_chi2 = 25.0;       // after optimizing, drop loop closures with eᵀΩe above this (0: keep all)
-  int optimize_every_loops = 20;         // optimize after this many new loop closures
+  int optimize_every_loops = 40;         // optimize after this many new loop closures
   // The optimizations during a run (after new closures, a relocalization) stop once the cost
   // changes by less than this fraction; they only have to place the next loop search and the
   // local submap. Finish() and Optimize() use optimizer.function_tolerance.
