@@ -20,12 +20,23 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
   cv::Mat padded;
   cv::copyMakeBorder(field_->values(), padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
   levels_.push_back(padded);
+  // level_h(r, c) = max over padded[r .. r+2^h) × [c .. c+2^h), by doubling: the max of level_{h−1}
+  // at (r, c) and s = 2^(h−1) cells right, then of that and s cells down. Two passes per level
+  // instead of a 2^h-wide dilation's 2^(h+1); outside the raster counts as 0 (every value is ≥ 0).
+  const int rows = padded.rows, cols = padded.cols;
   for (int h = 1; h < depth_; ++h) {
-    const int size = 1 << h;
-    cv::Mat level;
-    // Anchor (0, 0): level(r, c) = max over padded[r .. r+size) × [c .. c+size).
-    cv::dilate(padded, level, cv::Mat::ones(size, size, CV_8U), cv::Point(0, 0), 1, cv::BORDER_CONSTANT,
-               cv::Scalar(0));
+    const int s = 1 << (h - 1);
+    const cv::Mat& previous = levels_.back();
+    cv::Mat across = previous.clone();
+    if (s < cols) {
+      cv::Mat into = across(cv::Rect(0, 0, cols - s, rows));  // a view: written in place
+      cv::max(previous(cv::Rect(0, 0, cols - s, rows)), previous(cv::Rect(s, 0, cols - s, rows)), into);
+    }
+    cv::Mat level = across.clone();
+    if (s < rows) {
+      cv::Mat into = level(cv::Rect(0, 0, cols, rows - s));
+      cv::max(across(cv::Rect(0, 0, cols, rows - s)), across(cv::Rect(0, s, cols, rows - s)), into);
+    }
     levels_.push_back(level);
   }
 }
