@@ -1,6 +1,7 @@
 #include "lifelong_mapping/scan_matching/branch_and_bound_matcher.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -125,20 +126,20 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
       return;
     }
     const int half = 1 << (level - 1);
-    std::vector<Candidate> children;
-    children.reserve(4);
+    std::array<Candidate, 4> children;  // on the stack: this runs for every node of the search
+    size_t count = 0;
     for (int oy : {0, half}) {
       for (int ox : {0, half}) {
         const int dx = candidate.dx + ox, dy = candidate.dy + oy;
         if (dx > n_lin || dy > n_lin) continue;
-        children.push_back({candidate.angle_index, dx, dy, ScoreAt(level - 1, rotated[candidate.angle_index], dx, dy)});
+        children[count++] = {candidate.angle_index, dx, dy, ScoreAt(level - 1, rotated[candidate.angle_index], dx, dy)};
       }
     }
-    std::sort(children.begin(), children.end(),
+    std::sort(children.begin(), children.begin() + static_cast<long>(count),
               [](const Candidate& l, const Candidate& r) { return l.score > r.score; });
-    for (const Candidate& child : children) {
-      if (child.score <= best.score) break;
-      search(child, level - 1);
+    for (size_t i = 0; i < count; ++i) {
+      if (children[i].score <= best.score) break;
+      search(children[i], level - 1);
     }
   };
   for (const Candidate& candidate : candidates) {

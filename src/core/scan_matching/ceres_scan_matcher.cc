@@ -4,6 +4,7 @@
 #include <ceres/tiny_solver.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -32,9 +33,26 @@ class ScanAlignment {
 
   int NumResiduals() const { return static_cast<int>(points_.size()) + 3; }
 
-  // `jacobian` is column-major, NumResiduals() × 3 (TinySolver's layout), or null.
+  // `jacobian` is column-major, NumResiduals() × 3 (TinySolver's layout), or null. TinySolver
+  // evaluates a trial step without the Jacobian and, when it accepts the step, the same point again
+  // with it: the last point's residuals and Jacobian are kept, so the interpolation (most of the
+  // cost) runs once per point.
   bool operator()(const double* delta, double* residuals, double* jacobian) const {
+    if (!cached_ || delta[0] != cached_delta_[0] || delta[1] != cached_delta_[1] || delta[2] != cached_delta_[2]) {
+      Evaluate(delta);
+    }
+    std::copy(cached_residuals_.begin(), cached_residuals_.end(), residuals);
+    if (jacobian != nullptr) std::copy(cached_jacobian_.begin(), cached_jacobian_.end(), jacobian);
+    return true;
+  }
+
+ private:
+  void Evaluate(const double* delta) const {
     const int n = static_cast<int>(points_.size()), rows = n + 3;
+    cached_residuals_.resize(static_cast<size_t>(rows));
+    cached_jacobian_.resize(static_cast<size_t>(3 * rows));
+    double* residuals = cached_residuals_.data();
+    double* jacobian = cached_jacobian_.data();
     const double pose[3] = {initial_.x + delta[0], initial_.y + delta[1], initial_.theta + delta[2]};
     const double c = std::cos(pose[2]), s = std::sin(pose[2]);
     const double g = weight_ * sign_ / field_.resolution();
@@ -45,30 +63,29 @@ class ScanAlignment {
       double value, d_row, d_col;
       interpolator_.Evaluate(field_.RowOf(y), field_.ColOf(x), &value, &d_row, &d_col);
       residuals[i] = weight_ * (offset_ + sign_ * value);
-      if (jacobian != nullptr) {
-        jacobian[i] = g * d_col;
-        jacobian[rows + i] = g * d_row;
-        jacobian[2 * rows + i] = g * (d_col * (-s * p.x() - c * p.y()) + d_row * (c * p.x() - s * p.y()));
-      }
+      jacobian[i] = g * d_col;
+      jacobian[rows + i] = g * d_row;
+      jacobian[2 * rows + i] = g * (d_col * (-s * p.x() - c * p.y()) + d_row * (c * p.x() - s * p.y()));
     }
     residuals[n] = tw_ * delta[0];
     residuals[n + 1] = tw_ * delta[1];
     residuals[n + 2] = rw_ * delta[2];
-    if (jacobian != nullptr) {
-      for (int k = 0; k < 3; ++k) {
-        for (int j = 0; j < 3; ++j) jacobian[j * rows + n + k] = j == k ? (k < 2 ? tw_ : rw_) : 0.0;
-      }
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j < 3; ++j) jacobian[j * rows + n + k] = j == k ? (k < 2 ? tw_ : rw_) : 0.0;
     }
-    return true;
+    std::copy(delta, delta + 3, cached_delta_);
+    cached_ = true;
   }
 
- private:
   const Interpolator& interpolator_;
   const LikelihoodField& field_;
   const std::vector<Eigen::Vector2d>& points_;
   double weight_, sign_, offset_;
   geometry::Pose2 initial_;
   double tw_, rw_;
+  mutable bool cached_ = false;
+  mutable double cached_delta_[3] = {0.0, 0.0, 0.0};
+  mutable std::vector<double> cached_residuals_, cached_jacobian_;
 };
 
 }  // namespace
