@@ -163,6 +163,29 @@ TEST(PoseGraph, RemoveEdgesKeepsTheAdjacencyConsistent) {
   EXPECT_EQ(g.RemoveEdges([](const Edge&) { return false; }), 0u);
 }
 
+// The covariance kept per edge follows its edge through a removal (index for index) and a copy.
+TEST(PoseGraph, EachEdgeKeepsItsOwnCovarianceThroughRemovalsAndCopies) {
+  PoseGraph g;
+  for (int i = 0; i < 6; ++i) AddNodeAt(&g, i, Pose2(i, 0, 0));
+  for (int i = 0; i + 1 < 6; ++i) {
+    g.AddEdge(MakeEdge(i, i + 1, Pose2(1, 0, 0), {0.1 * (i + 1), 0.05, 0.01 * (i + 1)},
+                       i % 2 ? EdgeType::kLoopClosure : EdgeType::kOdometry));
+  }
+  const auto all_match = [](const PoseGraph& graph) {
+    for (size_t i = 0; i < graph.edges().size(); ++i) {
+      if (graph.EdgeCovariance(i) != graph.edges()[i].Covariance()) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(all_match(g));
+  EXPECT_EQ(g.RemoveEdges([](const Edge& e) { return e.type == EdgeType::kLoopClosure; }), 2u);
+  ASSERT_EQ(g.edges().size(), 3u);
+  EXPECT_TRUE(all_match(g));
+  EXPECT_NEAR(g.EdgeCovariance(2)(0, 0), 0.25, 1e-12);  // the 5th edge's (σ = 0.5) is now the 3rd
+  const PoseGraph copy = g;
+  EXPECT_TRUE(all_match(copy));
+}
+
 // A chain 0 → 1 → ... → n with random relative poses (exact measurements).
 PoseGraph RandomChain(int n, std::mt19937* rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);

@@ -63,6 +63,9 @@ class PoseGraph {
   Node& mutable_node(NodeId id);
   const std::map<NodeId, Node>& nodes() const { return nodes_; }
   const std::vector<Edge>& edges() const { return edges_; }
+  // edges()[index].Covariance(), computed once when the edge was added (graph searches compound
+  // it many times).
+  const Eigen::Matrix3d& EdgeCovariance(size_t index) const { return covariances_[index]; }
   // Indices into edges() of the edges touching `id`.
   const std::vector<size_t>& EdgesOf(NodeId id) const;
   size_t NumLoopClosures() const;
@@ -73,6 +76,7 @@ class PoseGraph {
  private:
   std::map<NodeId, Node> nodes_;
   std::vector<Edge> edges_;
+  std::vector<Eigen::Matrix3d> covariances_;  // of edges_, index for index
   std::map<NodeId, std::vector<size_t>> adjacency_;
 };
 

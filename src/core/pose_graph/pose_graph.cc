@@ -50,6 +50,7 @@ void PoseGraph::AddEdge(const Edge& edge) {
   adjacency_[edge.from].push_back(edges_.size());
   adjacency_[edge.to].push_back(edges_.size());
   edges_.push_back(edge);
+  covariances_.push_back(edge.Covariance());
 }
 
 const Node& PoseGraph::node(NodeId id) const {
@@ -78,13 +79,18 @@ size_t PoseGraph::NumLoopClosures() const {
 
 size_t PoseGraph::RemoveEdges(const std::function<bool(const Edge&)>& remove) {
   std::vector<Edge> kept;
+  std::vector<Eigen::Matrix3d> kept_covariances;
   kept.reserve(edges_.size());
-  for (const Edge& e : edges_) {
-    if (!remove(e)) kept.push_back(e);
+  kept_covariances.reserve(edges_.size());
+  for (size_t i = 0; i < edges_.size(); ++i) {
+    if (remove(edges_[i])) continue;
+    kept.push_back(edges_[i]);
+    kept_covariances.push_back(covariances_[i]);
   }
   const size_t removed = edges_.size() - kept.size();
   if (removed == 0) return 0;
   edges_ = std::move(kept);
+  covariances_ = std::move(kept_covariances);
   for (auto& [id, list] : adjacency_) list.clear();
   for (size_t i = 0; i < edges_.size(); ++i) {
     adjacency_[edges_[i].from].push_back(i);
@@ -96,6 +102,7 @@ size_t PoseGraph::RemoveEdges(const std::function<bool(const Edge&)>& remove) {
 void PoseGraph::Clear() {
   nodes_.clear();
   edges_.clear();
+  covariances_.clear();
   adjacency_.clear();
 }
 

@@ -20,15 +20,15 @@ std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, No
 
 std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& graph, const std::vector<NodeId>& sources,
                                                              const PathCovarianceOptions& options) {
-  std::map<NodeId, RelativeUncertainty> settled;
-  std::unordered_map<NodeId, RelativeUncertainty> best;  // tentative labels
+  std::unordered_map<NodeId, RelativeUncertainty> settled;  // final labels (returned ordered)
+  std::unordered_map<NodeId, RelativeUncertainty> best;     // tentative labels
   std::unordered_map<NodeId, NodeId> parent;
   std::unordered_set<NodeId> targets;
   for (NodeId t : options.targets) {
     if (graph.HasNode(t)) targets.insert(t);
   }
   const bool stop_at_targets = !options.targets.empty();
-  if (stop_at_targets && targets.empty()) return settled;
+  if (stop_at_targets && targets.empty()) return {};
   using Entry = std::pair<double, NodeId>;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
   for (NodeId source : sources) {
@@ -50,7 +50,7 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
     for (size_t edge_index : graph.EdgesOf(id)) {
       const Edge& edge = graph.edges()[edge_index];
       // The edge as a relative pose out of `id`, reversed (⊖z, J Σ Jᵀ) when traversed backwards.
-      UncertainPose2 step{edge.measurement, edge.Covariance()};
+      UncertainPose2 step{edge.measurement, graph.EdgeCovariance(edge_index)};
       NodeId next = edge.to;
       if (edge.to == id) {
         step = geometry::Inverse(step);
@@ -71,15 +71,16 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
       queue.push({next_trace, next});
     }
   }
+  std::map<NodeId, RelativeUncertainty> ordered(settled.begin(), settled.end());
   if (options.record_paths) {
-    for (auto& [id, label] : settled) {
+    for (auto& [id, label] : ordered) {
       for (NodeId n = id;; n = parent.at(n)) {
         label.path.insert(label.path.begin(), n);
         if (parent.count(n) == 0) break;  // a source
       }
     }
   }
-  return settled;
+  return ordered;
 }
 
 std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId a, NodeId b) {
