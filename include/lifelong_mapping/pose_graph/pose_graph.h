@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <unordered_map>
 #include <set>
 #include <string>
 #include <vector>
@@ -77,7 +78,7 @@ class PoseGraph {
   std::map<NodeId, Node> nodes_;
   std::vector<Edge> edges_;
   std::vector<Eigen::Matrix3d> covariances_;  // of edges_, index for index
-  std::map<NodeId, std::vector<size_t>> adjacency_;
+  std::unordered_map<NodeId, std::vector<size_t>> adjacency_;
 };
 
 // Every node's connected component, labelled by the smallest node id in it. O(V + E).

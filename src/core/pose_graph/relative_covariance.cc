@@ -20,9 +20,12 @@ std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, No
 
 std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& graph, const std::vector<NodeId>& sources,
                                                              const PathCovarianceOptions& options) {
-  std::unordered_map<NodeId, RelativeUncertainty> settled;  // final labels (returned ordered)
-  std::unordered_map<NodeId, RelativeUncertainty> best;     // tentative labels
-  std::unordered_map<NodeId, NodeId> parent;
+  struct Label {
+    RelativeUncertainty value;
+    bool settled = false;
+  };
+  std::unordered_map<NodeId, Label> labels;  // tentative, then settled
+  std::unordered_map<NodeId, NodeId> parent;  // only with record_paths
   std::unordered_set<NodeId> targets;
   for (NodeId t : options.targets) {
     if (graph.HasNode(t)) targets.insert(t);
@@ -33,54 +36,53 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
   for (NodeId source : sources) {
     if (!graph.HasNode(source)) continue;
-    RelativeUncertainty start;
+    RelativeUncertainty& start = labels[source].value;
     start.to = source;
     start.from = source;
-    best[source] = start;
     queue.push({0.0, source});
   }
   while (!queue.empty()) {
     const auto [trace, id] = queue.top();
     queue.pop();
-    if (settled.count(id)) continue;
-    const auto found = best.find(id);
-    if (found->second.trace != trace) continue;  // stale queue entry
-    const RelativeUncertainty& label = settled.emplace(id, found->second).first->second;
+    Label& current = labels.find(id)->second;  // references into the map survive its rehashing
+    if (current.settled || current.value.trace != trace) continue;  // settled, or a stale entry
+    current.settled = true;
+    const RelativeUncertainty& label = current.value;
     if (stop_at_targets && targets.erase(id) && targets.empty()) break;
     for (size_t edge_index : graph.EdgesOf(id)) {
       const Edge& edge = graph.edges()[edge_index];
       // The edge as a relative pose out of `id`, reversed (⊖z, J Σ Jᵀ) when traversed backwards.
+      const NodeId next = edge.to == id ? edge.from : edge.to;
+      auto it = labels.find(next);
+      if (it != labels.end() && it->second.settled) continue;
       UncertainPose2 step{edge.measurement, graph.EdgeCovariance(edge_index)};
-      NodeId next = edge.to;
-      if (edge.to == id) {
-        step = geometry::Inverse(step);
-        next = edge.from;
-      }
-      if (settled.count(next)) continue;
+      if (edge.to == id) step = geometry::Inverse(step);
       const UncertainPose2 compounded = geometry::Compose(label.relative, step);
       const double next_trace = compounded.covariance.trace();
       if (next_trace > options.max_trace) continue;
-      auto it = best.find(next);
-      if (it != best.end() && it->second.trace <= next_trace) continue;
-      RelativeUncertainty& candidate = best[next];
+      if (it != labels.end() && it->second.value.trace <= next_trace) continue;
+      RelativeUncertainty& candidate = it != labels.end() ? it->second.value : labels[next].value;
       candidate.to = next;
       candidate.from = label.from;
       candidate.relative = compounded;
       candidate.trace = next_trace;
-      parent[next] = id;
+      if (options.record_paths) parent[next] = id;
       queue.push({next_trace, next});
     }
   }
-  std::map<NodeId, RelativeUncertainty> ordered(settled.begin(), settled.end());
+  std::map<NodeId, RelativeUncertainty> settled;
+  for (auto& [id, l] : labels) {
+    if (l.settled) settled.emplace(id, std::move(l.value));
+  }
   if (options.record_paths) {
-    for (auto& [id, label] : ordered) {
+    for (auto& [id, label] : settled) {
       for (NodeId n = id;; n = parent.at(n)) {
         label.path.insert(label.path.begin(), n);
         if (parent.count(n) == 0) break;  // a source
       }
     }
   }
-  return ordered;
+  return settled;
 }
 
 std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId a, NodeId b) {
