@@ -12,6 +12,22 @@ namespace scan_matching {
 
 namespace {
 int Padding(int depth) { return 1 << (depth - 1); }
+
+// out(r, c) = max(in(r, c), in(r + dy, c + dx)), the second term 0 outside `in` (so out = in
+// there: every value is ≥ 0). One of dx, dy is 0.
+cv::Mat MaxWithShifted(const cv::Mat& in, int dx, int dy) {
+  cv::Mat out(in.size(), in.type());
+  const int w = in.cols - dx, h = in.rows - dy;
+  if (w <= 0 || h <= 0) {
+    in.copyTo(out);
+    return out;
+  }
+  cv::Mat overlap = out(cv::Rect(0, 0, w, h));  // a view: written in place
+  cv::max(in(cv::Rect(0, 0, w, h)), in(cv::Rect(dx, dy, w, h)), overlap);
+  if (dx > 0) in(cv::Rect(w, 0, dx, in.rows)).copyTo(out(cv::Rect(w, 0, dx, in.rows)));
+  if (dy > 0) in(cv::Rect(0, h, in.cols, dy)).copyTo(out(cv::Rect(0, h, in.cols, dy)));
+  return out;
+}
 }  // namespace
 
 BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodField> field, int depth)
@@ -24,21 +40,10 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
   // level_h(r, c) = max over padded[r .. r+2^h) × [c .. c+2^h), by doubling: the max of level_{h−1}
   // at (r, c) and s = 2^(h−1) cells right, then of that and s cells down. Two passes per level
   // instead of a 2^h-wide dilation's 2^(h+1); outside the raster counts as 0 (every value is ≥ 0).
-  const int rows = padded.rows, cols = padded.cols;
   for (int h = 1; h < depth_; ++h) {
     const int s = 1 << (h - 1);
     const cv::Mat& previous = levels_.back();
-    cv::Mat across = previous.clone();
-    if (s < cols) {
-      cv::Mat into = across(cv::Rect(0, 0, cols - s, rows));  // a view: written in place
-      cv::max(previous(cv::Rect(0, 0, cols - s, rows)), previous(cv::Rect(s, 0, cols - s, rows)), into);
-    }
-    cv::Mat level = across.clone();
-    if (s < rows) {
-      cv::Mat into = level(cv::Rect(0, 0, cols, rows - s));
-      cv::max(across(cv::Rect(0, 0, cols, rows - s)), across(cv::Rect(0, s, cols, rows - s)), into);
-    }
-    levels_.push_back(level);
+    levels_.push_back(MaxWithShifted(MaxWithShifted(previous, s, 0), 0, s));
   }
 }
 
