@@ -58,7 +58,6 @@ loop_query_every: 2            # try loop closure at every Nth keyframe
 loop_unique_min_window: 1.0    # a loop match in a window this wide (m) or wider must be unique: ...
 loop_unique_separation: 1.0    # ... no pose farther than this (m) from it may score ...
 loop_unique_ratio: 0.95        # ... this fraction of its score or more (a corridor seen again after a long loop; 0: no test)
-loop_voxel_size: 0.1           # branch and bound scores the keyframe thinned to one point per voxel of this size (m; 0: every point)
 branch_and_bound_depth: 6      # precomputed levels: the coarsest block is 2^(depth-1) cells
 loop_covariance_scale: 1.0     # scales the covariance of loop-closure edges
 loop_covariance_window_linear: 0.3    # window (± m) of the score spread that gives a closure its covariance (Olson 2009)

@@ -16,7 +16,6 @@
 #include "lifelong_mapping/scan_matching/ceres_scan_matcher.h"
 #include "lifelong_mapping/scan_matching/correlative_scan_matcher.h"
 #include "lifelong_mapping/scan_matching/likelihood_field.h"
-#include "lifelong_mapping/sensor/laser_scan.h"
 #include "test_data.h"
 #ifdef LM_HAVE_MRPT
 #include "lifelong_mapping/mrpt/rawlog_reader.h"
@@ -51,20 +50,6 @@ std::vector<Eigen::Vector2d> SyntheticRoom() {
     points.emplace_back(-2.0, -1.5 + s * 0.7);
   }
   return points;
-}
-
-// The thinning branch and bound scores: the first point of each voxel, in the scan's order,
-// voxels counted from the origin on both sides of it.
-TEST(VoxelFilter, KeepsTheFirstPointOfEachVoxelInOrder) {
-  const std::vector<Eigen::Vector2d> points = {{0.01, 0.01}, {0.09, 0.05}, {0.11, 0.01}, {-0.01, 0.01},
-                                               {-0.09, -0.09}, {0.05, 0.02}, {0.25, 0.31}, {-0.11, 0.0}};
-  const std::vector<Eigen::Vector2d> kept = sensor::VoxelFiltered(points, 0.1);
-  // Voxels: (0,0) (0,0) (1,0) (-1,0) (-1,-1) (0,0) (2,3) (-2,0).
-  const std::vector<Eigen::Vector2d> expected = {points[0], points[2], points[3], points[4], points[6], points[7]};
-  ASSERT_EQ(kept.size(), expected.size());
-  for (size_t i = 0; i < kept.size(); ++i) EXPECT_EQ(kept[i], expected[i]) << i;
-  EXPECT_EQ(sensor::VoxelFiltered(points, 0.0).size(), points.size());
-  EXPECT_EQ(sensor::VoxelFiltered(points, 10.0).size(), 3u);  // (0,0), (-1,0) and (-1,-1)
 }
 
 TEST(ScanMatching, LikelihoodFieldHoldsExactDistances) {

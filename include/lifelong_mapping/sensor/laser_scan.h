@@ -38,11 +38,6 @@ std::vector<Eigen::Vector2d> ScanToPoints(const LaserScan& scan, double max_rang
 // The scan's returns in the robot frame (sensor_pose applied).
 std::vector<Eigen::Vector2d> ScanToRobotFramePoints(const LaserScan& scan, double max_range);
 
-// The points thinned to the first one in each square voxel of `size` metres, in their order (a
-// scan's near walls hold many returns per voxel, its far ones few: after thinning each stretch of
-// wall weighs about the same). size ≤ 0 keeps every point. O(points).
-std::vector<Eigen::Vector2d> VoxelFiltered(const std::vector<Eigen::Vector2d>& points, double size);
-
 // A short reason if the scan is unusable (empty, inconsistent sizes, no finite ranges), else "".
 std::string ValidateScan(const LaserScan& scan);
 

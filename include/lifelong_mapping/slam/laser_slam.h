@@ -48,7 +48,6 @@ struct Keyframe {
   pose_graph::NodeId id = 0;
   double stamp = 0.0;
   std::vector<Eigen::Vector2d> points;  // robot frame
-  std::vector<Eigen::Vector2d> sparse_points;  // the same thinned to loop_voxel_size (branch and bound)
   sensor::LaserScan scan;               // the full scan, for map rendering
 };
 

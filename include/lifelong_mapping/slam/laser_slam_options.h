@@ -69,7 +69,6 @@ struct LaserSlamOptions {
   double loop_unique_min_window = 1.0;   // m; narrower windows are not tested
   double loop_unique_separation = 1.0;   // m
   double loop_unique_ratio = 0.95;
-  double loop_voxel_size = 0.1;          // m; branch and bound scores the keyframe thinned to one point per voxel (0: all)
   int branch_and_bound_depth = 6;
   double loop_covariance_scale = 1.0;
   double loop_covariance_window_linear = 0.3;   // m, window of the score spread giving a closure's covariance

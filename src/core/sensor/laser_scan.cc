@@ -1,8 +1,6 @@
 #include "lifelong_mapping/sensor/laser_scan.h"
 
 #include <cmath>
-#include <cstdint>
-#include <unordered_set>
 
 namespace lifelong_mapping {
 namespace sensor {
@@ -24,19 +22,6 @@ std::vector<Eigen::Vector2d> ScanToRobotFramePoints(const LaserScan& scan, doubl
   std::vector<Eigen::Vector2d> points = ScanToPoints(scan, max_range);
   for (auto& p : points) p = scan.sensor_pose * p;
   return points;
-}
-
-std::vector<Eigen::Vector2d> VoxelFiltered(const std::vector<Eigen::Vector2d>& points, double size) {
-  if (size <= 0.0) return points;
-  std::unordered_set<uint64_t> occupied;
-  occupied.reserve(points.size());
-  std::vector<Eigen::Vector2d> kept;
-  for (const auto& p : points) {
-    const auto cx = static_cast<int32_t>(std::floor(p.x() / size)), cy = static_cast<int32_t>(std::floor(p.y() / size));
-    const uint64_t key = (static_cast<uint64_t>(static_cast<uint32_t>(cx)) << 32) | static_cast<uint32_t>(cy);
-    if (occupied.insert(key).second) kept.push_back(p);
-  }
-  return kept;
 }
 
 std::string ValidateScan(const LaserScan& scan) {

@@ -152,7 +152,6 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
     Keyframe keyframe;
     keyframe.id = node.id;
     keyframe.stamp = scan.stamp;
-    keyframe.sparse_points = sensor::VoxelFiltered(points, options_.loop_voxel_size);
     keyframe.points = std::move(points);
     keyframe.scan = scan;
     keyframes_.emplace(node.id, std::move(keyframe));
@@ -284,7 +283,6 @@ void LaserSlam::LoadPrior(const pose_graph::PoseGraph& graph, const std::map<Nod
     keyframe.id = id;
     keyframe.stamp = node.stamp;
     keyframe.points = sensor::ScanToRobotFramePoints(it->second, options_.max_range);
-    keyframe.sparse_points = sensor::VoxelFiltered(keyframe.points, options_.loop_voxel_size);
     keyframe.scan = it->second;
     keyframes_.emplace(id, std::move(keyframe));
     by_session[node.session].push_back(id);
@@ -527,13 +525,9 @@ bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& pred
                             const scan_matching::SearchWindow& window, double min_score, bool require_unique,
                             Edge* edge, double* score) {
   const Submap& submap = submaps_[submap_index];
-  const Keyframe& keyframe = keyframes_.at(query);
-  const std::vector<Eigen::Vector2d>& points = keyframe.points;
+  const std::vector<Eigen::Vector2d>& points = keyframes_.at(query).points;
   const scan_matching::BranchAndBoundMatcher& matcher = MatcherFor(submap_index);
-  // The search on the thinned scan (each stretch of wall about equally weighted, and fewer
-  // points to score per block); the refinement and the covariance on every point.
-  const std::vector<Eigen::Vector2d>& sparse = keyframe.sparse_points;
-  const scan_matching::ScanMatchResult coarse = matcher.Match(sparse, predicted, window, min_score);
+  const scan_matching::ScanMatchResult coarse = matcher.Match(points, predicted, window, min_score);
   if (!coarse.success) return false;
   // In a window wider than the map's structure repeats (a corridor with its doors, seen again
   // after a long loop) the best score may be one of several: accept it only when no pose farther
@@ -541,7 +535,7 @@ bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& pred
   // a match is only as good as it is unique).
   if (require_unique && window.linear >= options_.loop_unique_min_window && options_.loop_unique_ratio > 0.0) {
     const scan_matching::ScanMatchResult rival = matcher.Match(
-        sparse, predicted, window, options_.loop_unique_ratio * coarse.score, &coarse.pose, options_.loop_unique_separation);
+        points, predicted, window, options_.loop_unique_ratio * coarse.score, &coarse.pose, options_.loop_unique_separation);
     if (rival.success) {
       ++stats_.loop_matches_ambiguous;
       return false;

@@ -60,7 +60,6 @@ const Table& Options() {
       {"loop_unique_min_window", Field(&LaserSlamOptions::loop_unique_min_window)},
       {"loop_unique_separation", Field(&LaserSlamOptions::loop_unique_separation)},
       {"loop_unique_ratio", Field(&LaserSlamOptions::loop_unique_ratio)},
-      {"loop_voxel_size", Field(&LaserSlamOptions::loop_voxel_size)},
       {"branch_and_bound_depth", Field(&LaserSlamOptions::branch_and_bound_depth)},
       {"loop_covariance_scale", Field(&LaserSlamOptions::loop_covariance_scale)},
       {"loop_covariance_window_linear", Field(&LaserSlamOptions::loop_covariance_window_linear)},
