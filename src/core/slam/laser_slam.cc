@@ -531,8 +531,8 @@ bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& pred
   if (!coarse.success) return false;
   // In a window wider than the map's structure repeats (a corridor with its doors, seen again
   // after a long loop) the best score may be one of several: accept it only when no pose farther
-  // than loop_unique_separation scores within loop_unique_ratio of it (cf. Olson 2009, Sec. V:
-  // a match is only as good as it is unique).
+  // than loop_unique_separation scores within loop_unique_ratio of it (docs/design.md,
+  // "Uniqueness of a wide-window match").
   if (require_unique && window.linear >= options_.loop_unique_min_window && options_.loop_unique_ratio > 0.0) {
     const scan_matching::ScanMatchResult rival = matcher.Match(
         points, predicted, window, options_.loop_unique_ratio * coarse.score, &coarse.pose, options_.loop_unique_separation);
