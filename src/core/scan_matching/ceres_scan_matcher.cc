@@ -110,8 +110,8 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
   Eigen::Vector3d delta = Eigen::Vector3d::Zero();  // from the initial pose
   alignment(delta.data(), residuals.data(), nullptr);
   ceres::TinySolver<ScanAlignment> solver;
-  // Ceres' Solver defaults, with its relative test on the cost change made absolute
-  // (TinySolver compares 2·Δcost with the tolerance) at the initial cost.
+  // function_tolerance is relative, as in ceres::Solver; TinySolver compares 2·Δcost with an
+  // absolute tolerance, so it is scaled by the initial cost.
   solver.options.max_num_iterations = options.max_iterations + 1;  // TinySolver counts the first evaluation
   solver.options.function_tolerance = 2.0 * options.function_tolerance * 0.5 * residuals.squaredNorm();
   solver.options.parameter_tolerance = options.parameter_tolerance;
