@@ -66,6 +66,7 @@ loop_covariance_window_angular: 0.05  # (± rad)
 # --- relocalization of a new session against a loaded map (lifelong missions) ---
 relocalization: true           # false: the session never ties into the loaded map (a "lighting failure")
 merge_islands: false           # once tied, also tie earlier sessions here that never relocalized, when a keyframe matches them (off: docs/benchmarks.md)
+freeze_prior: true             # once tied, hold the loaded map's nodes fixed: only this session moves (a localization mode; docs/design.md)
 reloc_max_distance: 10.0       # prior submaps whose anchor is this close to the pose estimate are tried (m)
 reloc_window_linear: 3.0       # search window (± m) ...
 reloc_window_angular: 0.8      # ... and (± rad)

@@ -10,6 +10,7 @@
 # ../shared/datasets when present. BENCH_CORES (e.g. "0,1") runs the variants side by side, one per
 # core (a variant is one process at a time, so its memory and times stay its own); default: one
 # after the other on BENCH_CORE (0). OUT and LM_BIN override the output folder and the binaries.
+# SLAM_CONFIG and MAPS_CONFIG override config/slam.yaml and config/local_maps.yaml.
 # RESUME=1 continues an interrupted run in OUT (lifelong_missions --resume) instead of starting over.
 set -euo pipefail
 source "$(dirname "$0")/env.sh"
@@ -43,7 +44,8 @@ run_variant() {  # variant core
   if [ -n "${RESUME:-}" ]; then resume=(--resume); else rm -f "$store" "$store-journal"; fi
   taskset -c "$2" "$BIN/lifelong_missions" --store "$store" --csv "$OUT/$1.csv" --variant "$1" \
     --missions "$MISSIONS" --dropout "$DROPOUT" --seed "$SEED" --epsilon-q-pct "$EPSILON_Q_PCT" \
-    --config "$LM_ROOT/config/slam.yaml" --local-maps-config "$LM_ROOT/config/local_maps.yaml" "${log_args[@]}" \
+    --config "${SLAM_CONFIG:-$LM_ROOT/config/slam.yaml}" --local-maps-config "${MAPS_CONFIG:-$LM_ROOT/config/local_maps.yaml}" \
+    "${log_args[@]}" \
     "${resume[@]}" 2> >(tee ${RESUME:+-a} "$OUT/$1.log" >&2) > /dev/null
 }
 pids=()

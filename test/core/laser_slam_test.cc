@@ -175,6 +175,48 @@ TEST(LaserSlam, ASecondSessionRelocalizesAgainstTheFirst) {
   EXPECT_THROW(mission0.LoadPrior(mission0.graph(), scans, Pose2()), std::logic_error);
 }
 
+// freeze_prior: once the second session is tied in, its optimizations move only its own nodes;
+// every node of the loaded map keeps its pose exactly. Without it the same closures bend the map.
+TEST(LaserSlam, AFrozenPriorKeepsEveryLoadedPoseWhileTheSessionLocalizesAgainstIt) {
+  const Simulation first = Simulate(42);
+  LaserSlam mission0(LaserSlamOptions{}, 0);
+  for (const auto& scan : first.scans) ASSERT_TRUE(mission0.AddScan(scan).accepted);
+  mission0.Finish();
+  std::map<pose_graph::NodeId, sensor::LaserScan> scans;
+  for (const auto& [id, keyframe] : mission0.keyframes()) scans[id] = keyframe.scan;
+
+  const Simulation second = Simulate(7);
+  for (bool freeze : {true, false}) {
+    LaserSlamOptions options;
+    options.freeze_prior = freeze;
+    LaserSlam mission1(options, 1);
+    mission1.LoadPrior(mission0.graph(), scans, Pose2(0.4, -0.3, 0.08));
+    for (const auto& scan : second.scans) ASSERT_TRUE(mission1.AddScan(scan).accepted);
+    mission1.Finish();
+    ASSERT_TRUE(mission1.ConnectedToPrior());
+    ASSERT_GT(mission1.stats().loop_closures, 10u);
+    double moved = 0.0;
+    for (const auto& [id, node] : mission0.graph().nodes()) {
+      const pose_graph::Node& now = mission1.graph().node(id);
+      moved = std::max(moved, (now.pose.translation() - node.pose.translation()).norm() +
+                                  std::abs(geometry::NormalizeAngle(now.pose.theta - node.pose.theta)));
+      EXPECT_EQ(now.fixed, node.fixed) << "the store's gauge flags are its own";
+    }
+    double worst = 0.0;
+    const auto trajectory = mission1.Trajectory();
+    for (size_t i = 0; i < trajectory.size(); ++i) {
+      const Pose2 truth = geometry::Between(first.truth.front(), second.truth[i]);
+      worst = std::max(worst, (trajectory[i].second.translation() - truth.translation()).norm());
+    }
+    EXPECT_LT(worst, 0.1) << (freeze ? "frozen" : "free") << " prior: the session is off the map";
+    if (freeze) {
+      EXPECT_EQ(moved, 0.0) << "a frozen prior moved";
+    } else {
+      EXPECT_GT(moved, 1e-4) << "the closures of a second session should bend a free prior a little";
+    }
+  }
+}
+
 // Missions on a reduced store (store/snapshot_reduction.h): each mission relocalizes against the
 // one-node-per-place graph the last one left, follows the truth without bending that map, and
 // leaves a graph no larger than a few nodes beyond the first mission's places (55 of 429 here,

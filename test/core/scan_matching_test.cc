@@ -10,11 +10,14 @@
 #include <numeric>
 #include <random>
 
+#include <opencv2/core.hpp>
+
 #include "lifelong_mapping/io/carmen_log.h"
 #include "lifelong_mapping/io/relations.h"
 #include "lifelong_mapping/scan_matching/branch_and_bound_matcher.h"
 #include "lifelong_mapping/scan_matching/ceres_scan_matcher.h"
 #include "lifelong_mapping/scan_matching/correlative_scan_matcher.h"
+#include "lifelong_mapping/scan_matching/discrete_scan.h"
 #include "lifelong_mapping/scan_matching/likelihood_field.h"
 #include "test_data.h"
 #ifdef LM_HAVE_MRPT
@@ -258,6 +261,38 @@ TEST(ScanMatching, CorridorCovarianceIsLongAlongTheCorridor) {
 }
 
 #ifdef LM_HAVE_MRPT
+// A real scan on the field's cells: every shift scores the plain mean over the points, also where
+// the scan leaves the field, and the same on a padded raster.
+TEST(ScanMatching, ADiscreteScanScoresTheMeanOverItsPoints) {
+  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);
+  ASSERT_GE(log.scans.size(), 60u);
+  const std::vector<Eigen::Vector2d> points = sensor::ScanToPoints(log.scans[50], 20.0);
+  const LikelihoodField field(points, 0.05, 0.05, 0.5);
+  const Pose2 pose(0.1, -0.05, 0.03);
+  const int pad = 4;
+  cv::Mat padded;
+  cv::copyMakeBorder(field.values(), padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+  const DiscreteScan plain = Discretize(points, pose, field.origin(), field.resolution(), field.width(), 0);
+  const DiscreteScan padded_scan = Discretize(points, pose, field.origin(), field.resolution(), field.width(), pad);
+  ASSERT_EQ(plain.cells.size(), points.size());
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  for (const int shift : {0, 3, -7, 40, -400}) {
+    for (const auto& [dx, dy] : {std::pair<int, int>{shift, 0}, {0, shift}, {shift, -shift}}) {
+      double sum = 0.0;
+      for (const auto& p : points) {
+        const double x = c * p.x() - s * p.y() + pose.x, y = s * p.x() + c * p.y() + pose.y;
+        sum += field.AtCell(static_cast<int>(std::floor((x - field.origin().x()) / field.resolution())) + dx,
+                            static_cast<int>(std::floor((y - field.origin().y()) / field.resolution())) + dy);
+      }
+      const double direct = sum / static_cast<double>(points.size());
+      EXPECT_NEAR(ScoreShifted(field.values(), plain, dx, dy), direct, 1e-9) << dx << ", " << dy;
+      EXPECT_NEAR(ScoreShifted(padded, padded_scan, dx, dy), direct, 1e-9) << dx << ", " << dy << " padded";
+    }
+  }
+  EXPECT_GT(ScoreShifted(field.values(), plain, 0, 0), 0.3) << "the scan should lie on its own field";
+}
+
 TEST(ScanMatching, RealScanRecoversAKnownOffset) {
   LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
   const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);

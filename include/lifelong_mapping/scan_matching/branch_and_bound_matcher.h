@@ -1,7 +1,7 @@
 // Branch-and-bound correlative scan matching for loop closure over large windows (Hess et al.,
 // "Real-Time Loop Closure in 2D LIDAR SLAM", ICRA 2016, Algorithm 3 with the precomputed grids of
 // Sec. V-C): the same optimum as the exhaustive search, found by bounding whole blocks of
-// translations with sliding-window maxima of the likelihood field (cv::dilate computes them).
+// translations with sliding-window maxima of the likelihood field.
 #ifndef LIFELONG_MAPPING_SCAN_MATCHING_BRANCH_AND_BOUND_MATCHER_H_
 #define LIFELONG_MAPPING_SCAN_MATCHING_BRANCH_AND_BOUND_MATCHER_H_
 
@@ -41,18 +41,6 @@ class BranchAndBoundMatcher {
     int dy;
     double score;
   };
-  // A scan rotated by one of the search angles: its cells in the field, the same as offsets into
-  // the (equally sized, padded) levels, and their bounding box.
-  struct RotatedScan {
-    std::vector<Eigen::Vector2i> cells;
-    std::vector<int> offsets;  // (row + pad) · cols + col + pad
-    int min_col, max_col, min_row, max_row;
-  };
-  // The points rotated by theta and moved by (x, y) (theta as given: not normalized).
-  RotatedScan Rotate(const std::vector<Eigen::Vector2d>& points, double x, double y, double theta) const;
-  // Mean of the level's values over the rotated scan's cells shifted by (dx, dy).
-  double ScoreAt(int level, const RotatedScan& scan, int dx, int dy) const;
-
   std::shared_ptr<const LikelihoodField> field_;
   int depth_;
   std::vector<cv::Mat> levels_;  // levels_[h](r, c) = max of the field over [r, r+2^h) × [c, c+2^h)

@@ -82,6 +82,10 @@ struct LaserSlamOptions {
   // Once tied to the map, also tie earlier sessions here that never relocalized (islands) when a
   // keyframe matches one of their submaps: the island moves onto the map and its gauge is released.
   bool merge_islands = false;  // off: see docs/benchmarks.md (replayed logs make islands exact duplicates)
+  // Once tied to the map, hold the map's nodes where the earlier sessions left them: only this
+  // session's nodes (and merged islands) move in its optimizations, as in a localization mode.
+  // The rendered map then never shifts under later sessions (docs/design.md, "A fixed prior").
+  bool freeze_prior = true;
   double reloc_max_distance = 10.0;      // m, prior submap anchors this close to the estimate are tried
   double reloc_window_linear = 3.0;      // ± m
   double reloc_window_angular = 0.8;     // ± rad

@@ -7,6 +7,8 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
+#include "lifelong_mapping/scan_matching/discrete_scan.h"
+
 namespace lifelong_mapping {
 namespace scan_matching {
 
@@ -47,46 +49,6 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
   }
 }
 
-BranchAndBoundMatcher::RotatedScan BranchAndBoundMatcher::Rotate(const std::vector<Eigen::Vector2d>& points, double x0,
-                                                                 double y0, double theta) const {
-  const double res = field_->resolution();
-  const int pad = Padding(depth_), cols = levels_[0].cols;
-  const double c = std::cos(theta), s = std::sin(theta);
-  RotatedScan scan;
-  scan.cells.reserve(points.size());
-  scan.offsets.reserve(points.size());
-  scan.min_col = scan.min_row = std::numeric_limits<int>::max();
-  scan.max_col = scan.max_row = std::numeric_limits<int>::min();
-  for (const auto& p : points) {
-    const double x = c * p.x() - s * p.y() + x0, y = s * p.x() + c * p.y() + y0;
-    const Eigen::Vector2i cell(static_cast<int>(std::floor((x - field_->origin().x()) / res)),
-                               static_cast<int>(std::floor((y - field_->origin().y()) / res)));
-    scan.cells.push_back(cell);
-    scan.offsets.push_back((cell.y() + pad) * cols + cell.x() + pad);
-    scan.min_col = std::min(scan.min_col, cell.x()), scan.max_col = std::max(scan.max_col, cell.x());
-    scan.min_row = std::min(scan.min_row, cell.y()), scan.max_row = std::max(scan.max_row, cell.y());
-  }
-  return scan;
-}
-
-double BranchAndBoundMatcher::ScoreAt(int level, const RotatedScan& scan, int dx, int dy) const {
-  const cv::Mat& grid = levels_[level];
-  const int pad = Padding(depth_);
-  double sum = 0.0;  // summed in the cells' order either way: the same score bit for bit
-  if (scan.min_col + dx + pad >= 0 && scan.min_row + dy + pad >= 0 && scan.max_col + dx + pad < grid.cols &&
-      scan.max_row + dy + pad < grid.rows) {
-    const float* values = grid.ptr<float>(0);  // continuous: cv::copyMakeBorder and cv::dilate made it
-    const int shift = dy * grid.cols + dx;
-    for (int offset : scan.offsets) sum += values[offset + shift];
-  } else {
-    for (const auto& cell : scan.cells) {
-      const int c = cell.x() + dx + pad, r = cell.y() + dy + pad;
-      if (c >= 0 && r >= 0 && c < grid.cols && r < grid.rows) sum += grid.at<float>(r, c);
-    }
-  }
-  return sum / static_cast<double>(scan.cells.size());
-}
-
 ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>& points,
                                              const geometry::Pose2& initial, const SearchWindow& window,
                                              double min_score, const geometry::Pose2* away_from,
@@ -99,10 +61,11 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
   const double step = AngularStep(res, max_range);
   const int n_angles = static_cast<int>(std::ceil(window.angular / step));
   const int n_lin = static_cast<int>(std::ceil(window.linear / res));
-  std::vector<RotatedScan> rotated;
+  std::vector<DiscreteScan> rotated;  // the scan at each search angle, on the levels' cells
   rotated.reserve(2 * n_angles + 1);
   for (int a = -n_angles; a <= n_angles; ++a) {
-    rotated.push_back(Rotate(points, initial.x, initial.y, initial.theta + a * step));
+    rotated.push_back(Discretize(points, geometry::Pose2(initial.x, initial.y, initial.theta + a * step), field_->origin(),
+                                 res, field_->width(), Padding(depth_)));
   }
   // Hess et al. 2016, Algorithm 3: depth-first branch and bound, best child first.
   const int top = depth_ - 1;
@@ -111,7 +74,7 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
   for (size_t a = 0; a < rotated.size(); ++a) {
     for (int dy = -n_lin; dy <= n_lin; dy += top_size) {
       for (int dx = -n_lin; dx <= n_lin; dx += top_size) {
-        candidates.push_back({static_cast<int>(a), dx, dy, ScoreAt(top, rotated[a], dx, dy)});
+        candidates.push_back({static_cast<int>(a), dx, dy, ScoreShifted(levels_[top], rotated[a], dx, dy)});
       }
     }
   }
@@ -137,11 +100,12 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
       for (int ox : {0, half}) {
         const int dx = candidate.dx + ox, dy = candidate.dy + oy;
         if (dx > n_lin || dy > n_lin) continue;
-        children[count++] = {candidate.angle_index, dx, dy, ScoreAt(level - 1, rotated[candidate.angle_index], dx, dy)};
+        children[count++] = {candidate.angle_index, dx, dy, ScoreShifted(levels_[level - 1], rotated[candidate.angle_index], dx, dy)};
       }
     }
-    std::sort(children.begin(), children.begin() + static_cast<long>(count),
-              [](const Candidate& l, const Candidate& r) { return l.score > r.score; });
+    for (size_t i = 1; i < count; ++i) {  // best first: insertion sort of at most 4
+      for (size_t j = i; j > 0 && children[j].score > children[j - 1].score; --j) std::swap(children[j], children[j - 1]);
+    }
     for (size_t i = 0; i < count; ++i) {
       if (children[i].score <= best.score) break;
       search(children[i], level - 1);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "lifelong_mapping/scan_matching/discrete_scan.h"
+
 namespace lifelong_mapping {
 namespace scan_matching {
 
@@ -23,38 +25,14 @@ ScanMatchResult CorrelativeMatch(const LikelihoodField& field, const std::vector
   };
   std::vector<Sample> samples;
   samples.reserve(static_cast<size_t>((2 * n_angles + 1) * (2 * n_lin + 1) * (2 * n_lin + 1)));
-  std::vector<Eigen::Vector2i> cells(points.size());
-  std::vector<int> offsets(points.size());  // row · cols + col of each cell
-  const cv::Mat& values = field.values();
   Sample best{initial.theta, initial.x, initial.y, -1.0};
   for (int a = -n_angles; a <= n_angles; ++a) {
     const double theta = initial.theta + a * step;
-    const double c = std::cos(theta), s = std::sin(theta);
-    int min_col = values.cols, max_col = -1, min_row = values.rows, max_row = -1;
-    for (size_t i = 0; i < points.size(); ++i) {
-      const double x = c * points[i].x() - s * points[i].y() + initial.x;
-      const double y = s * points[i].x() + c * points[i].y() + initial.y;
-      cells[i] = {static_cast<int>(std::floor((x - field.origin().x()) / res)),
-                  static_cast<int>(std::floor((y - field.origin().y()) / res))};
-      offsets[i] = cells[i].y() * values.cols + cells[i].x();
-      min_col = std::min(min_col, cells[i].x()), max_col = std::max(max_col, cells[i].x());
-      min_row = std::min(min_row, cells[i].y()), max_row = std::max(max_row, cells[i].y());
-    }
-    // Inside the field for every shift of the window: no bounds test per point (the same sum in
-    // the same order as AtCell's).
-    const bool inside = min_col - n_lin >= 0 && min_row - n_lin >= 0 && max_col + n_lin < values.cols &&
-                        max_row + n_lin < values.rows && values.isContinuous();
-    const float* data = values.ptr<float>(0);
+    const DiscreteScan scan =
+        Discretize(points, geometry::Pose2(initial.x, initial.y, theta), field.origin(), res, field.width(), 0);
     for (int dy = -n_lin; dy <= n_lin; ++dy) {
       for (int dx = -n_lin; dx <= n_lin; ++dx) {
-        double sum = 0.0;
-        if (inside) {
-          const int shift = dy * values.cols + dx;
-          for (int offset : offsets) sum += data[offset + shift];
-        } else {
-          for (const auto& cell : cells) sum += field.AtCell(cell.x() + dx, cell.y() + dy);
-        }
-        const Sample sample{theta, initial.x + dx * res, initial.y + dy * res, sum / n_points};
+        const Sample sample{theta, initial.x + dx * res, initial.y + dy * res, ScoreShifted(field.values(), scan, dx, dy)};
         samples.push_back(sample);
         if (sample.score > best.score) best = sample;
       }

@@ -570,6 +570,16 @@ void LaserSlam::Optimize(double function_tolerance) {
   const std::set<NodeId> component =
       last_keyframe_ >= 0 ? pose_graph::ComponentOf(graph_, last_keyframe_) : std::set<NodeId>();
   const std::set<NodeId>* only = last_keyframe_ >= 0 ? &component : nullptr;
+  // freeze_prior: the map's own nodes are held where earlier sessions left them (islands merged
+  // into it still move), and released again after, so the store keeps its own gauge flags.
+  std::vector<NodeId> held;
+  if (options_.freeze_prior && has_prior_ && connected_) {
+    for (NodeId id : component) {
+      if (id >= session_first_ || prior_component_.at(id) != home_component_ || graph_.node(id).fixed) continue;
+      graph_.mutable_node(id).fixed = true;
+      held.push_back(id);
+    }
+  }
   pose_graph::Optimize(optimizer, &graph_, only);
   // Loop closures the optimum cannot agree with are wrong matches: drop them, solve again.
   if (options_.loop_outlier_chi2 > 0.0) {
@@ -584,6 +594,7 @@ void LaserSlam::Optimize(double function_tolerance) {
       pose_graph::Optimize(optimizer, &graph_, only);  // the same nodes, now maybe in two parts
     }
   }
+  for (NodeId id : held) graph_.mutable_node(id).fixed = false;
   stats_.optimize_seconds += SecondsSince(start);
   ++stats_.optimizations;
   loops_since_optimization_ = 0;

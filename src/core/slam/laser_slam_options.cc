@@ -67,6 +67,7 @@ const Table& Options() {
       {"matcher_cache_size", Field(&LaserSlamOptions::matcher_cache_size)},
       {"relocalization", Field(&LaserSlamOptions::relocalization)},
       {"merge_islands", Field(&LaserSlamOptions::merge_islands)},
+      {"freeze_prior", Field(&LaserSlamOptions::freeze_prior)},
       {"reloc_max_distance", Field(&LaserSlamOptions::reloc_max_distance)},
       {"reloc_window_linear", Field(&LaserSlamOptions::reloc_window_linear)},
       {"reloc_window_angular", Field(&LaserSlamOptions::reloc_window_angular)},

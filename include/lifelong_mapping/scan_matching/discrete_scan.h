@@ -1,0 +1,38 @@
+// A scan's points, rotated and moved by a pose, on the cells of a raster, and the mean raster
+// value over them with the scan shifted by whole cells: how the correlative matcher (Olson 2009)
+// and branch and bound (Hess et al. 2016, Algorithm 3) score every shift of a search window. Each
+// point's cell is kept twice, as a cell and as an offset into the raster, so that a shift that
+// keeps the scan inside is one add per point, without a bounds test.
+#ifndef LIFELONG_MAPPING_SCAN_MATCHING_DISCRETE_SCAN_H_
+#define LIFELONG_MAPPING_SCAN_MATCHING_DISCRETE_SCAN_H_
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "lifelong_mapping/geometry/pose2.h"
+
+namespace lifelong_mapping {
+namespace scan_matching {
+
+struct DiscreteScan {
+  std::vector<Eigen::Vector2i> cells;  // one per point, in the points' order
+  std::vector<int> offsets;            // (row + pad) · (cols + 2 pad) + col + pad: into the raster scored
+  int pad = 0;
+  int min_col = 0, max_col = -1, min_row = 0, max_row = -1;  // bounding box of the cells
+};
+
+// The cells of a raster whose cell (0, 0) has its corner at `origin`, of `cols` columns plus
+// `pad` cells of padding on each side (cell (c, r) is raster element (r + pad, c + pad)), that
+// the points moved by `pose` fall in. O(points).
+DiscreteScan Discretize(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& pose,
+                        const Eigen::Vector2d& origin, double resolution, int cols, int pad);
+
+// Mean over the scan's points of the CV_32F `raster` (laid out as Discretize was told)
+// at their cells shifted by (dx, dy); 0 outside the raster. O(points).
+double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy);
+
+}  // namespace scan_matching
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_SCAN_MATCHING_DISCRETE_SCAN_H_
