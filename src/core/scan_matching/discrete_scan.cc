@@ -28,23 +28,5 @@ DiscreteScan Discretize(const std::vector<Eigen::Vector2d>& points, const geomet
   return scan;
 }
 
-double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy) {
-  if (scan.cells.empty()) return 0.0;
-  const int pad = scan.pad;
-  double sum = 0.0;  // summed in the points' order either way: the same score bit for bit
-  if (raster.isContinuous() && scan.min_col + dx + pad >= 0 && scan.min_row + dy + pad >= 0 &&
-      scan.max_col + dx + pad < raster.cols && scan.max_row + dy + pad < raster.rows) {
-    const float* values = raster.ptr<float>(0);
-    const int shift = dy * raster.cols + dx;
-    for (int offset : scan.offsets) sum += values[offset + shift];
-  } else {
-    for (const auto& cell : scan.cells) {
-      const int c = cell.x() + dx + pad, r = cell.y() + dy + pad;
-      if (c >= 0 && r >= 0 && c < raster.cols && r < raster.rows) sum += raster.at<float>(r, c);
-    }
-  }
-  return sum / static_cast<double>(scan.cells.size());
-}
-
 }  // namespace scan_matching
 }  // namespace lifelong_mapping

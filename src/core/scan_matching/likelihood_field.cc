@@ -30,7 +30,11 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   if (with_distances) distances_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(static_cast<float>(max_distance_)));
   // Least d² per cell, valid between the first and last column a point reached in each row (the
   // rest of the raster stays at the fills above, and neither needs nor gets a second pass).
-  cv::Mat nearest(rows, cols, CV_64F);
+  // Its raster is scratch memory kept per thread: a local submap's field is rebuilt at every
+  // keyframe, and a fresh 5 MB block each time costed page faults (about 3 % of a run).
+  thread_local std::vector<double> scratch;
+  scratch.resize(static_cast<size_t>(rows) * static_cast<size_t>(cols));
+  cv::Mat nearest(rows, cols, CV_64F, scratch.data());
   std::vector<int> first(rows, cols), last(rows, -1);
   const double infinity = std::numeric_limits<double>::infinity();
   const int radius = static_cast<int>(std::ceil(3.0 * sigma / resolution));
