@@ -37,8 +37,9 @@ class BranchAndBoundMatcher {
  private:
   struct Candidate {
     int angle_index;
-    int dx;  // offset in cells from the initial translation
+    int dx;     // offset in cells from the initial translation
     int dy;
+    int level;  // the block is 2^level cells wide; 0: one translation
     double score;
   };
   std::shared_ptr<const LikelihoodField> field_;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <functional>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 
@@ -67,53 +66,51 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
     rotated.push_back(Discretize(points, geometry::Pose2(initial.x, initial.y, initial.theta + a * step), field_->origin(),
                                  res, field_->width(), Padding(depth_)));
   }
-  // Hess et al. 2016, Algorithm 3: depth-first branch and bound, best child first.
+  // Hess et al. 2016, Algorithm 3: depth-first branch and bound, best child first, on an explicit
+  // stack. A node's children go on it worst first, so the best is searched first; a node popped
+  // no better than the best leaf so far is cut, as are (each in turn) its worse siblings.
   const int top = depth_ - 1;
   const int top_size = 1 << top;
-  std::vector<Candidate> candidates;
+  std::vector<Candidate> stack;
   for (size_t a = 0; a < rotated.size(); ++a) {
     for (int dy = -n_lin; dy <= n_lin; dy += top_size) {
       for (int dx = -n_lin; dx <= n_lin; dx += top_size) {
-        candidates.push_back({static_cast<int>(a), dx, dy, ScoreShifted(levels_[top], rotated[a], dx, dy)});
+        stack.push_back({static_cast<int>(a), dx, dy, top, ScoreShifted(levels_[top], rotated[a], dx, dy)});
       }
     }
   }
-  std::sort(candidates.begin(), candidates.end(),
-            [](const Candidate& l, const Candidate& r) { return l.score > r.score; });
-  Candidate best{0, 0, 0, min_score};
+  std::sort(stack.begin(), stack.end(), [](const Candidate& l, const Candidate& r) { return l.score < r.score; });
+  Candidate best{0, 0, 0, 0, min_score};
   bool found = false;
-  std::function<void(const Candidate&, int)> search = [&](const Candidate& candidate, int level) {
-    if (candidate.score <= best.score) return;
-    if (level == 0) {
-      if (away_from != nullptr && (Eigen::Vector2d(initial.x + candidate.dx * res, initial.y + candidate.dy * res) -
-                                   away_from->translation()).norm() <= separation) {
-        return;
+  while (!stack.empty()) {
+    const Candidate candidate = stack.back();
+    stack.pop_back();
+    if (candidate.score <= best.score) continue;
+    if (candidate.level == 0) {
+      if (away_from == nullptr || (Eigen::Vector2d(initial.x + candidate.dx * res, initial.y + candidate.dy * res) -
+                                   away_from->translation()).norm() > separation) {
+        best = candidate;
+        found = true;
       }
-      best = candidate;
-      found = true;
-      return;
+      continue;
     }
-    const int half = 1 << (level - 1);
-    std::array<Candidate, 4> children;  // on the stack: this runs for every node of the search
+    const int level = candidate.level - 1, half = 1 << level;
+    std::array<Candidate, 4> children;
     size_t count = 0;
     for (int oy : {0, half}) {
       for (int ox : {0, half}) {
         const int dx = candidate.dx + ox, dy = candidate.dy + oy;
         if (dx > n_lin || dy > n_lin) continue;
-        children[count++] = {candidate.angle_index, dx, dy, ScoreShifted(levels_[level - 1], rotated[candidate.angle_index], dx, dy)};
+        children[count++] = {candidate.angle_index, dx, dy, level,
+                             ScoreShifted(levels_[level], rotated[candidate.angle_index], dx, dy)};
       }
     }
     for (size_t i = 1; i < count; ++i) {  // best first: insertion sort of at most 4
       for (size_t j = i; j > 0 && children[j].score > children[j - 1].score; --j) std::swap(children[j], children[j - 1]);
     }
-    for (size_t i = 0; i < count; ++i) {
-      if (children[i].score <= best.score) break;
-      search(children[i], level - 1);
+    for (size_t i = count; i-- > 0;) {
+      if (children[i].score > best.score) stack.push_back(children[i]);
     }
-  };
-  for (const Candidate& candidate : candidates) {
-    if (candidate.score <= best.score) break;
-    search(candidate, top);
   }
   if (!found) return result;
   result.success = true;
