@@ -104,11 +104,12 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(core_tests PRIVATE LM_HAVE_MRPT=1)
   endif()
   # The offline tools, run as a user runs them.
-  catkin_add_gtest(tools_tests test/tools/lifelong_missions_test.cc)
+  catkin_add_gtest(tools_tests test/tools/lifelong_missions_test.cc test/tools/lifelong_report_test.cc)
   target_link_libraries(tools_tests lifelong_mapping_core gtest_main)
   target_compile_definitions(tools_tests PRIVATE LM_SOURCE_DIR="${LM_REAL_SOURCE_DIR}"
-                             LM_LIFELONG_MISSIONS="$<TARGET_FILE:lifelong_missions>")
-  add_dependencies(tools_tests lifelong_missions)
+                             LM_LIFELONG_MISSIONS="$<TARGET_FILE:lifelong_missions>"
+                             LM_LIFELONG_REPORT="$<TARGET_FILE:lifelong_report>")
+  add_dependencies(tools_tests lifelong_missions lifelong_report)
   # The real bag the node tests play: Debian mrpt-common's SENA log, converted at build time.
   set(LM_SENA_RAWLOG "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog")
   set(LM_SENA_BAG "${CMAKE_CURRENT_BINARY_DIR}/test_data/sena.bag")

@@ -145,7 +145,9 @@ int main(int argc, char** argv) {
                   t.at("mission_s").back());
     }
     // Per-mission figures that depend on the log replayed (memory, mission time), compared per
-    // log: its first mission from mission 10 on against its last.
+    // log: its first mission from mission 10 on against its last, and like with like over its
+    // relocalized missions from mission 10 on (a dropout mission loads no prior submaps, and
+    // needs less memory): the first, the largest and the last.
     for (const auto& [variant, t] : tables) {
       std::map<std::string, std::vector<size_t>> missions_of;
       for (size_t i = 0; i < logs[variant].size(); ++i) missions_of[logs[variant][i]].push_back(i);
@@ -158,6 +160,16 @@ int main(int argc, char** argv) {
                     "mission_s_first=%.1f mission_s_last=%.1f\n",
                     variant.c_str(), name.c_str(), rows.size(), *first10 + 1, t.at("rss_mb")[*first10],
                     t.at("rss_mb")[rows.back()], t.at("mission_s")[*first10], t.at("mission_s")[rows.back()]);
+        if (!t.count("relocalization")) continue;
+        std::vector<double> rss;  // of the relocalized missions from mission 10 on
+        for (auto it = first10; it != rows.end(); ++it) {
+          if (t.at("relocalization")[*it] > 0.5) rss.push_back(t.at("rss_mb")[*it]);
+        }
+        if (rss.empty()) continue;
+        std::printf("lifelong_log_relocalized variant=%s log=%s missions=%zu rss_mb_first=%.0f rss_mb_max=%.0f "
+                    "rss_mb_last=%.0f rss_growth_pct=%.1f\n",
+                    variant.c_str(), name.c_str(), rss.size(), rss.front(), *std::max_element(rss.begin(), rss.end()),
+                    rss.back(), 100.0 * (*std::max_element(rss.begin(), rss.end()) / rss.front() - 1.0));
       }
     }
     // One plot per quantity, a series per variant.

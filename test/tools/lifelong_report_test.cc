@@ -1,0 +1,92 @@
+// lifelong_report on hand-made CSVs with known figures: the line per variant (maps at
+// mission 10 and last, the largest occupied / free deviation from the unpruned run), and the
+// per-log memory lines that compare a log's relocalized missions with each other.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// The key=value tokens of the first stdout line starting with `prefix` and holding `has`.
+std::map<std::string, std::string> Line(const std::string& out, const std::string& prefix, const std::string& has) {
+  std::stringstream lines(out);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind(prefix + " ", 0) != 0 || line.find(has) == std::string::npos) continue;
+    std::map<std::string, std::string> fields;
+    std::stringstream tokens(line.substr(prefix.size()));
+    for (std::string t; tokens >> t;) {
+      const size_t eq = t.find('=');
+      if (eq != std::string::npos) fields[t.substr(0, eq)] = t.substr(eq + 1);
+    }
+    return fields;
+  }
+  ADD_FAILURE() << "no line " << prefix << " with " << has << " in:\n" << out;
+  return {};
+}
+
+TEST(LifelongReport, ReportsTheMeasuredFiguresOfEveryVariant) {
+  const fs::path dir = fs::temp_directory_path() / ("lm_report_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // 12 missions alternating two logs; mission 5 (log b) is a dropout. `maps(m)`, `occupied(m)`
+  // and `rss(m)` per variant.
+  auto write = [&](const std::string& variant, auto maps, auto occupied, auto rss) {
+    std::ofstream csv(dir / (variant + ".csv"));
+    csv << "mission,log,relocalization,connected,keyframes,graph_nodes,local_maps,created,pruned,occupied,free,"
+           "render_ms,store_mb,rss_mb,prune_s,mission_s,stored_nodes,stored_edges\n";
+    for (int m = 1; m <= 12; ++m) {
+      const bool dropout = m == 5;
+      csv << m << "," << (m % 2 ? "b" : "a") << "," << (dropout ? 0 : 1) << "," << (dropout ? 0 : 1) << ",100,200,"
+          << maps(m) << ",0,0," << occupied(m) << ",50000,10.0,1.5," << rss(m) << "," << 0.01 * m << ",3.0,100,120\n";
+    }
+  };
+  write("none", [](int m) { return 10 * m; }, [](int) { return 1000; }, [](int m) { return 300 + 10 * m; });
+  write("naive", [](int m) { return 20 + m; }, [](int m) { return m == 7 ? 970 : 1000; }, [](int) { return 300; });
+  write("sorted", [](int m) { return 15 + (m > 8 ? 3 : 0); }, [](int m) { return m == 3 ? 1010 : 1000; },
+        [](int m) { return m == 5 ? 250 : 300 + m; });
+  const std::string command = std::string("'") + LM_LIFELONG_REPORT + "' --none '" + (dir / "none.csv").string() +
+                              "' --naive '" + (dir / "naive.csv").string() + "' --sorted '" +
+                              (dir / "sorted.csv").string() + "' --out '" + (dir / "out").string() + "'";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string out;
+  char buffer[4096];
+  for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+  ASSERT_EQ(::pclose(pipe), 0) << out;
+
+  auto none = Line(out, "lifelong", "variant=none");
+  EXPECT_EQ(none["maps_m10"], "100");
+  EXPECT_EQ(none["maps_last"], "120");
+  EXPECT_EQ(none["occ_dev_max_pct"], "0.00");
+  auto naive = Line(out, "lifelong", "variant=naive");
+  EXPECT_EQ(naive["maps_m10"], "30");
+  EXPECT_EQ(naive["occ_dev_max_pct"], "3.00");
+  auto sorted = Line(out, "lifelong", "variant=sorted");
+  EXPECT_EQ(sorted["maps_m10"], "18");
+  EXPECT_EQ(sorted["maps_last"], "18");
+  EXPECT_EQ(sorted["occ_dev_max_pct"], "1.00");
+  EXPECT_EQ(sorted["free_dev_max_pct"], "0.00");
+  EXPECT_EQ(sorted["prune_s_max"], "0.120");
+  // Log a from mission 10: missions 10 and 12, both relocalized (rss 310, 312).
+  auto sorted_a = Line(out, "lifelong_log_relocalized", "variant=sorted log=a ");
+  EXPECT_EQ(sorted_a["missions"], "2");
+  EXPECT_EQ(sorted_a["rss_mb_first"], "310");
+  EXPECT_EQ(sorted_a["rss_mb_max"], "312");
+  EXPECT_EQ(sorted_a["rss_growth_pct"], "0.6");
+  // The unpruned run's log a: 400 at mission 10, 420 at 12.
+  EXPECT_EQ(Line(out, "lifelong_log_relocalized", "variant=none log=a ")["rss_growth_pct"], "5.0");
+  EXPECT_TRUE(fs::exists(dir / "out" / "local_maps.png"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "occupied.png"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
