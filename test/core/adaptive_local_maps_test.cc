@@ -135,7 +135,7 @@ TEST(AdaptiveLocalMaps, AMapIsCastAgainWhenItsScansMoved) {
   LocalMap expected(id, 0, 0, 1.0, options.map);
   expected.Integrate(scans.at(0), truth0);
   expected.Integrate(scans.at(1), truth1);
-  const auto differing = [&](const LocalMap& m) { return cv::countNonZero(m.cells() != expected.cells()); };
+  const auto differing = [&](const LocalMap& m) { return cv::countNonZero(m.FullCells() != expected.FullCells()); };
   ASSERT_GT(differing(maps.maps().at(id)), 100);  // the smeared room
 
   g.mutable_node(1).pose = truth1;  // the loop closure

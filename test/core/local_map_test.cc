@@ -1,8 +1,11 @@
-// LocalMap: ray casting in the anchor's frame gives exact cells, one byte per cell, versions, and
-// a lossless compressed round trip that refuses damaged bytes.
+// LocalMap: ray casting in the anchor's frame gives exact cells, one byte per cell of the part its
+// scans reached, versions, and a lossless compressed round trip that refuses damaged bytes and
+// reads the previous format.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 
 #include "lifelong_mapping/local_maps/local_map.h"
 #include "synthetic_world.h"
@@ -51,7 +54,7 @@ TEST(LocalMap, KnownBoundsHoldExactlyTheCellsWritten) {
   EXPECT_EQ(map.known_bounds(), cv::Rect(50, 50, 21, 1));
   map.Integrate(SingleBeam(1.0f), geometry::Pose2(-1.05, -2.05, M_PI / 2));  // column 39, rows 29..39
   EXPECT_EQ(map.known_bounds(), cv::Rect(39, 29, 32, 22));
-  EXPECT_EQ(map.known_bounds(), cv::boundingRect(map.cells() != 0));
+  EXPECT_EQ(map.known_bounds(), cv::boundingRect(map.FullCells() != 0));
   const LocalMap restored = LocalMap::Deserialize(map.Serialize(), TenMetres());
   EXPECT_EQ(restored.known_bounds(), map.known_bounds());
   EXPECT_TRUE(LocalMap::Deserialize(LocalMap(2, 2, 0, 0.0, TenMetres()).Serialize(), TenMetres()).known_bounds().empty());
@@ -73,7 +76,7 @@ TEST(LocalMap, SerializedBytesRoundTripEveryCellAndRefuseDamage) {
     map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0), robot);
   }
   const std::vector<uint8_t> bytes = map.Serialize();
-  EXPECT_LT(bytes.size(), map.MemoryBytes() / 4);  // compressed well below a byte per cell
+  EXPECT_LT(bytes.size(), static_cast<size_t>(map.width() * map.height()) / 4);  // well below a byte per cell
   const LocalMap back = LocalMap::Deserialize(bytes, LocalMapOptions{});
   EXPECT_EQ(back.id(), 7);
   EXPECT_EQ(back.anchor(), 120);
@@ -81,7 +84,7 @@ TEST(LocalMap, SerializedBytesRoundTripEveryCellAndRefuseDamage) {
   EXPECT_DOUBLE_EQ(back.created_stamp(), 1234.5);
   EXPECT_EQ(back.version(), map.version());
   ASSERT_EQ(back.width(), map.width());
-  EXPECT_EQ(cv::countNonZero(back.cells() != map.cells()), 0);
+  EXPECT_EQ(cv::countNonZero(back.FullCells() != map.FullCells()), 0);
   EXPECT_GT(back.CountCells(grid::CellState::kOccupied), 300u);
 
   std::vector<uint8_t> truncated(bytes.begin(), bytes.begin() + 20);
@@ -91,6 +94,65 @@ TEST(LocalMap, SerializedBytesRoundTripEveryCellAndRefuseDamage) {
   EXPECT_THROW(LocalMap::Deserialize(foreign, LocalMapOptions{}), std::runtime_error);
   std::vector<uint8_t> damaged(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2));
   EXPECT_THROW(LocalMap::Deserialize(damaged, LocalMapOptions{}), std::runtime_error);
+}
+
+// A 50 m map holds only the blocks its scans reached: a room's scans from its middle need a small
+// part of the grid; scans from farther off grow it, and no cell already written changes.
+TEST(LocalMap, HoldsOnlyTheCellsItsScansReached) {
+  testing_data::SyntheticWorld world;
+  world.AddBox(-4.0, -3.0, 4.0, 3.0);
+  LocalMapOptions options;
+  options.size = 50.0;
+  options.resolution = 0.05;
+  LocalMap map(1, 1, 0, 0.0, options);
+  EXPECT_EQ(map.MemoryBytes(), 0u);
+  const geometry::Pose2 centre(0.2, 0.1, 0.3);
+  map.Integrate(world.Scan(centre, 361, 2 * M_PI - 0.02, 10.0), centre);
+  const size_t all = static_cast<size_t>(map.width()) * map.height();
+  EXPECT_LT(map.MemoryBytes(), all / 20) << "an 8 x 6 m room should not need a twentieth of a 50 m map";
+  EXPECT_TRUE((map.stored_bounds() & map.known_bounds()) == map.known_bounds());
+  const cv::Mat before = map.FullCells();
+  const size_t occupied = map.CountCells(grid::CellState::kOccupied), free = map.CountCells(grid::CellState::kFree);
+  EXPECT_EQ(occupied + free + map.CountCells(grid::CellState::kUnknown), all);
+  EXPECT_GT(occupied, 300u);
+  // A scan of another room 12 m away, made from there.
+  testing_data::SyntheticWorld other;
+  other.AddBox(10.0, -2.0, 14.0, 2.0);
+  const geometry::Pose2 far(12.0, 0.0, 0.0);
+  map.Integrate(other.Scan(far, 361, 2 * M_PI - 0.02, 10.0), far);
+  EXPECT_TRUE((map.stored_bounds() & map.known_bounds()) == map.known_bounds());
+  EXPECT_GT(map.State(map.width() / 2 + 280, map.height() / 2), grid::CellState::kFree)  // the far room's wall at x = 14
+      << "the far wall was not stored";
+  const cv::Mat after = map.FullCells();
+  cv::Mat first_room = cv::Mat::zeros(after.size(), CV_8U);
+  first_room(cv::Rect(map.width() / 2 - 90, map.height() / 2 - 70, 170, 140)).setTo(255);  // x < 4.5 m: the far scan stops at x = 10
+  EXPECT_EQ(cv::countNonZero((before != after) & first_room), 0) << "growing the cells held changed written cells";
+  EXPECT_LT(map.MemoryBytes(), all / 4);
+}
+
+// Stores written before the known-rectangle format (2) hold the whole grid: they still load, and
+// give the same cells as the map they were written from.
+TEST(LocalMap, ReadsTheWholeGridFormat) {
+  LocalMap map(5, 9, 1, 10.0, TenMetres());
+  map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));
+  std::vector<uint8_t> bytes = {'L', 'M', 'L', 'M', 2};
+  auto put = [&](const auto& v) {
+    const auto* p = reinterpret_cast<const uint8_t*>(&v);
+    bytes.insert(bytes.end(), p, p + sizeof(v));
+  };
+  put(map.id()), put(map.anchor()), put(map.session()), put(map.created_stamp()), put(map.version());
+  put(map.resolution()), put(0.0), put(0.0), put(0.0);
+  put(static_cast<int32_t>(map.width())), put(static_cast<int32_t>(map.height()));
+  cv::Mat shifted;
+  map.FullCells().convertTo(shifted, CV_8U, 1.0, 127.0);
+  std::vector<uint8_t> png;
+  ASSERT_TRUE(cv::imencode(".png", shifted, png));
+  bytes.insert(bytes.end(), png.begin(), png.end());
+  const LocalMap back = LocalMap::Deserialize(bytes, TenMetres());
+  EXPECT_EQ(back.id(), 5);
+  EXPECT_EQ(back.known_bounds(), map.known_bounds());
+  EXPECT_EQ(cv::countNonZero(back.FullCells() != map.FullCells()), 0);
+  EXPECT_LE(back.MemoryBytes(), map.MemoryBytes());
 }
 
 }  // namespace

@@ -107,7 +107,7 @@ void ExpectSame(const MapSnapshot& a, const MapSnapshot& b) {
     EXPECT_EQ(m.anchor(), n.anchor());
     EXPECT_EQ(m.version(), n.version());
     EXPECT_EQ(m.frame_in_anchor().theta, n.frame_in_anchor().theta);
-    EXPECT_EQ(cv::countNonZero(m.cells() != n.cells()), 0) << "local map " << m.id() << " lost cells";
+    EXPECT_EQ(cv::countNonZero(m.FullCells() != n.FullCells()), 0) << "local map " << m.id() << " lost cells";
   }
   ASSERT_EQ(a.sessions.size(), b.sessions.size());
   EXPECT_EQ(a.sessions.front().note, b.sessions.front().note);

@@ -1,8 +1,10 @@
 // A local occupancy map (seed 000 Sec. III-B, after Llofriu et al.): a fixed-size grid in the frame
 // of its anchor node of the pose graph, so that when loop closures move the node, the occupancy
-// moves with it. Cells hold clamped log-odds quantized to one signed byte (at most 1 byte per cell
-// in memory), updated by ray casting (Eq. 4 with c_i = clamped log-odds addition) and read as
-// free / occupied / unknown (Eq. 1). Serializes to compressed bytes for the map store.
+// moves with it. Cells hold clamped log-odds quantized to one signed byte, updated by ray casting
+// (Eq. 4 with c_i = clamped log-odds addition) and read as free / occupied / unknown (Eq. 1). Only
+// the rectangle the map's scans reached is held in memory (grown in 32-cell blocks as scans reach
+// further; a 50 m map of a 30 m building holds about a third of its cells): every other cell is
+// unknown. Serializes to compressed bytes for the map store.
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 
@@ -48,7 +50,10 @@ class LocalMap {
 
   // Eq. 1: occupied above the occupied threshold, free below the free one, else unknown.
   grid::CellState State(int col, int row) const;
-  int8_t Units(int col, int row) const { return cells_.at<int8_t>(row, col); }
+  int8_t Units(int col, int row) const {
+    if (!stored_.contains(cv::Point(col, row))) return 0;
+    return cells_.at<int8_t>(row - stored_.y, col - stored_.x);
+  }
   size_t CountCells(grid::CellState state) const;
   // Whether a point given in the anchor's frame lies inside the grid.
   bool Covers(const Eigen::Vector2d& point_in_anchor) const;
@@ -59,18 +64,23 @@ class LocalMap {
   int32_t session() const { return session_; }
   double created_stamp() const { return created_stamp_; }
   uint64_t version() const { return version_; }
-  int width() const { return cells_.cols; }
-  int height() const { return cells_.rows; }
+  int width() const { return size_; }
+  int height() const { return size_; }
   double resolution() const { return options_.resolution; }
   // Corner of cell (0, 0) in the grid's frame (frame_in_anchor()).
   const Eigen::Vector2d& origin() const { return origin_; }
-  const cv::Mat& cells() const { return cells_; }  // CV_8S log-odds units, row = y
+  // The cells held in memory: stored_cells()(r, c) is cell (stored_bounds().x + c,
+  // stored_bounds().y + r), CV_8S log-odds units, row = y. Every cell outside holds 0 (unknown).
+  const cv::Rect& stored_bounds() const { return stored_; }
+  const cv::Mat& stored_cells() const { return cells_; }
+  // All width() × height() cells (CV_8S), for comparisons and tools: O(cells).
+  cv::Mat FullCells() const;
   // Every cell outside this rectangle holds 0 units (unknown; the options keep 0 unknown), so the
   // renderer samples only inside it. In memory it bounds every cell written by ray casting; after
   // Deserialize, the cells holding non-zero units (a written cell may be back at 0). Empty: none.
   const cv::Rect& known_bounds() const { return known_bounds_; }
   const LocalMapOptions& options() const { return options_; }
-  size_t MemoryBytes() const { return cells_.total() * cells_.elemSize(); }
+  size_t MemoryBytes() const { return cells_.total() * cells_.elemSize(); }  // the cells held
 
   // Bytes for the map store: a small header and the cells PNG-compressed (lossless).
   std::vector<uint8_t> Serialize() const;
@@ -85,7 +95,12 @@ class LocalMap {
   uint64_t version_ = 0;
   LocalMapOptions options_;
   geometry::Pose2 frame_in_anchor_, anchor_in_frame_;
+  // Grows the cells held to cover `needed` (grid cells), in whole blocks. O(cells held).
+  void Store(const cv::Rect& needed);
+
   Eigen::Vector2d origin_;
+  int size_ = 0;       // cells per side of the whole grid
+  cv::Rect stored_;    // the cells held in cells_
   cv::Mat cells_;
   cv::Rect known_bounds_;
 };

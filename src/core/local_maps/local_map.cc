@@ -17,7 +17,9 @@ namespace local_maps {
 namespace {
 
 constexpr char kMagic[4] = {'L', 'M', 'L', 'M'};
-constexpr uint8_t kFormatVersion = 2;  // 2 added frame_in_anchor; 1 is read as the identity
+// 3 holds only the known rectangle's cells; 2 added frame_in_anchor (1 is read as the identity).
+constexpr uint8_t kFormatVersion = 3;
+constexpr int kBlock = 32;  // the cells held grow in blocks of this many cells
 
 int8_t ToUnits(float log_odds) {
   return static_cast<int8_t>(std::clamp(std::lround(log_odds / LocalMap::kLogOddsPerUnit), -127L, 127L));
@@ -49,15 +51,33 @@ LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, do
       options_(options),
       frame_in_anchor_(frame_in_anchor),
       anchor_in_frame_(geometry::Inverse(frame_in_anchor)) {
-  const int cells = std::max(1, static_cast<int>(std::lround(options.size / options.resolution)));
-  origin_ = Eigen::Vector2d(-0.5 * cells * options.resolution, -0.5 * cells * options.resolution);
-  cells_ = cv::Mat(cells, cells, CV_8S, cv::Scalar(0));
+  size_ = std::max(1, static_cast<int>(std::lround(options.size / options.resolution)));
+  origin_ = Eigen::Vector2d(-0.5 * size_ * options.resolution, -0.5 * size_ * options.resolution);
 }
 
 void LocalMap::Clear() {
-  cells_.setTo(cv::Scalar(0));
-  known_bounds_ = cv::Rect();
+  cells_.release();
+  stored_ = known_bounds_ = cv::Rect();
   ++version_;
+}
+
+void LocalMap::Store(const cv::Rect& needed) {
+  if (needed.empty() || (stored_ & needed) == needed) return;
+  const cv::Rect want = stored_.empty() ? needed : (stored_ | needed);
+  const int x0 = want.x / kBlock * kBlock, y0 = want.y / kBlock * kBlock;
+  const int x1 = std::min(size_, (want.x + want.width + kBlock - 1) / kBlock * kBlock);
+  const int y1 = std::min(size_, (want.y + want.height + kBlock - 1) / kBlock * kBlock);
+  const cv::Rect grown(x0, y0, x1 - x0, y1 - y0);
+  cv::Mat cells(grown.height, grown.width, CV_8S, cv::Scalar(0));
+  if (!stored_.empty()) cells_.copyTo(cells(stored_ - grown.tl()));
+  cells_ = cells;
+  stored_ = grown;
+}
+
+cv::Mat LocalMap::FullCells() const {
+  cv::Mat full(size_, size_, CV_8S, cv::Scalar(0));
+  if (!stored_.empty()) cells_.copyTo(full(stored_));
+  return full;
 }
 
 void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor) {
@@ -72,15 +92,19 @@ void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& r
     c0 = std::min(c0, c), c1 = std::max(c1, c + 1);
     r0 = std::min(r0, r), r1 = std::max(r1, r + 1);
   };
+  const geometry::Pose2 robot_in_frame = geometry::Compose(anchor_in_frame_, robot_in_anchor);
+  const cv::Size size(size_, size_);
+  Store(grid::CastBounds(robot_in_frame, scan, ray, origin_, options_.resolution, size));
+  const int sx = stored_.x, sy = stored_.y;
   grid::CastScan(
-      geometry::Compose(anchor_in_frame_, robot_in_anchor), scan, ray, origin_, options_.resolution, cells_.size(),
+      robot_in_frame, scan, ray, origin_, options_.resolution, size,
       [&](int c, int r) {
-        int8_t& v = cells_.at<int8_t>(r, c);
+        int8_t& v = cells_.at<int8_t>(r - sy, c - sx);
         v = static_cast<int8_t>(std::max(lo, v + miss));
         grow(c, r);
       },
       [&](int c, int r) {
-        int8_t& v = cells_.at<int8_t>(r, c);
+        int8_t& v = cells_.at<int8_t>(r - sy, c - sx);
         v = static_cast<int8_t>(std::min(hi, v + hit));
         grow(c, r);
       });
@@ -88,23 +112,31 @@ void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& r
   ++version_;
 }
 
-grid::CellState LocalMap::State(int col, int row) const {
-  const float v = cells_.at<int8_t>(row, col) * kLogOddsPerUnit;
-  if (v > options_.ray.occupied_threshold) return grid::CellState::kOccupied;
-  if (v < options_.ray.free_threshold) return grid::CellState::kFree;
+namespace {
+grid::CellState StateOfUnits(int units, const grid::RayCastOptions& ray) {
+  const float v = static_cast<float>(units) * LocalMap::kLogOddsPerUnit;
+  if (v > ray.occupied_threshold) return grid::CellState::kOccupied;
+  if (v < ray.free_threshold) return grid::CellState::kFree;
   return grid::CellState::kUnknown;
 }
+}  // namespace
+
+grid::CellState LocalMap::State(int col, int row) const { return StateOfUnits(Units(col, row), options_.ray); }
 
 size_t LocalMap::CountCells(grid::CellState state) const {
   size_t count = 0;
-  for (int r = 0; r < cells_.rows; ++r)
-    for (int c = 0; c < cells_.cols; ++c) count += State(c, r) == state;
+  for (int r = 0; r < cells_.rows; ++r) {
+    const int8_t* row = cells_.ptr<int8_t>(r);
+    for (int c = 0; c < cells_.cols; ++c) count += StateOfUnits(row[c], options_.ray) == state;
+  }
+  // The cells not held are 0 units.
+  if (StateOfUnits(0, options_.ray) == state) count += static_cast<size_t>(size_) * size_ - cells_.total();
   return count;
 }
 
 bool LocalMap::Covers(const Eigen::Vector2d& point_in_anchor) const {
   const Eigen::Vector2d p = anchor_in_frame_ * point_in_anchor;
-  const double extent = cells_.cols * options_.resolution;
+  const double extent = size_ * options_.resolution;
   return p.x() >= origin_.x() && p.y() >= origin_.y() && p.x() < origin_.x() + extent && p.y() < origin_.y() + extent;
 }
 
@@ -120,11 +152,14 @@ std::vector<uint8_t> LocalMap::Serialize() const {
   Put(&out, frame_in_anchor_.x);
   Put(&out, frame_in_anchor_.y);
   Put(&out, frame_in_anchor_.theta);
-  Put(&out, static_cast<int32_t>(cells_.cols));
-  Put(&out, static_cast<int32_t>(cells_.rows));
-  // int8 units shifted to 0..254 so that PNG (8-bit, lossless) can hold them.
+  Put(&out, static_cast<int32_t>(size_));
+  Put(&out, static_cast<int32_t>(size_));
+  // The known rectangle (every cell outside holds 0), then its cells: int8 units shifted to
+  // 0..254 so that PNG (8-bit, lossless) can hold them; no PNG for an empty map.
+  for (int v : {known_bounds_.x, known_bounds_.y, known_bounds_.width, known_bounds_.height}) Put(&out, static_cast<int32_t>(v));
+  if (known_bounds_.empty()) return out;
   cv::Mat shifted;
-  cells_.convertTo(shifted, CV_8U, 1.0, 127.0);
+  cells_(known_bounds_ - stored_.tl()).convertTo(shifted, CV_8U, 1.0, 127.0);
   std::vector<uint8_t> png;
   if (!cv::imencode(".png", shifted, png)) throw std::runtime_error("local map " + std::to_string(id_) + ": PNG encoding failed");
   out.insert(out.end(), png.begin(), png.end());
@@ -137,7 +172,7 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   }
   size_t offset = 4;
   const auto format = Get<uint8_t>(bytes, &offset);
-  if (format != 1 && format != kFormatVersion) {
+  if (format < 1 || format > kFormatVersion) {
     throw std::runtime_error("local map bytes: unknown format version " + std::to_string(format));
   }
   const auto id = Get<LocalMapId>(bytes, &offset);
@@ -157,18 +192,34 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   if (!(resolution > 0.0) || width <= 0 || height <= 0 || width != height) {
     throw std::runtime_error("local map bytes: invalid geometry");
   }
-  const std::vector<uint8_t> png(bytes.begin() + static_cast<long>(offset), bytes.end());
-  const cv::Mat shifted = png.empty() ? cv::Mat() : cv::imdecode(png, cv::IMREAD_UNCHANGED);
-  if (shifted.empty() || shifted.type() != CV_8U || shifted.cols != width || shifted.rows != height) {
-    throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
+  // Format 3: the rectangle the cells cover; before, all of the grid.
+  cv::Rect rect(0, 0, width, height);
+  if (format >= 3) {
+    rect.x = Get<int32_t>(bytes, &offset), rect.y = Get<int32_t>(bytes, &offset);
+    rect.width = Get<int32_t>(bytes, &offset), rect.height = Get<int32_t>(bytes, &offset);
+    if (rect.width < 0 || rect.height < 0 || (rect & cv::Rect(0, 0, width, height)) != rect) {
+      throw std::runtime_error("local map " + std::to_string(id) + ": cell rectangle outside the grid");
+    }
   }
   LocalMapOptions restored = options;
   restored.resolution = resolution;
   restored.size = width * resolution;
   LocalMap map(id, anchor, session, created, restored, frame);
-  shifted.convertTo(map.cells_, CV_8S, 1.0, -127.0);
-  map.known_bounds_ = cv::boundingRect(map.cells_ != 0);
   map.version_ = version;
+  const std::vector<uint8_t> png(bytes.begin() + static_cast<long>(offset), bytes.end());
+  if (rect.empty() && png.empty()) return map;  // nothing known
+  const cv::Mat shifted = png.empty() ? cv::Mat() : cv::imdecode(png, cv::IMREAD_UNCHANGED);
+  if (shifted.empty() || shifted.type() != CV_8U || shifted.cols != rect.width || shifted.rows != rect.height) {
+    throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
+  }
+  cv::Mat units;
+  shifted.convertTo(units, CV_8S, 1.0, -127.0);
+  // Only the cells holding non-zero units are kept (an old format holds the whole grid).
+  const cv::Rect known = cv::boundingRect(units != 0);
+  if (known.empty()) return map;
+  map.Store(known + rect.tl());
+  units(known).copyTo(map.cells_(known + rect.tl() - map.stored_.tl()));
+  map.known_bounds_ = known + rect.tl();
   return map;
 }
 

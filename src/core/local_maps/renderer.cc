@@ -193,8 +193,10 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
   const int64_t min_y = static_cast<int64_t>(known.y) << kFractionBits;
   const int64_t max_x = (static_cast<int64_t>(known.x + known.width) << kFractionBits) - 1;
   const int64_t max_y = (static_cast<int64_t>(known.y + known.height) << kFractionBits) - 1;
-  const uint8_t* cells = m.cells().data;
-  const size_t step = m.cells().step;
+  // The cells held start at stored_bounds().tl(); the known rectangle lies inside them.
+  const uint8_t* cells = m.stored_cells().data;
+  const size_t step = m.stored_cells().step;
+  const int64_t stored_x = m.stored_bounds().x, stored_y = m.stored_bounds().y;
   // Each row starts from the exact value at the map's own first column (absolute, so the same in
   // every raster), so the rounding of dx adds up over the map's width only, not over the distance
   // from the map frame's origin (0.3 cell at 2 km otherwise).
@@ -216,7 +218,7 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
     const size_t n = static_cast<size_t>(to - from + 1);  // ≤ roi.width: from, to lie in the roi
     int64_t lx = x0 + from * dx, ly = y0 + from * dy;
     for (size_t i = 0; i < n; ++i, lx += dx, ly += dy) {
-      units[i] = static_cast<int8_t>(cells[(ly >> kFractionBits) * step + (lx >> kFractionBits)]);
+      units[i] = static_cast<int8_t>(cells[((ly >> kFractionBits) - stored_y) * step + ((lx >> kFractionBits) - stored_x)]);
     }
     span(r, static_cast<int>(from), static_cast<int>(to), units);
   }
