@@ -2,7 +2,9 @@
 // closure bring the trajectory back to the truth; bad input is refused with a reason.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
+#include <stdexcept>
 
 #include "lifelong_mapping/pose_graph/optimizer.h"
 #include "lifelong_mapping/slam/laser_slam.h"
@@ -82,6 +84,40 @@ double MaxError(const std::vector<Pose2>& estimate, const std::vector<Pose2>& tr
   return worst;
 }
 
+// Mission 0 of the two-session tests: the ring mapped from Simulate(42), and its keyframe
+// scans. Mapped once for the whole test binary.
+struct FirstMission {
+  Simulation sim;
+  std::unique_ptr<LaserSlam> slam;
+  std::map<pose_graph::NodeId, sensor::LaserScan> scans;
+};
+const FirstMission& MappedFirstMission() {
+  static const FirstMission mission = [] {
+    FirstMission m;
+    m.sim = Simulate(42);
+    m.slam = std::make_unique<LaserSlam>(LaserSlamOptions{}, 0);
+    for (const auto& scan : m.sim.scans) {
+      if (!m.slam->AddScan(scan).accepted) throw std::runtime_error("mission 0 refused a scan");
+    }
+    m.slam->Finish();
+    for (const auto& [id, keyframe] : m.slam->keyframes()) m.scans[id] = keyframe.scan;
+    return m;
+  }();
+  return mission;
+}
+
+// The largest translation error of a later session's trajectory against its truth `second`, in
+// the first mission's frame (the first mission's first true pose is the origin).
+double WorstErrorInFirstFrame(const LaserSlam& session, const Simulation& first, const Simulation& second) {
+  double worst = 0.0;
+  const auto trajectory = session.Trajectory();
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    const Pose2 truth = geometry::Between(first.truth.front(), second.truth[i]);
+    worst = std::max(worst, (trajectory[i].second.translation() - truth.translation()).norm());
+  }
+  return worst;
+}
+
 TEST(LaserSlam, ClosesTheLoopAndFollowsTheTruth) {
   const Simulation sim = Simulate();
   LaserSlam slam(LaserSlamOptions{});
@@ -137,12 +173,10 @@ TEST(LaserSlam, TheFinalOptimizationReachesTheOptimumTheRunningOnesStopShortOf) 
 // mission's start, relocalizes against the loaded submaps, and then follows the truth in the
 // first mission's frame; without relocalization it stays a separate, offset component.
 TEST(LaserSlam, ASecondSessionRelocalizesAgainstTheFirst) {
-  const Simulation first = Simulate(42);
-  LaserSlam mission0(LaserSlamOptions{}, 0);
-  for (const auto& scan : first.scans) ASSERT_TRUE(mission0.AddScan(scan).accepted);
-  mission0.Finish();
-  std::map<pose_graph::NodeId, sensor::LaserScan> scans;
-  for (const auto& [id, keyframe] : mission0.keyframes()) scans[id] = keyframe.scan;
+  const FirstMission& m0 = MappedFirstMission();
+  const Simulation& first = m0.sim;
+  const LaserSlam& mission0 = *m0.slam;
+  const auto& scans = m0.scans;
 
   const Simulation second = Simulate(7);  // the same route, other odometry noise
   const Pose2 start_guess(0.4, -0.3, 0.08);
@@ -158,39 +192,31 @@ TEST(LaserSlam, ASecondSessionRelocalizesAgainstTheFirst) {
     // The prior's nodes are all there, the new ones come after them, in session 1.
     EXPECT_GT(mission1.graph().nodes().size(), mission0.graph().nodes().size());
     EXPECT_EQ(mission1.graph().nodes().rbegin()->second.session, 1);
-    // Error against the truth in mission 0's frame (its first pose is the origin).
-    double worst = 0.0;
-    const auto trajectory = mission1.Trajectory();
-    ASSERT_EQ(trajectory.size(), second.truth.size());
-    for (size_t i = 0; i < trajectory.size(); ++i) {
-      const Pose2 truth = geometry::Between(first.truth.front(), second.truth[i]);
-      worst = std::max(worst, (trajectory[i].second.translation() - truth.translation()).norm());
-    }
+    ASSERT_EQ(mission1.Trajectory().size(), second.truth.size());
+    const double worst = WorstErrorInFirstFrame(mission1, first, second);
     if (relocalize) {
       EXPECT_LT(worst, 0.1) << "relocalized, yet off the first mission's map";
     } else {
       EXPECT_GT(worst, 0.3) << "without relocalization the session keeps the start guess's offset";
     }
   }
-  EXPECT_THROW(mission0.LoadPrior(mission0.graph(), scans, Pose2()), std::logic_error);
+  LaserSlam started(LaserSlamOptions{}, 0);  // a prior comes before the first scan, or not at all
+  ASSERT_TRUE(started.AddScan(first.scans.front()).accepted);
+  EXPECT_THROW(started.LoadPrior(mission0.graph(), scans, Pose2()), std::logic_error);
 }
 
 // freeze_prior: once the second session is tied in, its optimizations move only its own nodes;
 // every node of the loaded map keeps its pose exactly. Without it the same closures bend the map.
 TEST(LaserSlam, AFrozenPriorKeepsEveryLoadedPoseWhileTheSessionLocalizesAgainstIt) {
-  const Simulation first = Simulate(42);
-  LaserSlam mission0(LaserSlamOptions{}, 0);
-  for (const auto& scan : first.scans) ASSERT_TRUE(mission0.AddScan(scan).accepted);
-  mission0.Finish();
-  std::map<pose_graph::NodeId, sensor::LaserScan> scans;
-  for (const auto& [id, keyframe] : mission0.keyframes()) scans[id] = keyframe.scan;
+  const FirstMission& m0 = MappedFirstMission();
+  const LaserSlam& mission0 = *m0.slam;
 
   const Simulation second = Simulate(7);
   for (bool freeze : {true, false}) {
     LaserSlamOptions options;
     options.freeze_prior = freeze;
     LaserSlam mission1(options, 1);
-    mission1.LoadPrior(mission0.graph(), scans, Pose2(0.4, -0.3, 0.08));
+    mission1.LoadPrior(mission0.graph(), m0.scans, Pose2(0.4, -0.3, 0.08));
     for (const auto& scan : second.scans) ASSERT_TRUE(mission1.AddScan(scan).accepted);
     mission1.Finish();
     ASSERT_TRUE(mission1.ConnectedToPrior());
@@ -202,13 +228,8 @@ TEST(LaserSlam, AFrozenPriorKeepsEveryLoadedPoseWhileTheSessionLocalizesAgainstI
                                   std::abs(geometry::NormalizeAngle(now.pose.theta - node.pose.theta)));
       EXPECT_EQ(now.fixed, node.fixed) << "the store's gauge flags are its own";
     }
-    double worst = 0.0;
-    const auto trajectory = mission1.Trajectory();
-    for (size_t i = 0; i < trajectory.size(); ++i) {
-      const Pose2 truth = geometry::Between(first.truth.front(), second.truth[i]);
-      worst = std::max(worst, (trajectory[i].second.translation() - truth.translation()).norm());
-    }
-    EXPECT_LT(worst, 0.1) << (freeze ? "frozen" : "free") << " prior: the session is off the map";
+    EXPECT_LT(WorstErrorInFirstFrame(mission1, m0.sim, second), 0.1)
+        << (freeze ? "frozen" : "free") << " prior: the session is off the map";
     if (freeze) {
       EXPECT_EQ(moved, 0.0) << "a frozen prior moved";
     } else {
