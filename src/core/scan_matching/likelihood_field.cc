@@ -39,11 +39,16 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   const double infinity = std::numeric_limits<double>::infinity();
   const int radius = static_cast<int>(std::ceil(3.0 * sigma / resolution));
   const double inv_two_sigma_sq = 1.0 / (2.0 * sigma * sigma);
+  std::vector<double> dx2(static_cast<size_t>(2 * radius + 1));  // per point: (dx)² of its columns
   for (const auto& p : points) {
     const double pc = (p.x() - origin_.x()) / resolution - 0.5;  // continuous cell coordinates
     const double pr = (p.y() - origin_.y()) / resolution - 0.5;
     const int c0 = static_cast<int>(std::lround(pc)), r0 = static_cast<int>(std::lround(pr));
     const int ca = std::max(0, c0 - radius), cb = std::min(cols - 1, c0 + radius);
+    for (int c = ca; c <= cb; ++c) {
+      const double dx = (c - pc) * resolution;
+      dx2[static_cast<size_t>(c - ca)] = dx * dx;
+    }
     for (int r = std::max(0, r0 - radius); r <= std::min(rows - 1, r0 + radius); ++r) {
       double* row = nearest.ptr<double>(r);
       if (last[r] < first[r]) {
@@ -53,11 +58,9 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
         if (ca < first[r]) std::fill(row + ca, row + first[r], infinity), first[r] = ca;
         if (cb > last[r]) std::fill(row + last[r] + 1, row + cb + 1, infinity), last[r] = cb;
       }
-      const double dy = (r - pr) * resolution;
-      for (int c = ca; c <= cb; ++c) {
-        const double dx = (c - pc) * resolution;
-        row[c] = std::min(row[c], dx * dx + dy * dy);
-      }
+      const double dy = (r - pr) * resolution, dy2 = dy * dy;
+      double* cell = row + ca;
+      for (int k = 0; k <= cb - ca; ++k) cell[k] = std::min(cell[k], dx2[static_cast<size_t>(k)] + dy2);
     }
   }
   for (int r = 0; r < rows; ++r) {
