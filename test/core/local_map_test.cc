@@ -54,7 +54,9 @@ TEST(LocalMap, KnownBoundsHoldExactlyTheCellsWritten) {
   EXPECT_EQ(map.known_bounds(), cv::Rect(50, 50, 21, 1));
   map.Integrate(SingleBeam(1.0f), geometry::Pose2(-1.05, -2.05, M_PI / 2));  // column 39, rows 29..39
   EXPECT_EQ(map.known_bounds(), cv::Rect(39, 29, 32, 22));
-  EXPECT_EQ(map.known_bounds(), cv::boundingRect(map.FullCells() != 0));
+  std::vector<cv::Point> written;  // (cv::boundingRect of a mask is off in OpenCV 4.6: opencv#24217)
+  cv::findNonZero(map.FullCells() != 0, written);
+  EXPECT_EQ(map.known_bounds(), cv::boundingRect(written));
   const LocalMap restored = LocalMap::Deserialize(map.Serialize(), TenMetres());
   EXPECT_EQ(restored.known_bounds(), map.known_bounds());
   EXPECT_TRUE(LocalMap::Deserialize(LocalMap(2, 2, 0, 0.0, TenMetres()).Serialize(), TenMetres()).known_bounds().empty());
@@ -130,29 +132,50 @@ TEST(LocalMap, HoldsOnlyTheCellsItsScansReached) {
   EXPECT_LT(map.MemoryBytes(), all / 4);
 }
 
+// Local map bytes written by hand: format 2 (before the known rectangle) holds the whole grid
+// `units` (CV_8S), format 3 the cells `units` of `rect` only; the header is `header`'s.
+std::vector<uint8_t> MapBytes(const LocalMap& header, uint8_t format, const cv::Mat& units, const cv::Rect& rect = {}) {
+  std::vector<uint8_t> bytes = {'L', 'M', 'L', 'M', format};
+  auto put = [&](const auto& v) {
+    const auto* p = reinterpret_cast<const uint8_t*>(&v);
+    bytes.insert(bytes.end(), p, p + sizeof(v));
+  };
+  put(header.id()), put(header.anchor()), put(header.session()), put(header.created_stamp()), put(header.version());
+  put(header.resolution()), put(0.0), put(0.0), put(0.0);
+  put(static_cast<int32_t>(header.width())), put(static_cast<int32_t>(header.height()));
+  if (format >= 3) {
+    for (int v : {rect.x, rect.y, rect.width, rect.height}) put(static_cast<int32_t>(v));
+  }
+  cv::Mat shifted;
+  units.convertTo(shifted, CV_8U, 1.0, 127.0);
+  std::vector<uint8_t> png;
+  EXPECT_TRUE(cv::imencode(".png", shifted, png));
+  bytes.insert(bytes.end(), png.begin(), png.end());
+  return bytes;
+}
+
 // Stores written before the known-rectangle format (2) hold the whole grid: they still load, and
 // give the same cells as the map they were written from.
 TEST(LocalMap, ReadsTheWholeGridFormat) {
   LocalMap map(5, 9, 1, 10.0, TenMetres());
   map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));
-  std::vector<uint8_t> bytes = {'L', 'M', 'L', 'M', 2};
-  auto put = [&](const auto& v) {
-    const auto* p = reinterpret_cast<const uint8_t*>(&v);
-    bytes.insert(bytes.end(), p, p + sizeof(v));
-  };
-  put(map.id()), put(map.anchor()), put(map.session()), put(map.created_stamp()), put(map.version());
-  put(map.resolution()), put(0.0), put(0.0), put(0.0);
-  put(static_cast<int32_t>(map.width())), put(static_cast<int32_t>(map.height()));
-  cv::Mat shifted;
-  map.FullCells().convertTo(shifted, CV_8U, 1.0, 127.0);
-  std::vector<uint8_t> png;
-  ASSERT_TRUE(cv::imencode(".png", shifted, png));
-  bytes.insert(bytes.end(), png.begin(), png.end());
-  const LocalMap back = LocalMap::Deserialize(bytes, TenMetres());
+  const LocalMap back = LocalMap::Deserialize(MapBytes(map, 2, map.FullCells()), TenMetres());
   EXPECT_EQ(back.id(), 5);
   EXPECT_EQ(back.known_bounds(), map.known_bounds());
   EXPECT_EQ(cv::countNonZero(back.FullCells() != map.FullCells()), 0);
   EXPECT_LE(back.MemoryBytes(), map.MemoryBytes());
+}
+
+// A known rectangle of 2 x 3 cells whose mask OpenCV 4.6's cv::boundingRect measures one column
+// wide (opencv#24217; found by review): loading keeps every cell, and the known rectangle holds
+// them all.
+TEST(LocalMap, LoadingKeepsCellsThatOpenCvsBoundingRectMisses) {
+  const LocalMap header(6, 9, 1, 10.0, TenMetres());
+  const cv::Mat block = (cv::Mat_<int8_t>(3, 2) << -80, 0, -8, -80, -72, 0);
+  const LocalMap back = LocalMap::Deserialize(MapBytes(header, 3, block, cv::Rect(30, 40, 2, 3)), TenMetres());
+  EXPECT_EQ(back.known_bounds(), cv::Rect(30, 40, 2, 3));
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 2; ++c) EXPECT_EQ(back.Units(30 + c, 40 + r), block.at<int8_t>(r, c)) << r << ", " << c;
 }
 
 }  // namespace

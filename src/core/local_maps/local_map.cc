@@ -40,6 +40,22 @@ T Get(const std::vector<uint8_t>& in, size_t* offset) {
   return value;
 }
 
+// The bounding rectangle of the non-zero cells of a CV_8S raster; empty if none. Not
+// cv::boundingRect(mask): OpenCV 4.6 under-reports the width of some masks (opencv#24217, fixed
+// in 4.10), which here would drop known cells. O(cells).
+cv::Rect NonZeroBounds(const cv::Mat& units) {
+  int c0 = units.cols, c1 = -1, r0 = units.rows, r1 = -1;
+  for (int r = 0; r < units.rows; ++r) {
+    const int8_t* row = units.ptr<int8_t>(r);
+    for (int c = 0; c < units.cols; ++c) {
+      if (row[c] == 0) continue;
+      c0 = std::min(c0, c), c1 = std::max(c1, c);
+      r0 = std::min(r0, r), r1 = r;
+    }
+  }
+  return c1 < 0 ? cv::Rect() : cv::Rect(c0, r0, c1 - c0 + 1, r1 - r0 + 1);
+}
+
 }  // namespace
 
 LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, double created_stamp,
@@ -215,7 +231,7 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   cv::Mat units;
   shifted.convertTo(units, CV_8S, 1.0, -127.0);
   // Only the cells holding non-zero units are kept (an old format holds the whole grid).
-  const cv::Rect known = cv::boundingRect(units != 0);
+  const cv::Rect known = NonZeroBounds(units);
   if (known.empty()) return map;
   map.Store(known + rect.tl());
   units(known).copyTo(map.cells_(known + rect.tl() - map.stored_.tl()));

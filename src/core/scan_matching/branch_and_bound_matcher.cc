@@ -71,15 +71,19 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
   // no better than the best leaf so far is cut, as are (each in turn) its worse siblings.
   const int top = depth_ - 1;
   const int top_size = 1 << top;
-  std::vector<Candidate> stack;
+  std::vector<Candidate> candidates;
   for (size_t a = 0; a < rotated.size(); ++a) {
     for (int dy = -n_lin; dy <= n_lin; dy += top_size) {
       for (int dx = -n_lin; dx <= n_lin; dx += top_size) {
-        stack.push_back({static_cast<int>(a), dx, dy, top, ScoreShifted(levels_[top], rotated[a], dx, dy)});
+        candidates.push_back({static_cast<int>(a), dx, dy, top, ScoreShifted(levels_[top], rotated[a], dx, dy)});
       }
     }
   }
-  std::sort(stack.begin(), stack.end(), [](const Candidate& l, const Candidate& r) { return l.score < r.score; });
+  // Best first; among equal scores in the order generated (stable), so ties resolve the same way
+  // whatever the sort's implementation does with them.
+  std::stable_sort(candidates.begin(), candidates.end(),
+                   [](const Candidate& l, const Candidate& r) { return l.score > r.score; });
+  std::vector<Candidate> stack(candidates.rbegin(), candidates.rend());
   Candidate best{0, 0, 0, 0, min_score};
   bool found = false;
   while (!stack.empty()) {
