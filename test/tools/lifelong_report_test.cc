@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace {
@@ -63,27 +64,23 @@ TEST(LifelongReport, ReportsTheMeasuredFiguresOfEveryVariant) {
   for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
   ASSERT_EQ(::pclose(pipe), 0) << out;
 
-  auto none = Line(out, "lifelong", "variant=none");
-  EXPECT_EQ(none["maps_m10"], "100");
-  EXPECT_EQ(none["maps_last"], "120");
-  EXPECT_EQ(none["occ_dev_max_pct"], "0.00");
-  auto naive = Line(out, "lifelong", "variant=naive");
-  EXPECT_EQ(naive["maps_m10"], "30");
-  EXPECT_EQ(naive["occ_dev_max_pct"], "3.00");
-  auto sorted = Line(out, "lifelong", "variant=sorted");
-  EXPECT_EQ(sorted["maps_m10"], "18");
-  EXPECT_EQ(sorted["maps_last"], "18");
-  EXPECT_EQ(sorted["occ_dev_max_pct"], "1.00");
-  EXPECT_EQ(sorted["free_dev_max_pct"], "0.00");
-  EXPECT_EQ(sorted["prune_s_max"], "0.120");
-  // Log a from mission 10: missions 10 and 12, both relocalized (rss 310, 312).
-  auto sorted_a = Line(out, "lifelong_log_relocalized", "variant=sorted log=a ");
-  EXPECT_EQ(sorted_a["missions"], "2");
-  EXPECT_EQ(sorted_a["rss_mb_first"], "310");
-  EXPECT_EQ(sorted_a["rss_mb_max"], "312");
-  EXPECT_EQ(sorted_a["rss_growth_pct"], "0.6");
-  // The unpruned run's log a: 400 at mission 10, 420 at 12.
-  EXPECT_EQ(Line(out, "lifelong_log_relocalized", "variant=none log=a ")["rss_growth_pct"], "5.0");
+  // Each line's expected fields: (line prefix, what identifies the line, {key, value}...).
+  const std::vector<std::tuple<std::string, std::string, std::map<std::string, std::string>>> expected = {
+      {"lifelong", "variant=none", {{"maps_m10", "100"}, {"maps_last", "120"}, {"occ_dev_max_pct", "0.00"}}},
+      {"lifelong", "variant=naive", {{"maps_m10", "30"}, {"occ_dev_max_pct", "3.00"}}},
+      {"lifelong", "variant=sorted",
+       {{"maps_m10", "18"}, {"maps_last", "18"}, {"occ_dev_max_pct", "1.00"}, {"free_dev_max_pct", "0.00"},
+        {"prune_s_max", "0.120"}}},
+      // Log a from mission 10: missions 10 and 12, both relocalized (rss 310, 312).
+      {"lifelong_log_relocalized", "variant=sorted log=a ",
+       {{"missions", "2"}, {"rss_mb_first", "310"}, {"rss_mb_max", "312"}, {"rss_growth_pct", "0.6"}}},
+      // The unpruned run's log a: 400 at mission 10, 420 at 12.
+      {"lifelong_log_relocalized", "variant=none log=a ", {{"rss_growth_pct", "5.0"}}},
+  };
+  for (const auto& [prefix, has, fields] : expected) {
+    auto line = Line(out, prefix, has);
+    for (const auto& [key, value] : fields) EXPECT_EQ(line[key], value) << prefix << " " << has << ": " << key;
+  }
   EXPECT_TRUE(fs::exists(dir / "out" / "local_maps.png"));
   EXPECT_TRUE(fs::exists(dir / "out" / "occupied.png"));
   fs::remove_all(dir);

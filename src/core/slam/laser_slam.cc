@@ -572,12 +572,18 @@ void LaserSlam::Optimize(double function_tolerance) {
   const std::set<NodeId>* only = last_keyframe_ >= 0 ? &component : nullptr;
   // freeze_prior: the map's own nodes are held where earlier sessions left them (islands merged
   // into it still move), and released again after, so the store keeps its own gauge flags.
-  std::vector<NodeId> held;
+  struct Held {  // released however this function ends (an optimizer exception included)
+    pose_graph::PoseGraph& graph;
+    std::vector<NodeId> ids;
+    ~Held() {
+      for (NodeId id : ids) graph.mutable_node(id).fixed = false;
+    }
+  } held{graph_, {}};
   if (options_.freeze_prior && has_prior_ && connected_) {
     for (NodeId id : component) {
       if (id >= session_first_ || prior_component_.at(id) != home_component_ || graph_.node(id).fixed) continue;
       graph_.mutable_node(id).fixed = true;
-      held.push_back(id);
+      held.ids.push_back(id);
     }
   }
   pose_graph::Optimize(optimizer, &graph_, only);
@@ -594,7 +600,6 @@ void LaserSlam::Optimize(double function_tolerance) {
       pose_graph::Optimize(optimizer, &graph_, only);  // the same nodes, now maybe in two parts
     }
   }
-  for (NodeId id : held) graph_.mutable_node(id).fixed = false;
   stats_.optimize_seconds += SecondsSince(start);
   ++stats_.optimizations;
   loops_since_optimization_ = 0;
