@@ -116,8 +116,8 @@ TEST(AdaptiveLocalMaps, AMapMustCoverTheScanAndRemovalKeepsTheIndex) {
 
 
 // Re-integration: a loop closure moves a scan's node relative to the anchor; the rebuilt map equals
-// one cast directly at the corrected poses, cell for cell. Below the tolerance, for a map restored
-// from the store, or with a scan missing, nothing is rebuilt.
+// one cast directly at the corrected poses, cell for cell; a map restored from the store is rebuilt
+// on its cells as loaded. Below the tolerance or with a scan missing nothing is rebuilt.
 TEST(AdaptiveLocalMaps, AMapIsCastAgainWhenItsScansMoved) {
   pose_graph::PoseGraph g = Chain(2);
   const Pose2 truth0(0.0, 0.0, 0.0), truth1(0.5, 0.0, 0.0);
@@ -152,14 +152,31 @@ TEST(AdaptiveLocalMaps, AMapIsCastAgainWhenItsScansMoved) {
   EXPECT_EQ(differing(maps.maps().at(id)), 0);
   g.mutable_node(1).pose = truth1;
 
-  // A map restored from the store holds scans of earlier runs: never rebuilt, even when a scan of
-  // this run went into it and has moved.
+  // A map restored from the store holds scans of earlier runs, which this run cannot cast again:
+  // it is rebuilt from its cells as loaded plus this run's scans at their corrected poses.
+  LocalMap loaded(id, 0, 0, 1.0, options.map);  // an earlier run's map: scan 0 only
+  loaded.Integrate(scans.at(0), truth0);
   AdaptiveLocalMaps restored(options);
-  restored.Insert(maps.maps().at(id));
+  restored.Insert(loaded.Copy());
+  EXPECT_TRUE(restored.RebuildMoved(g, lookup).empty());  // nothing of this run in it yet
   g.mutable_node(1).pose = Pose2(0.7, 0.1, 0.05);
   ASSERT_EQ(restored.Integrate(g, 1, Pose2(), scans.at(1), 3.0, 0).map, id);
+  ASSERT_GT(differing(restored.maps().at(id)), 100);
   g.mutable_node(1).pose = truth1;
+  const uint64_t restored_version = restored.maps().at(id).version();
+  EXPECT_EQ(restored.RebuildMoved(g, lookup), std::vector<LocalMapId>{id});
+  EXPECT_GT(restored.maps().at(id).version(), restored_version);
+  // Scan 0 as loaded, scan 1 at the truth: the cells kept aside did not take the first cast.
+  EXPECT_EQ(differing(restored.maps().at(id)), 0);
+  EXPECT_EQ(restored.maps().at(id).known_bounds(), expected.known_bounds());
   EXPECT_TRUE(restored.RebuildMoved(g, lookup).empty());
+  // A second rebuild starts again from the cells as loaded, not from the first rebuild's.
+  g.mutable_node(1).pose = Pose2(0.6, 0.0, 0.0);
+  EXPECT_EQ(restored.RebuildMoved(g, lookup), std::vector<LocalMapId>{id});
+  LocalMap shifted = loaded.Copy();
+  shifted.Integrate(scans.at(1), Pose2(0.6, 0.0, 0.0));
+  EXPECT_EQ(cv::countNonZero(restored.maps().at(id).FullCells() != shifted.FullCells()), 0);
+  g.mutable_node(1).pose = truth1;
   options.rebuild_min_shift = 0.0;  // off
   AdaptiveLocalMaps off(options);
   off.Integrate(g, 0, Pose2(), scans.at(0), 1.0, 0);

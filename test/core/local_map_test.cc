@@ -62,6 +62,27 @@ TEST(LocalMap, KnownBoundsHoldExactlyTheCellsWritten) {
   EXPECT_TRUE(LocalMap::Deserialize(LocalMap(2, 2, 0, 0.0, TenMetres()).Serialize(), TenMetres()).known_bounds().empty());
 }
 
+// Copy() owns its cells (casting into the original leaves it as it was), and ResetCells takes an
+// earlier state back — cells, known rectangle — with a version past both; another map's cells
+// are refused.
+TEST(LocalMap, CopiesOwnTheirCellsAndResetToAnEarlierState) {
+  LocalMap map(1, 1, 0, 0.0, TenMetres());
+  map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));
+  const LocalMap earlier = map.Copy();
+  const cv::Mat earlier_cells = earlier.FullCells();
+  map.Integrate(SingleBeam(1.0f), geometry::Pose2(-1.05, -2.05, M_PI / 2));  // inside the cells held
+  map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));
+  EXPECT_EQ(cv::countNonZero(earlier.FullCells() != earlier_cells), 0);
+  EXPECT_GT(cv::countNonZero(map.FullCells() != earlier_cells), 10);
+  map.ResetCells(earlier);
+  EXPECT_EQ(cv::countNonZero(map.FullCells() != earlier_cells), 0);
+  EXPECT_EQ(map.known_bounds(), earlier.known_bounds());
+  EXPECT_EQ(map.version(), 4u);  // past its own 3
+  map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));
+  EXPECT_EQ(cv::countNonZero(earlier.FullCells() != earlier_cells), 0);  // the reset shares nothing either
+  EXPECT_THROW(map.ResetCells(LocalMap(2, 1, 0, 0.0, TenMetres())), std::invalid_argument);
+}
+
 TEST(LocalMap, ClampsLikeTheOptionsSay) {
   LocalMap map(1, 0, 0, 0.0, TenMetres());
   for (int i = 0; i < 50; ++i) map.Integrate(SingleBeam(1.0f), geometry::Pose2(0.05, 0.05, 0.0));

@@ -6,9 +6,13 @@
 //
 // Re-integration (ours, not in seed 000): a scan is cast at its pose relative to the anchor as the
 // graph knows it then; later loop closures may move it there, and its cells would stay behind.
-// Every map made in this run remembers where each of its scans went, and RebuildMoved casts them
-// again at the current poses once one of them has moved more than a tolerance. Maps restored from
-// the store (Insert) hold scans of earlier runs and are never rebuilt.
+// Every map remembers where each of this run's scans went, and RebuildMoved casts them again at
+// the current poses once one of them has moved more than a tolerance. A map made in this run
+// starts again from nothing; a map restored from the store (Insert), whose cells hold earlier
+// runs' scans, starts again from its cells as loaded, kept aside the first time this run casts
+// into it (one copy of each map a mission revisits). Without that a session that revisits the map
+// would leave every scan where its live estimate was: on ACES 2.5 cm and 0.004 rad from the
+// final estimate at the median, 9 cm and 0.014 rad at the 90th percentile (docs/benchmarks.md).
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_ADAPTIVE_LOCAL_MAPS_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_ADAPTIVE_LOCAL_MAPS_H_
 
@@ -60,10 +64,11 @@ class AdaptiveLocalMaps {
                               int32_t session);
 
   const std::map<LocalMapId, LocalMap>& maps() const { return maps_; }
-  // Casts again, at the graph's current poses, the scans of every map made in this run one of
-  // whose scans has moved relative to the anchor by more than rebuild_min_shift (see above); a map
-  // some of whose nodes or scans are gone keeps its cells. Returns the ids rebuilt. O(maps ·
-  // scans) to check, plus one ray cast per scan of each map rebuilt.
+  // Casts again, at the graph's current poses, this run's scans of every map one of whose scans
+  // has moved relative to the anchor by more than rebuild_min_shift (see above), on its cells as
+  // loaded for a restored map; a map some of whose nodes or scans are gone keeps its cells.
+  // Returns the ids rebuilt. O(this run's scans) to check, plus one ray cast per scan of each map
+  // rebuilt.
   std::vector<LocalMapId> RebuildMoved(const pose_graph::PoseGraph& graph, const ScanLookup& scan_of);
   // Removes a local map; false if there is none with that id.
   bool Remove(LocalMapId id);
@@ -85,7 +90,8 @@ class AdaptiveLocalMaps {
 
   AdaptiveLocalMapsOptions options_;
   std::map<LocalMapId, LocalMap> maps_;
-  std::map<LocalMapId, std::vector<IntegratedScan>> history_;  // of the maps made in this run only
+  std::map<LocalMapId, std::vector<IntegratedScan>> history_;  // this run's scans, per map
+  std::map<LocalMapId, LocalMap> as_loaded_;  // restored maps this run cast into, as loaded
   std::multimap<pose_graph::NodeId, LocalMapId> by_anchor_;
   LocalMapId next_id_ = 0;
 };

@@ -47,6 +47,14 @@ class LocalMap {
   // Forgets every cell (all unknown again) and bumps the version: the start of a re-integration
   // of the map's scans at corrected poses (AdaptiveLocalMaps::RebuildMoved).
   void Clear();
+  // A copy with cells of its own. A LocalMap copied by value shares its cells with the original,
+  // as cv::Mat does (the store's snapshots copy every map), until either grows them: casting into
+  // one then writes into both.
+  LocalMap Copy() const;
+  // Takes the cells of `earlier`, this same map at an earlier state (its cells as loaded from the
+  // store), and bumps the version past both: the start of a re-integration of a restored map.
+  // Throws std::invalid_argument if `earlier` is another map or of another size.
+  void ResetCells(const LocalMap& earlier);
 
   // Eq. 1: occupied above the occupied threshold, free below the free one, else unknown.
   grid::CellState State(int col, int row) const;

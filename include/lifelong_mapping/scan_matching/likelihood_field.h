@@ -1,6 +1,6 @@
 // A likelihood field (Thrun et al., Probabilistic Robotics Sec. 6.4) over a set of scan points:
 // each cell holds exp(-d²/2σ²) with d the exact distance from the cell centre to the nearest point
-// (zero beyond 3σ). Exact distances, not distances between rasterized cells, so that a wall's
+// (zero a little beyond 3σ). Exact distances, not distances between rasterized cells, so that a wall's
 // points are not pulled to cell centres: the matchers reach sub-cell accuracy. It is what the
 // correlative, branch-and-bound and Ceres scan matchers score a scan against.
 #ifndef LIFELONG_MAPPING_SCAN_MATCHING_LIKELIHOOD_FIELD_H_

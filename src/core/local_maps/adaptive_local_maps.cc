@@ -66,9 +66,14 @@ IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& grap
     history_[created.id()];
     maps_.emplace(created.id(), std::move(created));
   }
-  maps_.at(best.map).Integrate(scan, best_robot_in_anchor);
+  LocalMap& map = maps_.at(best.map);
   auto history = history_.find(best.map);
-  if (history != history_.end()) history->second.push_back({node, robot_in_node, best_robot_in_anchor});
+  if (history == history_.end()) {  // a restored map, first cast into by this run: keep it as loaded
+    as_loaded_.emplace(best.map, map.Copy());
+    history = history_.emplace(best.map, std::vector<IntegratedScan>()).first;
+  }
+  map.Integrate(scan, best_robot_in_anchor);
+  history->second.push_back({node, robot_in_node, best_robot_in_anchor});
   return best;
 }
 
@@ -92,7 +97,9 @@ std::vector<LocalMapId> AdaptiveLocalMaps::RebuildMoved(const pose_graph::PoseGr
       moved = moved || change.translation().norm() + std::abs(change.theta) * lever > options_.rebuild_min_shift;
     }
     if (!complete || !moved) continue;
-    map.Clear();
+    auto loaded = as_loaded_.find(id);
+    if (loaded == as_loaded_.end()) map.Clear();
+    else map.ResetCells(loaded->second);
     for (size_t i = 0; i < scans.size(); ++i) {
       map.Integrate(*scan_of(scans[i].node), now[i]);
       scans[i].robot_in_anchor = now[i];
@@ -114,6 +121,7 @@ bool AdaptiveLocalMaps::Remove(LocalMapId id) {
   }
   maps_.erase(it);
   history_.erase(id);
+  as_loaded_.erase(id);
   return true;
 }
 

@@ -77,6 +77,23 @@ void LocalMap::Clear() {
   ++version_;
 }
 
+LocalMap LocalMap::Copy() const {
+  LocalMap copy = *this;
+  copy.cells_ = cells_.clone();
+  return copy;
+}
+
+void LocalMap::ResetCells(const LocalMap& earlier) {
+  if (earlier.id_ != id_ || earlier.size_ != size_) {
+    throw std::invalid_argument("local map " + std::to_string(id_) + ": cells of map " + std::to_string(earlier.id_) +
+                                " (" + std::to_string(earlier.size_) + " cells a side) are not an earlier state of it");
+  }
+  cells_ = earlier.cells_.clone();
+  stored_ = earlier.stored_;
+  known_bounds_ = earlier.known_bounds_;
+  version_ = std::max(version_, earlier.version_) + 1;
+}
+
 void LocalMap::Store(const cv::Rect& needed) {
   if (needed.empty() || (stored_ & needed) == needed) return;
   const cv::Rect want = stored_.empty() ? needed : (stored_ | needed);
