@@ -293,6 +293,42 @@ TEST(ScanMatching, ADiscreteScanScoresTheMeanOverItsPoints) {
   EXPECT_GT(ScoreShifted(field.values(), plain, 0, 0), 0.3) << "the scan should lie on its own field";
 }
 
+// ScoreShiftedAbove is ScoreShifted, bit for bit, wherever the score exceeds the floor, and
+// below the floor wherever it does not; over a range of shifts and floors of a real scan on its own
+// field it gives some scores up early (it is what lets branch and bound skip points).
+TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
+  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);
+  ASSERT_GE(log.scans.size(), 60u);
+  const std::vector<Eigen::Vector2d> points = sensor::ScanToPoints(log.scans[50], 20.0);
+  ASSERT_GT(points.size(), 100u);
+  const LikelihoodField field(points, 0.05, 0.05, 1.0);
+  double max_value = 0.0;
+  cv::minMaxLoc(field.values(), nullptr, &max_value);
+  const DiscreteScan scan = Discretize(points, Pose2(0.02, -0.03, 0.01), field.origin(), field.resolution(), field.width(), 0);
+  int above = 0, given_up = 0;
+  for (int dx = -6; dx <= 6; dx += 2) {
+    for (int dy = -6; dy <= 6; dy += 3) {
+      const double score = ScoreShifted(field.values(), scan, dx, dy);
+      for (const double floor : {0.05, 0.2, 0.4, 0.6, 0.9}) {
+        const double early = ScoreShiftedAbove(field.values(), scan, dx, dy, floor, max_value);
+        if (score > floor) {
+          EXPECT_EQ(early, score) << dx << ", " << dy << ", floor " << floor;
+          ++above;
+        } else {
+          EXPECT_LE(early, floor) << dx << ", " << dy << ", floor " << floor;
+          given_up += early != score;
+        }
+      }
+    }
+  }
+  EXPECT_GT(above, 5);
+  EXPECT_GT(given_up, 20);
+  // A shift that takes points outside the raster is scored in full.
+  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, -field.width(), 0, 0.5, max_value),
+            ScoreShifted(field.values(), scan, -field.width(), 0));
+}
+
 TEST(ScanMatching, RealScanRecoversAKnownOffset) {
   LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
   const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);

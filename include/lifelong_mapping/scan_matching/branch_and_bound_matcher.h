@@ -45,6 +45,7 @@ class BranchAndBoundMatcher {
   std::shared_ptr<const LikelihoodField> field_;
   int depth_;
   std::vector<cv::Mat> levels_;  // levels_[h](r, c) = max of the field over [r, r+2^h) × [c, c+2^h)
+  double max_value_ = 1.0;       // the field's largest value: what a point not yet scored can add
 };
 
 }  // namespace scan_matching

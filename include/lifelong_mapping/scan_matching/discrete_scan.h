@@ -7,6 +7,7 @@
 #define LIFELONG_MAPPING_SCAN_MATCHING_DISCRETE_SCAN_H_
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -47,6 +48,31 @@ inline double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int 
     }
   }
   return sum / static_cast<double>(scan.cells.size());
+}
+
+// ScoreShifted for a caller that only needs scores above `floor` (branch and bound's cut): the
+// same sum in the same order, but given up as soon as the points left could not lift the mean
+// above `floor` even at `max_value` each (no raster value is larger); then a value below `floor`
+// is returned. O(points), fewer for the scores given up.
+inline double ScoreShiftedAbove(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy, double floor,
+                                double max_value) {
+  const int pad = scan.pad;
+  if (scan.cells.empty() || !raster.isContinuous() || scan.min_col + dx + pad < 0 || scan.min_row + dy + pad < 0 ||
+      scan.max_col + dx + pad >= raster.cols || scan.max_row + dy + pad >= raster.rows) {
+    return ScoreShifted(raster, scan, dx, dy);
+  }
+  const float* values = raster.ptr<float>(0);
+  const int shift = dy * raster.cols + dx;
+  const size_t n = scan.offsets.size();
+  // The sum must exceed this; a margin far above the sum's rounding keeps the test conservative.
+  const double need = floor * static_cast<double>(n) - 1e-6;
+  constexpr size_t kChunk = 32;  // points between two tests
+  double sum = 0.0;
+  for (size_t i = 0; i < n;) {
+    for (const size_t end = std::min(n, i + kChunk); i < end; ++i) sum += values[scan.offsets[i] + shift];
+    if (i < n && sum + static_cast<double>(n - i) * max_value < need) return floor - 1.0;
+  }
+  return sum / static_cast<double>(n);
 }
 
 }  // namespace scan_matching

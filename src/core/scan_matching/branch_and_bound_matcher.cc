@@ -38,6 +38,7 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
   cv::Mat padded;
   cv::copyMakeBorder(field_->values(), padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
   levels_.push_back(padded);
+  cv::minMaxLoc(padded, nullptr, &max_value_);
   // level_h(r, c) = max over padded[r .. r+2^h) × [c .. c+2^h), by doubling: the max of level_{h−1}
   // at (r, c) and s = 2^(h−1) cells right, then of that and s cells down. Two passes per level
   // instead of a 2^h-wide dilation's 2^(h+1); outside the raster counts as 0 (every value is ≥ 0).
@@ -71,11 +72,15 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
   // no better than the best leaf so far is cut, as are (each in turn) its worse siblings.
   const int top = depth_ - 1;
   const int top_size = 1 << top;
+  // A score is only needed above the best so far (at first min_score): one that cannot get there
+  // is given up as soon as that is certain (ScoreShiftedAbove), and the block is cut as it would
+  // be when popped.
   std::vector<Candidate> candidates;
   for (size_t a = 0; a < rotated.size(); ++a) {
     for (int dy = -n_lin; dy <= n_lin; dy += top_size) {
       for (int dx = -n_lin; dx <= n_lin; dx += top_size) {
-        candidates.push_back({static_cast<int>(a), dx, dy, top, ScoreShifted(levels_[top], rotated[a], dx, dy)});
+        const double score = ScoreShiftedAbove(levels_[top], rotated[a], dx, dy, min_score, max_value_);
+        if (score > min_score) candidates.push_back({static_cast<int>(a), dx, dy, top, score});
       }
     }
   }
@@ -106,7 +111,8 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
         const int dx = candidate.dx + ox, dy = candidate.dy + oy;
         if (dx > n_lin || dy > n_lin) continue;
         children[count++] = {candidate.angle_index, dx, dy, level,
-                             ScoreShifted(levels_[level], rotated[candidate.angle_index], dx, dy)};
+                             ScoreShiftedAbove(levels_[level], rotated[candidate.angle_index], dx, dy, best.score,
+                                               max_value_)};
       }
     }
     for (size_t i = 1; i < count; ++i) {  // best first: insertion sort of at most 4
