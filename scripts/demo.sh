@@ -20,6 +20,7 @@ echo "demo: converting the MRPT rawlog into a rosbag"
 export ROS_MASTER_URI="http://localhost:${DEMO_ROS_PORT:-11412}"
 export DISPLAY="${DEMO_DISPLAY:-:93}"
 cleanup() {
+  [ -n "${RVIZ_PID:-}" ] && kill "$RVIZ_PID" 2>/dev/null || true
   [ -n "${LAUNCH_PID:-}" ] && kill -INT "$LAUNCH_PID" 2>/dev/null && wait "$LAUNCH_PID" 2>/dev/null || true
   [ -n "${XVFB_PID:-}" ] && kill "$XVFB_PID" 2>/dev/null || true
 }
@@ -48,7 +49,22 @@ rosservice call /local_maps_node/save_map "directory: '$OUT'" | tee "$OUT/save_l
 grep -q "success: True" "$OUT/save_local_maps.txt" || { echo "demo: local_maps_node/save_map failed"; exit 1; }
 LOCAL_MAPS=$(rosservice call /local_maps_node/get_local_maps "{ids: [], with_cells: false}" | grep -c "^    id:" || true)
 sleep 2
-import -window root "$OUT/rviz.png" 2>/dev/null || echo "demo: no screenshot (imagemagick import failed)"
+# rviz under Xvfb has been seen to die at start-up (a segfault, once in a fresh clone on a busy
+# machine): then the screenshot would be a black screen. Start it again: the map, graph, path and
+# bound topics are latched, so it shows what the run made.
+rviz_running() { pgrep -x rviz >/dev/null; }
+if ! rviz_running; then
+  echo "demo: rviz exited during the run (see $OUT/roslaunch.log); starting it again for the screenshot"
+  rosrun rviz rviz -d "$(rospack find lifelong_mapping)/rviz/lifelong_mapping.rviz" > "$OUT/rviz_restart.log" 2>&1 </dev/null &
+  RVIZ_PID=$!
+  sleep 12
+fi
+if rviz_running; then
+  import -window root "$OUT/rviz.png" 2>/dev/null || echo "demo: no screenshot (imagemagick import failed)"
+else
+  echo "demo: rviz is not running (see $OUT/roslaunch.log): no screenshot"
+  rm -f "$OUT/rviz.png"
+fi
 GRAPH_NODES=$(grep -c ^VERTEX_SE2 "$OUT/graph.g2o" || true)
 LOOPS=$(awk '$1=="EDGE_SE2" && ($3-$2>1 || $2-$3>1)' "$OUT/graph.g2o" | wc -l)
 {
