@@ -50,9 +50,12 @@ grep -q "success: True" "$OUT/save_local_maps.txt" || { echo "demo: local_maps_n
 LOCAL_MAPS=$(rosservice call /local_maps_node/get_local_maps "{ids: [], with_cells: false}" | grep -c "^    id:" || true)
 sleep 2
 # rviz under Xvfb has been seen to die at start-up (a segfault, once in a fresh clone on a busy
-# machine): then the screenshot would be a black screen. Start it again: the map, graph, path and
-# bound topics are latched, so it shows what the run made.
-rviz_running() { pgrep -x rviz >/dev/null; }
+# machine): then the screenshot would be a black screen. Start it again: /map, the graph and the
+# path are latched, so it shows what the run made (the local-map bounds only if they were ever
+# published; the bag's clock has stopped). Only the launch's rviz or ours counts.
+rviz_running() {
+  pgrep -P "$LAUNCH_PID" -x rviz >/dev/null || { [ -n "${RVIZ_PID:-}" ] && kill -0 "$RVIZ_PID" 2>/dev/null; }
+}
 if ! rviz_running; then
   echo "demo: rviz exited during the run (see $OUT/roslaunch.log); starting it again for the screenshot"
   rosrun rviz rviz -d "$(rospack find lifelong_mapping)/rviz/lifelong_mapping.rviz" > "$OUT/rviz_restart.log" 2>&1 </dev/null &

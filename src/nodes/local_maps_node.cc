@@ -239,8 +239,8 @@ class LocalMapsNode {
     }
   }
 
-  // The maps of this run whose scans the loop closures moved, cast again at the current poses
-  // (AdaptiveLocalMaps::RebuildMoved; rebuild_min_shift).
+  // The maps this run cast into whose scans the loop closures moved, cast again at the current
+  // poses, a loaded map on its cells as loaded (AdaptiveLocalMaps::RebuildMoved; rebuild_min_shift).
   void RebuildMovedMaps() {
     const auto rebuilt = maps_->RebuildMoved(graph_, [this](lm::pose_graph::NodeId id) -> const lm::sensor::LaserScan* {
       auto it = keyframe_scans_.find(id);

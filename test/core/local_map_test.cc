@@ -70,10 +70,12 @@ TEST(LocalMap, CopiesOwnTheirCellsAndResetToAnEarlierState) {
   map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));
   const LocalMap earlier = map.Copy();
   const cv::Mat earlier_cells = earlier.FullCells();
-  map.Integrate(SingleBeam(1.0f), geometry::Pose2(-1.05, -2.05, M_PI / 2));  // inside the cells held
-  map.Integrate(SingleBeam(2.0f), geometry::Pose2(0.05, 0.05, 0.0));
+  const cv::Rect held = map.stored_bounds();
+  map.Integrate(SingleBeam(1.0f), geometry::Pose2(0.05, 0.05, M_PI / 2));  // column 50, rows 50..60
+  ASSERT_EQ(map.stored_bounds(), held);  // written in place: a shared Mat would show it in `earlier`
   EXPECT_EQ(cv::countNonZero(earlier.FullCells() != earlier_cells), 0);
-  EXPECT_GT(cv::countNonZero(map.FullCells() != earlier_cells), 10);
+  EXPECT_GT(cv::countNonZero(map.FullCells() != earlier_cells), 5);
+  map.Integrate(SingleBeam(1.0f), geometry::Pose2(-1.05, -2.05, M_PI / 2));  // rows 29..39: grows the cells
   map.ResetCells(earlier);
   EXPECT_EQ(cv::countNonZero(map.FullCells() != earlier_cells), 0);
   EXPECT_EQ(map.known_bounds(), earlier.known_bounds());

@@ -82,7 +82,7 @@ TEST(ScanMatching, TheFieldHoldsTheLeastDistanceOfEveryCoveredCell) {
   for (int i = 0; i < 60; ++i) points.emplace_back(ux(rng), uy(rng));
   const double res = 0.05, sigma = 0.05;
   const LikelihoodField field(points, res, sigma, 0.3);
-  const int radius = static_cast<int>(std::ceil(3.0 * sigma / res));
+  const int radius = static_cast<int>(std::ceil(3.0 * sigma / res));  // as the field spells it: 4 here
   cv::Mat nearest(field.values().size(), CV_64F, cv::Scalar(std::numeric_limits<double>::infinity()));
   for (const auto& p : points) {
     const double pc = field.ColOf(p.x()), pr = field.RowOf(p.y());
@@ -310,7 +310,9 @@ TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
   for (int dx = -6; dx <= 6; dx += 2) {
     for (int dy = -6; dy <= 6; dy += 3) {
       const double score = ScoreShifted(field.values(), scan, dx, dy);
-      for (const double floor : {0.05, 0.2, 0.4, 0.6, 0.9}) {
+      // Floors far from the score, and at it and just below it (branch and bound's floor is the
+      // best score so far: the rounding margin must never give up a score that beats it).
+      for (const double floor : {0.05, 0.2, 0.4, 0.6, 0.9, score, std::nextafter(score, -1.0)}) {
         const double early = ScoreShiftedAbove(field.values(), scan, dx, dy, floor, max_value);
         if (score > floor) {
           EXPECT_EQ(early, score) << dx << ", " << dy << ", floor " << floor;
@@ -324,9 +326,22 @@ TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
   }
   EXPECT_GT(above, 5);
   EXPECT_GT(given_up, 20);
-  // A shift that takes points outside the raster is scored in full.
-  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, -field.width(), 0, 0.5, max_value),
-            ScoreShifted(field.values(), scan, -field.width(), 0));
+  // Where every point sits on the largest value the bound has no slack: a floor just below the
+  // score must still get the score, and the floor at it must not.
+  std::vector<Eigen::Vector2d> grid_points;
+  for (int i = 0; i < 200; ++i) grid_points.emplace_back(0.5 + 0.2 * (i % 20), 0.5 + 0.2 * (i / 20));
+  const cv::Mat flat(100, 100, CV_32F, cv::Scalar(0.75));
+  const DiscreteScan on_flat = Discretize(grid_points, Pose2(), Eigen::Vector2d::Zero(), 0.05, 100, 0);
+  ASSERT_EQ(ScoreShifted(flat, on_flat, 0, 0), 0.75);
+  EXPECT_EQ(ScoreShiftedAbove(flat, on_flat, 0, 0, std::nextafter(0.75, 0.0), 0.75), 0.75);
+  EXPECT_LE(ScoreShiftedAbove(flat, on_flat, 0, 0, 0.75, 0.75), 0.75);
+  EXPECT_LT(ScoreShiftedAbove(flat, on_flat, 0, 0, 0.8, 0.75), 0.75);  // hopeless from the first test on
+  // A shift that takes some of the points outside the raster is scored in full.
+  const int out = (scan.max_col - scan.min_col) / 3;
+  ASSERT_GT(out, 10);
+  const double partly = ScoreShifted(field.values(), scan, -scan.min_col - out, 0);
+  ASSERT_GT(partly, 0.0);
+  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, -scan.min_col - out, 0, 0.9, max_value), partly);
 }
 
 TEST(ScanMatching, RealScanRecoversAKnownOffset) {

@@ -38,10 +38,11 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   cv::Mat nearest(rows, cols, CV_64F, scratch.data());
   std::vector<int> first(rows, cols), last(rows, -1);
   const double infinity = std::numeric_limits<double>::infinity();
-  // Cells up to radius from a point's cell in x or y: the 3σ disc needs round(3σ / res) cells
-  // (3 for σ = res); one more keeps the likelihood's tail, down to about 1e-9 in the square's
-  // corners (a 3-cell square measured slightly worse: ACES 0.0383 m, Intel 0.0181 m).
-  const int radius = static_cast<int>(std::floor(3.0 * sigma / resolution)) + 1;
+  // Cells up to radius from a point's cell in x or y. For σ = res this is 4, not 3: 3σ / res is
+  // 3.0000000000000004 in double. The square then reaches a cell past the 3σ disc, and its
+  // corners keep the likelihood's tail down to about 1e-9; cut to 3 cells, the benchmarks came
+  // out slightly worse (ACES 0.0383 m, Intel 0.0181 m), so it stays.
+  const int radius = static_cast<int>(std::ceil(3.0 * sigma / resolution));
   const double inv_two_sigma_sq = 1.0 / (2.0 * sigma * sigma);
   std::vector<double> dx2(static_cast<size_t>(2 * radius + 1));  // per point: (dx)² of its columns
   for (const auto& p : points) {
