@@ -261,13 +261,19 @@ TEST(ScanMatching, CorridorCovarianceIsLongAlongTheCorridor) {
 }
 
 #ifdef LM_HAVE_MRPT
+// The returns (up to 20 m) of scan 50 of the SENA log, in the robot frame; empty if the log is short.
+std::vector<Eigen::Vector2d> SenaScan50Points() {
+  const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);
+  if (log.scans.size() < 60) return {};
+  return sensor::ScanToPoints(log.scans[50], 20.0);
+}
+
 // A real scan on the field's cells: every shift scores the plain mean over the points, also where
 // the scan leaves the field, and the same on a padded raster.
 TEST(ScanMatching, ADiscreteScanScoresTheMeanOverItsPoints) {
   LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
-  const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);
-  ASSERT_GE(log.scans.size(), 60u);
-  const std::vector<Eigen::Vector2d> points = sensor::ScanToPoints(log.scans[50], 20.0);
+  const std::vector<Eigen::Vector2d> points = SenaScan50Points();
+  ASSERT_GT(points.size(), 100u);
   const LikelihoodField field(points, 0.05, 0.05, 0.5);
   const Pose2 pose(0.1, -0.05, 0.03);
   const int pad = 4;
@@ -298,9 +304,7 @@ TEST(ScanMatching, ADiscreteScanScoresTheMeanOverItsPoints) {
 // field it gives some scores up early (it is what lets branch and bound skip points).
 TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
   LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
-  const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);
-  ASSERT_GE(log.scans.size(), 60u);
-  const std::vector<Eigen::Vector2d> points = sensor::ScanToPoints(log.scans[50], 20.0);
+  const std::vector<Eigen::Vector2d> points = SenaScan50Points();
   ASSERT_GT(points.size(), 100u);
   const LikelihoodField field(points, 0.05, 0.05, 1.0);
   double max_value = 0.0;
@@ -346,9 +350,7 @@ TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
 
 TEST(ScanMatching, RealScanRecoversAKnownOffset) {
   LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
-  const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 60);
-  ASSERT_GE(log.scans.size(), 60u);
-  const std::vector<Eigen::Vector2d> points = sensor::ScanToPoints(log.scans[50], 20.0);
+  const std::vector<Eigen::Vector2d> points = SenaScan50Points();
   ASSERT_GT(points.size(), 150u);
   auto field = std::make_shared<LikelihoodField>(points, 0.05, 0.05, 1.0);
   BranchAndBoundMatcher matcher(field, 6);
