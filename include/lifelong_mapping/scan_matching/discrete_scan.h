@@ -32,12 +32,19 @@ DiscreteScan Discretize(const std::vector<Eigen::Vector2d>& points, const geomet
 // Mean over the scan's points of the CV_32F `raster` (laid out as Discretize was told)
 // at their cells shifted by (dx, dy); 0 outside the raster. O(points). Inline: the matchers'
 // innermost loop.
+// Whether every point of the scan, shifted by (dx, dy), falls inside the (continuous) raster: the
+// case the offsets serve, without a bounds test per point.
+inline bool FitsInside(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy) {
+  const int pad = scan.pad;
+  return raster.isContinuous() && scan.min_col + dx + pad >= 0 && scan.min_row + dy + pad >= 0 &&
+         scan.max_col + dx + pad < raster.cols && scan.max_row + dy + pad < raster.rows;
+}
+
 inline double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy) {
   if (scan.cells.empty()) return 0.0;
   const int pad = scan.pad;
   double sum = 0.0;  // summed in the points' order either way: the same score bit for bit
-  if (raster.isContinuous() && scan.min_col + dx + pad >= 0 && scan.min_row + dy + pad >= 0 &&
-      scan.max_col + dx + pad < raster.cols && scan.max_row + dy + pad < raster.rows) {
+  if (FitsInside(raster, scan, dx, dy)) {
     const float* values = raster.ptr<float>(0);
     const int shift = dy * raster.cols + dx;
     for (int offset : scan.offsets) sum += values[offset + shift];
@@ -56,11 +63,7 @@ inline double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int 
 // is returned. O(points), fewer for the scores given up.
 inline double ScoreShiftedAbove(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy, double floor,
                                 double max_value) {
-  const int pad = scan.pad;
-  if (scan.cells.empty() || !raster.isContinuous() || scan.min_col + dx + pad < 0 || scan.min_row + dy + pad < 0 ||
-      scan.max_col + dx + pad >= raster.cols || scan.max_row + dy + pad >= raster.rows) {
-    return ScoreShifted(raster, scan, dx, dy);
-  }
+  if (scan.cells.empty() || !FitsInside(raster, scan, dx, dy)) return ScoreShifted(raster, scan, dx, dy);
   const float* values = raster.ptr<float>(0);
   const int shift = dy * raster.cols + dx;
   const size_t n = scan.offsets.size();
