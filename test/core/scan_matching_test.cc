@@ -340,12 +340,62 @@ TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
   EXPECT_EQ(ScoreShiftedAbove(flat, on_flat, 0, 0, std::nextafter(0.75, 0.0), 0.75), 0.75);
   EXPECT_LE(ScoreShiftedAbove(flat, on_flat, 0, 0, 0.75, 0.75), 0.75);
   EXPECT_LT(ScoreShiftedAbove(flat, on_flat, 0, 0, 0.8, 0.75), 0.75);  // hopeless from the first test on
-  // A shift that takes some of the points outside the raster is scored in full.
+  // A shift that takes some of the points outside the raster: exact above the floor, given up
+  // below it, as inside.
   const int out = (scan.max_col - scan.min_col) / 3;
   ASSERT_GT(out, 10);
   const double partly = ScoreShifted(field.values(), scan, -scan.min_col - out, 0);
   ASSERT_GT(partly, 0.0);
-  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, -scan.min_col - out, 0, 0.9, max_value), partly);
+  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, -scan.min_col - out, 0, 0.5 * partly, max_value), partly);
+  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, -scan.min_col - out, 0, std::nextafter(partly, -1.0), max_value),
+            partly);
+  EXPECT_LT(ScoreShiftedAbove(field.values(), scan, -scan.min_col - out, 0, 0.9, max_value), 0.9);
+}
+
+// A scan discretized for one search window leaves out the points outside the raster at every
+// shift of it, and scores every shift of the window exactly as the whole scan does, bit for bit:
+// with and without padding, with the scan partly off the field, in and across the raster's border.
+TEST(ScanMatching, AScanForAWindowScoresItsShiftsLikeTheWholeScan) {
+  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  const std::vector<Eigen::Vector2d> points = SenaScan50Points();
+  ASSERT_GT(points.size(), 100u);
+  // The field of a third of the scan: the rest of it lies off the field, some of it far off.
+  const std::vector<Eigen::Vector2d> part(points.begin(), points.begin() + static_cast<long>(points.size() / 3));
+  const LikelihoodField field(part, 0.05, 0.05, 0.0);  // no margin: the raster's border holds likelihoods
+  const Pose2 pose(0.1, -0.05, 0.03);
+  double max_value = 0.0;
+  cv::minMaxLoc(field.values(), nullptr, &max_value);
+  for (const int pad : {0, 8}) {
+    cv::Mat raster;
+    cv::copyMakeBorder(field.values(), raster, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+    const DiscreteScan whole = Discretize(points, pose, field.origin(), field.resolution(), field.width(), pad);
+    const int window = 12;
+    const DiscreteScan windowed = DiscretizeForWindow(points, pose, field.origin(), field.resolution(), field.width(),
+                                                      field.height(), pad, window);
+    ASSERT_EQ(whole.cells.size(), points.size());
+    EXPECT_EQ(windowed.count, points.size());
+    EXPECT_LT(windowed.cells.size(), whole.cells.size() * 9 / 10) << "most of the scan is off the field";
+    EXPECT_GT(windowed.cells.size(), part.size() / 2);
+    // Kept: exactly the points some shift of the window puts on the raster, in their order.
+    std::vector<Eigen::Vector2i> reachable;
+    for (const Eigen::Vector2i& cell : whole.cells) {
+      const auto reaches = [&](int c, int size) { return c + pad + window >= 0 && c + pad - window < size; };
+      if (reaches(cell.x(), raster.cols) && reaches(cell.y(), raster.rows)) reachable.push_back(cell);
+    }
+    EXPECT_TRUE(windowed.cells == reachable);
+    int partly_outside = 0;
+    for (int dy = -window; dy <= window; dy += 3) {
+      for (int dx = -window; dx <= window; dx += 2) {
+        const double score = ScoreShifted(raster, whole, dx, dy);
+        EXPECT_EQ(ScoreShifted(raster, windowed, dx, dy), score) << dx << ", " << dy << " pad " << pad;
+        EXPECT_EQ(ScoreShiftedAbove(raster, windowed, dx, dy, 0.5 * score, max_value), score) << dx << ", " << dy;
+        partly_outside += !FitsInside(raster, DiscreteScan::Box{windowed.min_col, windowed.max_col, windowed.min_row,
+                                                                windowed.max_row},
+                                      pad, dx, dy);
+      }
+    }
+    EXPECT_GT(partly_outside, 0) << "some shifts should take kept points across the border";
+  }
 }
 
 TEST(ScanMatching, RealScanRecoversAKnownOffset) {

@@ -1,8 +1,10 @@
 // A scan's points, rotated and moved by a pose, on the cells of a raster, and the mean raster
 // value over them with the scan shifted by whole cells: how the correlative matcher (Olson 2009)
 // and branch and bound (Hess et al. 2016, Algorithm 3) score every shift of a search window. Each
-// point's cell is kept twice, as a cell and as an offset into the raster, so that a shift that
-// keeps the scan inside is one add per point, without a bounds test.
+// point's cell is kept twice, as a cell and as an offset into the raster, and each chunk of 32
+// points has its bounding box: a chunk that a shift keeps inside the raster is one add per point,
+// without a bounds test, one it takes outside is skipped, and only those across the border are
+// tested point by point.
 #ifndef LIFELONG_MAPPING_SCAN_MATCHING_DISCRETE_SCAN_H_
 #define LIFELONG_MAPPING_SCAN_MATCHING_DISCRETE_SCAN_H_
 
@@ -17,10 +19,16 @@ namespace lifelong_mapping {
 namespace scan_matching {
 
 struct DiscreteScan {
+  static constexpr size_t kChunk = 32;  // points per chunk: a bounding box each, and between two give-up tests
+  struct Box {
+    int min_col = 0, max_col = -1, min_row = 0, max_row = -1;
+  };
   std::vector<Eigen::Vector2i> cells;  // one per point, in the points' order
   std::vector<int> offsets;            // (row + pad) · (cols + 2 pad) + col + pad: into the raster scored
   int pad = 0;
-  int min_col = 0, max_col = -1, min_row = 0, max_row = -1;  // bounding box of the cells
+  size_t count = 0;  // points the score is the mean over: cells.size(), more when some were dropped
+  std::vector<Box> chunks;  // bounding box of cells [kChunk · k, kChunk · (k + 1))
+  int min_col = 0, max_col = -1, min_row = 0, max_row = -1;  // bounding box of all cells
 };
 
 // The cells of a raster whose cell (0, 0) has its corner at `origin`, of `cols` columns plus
@@ -29,32 +37,63 @@ struct DiscreteScan {
 DiscreteScan Discretize(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& pose,
                         const Eigen::Vector2d& origin, double resolution, int cols, int pad);
 
-// Mean over the scan's points of the CV_32F `raster` (laid out as Discretize was told)
-// at their cells shifted by (dx, dy); 0 outside the raster. O(points). Inline: the matchers'
-// innermost loop.
-// Whether every point of the scan, shifted by (dx, dy), falls inside the (continuous) raster: the
-// case the offsets serve, without a bounds test per point.
-inline bool FitsInside(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy) {
-  const int pad = scan.pad;
-  return raster.isContinuous() && scan.min_col + dx + pad >= 0 && scan.min_row + dy + pad >= 0 &&
-         scan.max_col + dx + pad < raster.cols && scan.max_row + dy + pad < raster.rows;
+// The same for the scores of one search window, shifts within ±`window` cells on a raster of
+// `rows` × `cols` cells (plus the padding): without the points that fall outside it at every such
+// shift, which add 0 to each score, and stay counted in its mean (`count`). A scan that reaches
+// past the field then fits inside it at more shifts, and its bound (ScoreShiftedAbove) is tighter.
+DiscreteScan DiscretizeForWindow(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& pose,
+                                 const Eigen::Vector2d& origin, double resolution, int cols, int rows, int pad,
+                                 int window);
+
+// Whether every cell of `box`, shifted by (dx, dy), lies inside the (continuous) raster: the case
+// the offsets serve, without a bounds test per point. Outside: whether none does.
+inline bool FitsInside(const cv::Mat& raster, const DiscreteScan::Box& box, int pad, int dx, int dy) {
+  return raster.isContinuous() && box.min_col + dx + pad >= 0 && box.min_row + dy + pad >= 0 &&
+         box.max_col + dx + pad < raster.cols && box.max_row + dy + pad < raster.rows;
+}
+inline bool Outside(const cv::Mat& raster, const DiscreteScan::Box& box, int pad, int dx, int dy) {
+  return box.max_col + dx + pad < 0 || box.max_row + dy + pad < 0 || box.min_col + dx + pad >= raster.cols ||
+         box.min_row + dy + pad >= raster.rows;
 }
 
-inline double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy) {
-  if (scan.cells.empty()) return 0.0;
-  const int pad = scan.pad;
-  double sum = 0.0;  // summed in the points' order either way: the same score bit for bit
-  if (FitsInside(raster, scan, dx, dy)) {
+// The raster value at point i's cell shifted by (dx, dy), 0 outside the raster.
+inline float ValueOrZero(const cv::Mat& raster, const DiscreteScan& scan, size_t i, int dx, int dy) {
+  const unsigned c = static_cast<unsigned>(scan.cells[i].x() + dx + scan.pad);
+  const unsigned r = static_cast<unsigned>(scan.cells[i].y() + dy + scan.pad);
+  return c < static_cast<unsigned>(raster.cols) && r < static_cast<unsigned>(raster.rows) ? raster.at<float>(r, c)
+                                                                                         : 0.0f;
+}
+
+// Sum of the raster over the cells [begin, end) of chunk `box`, shifted by (dx, dy), added to
+// `sum` in the points' order; 0 for a cell outside. Inside the raster it is one add per point,
+// across its border a bounds test each, and outside nothing (adding 0 would not change the sum).
+inline void AddChunk(const cv::Mat& raster, const DiscreteScan& scan, const DiscreteScan::Box& box, size_t begin,
+                     size_t end, int dx, int dy, double* sum) {
+  if (FitsInside(raster, box, scan.pad, dx, dy)) {
     const float* values = raster.ptr<float>(0);
     const int shift = dy * raster.cols + dx;
-    for (int offset : scan.offsets) sum += values[offset + shift];
-  } else {
-    for (const auto& cell : scan.cells) {
-      const int c = cell.x() + dx + pad, r = cell.y() + dy + pad;
-      if (c >= 0 && r >= 0 && c < raster.cols && r < raster.rows) sum += raster.at<float>(r, c);
-    }
+    double s = *sum;
+    for (size_t i = begin; i < end; ++i) s += values[scan.offsets[i] + shift];
+    *sum = s;
+  } else if (!Outside(raster, box, scan.pad, dx, dy)) {
+    double s = *sum;
+    for (size_t i = begin; i < end; ++i) s += ValueOrZero(raster, scan, i, dx, dy);
+    *sum = s;
   }
-  return sum / static_cast<double>(scan.cells.size());
+}
+
+// Mean over the scan's points of the CV_32F `raster` (laid out as Discretize was told) at their
+// cells shifted by (dx, dy); 0 outside the raster. O(points). Inline: the matchers' innermost
+// loop.
+inline double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy) {
+  if (scan.cells.empty()) return 0.0;
+  double sum = 0.0;  // summed in the points' order, chunk by chunk: the same score bit for bit
+  const size_t n = scan.cells.size();
+  for (size_t k = 0; k < scan.chunks.size(); ++k) {
+    AddChunk(raster, scan, scan.chunks[k], k * DiscreteScan::kChunk, std::min(n, (k + 1) * DiscreteScan::kChunk), dx,
+             dy, &sum);
+  }
+  return sum / static_cast<double>(scan.count);
 }
 
 // ScoreShifted for a caller that only needs scores above `floor` (branch and bound's cut): the
@@ -63,19 +102,17 @@ inline double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int 
 // is returned. O(points), fewer for the scores given up.
 inline double ScoreShiftedAbove(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy, double floor,
                                 double max_value) {
-  if (scan.cells.empty() || !FitsInside(raster, scan, dx, dy)) return ScoreShifted(raster, scan, dx, dy);
-  const float* values = raster.ptr<float>(0);
-  const int shift = dy * raster.cols + dx;
-  const size_t n = scan.offsets.size();
+  if (scan.cells.empty()) return 0.0;
+  const size_t n = scan.cells.size();
   // The sum must exceed this; a margin far above the sum's rounding keeps the test conservative.
-  const double need = floor * static_cast<double>(n) - 1e-6;
-  constexpr size_t kChunk = 32;  // points between two tests
+  const double need = floor * static_cast<double>(scan.count) - 1e-6;
   double sum = 0.0;
-  for (size_t i = 0; i < n;) {
-    for (const size_t end = std::min(n, i + kChunk); i < end; ++i) sum += values[scan.offsets[i] + shift];
-    if (i < n && sum + static_cast<double>(n - i) * max_value < need) return floor - 1.0;
+  for (size_t k = 0; k < scan.chunks.size(); ++k) {
+    const size_t end = std::min(n, (k + 1) * DiscreteScan::kChunk);
+    AddChunk(raster, scan, scan.chunks[k], k * DiscreteScan::kChunk, end, dx, dy, &sum);
+    if (end < n && sum + static_cast<double>(n - end) * max_value < need) return floor - 1.0;
   }
-  return sum / static_cast<double>(n);
+  return sum / static_cast<double>(scan.count);
 }
 
 }  // namespace scan_matching

@@ -64,8 +64,10 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
   std::vector<DiscreteScan> rotated;  // the scan at each search angle, on the levels' cells
   rotated.reserve(2 * n_angles + 1);
   for (int a = -n_angles; a <= n_angles; ++a) {
-    rotated.push_back(Discretize(points, geometry::Pose2(initial.x, initial.y, initial.theta + a * step), field_->origin(),
-                                 res, field_->width(), Padding(depth_)));
+    // Every shift scored below is within ±n_lin.
+    rotated.push_back(DiscretizeForWindow(points, geometry::Pose2(initial.x, initial.y, initial.theta + a * step),
+                                          field_->origin(), res, field_->width(), field_->height(), Padding(depth_),
+                                          n_lin));
   }
   // Hess et al. 2016, Algorithm 3: depth-first branch and bound, best child first, on an explicit
   // stack. A node's children go on it worst first, so the best is searched first; a node popped

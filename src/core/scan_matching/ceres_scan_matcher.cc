@@ -1,9 +1,15 @@
 #include "lifelong_mapping/scan_matching/ceres_scan_matcher.h"
 
+#include <Eigen/Dense>
+
+// Ceres' interpolator and solver are templates used by this file alone: hidden, their
+// instantiations are called directly instead of through the library's symbol table, and can be
+// inlined (the bicubic spline was a tenth of a SLAM run's time, called through the PLT).
+#pragma GCC visibility push(hidden)
 #include <ceres/cubic_interpolation.h>
 #include <ceres/tiny_solver.h>
+#pragma GCC visibility pop
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -47,7 +53,8 @@ class ScanAlignment {
   }
 
  private:
-  void Evaluate(const double* delta) const {
+  // Flattened: the interpolator's six splines per point inlined here (GCC otherwise calls them).
+  __attribute__((flatten)) void Evaluate(const double* delta) const {
     const int n = static_cast<int>(points_.size()), rows = n + 3;
     cached_residuals_.resize(static_cast<size_t>(rows));
     cached_jacobian_.resize(static_cast<size_t>(3 * rows));

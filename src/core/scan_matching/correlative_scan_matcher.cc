@@ -28,8 +28,8 @@ ScanMatchResult CorrelativeMatch(const LikelihoodField& field, const std::vector
   Sample best{initial.theta, initial.x, initial.y, -1.0};
   for (int a = -n_angles; a <= n_angles; ++a) {
     const double theta = initial.theta + a * step;
-    const DiscreteScan scan =
-        Discretize(points, geometry::Pose2(initial.x, initial.y, theta), field.origin(), res, field.width(), 0);
+    const DiscreteScan scan = DiscretizeForWindow(points, geometry::Pose2(initial.x, initial.y, theta), field.origin(), res,
+                                                  field.width(), field.height(), 0, n_lin);
     for (int dy = -n_lin; dy <= n_lin; ++dy) {
       for (int dx = -n_lin; dx <= n_lin; ++dx) {
         const Sample sample{theta, initial.x + dx * res, initial.y + dy * res, ScoreShifted(field.values(), scan, dx, dy)};

@@ -7,25 +7,72 @@
 namespace lifelong_mapping {
 namespace scan_matching {
 
-DiscreteScan Discretize(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& pose,
-                        const Eigen::Vector2d& origin, double resolution, int cols, int pad) {
+namespace {
+// floor(v) as an int for |v| < 2^31, the same value as static_cast<int>(std::floor(v)) without the
+// libm rounding: truncate, then step down for a negative non-integer.
+inline int FloorToInt(double v) {
+  const int t = static_cast<int>(v);
+  return t - (v < static_cast<double>(t) ? 1 : 0);
+}
+
+void Extend(DiscreteScan::Box* box, const Eigen::Vector2i& cell) {
+  box->min_col = std::min(box->min_col, cell.x()), box->max_col = std::max(box->max_col, cell.x());
+  box->min_row = std::min(box->min_row, cell.y()), box->max_row = std::max(box->max_row, cell.y());
+}
+
+// Discretize, keeping a point only when `keep(col, row)` says so.
+template <typename Keep>
+DiscreteScan DiscretizeKeeping(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& pose,
+                               const Eigen::Vector2d& origin, double resolution, int cols, int pad, Keep keep) {
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  const double ox = origin.x(), oy = origin.y(), px = pose.x, py = pose.y;
   DiscreteScan scan;
   scan.pad = pad;
-  scan.cells.reserve(points.size());
-  scan.offsets.reserve(points.size());
-  scan.min_col = scan.min_row = std::numeric_limits<int>::max();
-  scan.max_col = scan.max_row = std::numeric_limits<int>::min();
-  for (const auto& p : points) {
-    const double x = c * p.x() - s * p.y() + pose.x, y = s * p.x() + c * p.y() + pose.y;
-    const Eigen::Vector2i cell(static_cast<int>(std::floor((x - origin.x()) / resolution)),
-                               static_cast<int>(std::floor((y - origin.y()) / resolution)));
-    scan.cells.push_back(cell);
-    scan.offsets.push_back((cell.y() + pad) * (cols + 2 * pad) + cell.x() + pad);
-    scan.min_col = std::min(scan.min_col, cell.x()), scan.max_col = std::max(scan.max_col, cell.x());
-    scan.min_row = std::min(scan.min_row, cell.y()), scan.max_row = std::max(scan.max_row, cell.y());
+  scan.count = points.size();
+  scan.cells.resize(points.size());
+  scan.offsets.resize(points.size());
+  const int stride = cols + 2 * pad;
+  size_t n = 0;
+  for (const Eigen::Vector2d& p : points) {
+    const double x = c * p.x() - s * p.y() + px, y = s * p.x() + c * p.y() + py;
+    const int col = FloorToInt((x - ox) / resolution), row = FloorToInt((y - oy) / resolution);
+    if (!keep(col, row)) continue;
+    scan.cells[n] = Eigen::Vector2i(col, row);
+    scan.offsets[n] = (row + pad) * stride + col + pad;
+    ++n;
   }
+  scan.cells.resize(n);
+  scan.offsets.resize(n);
+  constexpr int kMax = std::numeric_limits<int>::max(), kMin = std::numeric_limits<int>::min();
+  const DiscreteScan::Box empty{kMax, kMin, kMax, kMin};
+  DiscreteScan::Box all = empty;
+  scan.chunks.reserve((n + DiscreteScan::kChunk - 1) / DiscreteScan::kChunk);
+  for (size_t begin = 0; begin < n; begin += DiscreteScan::kChunk) {
+    DiscreteScan::Box box = empty;
+    for (size_t i = begin; i < std::min(n, begin + DiscreteScan::kChunk); ++i) Extend(&box, scan.cells[i]);
+    scan.chunks.push_back(box);
+    all = {std::min(all.min_col, box.min_col), std::max(all.max_col, box.max_col), std::min(all.min_row, box.min_row),
+           std::max(all.max_row, box.max_row)};
+  }
+  scan.min_col = all.min_col, scan.max_col = all.max_col, scan.min_row = all.min_row, scan.max_row = all.max_row;
   return scan;
+}
+}  // namespace
+
+DiscreteScan Discretize(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& pose,
+                        const Eigen::Vector2d& origin, double resolution, int cols, int pad) {
+  return DiscretizeKeeping(points, pose, origin, resolution, cols, pad, [](int, int) { return true; });
+}
+
+DiscreteScan DiscretizeForWindow(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& pose,
+                                 const Eigen::Vector2d& origin, double resolution, int cols, int rows, int pad,
+                                 int window) {
+  // Raster element (row + pad, col + pad) is inside at some shift within ±window: padding and
+  // window both widen the range of cells kept.
+  const int reach = pad + window;
+  return DiscretizeKeeping(points, pose, origin, resolution, cols, pad, [=](int col, int row) {
+    return col >= -reach && row >= -reach && col < cols + reach && row < rows + reach;
+  });
 }
 
 }  // namespace scan_matching
