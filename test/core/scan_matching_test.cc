@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -149,11 +150,6 @@ TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {
   EXPECT_LT(std::abs(near.pose.theta - truth.theta), 0.003);
 }
 
-// The matchers skip the per-point bounds test when a rotated scan stays inside the field for every
-// shift of the window. Against a direct search that tests every point (AtCell): the same best
-// score, bit for bit, at the same pose, on a field with a wide margin (both matchers' unchecked
-// path) and on one whose margin is narrower than the window (the correlative matcher's checked
-// path; branch and bound's padded levels keep its optimum on the unchecked one).
 // The rival search (a match's uniqueness test): in a corridor whose doors repeat every 2 m the
 // best pose away from the true one is a door period along it and scores as well; in a room of
 // distinct walls nothing 1 m away comes near the optimum.
@@ -200,6 +196,10 @@ TEST(ScanMatching, BranchAndBoundFindsTheRivalOfAMatchOnlyWhereTheMapRepeats) {
   }
 }
 
+// The matchers skip the per-point bounds test for the chunks of a rotated scan that a shift keeps
+// inside the field. Against a direct search that tests every point (AtCell): the same best score,
+// bit for bit, at the same pose, on a field with a wide margin (no chunk across the border) and on
+// one whose margin is narrower than the window (chunks across it, tested point by point).
 TEST(ScanMatching, MatchersScoreLikeADirectSearchInsideAndAtTheEdgeOfTheField) {
   const std::vector<Eigen::Vector2d> room = SyntheticRoom();
   const Pose2 truth(0.43, -0.27, 0.12);
@@ -260,6 +260,39 @@ TEST(ScanMatching, CorridorCovarianceIsLongAlongTheCorridor) {
   EXPECT_GT(r.covariance(0, 0), 20.0 * r.covariance(1, 1));
 }
 
+// A scan discretized for a window keeps a point exactly when some shift of the window puts it on
+// the raster: at the limits, on a 10 × 8 raster padded by 2 and a window of ±3 (reach 5), the
+// points in columns −5 and 14 and rows −5 and 12 stay, those one cell farther go. Each kept point
+// scores its raster value over the count of all points at the shift that brings it on, like the
+// whole scan does.
+TEST(ScanMatching, AScanForAWindowKeepsExactlyThePointsItsShiftsReach) {
+  const int cols = 10, rows = 8, pad = 2, window = 3;
+  std::vector<Eigen::Vector2d> points;  // cell centres at 1 m resolution
+  for (const int c : {-6, -5, 14, 15}) points.emplace_back(c + 0.5, 4.5);
+  for (const int r : {-6, -5, 12, 13}) points.emplace_back(5.5, r + 0.5);
+  cv::Mat raster(rows + 2 * pad, cols + 2 * pad, CV_32F);
+  for (int r = 0; r < raster.rows; ++r) {
+    for (int c = 0; c < raster.cols; ++c) raster.at<float>(r, c) = static_cast<float>(1 + 100 * r + c);
+  }
+  const DiscreteScan windowed =
+      DiscretizeForWindow(points, Pose2(), Eigen::Vector2d::Zero(), 1.0, cols, rows, pad, window);
+  const DiscreteScan whole = Discretize(points, Pose2(), Eigen::Vector2d::Zero(), 1.0, cols, pad);
+  ASSERT_EQ(windowed.count, 8u);
+  EXPECT_TRUE(windowed.cells == std::vector<Eigen::Vector2i>({{-5, 4}, {14, 4}, {5, -5}, {5, 12}}));
+  // (dx, dy) and the one raster element (row, col) a kept point reaches there.
+  const std::vector<std::array<int, 4>> reached = {{3, 0, 4 + pad, 0},            // column −5 + 2 + 3
+                                                   {-3, 0, 4 + pad, cols + 2 * pad - 1},  // column 14 + 2 − 3
+                                                   {0, 3, 0, 5 + pad},            // row −5 + 2 + 3
+                                                   {0, -3, rows + 2 * pad - 1, 5 + pad}};  // row 12 + 2 − 3
+  for (const auto& [dx, dy, r, c] : reached) {
+    const double expected = raster.at<float>(r, c) / 8.0;
+    EXPECT_EQ(ScoreShifted(raster, windowed, dx, dy), expected) << dx << ", " << dy;
+    EXPECT_EQ(ScoreShifted(raster, whole, dx, dy), expected) << dx << ", " << dy;
+    EXPECT_EQ(ScoreShiftedAbove(raster, windowed, dx, dy, 0.5 * expected, 2000.0), expected) << dx << ", " << dy;
+  }
+  EXPECT_EQ(ScoreShifted(raster, windowed, 0, 0), 0.0) << "no point is on the raster unshifted";
+}
+
 #ifdef LM_HAVE_MRPT
 // The returns (up to 20 m) of scan 50 of the SENA log, in the robot frame; empty if the log is short.
 std::vector<Eigen::Vector2d> SenaScan50Points() {
@@ -292,8 +325,9 @@ TEST(ScanMatching, ADiscreteScanScoresTheMeanOverItsPoints) {
                             static_cast<int>(std::floor((y - field.origin().y()) / field.resolution())) + dy);
       }
       const double direct = sum / static_cast<double>(points.size());
-      EXPECT_NEAR(ScoreShifted(field.values(), plain, dx, dy), direct, 1e-9) << dx << ", " << dy;
-      EXPECT_NEAR(ScoreShifted(padded, padded_scan, dx, dy), direct, 1e-9) << dx << ", " << dy << " padded";
+      // The same floats summed in the same order: equal to the last bit.
+      EXPECT_EQ(ScoreShifted(field.values(), plain, dx, dy), direct) << dx << ", " << dy;
+      EXPECT_EQ(ScoreShifted(padded, padded_scan, dx, dy), direct) << dx << ", " << dy << " padded";
     }
   }
   EXPECT_GT(ScoreShifted(field.values(), plain, 0, 0), 0.3) << "the scan should lie on its own field";
@@ -331,25 +365,29 @@ TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
   EXPECT_GT(above, 5);
   EXPECT_GT(given_up, 20);
   // Where every point sits on the largest value the bound has no slack: a floor just below the
-  // score must still get the score, and the floor at it must not.
+  // score, and the floor at it, still get the exact score (the rounding margin errs towards
+  // summing on).
   std::vector<Eigen::Vector2d> grid_points;
   for (int i = 0; i < 200; ++i) grid_points.emplace_back(0.5 + 0.2 * (i % 20), 0.5 + 0.2 * (i / 20));
   const cv::Mat flat(100, 100, CV_32F, cv::Scalar(0.75));
   const DiscreteScan on_flat = Discretize(grid_points, Pose2(), Eigen::Vector2d::Zero(), 0.05, 100, 0);
   ASSERT_EQ(ScoreShifted(flat, on_flat, 0, 0), 0.75);
   EXPECT_EQ(ScoreShiftedAbove(flat, on_flat, 0, 0, std::nextafter(0.75, 0.0), 0.75), 0.75);
-  EXPECT_LE(ScoreShiftedAbove(flat, on_flat, 0, 0, 0.75, 0.75), 0.75);
+  EXPECT_EQ(ScoreShiftedAbove(flat, on_flat, 0, 0, 0.75, 0.75), 0.75);
   EXPECT_LT(ScoreShiftedAbove(flat, on_flat, 0, 0, 0.8, 0.75), 0.75);  // hopeless from the first test on
   // A shift that takes some of the points outside the raster: exact above the floor, given up
   // below it, as inside.
-  const int out = (scan.max_col - scan.min_col) / 3;
+  const int out = (scan.bounds.max_col - scan.bounds.min_col) / 3;
   ASSERT_GT(out, 10);
-  const double partly = ScoreShifted(field.values(), scan, -scan.min_col - out, 0);
+  const int across = -scan.bounds.min_col - out;
+  const double partly = ScoreShifted(field.values(), scan, across, 0);
   ASSERT_GT(partly, 0.0);
-  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, -scan.min_col - out, 0, 0.5 * partly, max_value), partly);
-  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, -scan.min_col - out, 0, std::nextafter(partly, -1.0), max_value),
-            partly);
-  EXPECT_LT(ScoreShiftedAbove(field.values(), scan, -scan.min_col - out, 0, 0.9, max_value), 0.9);
+  ASSERT_LT(partly, 0.9);
+  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, across, 0, 0.5 * partly, max_value), partly);
+  EXPECT_EQ(ScoreShiftedAbove(field.values(), scan, across, 0, std::nextafter(partly, -1.0), max_value), partly);
+  const double hopeless = ScoreShiftedAbove(field.values(), scan, across, 0, 0.9, max_value);
+  EXPECT_LT(hopeless, 0.9);
+  EXPECT_NE(hopeless, partly) << "a hopeless score across the border should be given up, not summed to the end";
 }
 
 // A scan discretized for one search window leaves out the points outside the raster at every
@@ -383,18 +421,27 @@ TEST(ScanMatching, AScanForAWindowScoresItsShiftsLikeTheWholeScan) {
       if (reaches(cell.x(), raster.cols) && reaches(cell.y(), raster.rows)) reachable.push_back(cell);
     }
     EXPECT_TRUE(windowed.cells == reachable);
-    int partly_outside = 0;
+    int inside = 0, across = 0, outside = 0;  // chunks at the shifts scored
     for (int dy = -window; dy <= window; dy += 3) {
       for (int dx = -window; dx <= window; dx += 2) {
         const double score = ScoreShifted(raster, whole, dx, dy);
         EXPECT_EQ(ScoreShifted(raster, windowed, dx, dy), score) << dx << ", " << dy << " pad " << pad;
         EXPECT_EQ(ScoreShiftedAbove(raster, windowed, dx, dy, 0.5 * score, max_value), score) << dx << ", " << dy;
-        partly_outside += !FitsInside(raster, DiscreteScan::Box{windowed.min_col, windowed.max_col, windowed.min_row,
-                                                                windowed.max_row},
-                                      pad, dx, dy);
+        for (const DiscreteScan::Box& box : windowed.chunks) {
+          if (FitsInside(raster, box, pad, dx, dy)) {
+            ++inside;
+          } else if (BoxOutside(raster, box, pad, dx, dy)) {
+            ++outside;
+          } else {
+            ++across;
+          }
+        }
       }
     }
-    EXPECT_GT(partly_outside, 0) << "some shifts should take kept points across the border";
+    // Every way a chunk is scored was taken: summed, tested point by point, skipped.
+    EXPECT_GT(inside, 0);
+    EXPECT_GT(across, 0);
+    EXPECT_GT(outside, 0);
   }
 }
 

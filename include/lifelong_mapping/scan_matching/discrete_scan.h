@@ -28,7 +28,7 @@ struct DiscreteScan {
   int pad = 0;
   size_t count = 0;  // points the score is the mean over: cells.size(), more when some were dropped
   std::vector<Box> chunks;  // bounding box of cells [kChunk · k, kChunk · (k + 1))
-  int min_col = 0, max_col = -1, min_row = 0, max_row = -1;  // bounding box of all cells
+  Box bounds;               // bounding box of all cells
 };
 
 // The cells of a raster whose cell (0, 0) has its corner at `origin`, of `cols` columns plus
@@ -39,8 +39,9 @@ DiscreteScan Discretize(const std::vector<Eigen::Vector2d>& points, const geomet
 
 // The same for the scores of one search window, shifts within ±`window` cells on a raster of
 // `rows` × `cols` cells (plus the padding): without the points that fall outside it at every such
-// shift, which add 0 to each score, and stay counted in its mean (`count`). A scan that reaches
-// past the field then fits inside it at more shifts, and its bound (ScoreShiftedAbove) is tighter.
+// shift, which add 0 to each score, and stay counted in its mean (`count`). Of a scan that reaches
+// past the field, fewer chunks then lie across the raster's border (tested point by point), and the
+// early give-up of ScoreShiftedAbove, which counts only the points kept, comes sooner.
 DiscreteScan DiscretizeForWindow(const std::vector<Eigen::Vector2d>& points, const geometry::Pose2& pose,
                                  const Eigen::Vector2d& origin, double resolution, int cols, int rows, int pad,
                                  int window);
@@ -51,7 +52,7 @@ inline bool FitsInside(const cv::Mat& raster, const DiscreteScan::Box& box, int 
   return raster.isContinuous() && box.min_col + dx + pad >= 0 && box.min_row + dy + pad >= 0 &&
          box.max_col + dx + pad < raster.cols && box.max_row + dy + pad < raster.rows;
 }
-inline bool Outside(const cv::Mat& raster, const DiscreteScan::Box& box, int pad, int dx, int dy) {
+inline bool BoxOutside(const cv::Mat& raster, const DiscreteScan::Box& box, int pad, int dx, int dy) {
   return box.max_col + dx + pad < 0 || box.max_row + dy + pad < 0 || box.min_col + dx + pad >= raster.cols ||
          box.min_row + dy + pad >= raster.rows;
 }
@@ -75,7 +76,7 @@ inline void AddChunk(const cv::Mat& raster, const DiscreteScan& scan, const Disc
     double s = *sum;
     for (size_t i = begin; i < end; ++i) s += values[scan.offsets[i] + shift];
     *sum = s;
-  } else if (!Outside(raster, box, scan.pad, dx, dy)) {
+  } else if (!BoxOutside(raster, box, scan.pad, dx, dy)) {
     double s = *sum;
     for (size_t i = begin; i < end; ++i) s += ValueOrZero(raster, scan, i, dx, dy);
     *sum = s;
@@ -98,8 +99,8 @@ inline double ScoreShifted(const cv::Mat& raster, const DiscreteScan& scan, int 
 
 // ScoreShifted for a caller that only needs scores above `floor` (branch and bound's cut): the
 // same sum in the same order, but given up as soon as the points left could not lift the mean
-// above `floor` even at `max_value` each (no raster value is larger); then a value below `floor`
-// is returned. O(points), fewer for the scores given up.
+// above `floor` even at `max_value` each (no raster value is larger, and it is ≥ 0); then a value
+// below `floor` is returned. O(points), fewer for the scores given up.
 inline double ScoreShiftedAbove(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy, double floor,
                                 double max_value) {
   if (scan.cells.empty()) return 0.0;

@@ -1,10 +1,14 @@
 #include "lifelong_mapping/scan_matching/ceres_scan_matcher.h"
 
+#include <glog/logging.h>
+
 #include <Eigen/Dense>
 
-// Ceres' interpolator and solver are templates used by this file alone: hidden, their
-// instantiations are called directly instead of through the library's symbol table, and can be
-// inlined (the bicubic spline was a tenth of a SLAM run's time, called through the PLT).
+// Ceres' interpolator (Grid2D, BiCubicInterpolator, CubicHermiteSpline) is templates this file
+// alone instantiates. Declared hidden, those instantiations are no longer interposable symbols of
+// this shared library, so they are called directly and can be inlined, instead of through its
+// PLT (the spline alone was a tenth of a SLAM run's instructions). Only header-only code may come
+// in here: a hidden declaration of anything libceres or glog defines would not link.
 #pragma GCC visibility push(hidden)
 #include <ceres/cubic_interpolation.h>
 #include <ceres/tiny_solver.h>

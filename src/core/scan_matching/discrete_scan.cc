@@ -8,8 +8,8 @@ namespace lifelong_mapping {
 namespace scan_matching {
 
 namespace {
-// floor(v) as an int for |v| < 2^31, the same value as static_cast<int>(std::floor(v)) without the
-// libm rounding: truncate, then step down for a negative non-integer.
+// floor(v) as an int where it fits one, the same value as static_cast<int>(std::floor(v)) without
+// the libm call: truncate, then step down for a negative non-integer.
 inline int FloorToInt(double v) {
   const int t = static_cast<int>(v);
   return t - (v < static_cast<double>(t) ? 1 : 0);
@@ -54,7 +54,7 @@ DiscreteScan DiscretizeKeeping(const std::vector<Eigen::Vector2d>& points, const
     all = {std::min(all.min_col, box.min_col), std::max(all.max_col, box.max_col), std::min(all.min_row, box.min_row),
            std::max(all.max_row, box.max_row)};
   }
-  scan.min_col = all.min_col, scan.max_col = all.max_col, scan.min_row = all.min_row, scan.max_row = all.max_row;
+  scan.bounds = all;
   return scan;
 }
 }  // namespace
