@@ -47,11 +47,12 @@ DiscreteScan DiscretizeForWindow(const std::vector<Eigen::Vector2d>& points, con
                                  int window);
 
 // Whether every cell of `box`, shifted by (dx, dy), lies inside the (continuous) raster: the case
-// the offsets serve, without a bounds test per point. Outside: whether none does.
+// the offsets serve, without a bounds test per point.
 inline bool FitsInside(const cv::Mat& raster, const DiscreteScan::Box& box, int pad, int dx, int dy) {
   return raster.isContinuous() && box.min_col + dx + pad >= 0 && box.min_row + dy + pad >= 0 &&
          box.max_col + dx + pad < raster.cols && box.max_row + dy + pad < raster.rows;
 }
+// Whether no cell of `box`, shifted by (dx, dy), lies inside the raster.
 inline bool BoxOutside(const cv::Mat& raster, const DiscreteScan::Box& box, int pad, int dx, int dy) {
   return box.max_col + dx + pad < 0 || box.max_row + dy + pad < 0 || box.min_col + dx + pad >= raster.cols ||
          box.min_row + dy + pad >= raster.rows;
