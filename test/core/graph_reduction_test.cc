@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 
 #include "lifelong_mapping/pose_graph/graph_reduction.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
@@ -108,12 +109,20 @@ TEST(GraphReduction, ASecondPassOverTheSamePlacesAddsNoNodeButTheOtherWayRoundDo
   EXPECT_EQ(PathCovariances(g, 0).size(), 20u);
   // The loop closures' ends are gone, but the closures live on in composed edges between kept
   // nodes, whose ends are the landmarks now.
+  std::set<NodeId> loop_ends, reduced_ends;
+  for (const Edge& e : g.edges()) {
+    if (e.type == EdgeType::kLoopClosure) loop_ends.insert({e.from, e.to});  // both ends kept
+    if (e.type == EdgeType::kReducedLoop) reduced_ends.insert({e.from, e.to});
+  }
+  ASSERT_FALSE(reduced_ends.empty()) << "the closures whose ends went were lost in the reduction";
   const auto landmarks = pruning::LandmarkNodes(g);
-  EXPECT_FALSE(landmarks.empty());
-  for (NodeId id : landmarks) EXPECT_TRUE(g.HasNode(id));
-  bool reduced_loop = false;
-  for (const Edge& e : g.edges()) reduced_loop = reduced_loop || e.type == EdgeType::kReducedLoop;
-  EXPECT_TRUE(reduced_loop);
+  const std::set<NodeId> landmark_set(landmarks.begin(), landmarks.end());
+  for (NodeId id : reduced_ends) EXPECT_TRUE(landmark_set.count(id)) << "end " << id << " of a composed closure";
+  std::set<NodeId> all_ends = loop_ends;
+  all_ends.insert(reduced_ends.begin(), reduced_ends.end());
+  EXPECT_EQ(landmark_set, all_ends);
+  // Not the fallback of a graph without closures (its gauge, node 0, alone).
+  EXPECT_NE(landmarks, std::vector<NodeId>{0});
 }
 
 TEST(GraphReduction, RequiredNodesStayAndIslandsWithoutThemGo) {

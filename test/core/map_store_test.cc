@@ -48,6 +48,10 @@ MapSnapshot MakeSnapshot(int nodes, int32_t session) {
     s.graph.AddNode(node);
     s.scans[i] = world.Scan(node.pose, 181, M_PI, 8.0);
     s.scans[i].stamp = node.stamp;
+    // Every stored field away from its default, so that a field the store drops shows.
+    s.scans[i].sensor_pose = geometry::Pose2(0.12, -0.03, 0.02);
+    s.scans[i].has_odometry = (i % 3) != 0;
+    s.scans[i].odometry = geometry::Pose2(1.5 + 0.29 * i, -0.4 + 0.01 * i, 0.3 - 0.049 * i);
     if (i > 0) {
       pose_graph::Edge edge;
       edge.from = i - 1;
@@ -76,11 +80,11 @@ MapSnapshot MakeSnapshot(int nodes, int32_t session) {
 void ExpectSame(const MapSnapshot& a, const MapSnapshot& b) {
   ASSERT_EQ(a.graph.nodes().size(), b.graph.nodes().size());
   for (const auto& [id, n] : a.graph.nodes()) {
+    ASSERT_TRUE(b.graph.HasNode(id)) << "node " << id;
     const auto& m = b.graph.node(id);
     EXPECT_EQ(n.session, m.session);
     EXPECT_EQ(n.stamp, m.stamp);
-    EXPECT_EQ(n.pose.x, m.pose.x);
-    EXPECT_EQ(n.pose.theta, m.pose.theta);
+    EXPECT_EQ(n.pose.vector(), m.pose.vector()) << "node " << id;
     EXPECT_EQ(n.fixed, m.fixed);
   }
   ASSERT_EQ(a.graph.edges().size(), b.graph.edges().size());
@@ -90,14 +94,22 @@ void ExpectSame(const MapSnapshot& a, const MapSnapshot& b) {
     EXPECT_EQ(e.from, f.from);
     EXPECT_EQ(e.to, f.to);
     EXPECT_EQ(e.type, f.type);
-    EXPECT_EQ(e.measurement.y, f.measurement.y);
+    EXPECT_EQ(e.measurement.vector(), f.measurement.vector()) << "edge " << i;
     EXPECT_EQ(e.information, f.information);
   }
   ASSERT_EQ(a.scans.size(), b.scans.size());
   for (const auto& [id, scan] : a.scans) {
-    EXPECT_EQ(scan.ranges, b.scans.at(id).ranges);
-    EXPECT_EQ(scan.stamp, b.scans.at(id).stamp);
-    EXPECT_EQ(scan.angle_increment, b.scans.at(id).angle_increment);
+    ASSERT_TRUE(b.scans.count(id)) << "scan of node " << id;
+    const sensor::LaserScan& other = b.scans.at(id);
+    EXPECT_EQ(scan.ranges, other.ranges);
+    EXPECT_EQ(scan.stamp, other.stamp);
+    EXPECT_EQ(scan.angle_min, other.angle_min);
+    EXPECT_EQ(scan.angle_increment, other.angle_increment);
+    EXPECT_EQ(scan.range_min, other.range_min);
+    EXPECT_EQ(scan.range_max, other.range_max);
+    EXPECT_EQ(scan.sensor_pose.vector(), other.sensor_pose.vector());
+    EXPECT_EQ(scan.has_odometry, other.has_odometry);
+    EXPECT_EQ(scan.odometry.vector(), other.odometry.vector());
   }
   ASSERT_EQ(a.local_maps.size(), b.local_maps.size());
   for (size_t i = 0; i < a.local_maps.size(); ++i) {
@@ -105,12 +117,19 @@ void ExpectSame(const MapSnapshot& a, const MapSnapshot& b) {
     const auto& n = b.local_maps[i];
     EXPECT_EQ(m.id(), n.id());
     EXPECT_EQ(m.anchor(), n.anchor());
+    EXPECT_EQ(m.session(), n.session());
+    EXPECT_EQ(m.created_stamp(), n.created_stamp());
     EXPECT_EQ(m.version(), n.version());
-    EXPECT_EQ(m.frame_in_anchor().theta, n.frame_in_anchor().theta);
+    EXPECT_EQ(m.frame_in_anchor().vector(), n.frame_in_anchor().vector());
     EXPECT_EQ(cv::countNonZero(m.FullCells() != n.FullCells()), 0) << "local map " << m.id() << " lost cells";
   }
   ASSERT_EQ(a.sessions.size(), b.sessions.size());
-  EXPECT_EQ(a.sessions.front().note, b.sessions.front().note);
+  for (size_t i = 0; i < a.sessions.size(); ++i) {
+    EXPECT_EQ(a.sessions[i].id, b.sessions[i].id);
+    EXPECT_EQ(a.sessions[i].started, b.sessions[i].started);
+    EXPECT_EQ(a.sessions[i].ended, b.sessions[i].ended);
+    EXPECT_EQ(a.sessions[i].note, b.sessions[i].note);
+  }
 }
 
 TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
