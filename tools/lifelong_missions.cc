@@ -45,6 +45,7 @@
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
 #include "read_scans.h"
+#include "tool_arguments.h"
 
 namespace lm = lifelong_mapping;
 
@@ -69,6 +70,22 @@ struct Arguments {
   std::exit(1);
 }
 
+double Number(const std::string& option, const std::string& text) {
+  try {
+    return lm::tools::ParseNumber(option, text);
+  } catch (const std::invalid_argument& e) {
+    Usage(e.what());
+  }
+}
+
+long Integer(const std::string& option, const std::string& text, long min) {
+  try {
+    return lm::tools::ParseInteger(option, text, min);
+  } catch (const std::invalid_argument& e) {
+    Usage(e.what());
+  }
+}
+
 Arguments Parse(int argc, char** argv) {
   Arguments a;
   for (int i = 1; i < argc; ++i) {
@@ -83,12 +100,12 @@ Arguments Parse(int argc, char** argv) {
     else if (arg == "--csv") a.csv = value;
     else if (arg == "--variant") a.variant = value;
     else if (arg == "--log") a.logs.push_back(value);
-    else if (arg == "--missions") a.missions = std::stoi(value);
-    else if (arg == "--dropout") a.dropout = std::stod(value);
-    else if (arg == "--seed") a.seed = static_cast<unsigned>(std::stoul(value));
-    else if (arg == "--epsilon-q") a.epsilon_q = std::stod(value);
-    else if (arg == "--epsilon-q-pct") a.epsilon_q_pct = std::stod(value);
-    else if (arg == "--max-scans") a.max_scans = std::stoul(value);
+    else if (arg == "--missions") a.missions = static_cast<int>(Integer(arg, value, 1));
+    else if (arg == "--dropout") a.dropout = Number(arg, value);
+    else if (arg == "--seed") a.seed = static_cast<unsigned>(Integer(arg, value, 0));
+    else if (arg == "--epsilon-q") a.epsilon_q = Number(arg, value);
+    else if (arg == "--epsilon-q-pct") a.epsilon_q_pct = Number(arg, value);
+    else if (arg == "--max-scans") a.max_scans = static_cast<size_t>(Integer(arg, value, 0));
     else if (arg == "--config") a.config = value;
     else if (arg == "--local-maps-config") a.local_maps_config = value;
     else Usage("unknown argument " + arg);
@@ -99,27 +116,6 @@ Arguments Parse(int argc, char** argv) {
     Usage("bad --missions, --dropout or --epsilon-q");
   }
   return a;
-}
-
-// `name: number|bool` pairs of a YAML file into a setter; names it does not know are skipped (the
-// local-maps YAML also holds the node's own parameters).
-void LoadYaml(const std::string& path, const std::function<bool(const std::string&, double)>& set) {
-  if (path.empty()) return;
-  const YAML::Node root = YAML::LoadFile(path);
-  for (const auto& entry : root) {
-    const std::string text = entry.second.as<std::string>();
-    double value = 0.0;
-    if (text == "true" || text == "false") {
-      value = text == "true";
-    } else {
-      try {
-        value = entry.second.as<double>();
-      } catch (const YAML::Exception&) {
-        continue;  // a frame or topic name
-      }
-    }
-    set(entry.first.as<std::string>(), value);
-  }
 }
 
 // Peak resident memory of this process (MB), from /proc.
@@ -142,7 +138,7 @@ struct MissionPlan {
 std::vector<double> RowValues(const std::string& row) {
   std::vector<double> values;
   std::stringstream fields(row);
-  for (std::string f; std::getline(fields, f, ',');) values.push_back(std::stod(f));
+  for (std::string f; std::getline(fields, f, ',');) values.push_back(lm::tools::ParseNumber("a CSV field", f));
   return values;
 }
 
@@ -165,15 +161,27 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
     std::getline(fields, mission, ',');
     std::getline(fields, log, ',');
     const size_t index = rows.size();
-    if (index >= plan.size() || std::stoi(mission) != plan[index].mission || log != log_name(plan[index])) {
+    const std::string where = args.csv + " row " + std::to_string(index + 1);
+    if (index >= plan.size() || mission != std::to_string(plan[index].mission) || log != log_name(plan[index])) {
       throw std::runtime_error(args.csv + " row " + std::to_string(index + 1) + " (" + mission + ", " + log +
                                ") is not this plan's mission " + std::to_string(index + 1) +
                                ": same --log list, --seed, --dropout?");
     }
     std::string rest;
     std::getline(fields, rest);
-    const std::vector<double> values = RowValues(rest);
-    if (values.empty() || (values[0] != 0.0) != plan[index].relocalize) {
+    std::vector<double> values;
+    try {
+      values = RowValues(rest);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(where + ": " + e.what());
+    }
+    // The header's columns but the mission and the log.
+    const size_t columns = static_cast<size_t>(std::count(header.begin(), header.end(), ',')) + 1 - 2;
+    if (values.size() != columns) {
+      throw std::runtime_error(where + " has " + std::to_string(values.size() + 2) + " fields, the header " +
+                               std::to_string(columns + 2) + " (a row cut short by a crash? delete it to resume before it)");
+    }
+    if ( (values[0] != 0.0) != plan[index].relocalize) {
       throw std::runtime_error(args.csv + " row " + std::to_string(index + 1) +
                                " has another dropout draw than this plan: same --seed and --dropout?");
     }
@@ -282,12 +290,23 @@ int main(int argc, char** argv) {
   lm::local_maps::AdaptiveLocalMapsOptions map_options;
   lm::pose_graph::GraphReductionOptions reduction;
   try {
-    LoadYaml(args.config, [&](const std::string& n, double v) { return lm::slam::SetOption(n, v, &slam_options); });
-    LoadYaml(args.local_maps_config, [&](const std::string& n, double v) {
-      if (n == "store_place_radius") reduction.place_radius = v;
-      if (n == "store_place_heading") reduction.place_heading = v;
-      return lm::local_maps::SetOption(n, v, &map_options);
-    });
+    if (!args.config.empty()) {
+      lm::tools::LoadConfig(args.config, [&](const std::string& n, double v) { return lm::slam::SetOption(n, v, &slam_options); },
+                            false);
+    }
+    if (!args.local_maps_config.empty()) {
+      lm::tools::LoadConfig(args.local_maps_config, [&](const std::string& n, double v) {
+        if (n == "store_place_radius") reduction.place_radius = v;
+        if (n == "store_place_heading") reduction.place_heading = v;
+        return lm::local_maps::SetOption(n, v, &map_options);
+      }, true);
+    }
+    if (const std::string invalid = lm::slam::ValidateOptions(slam_options); !invalid.empty()) {
+      throw std::invalid_argument(args.config + ": " + invalid);
+    }
+    if (const std::string invalid = lm::local_maps::ValidateOptions(map_options); !invalid.empty()) {
+      throw std::invalid_argument(args.local_maps_config + ": " + invalid);
+    }
     const std::string invalid = lm::pose_graph::ValidateGraphReductionOptions(reduction);
     if (!invalid.empty()) throw std::invalid_argument("store_place_*: " + invalid);
   } catch (const std::exception& e) {

@@ -5,7 +5,6 @@
 //   offline_slam --input run.bag|log.clf[.bz2]|log.rawlog|coreslam.dat --output DIR [--config config/slam.yaml] [--set name=value]...
 //                [--max-scans N] [--map-resolution 0.05] [--no-map]
 //                [--local-maps-config config/local_maps.yaml] [--lm-set name=value]...
-#include <yaml-cpp/yaml.h>
 
 #include <chrono>
 #include <cstdio>
@@ -25,6 +24,7 @@
 #include "lifelong_mapping/io/graph_file.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "read_scans.h"
+#include "tool_arguments.h"
 
 namespace lm = lifelong_mapping;
 
@@ -43,41 +43,13 @@ void ApplyOption(const std::string& name, double value, lm::slam::LaserSlamOptio
   }
 }
 
-// Reads `name: number|boolean` pairs and hands each to `apply`, which returns false for a name it
-// does not know: an error, unless `node_keys_allowed` (config/local_maps.yaml also holds the
-// node's own parameters, which the offline run has no use for).
-void LoadConfig(const std::string& path, const std::function<bool(const std::string&, double)>& apply,
-                bool node_keys_allowed) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error("cannot read config " + path + ": " + e.what());
-  }
-  if (!root.IsMap()) throw std::runtime_error("config " + path + " is not a map of parameters");
-  for (const auto& entry : root) {
-    const std::string name = entry.first.as<std::string>();
-    double value = 0.0;
-    try {
-      value = entry.second.IsScalar() && (entry.second.as<std::string>() == "true" || entry.second.as<std::string>() == "false")
-                  ? (entry.second.as<bool>() ? 1.0 : 0.0)
-                  : entry.second.as<double>();
-    } catch (const YAML::Exception&) {
-      if (node_keys_allowed) continue;  // a frame or topic name
-      throw std::runtime_error("config " + path + ": parameter '" + name + "' is not a number or boolean");
-    }
-    if (!apply(name, value) && !node_keys_allowed) throw std::runtime_error("config " + path + ": unknown parameter '" + name + "'");
-  }
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string input, output, config;
   std::vector<std::string> sets, local_maps_sets;
   std::string local_maps_config;
-  size_t max_scans = 0;
-  double map_resolution = 0.05;
+  std::string max_scans_text = "0", map_resolution_text = "0.05";  // parsed below, where errors are reported
   bool write_map = true;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
@@ -94,8 +66,8 @@ int main(int argc, char** argv) {
     else if (arg == "--output") output = next();
     else if (arg == "--config") config = next();
     else if (arg == "--set") sets.push_back(next());
-    else if (arg == "--max-scans") max_scans = std::stoul(next());
-    else if (arg == "--map-resolution") map_resolution = std::stod(next());
+    else if (arg == "--max-scans") max_scans_text = next();
+    else if (arg == "--map-resolution") map_resolution_text = next();
     else if (arg == "--no-map") write_map = false;
     else {
       Usage();
@@ -107,14 +79,23 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
+    const size_t max_scans = static_cast<size_t>(lm::tools::ParseInteger("--max-scans", max_scans_text, 0));
+    const double map_resolution = lm::tools::ParseNumber("--map-resolution", map_resolution_text);
+    if (!(map_resolution >= 0.005 && map_resolution <= 1.0)) {
+      throw std::invalid_argument("--map-resolution must lie in [0.005, 1] m");
+    }
     lm::slam::LaserSlamOptions options;
     if (!config.empty()) {
-      LoadConfig(config, [&](const std::string& name, double value) { return lm::slam::SetOption(name, value, &options); }, false);
+      lm::tools::LoadConfig(config, [&](const std::string& name, double value) { return lm::slam::SetOption(name, value, &options); }, false);
     }
     for (const std::string& s : sets) {
       const size_t eq = s.find('=');
       if (eq == std::string::npos) throw std::runtime_error("--set expects name=value, got '" + s + "'");
-      ApplyOption(s.substr(0, eq), std::stod(s.substr(eq + 1)), &options);
+      ApplyOption(s.substr(0, eq), lm::tools::ParseNumber("--set " + s.substr(0, eq), s.substr(eq + 1)), &options);
+    }
+    // Refused before the log is read, not after.
+    if (const std::string invalid = lm::slam::ValidateOptions(options); !invalid.empty()) {
+      throw std::invalid_argument("laser SLAM: " + invalid);
     }
     std::filesystem::create_directories(output);
     const auto wall_start = std::chrono::steady_clock::now();
@@ -130,14 +111,15 @@ int main(int argc, char** argv) {
     }
     lm::local_maps::AdaptiveLocalMapsOptions local_maps_options;
     if (!local_maps_config.empty()) {
-      LoadConfig(local_maps_config, [&](const std::string& name, double value) {
+      lm::tools::LoadConfig(local_maps_config, [&](const std::string& name, double value) {
         return lm::local_maps::SetOption(name, value, &local_maps_options);
       }, true);
     }
     for (const std::string& s : local_maps_sets) {
       const size_t eq = s.find('=');
       if (eq == std::string::npos) throw std::runtime_error("--lm-set expects name=value, got '" + s + "'");
-      if (!lm::local_maps::SetOption(s.substr(0, eq), std::stod(s.substr(eq + 1)), &local_maps_options)) {
+      if (!lm::local_maps::SetOption(s.substr(0, eq), lm::tools::ParseNumber("--lm-set " + s.substr(0, eq), s.substr(eq + 1)),
+                                     &local_maps_options)) {
         throw std::runtime_error("unknown local maps parameter '" + s.substr(0, eq) + "'");
       }
     }

@@ -491,6 +491,9 @@ class LocalMapsNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "local_maps_node");
+  // Held for the whole of main: when a constructor throws, its own handles go, and with the last
+  // one roscpp shuts down and ROS_FATAL below would print nothing (ros/ros_comm#688).
+  ros::NodeHandle keep_ros_up;
   try {
     LocalMapsNode node;
     ros::spin();

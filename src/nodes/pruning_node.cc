@@ -154,6 +154,9 @@ class PruningNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "pruning_node");
+  // Held for the whole of main: when a constructor throws, its own handles go, and with the last
+  // one roscpp shuts down and ROS_FATAL below would print nothing (ros/ros_comm#688).
+  ros::NodeHandle keep_ros_up;
   try {
     PruningNode node;
     // Two threads: ~prune calls local_maps_node while graph messages keep arriving.

@@ -145,7 +145,15 @@ class SlamGraphNode {
         queue_.pop_front();
       }
       std::lock_guard<std::mutex> lock(slam_mutex_);
-      const lm::slam::AddScanResult result = slam_->AddScan(scan);
+      lm::slam::AddScanResult result;
+      try {
+        result = slam_->AddScan(scan);
+      } catch (const std::exception& e) {  // a bug or an input nothing checked: this scan, not the node
+        if (ShouldWarn(std::string("error ") + e.what())) {
+          ROS_ERROR("slam_graph_node: scan at %.3f dropped, the SLAM core failed on it: %s", scan.stamp, e.what());
+        }
+        continue;
+      }
       if (!result.accepted) {
         if (ShouldWarn(result.reason)) {
           ROS_WARN("slam_graph_node: scan at %.3f refused: %s", scan.stamp, result.reason.c_str());
@@ -368,6 +376,9 @@ class SlamGraphNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "slam_graph_node");
+  // Held for the whole of main: when a constructor throws, its own handles go, and with the last
+  // one roscpp shuts down and ROS_FATAL below would print nothing (ros/ros_comm#688).
+  ros::NodeHandle keep_ros_up;
   try {
     SlamGraphNode node;
     ros::AsyncSpinner spinner(2);

@@ -241,6 +241,26 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   EXPECT_THROW(SaveStore(damaged, snapshot), StoreError);
   EXPECT_EQ(Bytes(damaged), damaged_before);
   EXPECT_THROW(LoadStore(TempPath("missing.db"), {}), StoreError);
+  // A store that lost a node another row names: refused with what is missing, left as it was.
+  const auto expect_refused = [](const std::string& store, const std::string& sql, const std::string& message) {
+    sqlite3* handle = nullptr;
+    ASSERT_EQ(sqlite3_open(store.c_str(), &handle), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(handle, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(handle);
+    sqlite3_close(handle);
+    const std::string before = Bytes(store);
+    try {
+      LoadStore(store, {});
+      ADD_FAILURE() << "loaded a store after: " << sql;
+    } catch (const StoreError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(Bytes(store), before);
+  };
+  const std::string lost = TempPath("lost_node.db");
+  SaveStore(lost, MakeSnapshot(20, 0));  // local maps anchored at nodes 0, 5, 10, 15
+  expect_refused(lost, "DELETE FROM nodes WHERE id = 5; DELETE FROM edges WHERE from_id = 5 OR to_id = 5;",
+                 "the scan of node 5 has no node");
+  expect_refused(lost, "DELETE FROM scans WHERE node_id = 5;", "anchored to node 5");
 }
 
 }  // namespace

@@ -86,10 +86,9 @@ TEST(PruningNode, PrunesTheRunningPipelineWithoutLosingObstacles) {
   EXPECT_EQ(exact.local_maps_before, before.size());
   std::set<int64_t> after = LocalMapIds();
   EXPECT_EQ(after.size(), before.size() - exact.pruned_ids.size());
+  ASSERT_FALSE(exact.pruned_ids.empty()) << "nothing pruned at ε_q = 0: the checks below would hold vacuously";
   for (int64_t id : exact.pruned_ids) EXPECT_EQ(after.count(id), 0u) << "pruned map " << id << " is still there";
-  if (!exact.pruned_ids.empty()) {
-    ASSERT_TRUE(WaitFor([&] { return observed.maps > maps_published; }, 5.0)) << "no /map after pruning";
-  }
+  ASSERT_TRUE(WaitFor([&] { return observed.maps > maps_published; }, 5.0)) << "no /map after pruning";
   EXPECT_EQ(MapOccupied(), occupied);
 
   // A loss of up to 5 % of the occupied cells allowed: more maps go, /map within the bound.

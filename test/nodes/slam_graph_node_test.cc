@@ -13,6 +13,8 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <mutex>
@@ -62,11 +64,32 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   ASSERT_TRUE(WaitFor([] { std::lock_guard<std::mutex> l(observed.mutex); return observed.graph.nodes.size() >= 20; }, 90.0))
       << "no graph with 20 nodes on /slam_graph_node/graph";
   // Bad input in the middle of the run: NaN ranges, an empty scan, an unknown frame, an old stamp.
+  size_t warnings_before = 0;
+  {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    warnings_before = observed.warnings.size();
+  }
   const ros::Time now = ros::Time::now();
   scan_pub.publish(BadScan("laser", now, 361, std::numeric_limits<float>::quiet_NaN()));
   scan_pub.publish(BadScan("laser", now, 0, 1.0f));
   scan_pub.publish(BadScan("no_such_frame", now, 361, 2.0f));
-  scan_pub.publish(BadScan("laser", now - ros::Duration(500.0), 361, 2.0f));
+  // The node reports each kind of problem at most every 2 s; an old stamp may be refused for want
+  // of a transform, the unknown frame's kind, so it comes after that window.
+  ros::WallDuration(2.5).sleep();
+  const ros::Time old_stamp = now - ros::Duration(500.0);
+  scan_pub.publish(BadScan("laser", old_stamp, 361, 2.0f));
+  char old_text[32];
+  std::snprintf(old_text, sizeof(old_text), "%.3f", old_stamp.toSec());
+  // Each bad scan named in a warning of its own: its reason, its frame, its stamp.
+  const std::vector<std::string> expected = {"no valid range", "empty scan", "'no_such_frame'", old_text};
+  const auto warned = [&](const std::string& text) {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    return std::any_of(observed.warnings.begin() + static_cast<long>(warnings_before), observed.warnings.end(),
+                       [&](const std::string& w) { return w.find(text) != std::string::npos; });
+  };
+  for (const std::string& text : expected) {
+    EXPECT_TRUE(WaitFor([&] { return warned(text); }, 10.0)) << "no warning containing \"" << text << "\"";
+  }
   size_t nodes_after_bad_input = 0;
   {
     std::lock_guard<std::mutex> l(observed.mutex);
@@ -77,8 +100,6 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
       << "no loop closure in the graph";
   ASSERT_TRUE(WaitFor([&] { std::lock_guard<std::mutex> l(observed.mutex); return observed.graph.nodes.size() > nodes_after_bad_input + 20; }, 60.0))
       << "the node stopped mapping after the bad scans";
-  EXPECT_TRUE(WaitFor([] { std::lock_guard<std::mutex> l(observed.mutex); return observed.warnings.size() >= 2; }, 10.0))
-      << "no warning for the bad scans";
 
   // TF map → odom.
   EXPECT_TRUE(tf_buffer.canTransform("map", "odom", ros::Time(0), ros::Duration(5.0)));
@@ -109,6 +130,7 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   ASSERT_TRUE(covariance.call(srv));
   EXPECT_TRUE(srv.response.success) << srv.response.message;
   EXPECT_GT(srv.response.trace, 0.0);
+  EXPECT_TRUE(srv.response.path.empty()) << "the exact marginal has no path: the path answer came back";
   // Both ways round the loop fused: about the single path's uncertainty or less (the linearization
   // points differ, so it is not a strict bound).
   EXPECT_LT(srv.response.trace, path_trace * 1.5);

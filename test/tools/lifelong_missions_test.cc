@@ -1,5 +1,6 @@
 // lifelong_missions --resume: an interrupted experiment continues where it stopped, with nothing
-// lost or run twice, and a CSV or store of another plan is refused, never appended to. Runs the
+// lost or run twice, and a CSV or store of another plan, or a CSV cut short, is refused, never
+// appended to. Runs the
 // tool on Debian mrpt-common's SENA log (a few seconds per mission).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -8,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -62,15 +64,39 @@ TEST_F(LifelongMissions, ResumesWhereItStoppedAndRefusesAnotherPlan) {
   EXPECT_EQ(std::vector<std::string>(three.begin(), three.begin() + 3), two) << "the done missions were rewritten";
   EXPECT_EQ(three[3].rfind("3,", 0), 0u);
 
-  // Another plan (other dropout draws) or a CSV that lost a row: refused, nothing written.
-  EXPECT_NE(Run("--seed 3 --dropout 1.0 --missions 4 --resume"), 0);
-  EXPECT_EQ(Lines(), three);
-  {
+  // Another plan (other dropout draws), a CSV that lost a row or one whose last row was cut short:
+  // each refused with its reason, the CSV and the store left byte for byte as they were.
+  const auto bytes = [](const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string store = bytes(dir_ / "s.db");
+  ASSERT_FALSE(store.empty());
+  const auto refused = [&](const std::string& arguments, const std::string& reason) {
+    fs::remove(dir_ / "stderr.txt");
+    const std::vector<std::string> csv_before = Lines();
+    EXPECT_NE(Run(arguments), 0) << arguments;
+    const std::string errors = bytes(dir_ / "stderr.txt");
+    EXPECT_NE(errors.find(reason), std::string::npos) << "stderr: " << errors;
+    EXPECT_EQ(Lines(), csv_before);
+    EXPECT_TRUE(bytes(dir_ / "s.db") == store) << "the store was written";
+  };
+  refused("--seed 3 --dropout 1.0 --missions 4 --resume", "another dropout draw");
+  const auto write_csv = [&](const std::vector<std::string>& lines) {
     std::ofstream out(csv(), std::ios::trunc);
-    for (size_t i = 0; i < 3; ++i) out << three[i] << "\n";
+    for (const std::string& line : lines) out << line << "\n";
+  };
+  write_csv({three[0], three[1], three[2]});
+  refused(plan + "--missions 4 --resume", "the store holds 3 sessions, the CSV 2 missions");
+  std::string cut = three[3];
+  for (int commas = 0, i = 0; i < static_cast<int>(cut.size()); ++i) {
+    if (cut[static_cast<size_t>(i)] == ',' && ++commas == 4) {
+      cut.resize(static_cast<size_t>(i));
+      break;
+    }
   }
-  EXPECT_NE(Run(plan + "--missions 4 --resume"), 0) << "the store holds a mission the CSV does not";
-  EXPECT_EQ(Lines().size(), 3u);
+  write_csv({three[0], three[1], three[2], cut});
+  refused(plan + "--missions 4 --resume", "row 3 has 4 fields");
 }
 
 }  // namespace

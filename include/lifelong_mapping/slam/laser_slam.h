@@ -53,6 +53,7 @@ struct Keyframe {
 
 class LaserSlam {
  public:
+  // Throws std::invalid_argument naming the parameter when ValidateOptions(options) fails.
   explicit LaserSlam(const LaserSlamOptions& options, int session = 0);
 
   // Multi-session use (lifelong missions): before the first scan, the graph and keyframe scans of

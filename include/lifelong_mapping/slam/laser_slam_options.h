@@ -115,6 +115,8 @@ namespace slam {
 bool SetOption(const std::string& name, double value, LaserSlamOptions* options);
 double GetOption(const std::string& name, const LaserSlamOptions& options);
 std::vector<std::string> OptionNames();
+// "" or what is wrong with the options, naming the parameter as config/slam.yaml does.
+std::string ValidateOptions(const LaserSlamOptions& options);
 
 }  // namespace slam
 }  // namespace lifelong_mapping

@@ -39,7 +39,11 @@ Eigen::Matrix3d SymmetricInverse(const Eigen::Matrix3d& m) {
 
 }  // namespace
 
-LaserSlam::LaserSlam(const LaserSlamOptions& options, int session) : options_(options), session_(session) {}
+LaserSlam::LaserSlam(const LaserSlamOptions& options, int session) : options_(options), session_(session) {
+  if (const std::string invalid = ValidateOptions(options); !invalid.empty()) {
+    throw std::invalid_argument("laser SLAM: " + invalid);
+  }
+}
 
 Edge LaserSlam::OdometryEdge(NodeId from, NodeId to, const Pose2& delta) const {
   // Motion model: translational and rotational noise grow with distance and turn.

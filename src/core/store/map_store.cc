@@ -268,7 +268,18 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
   }
   {
     Statement s(db, "SELECT node_id, data FROM scans ORDER BY node_id");
-    while (s.Next()) out.scans.emplace(s.Int(0), DecodeScan(s.Blob(1)));
+    while (s.Next()) {
+      const pose_graph::NodeId id = s.Int(0);
+      if (!out.graph.HasNode(id)) {
+        throw StoreError("map store " + path + ": the scan of node " + std::to_string(id) +
+                         " has no node in the graph (damaged; left untouched)");
+      }
+      try {
+        out.scans.emplace(id, DecodeScan(s.Blob(1)));
+      } catch (const std::exception& e) {
+        throw StoreError("map store " + path + ": the scan of node " + std::to_string(id) + ": " + e.what());
+      }
+    }
   }
   {
     Statement s(db, "SELECT data FROM local_maps ORDER BY id");
@@ -277,6 +288,11 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
         out.local_maps.push_back(local_maps::LocalMap::Deserialize(s.Blob(0), options));
       } catch (const std::exception& e) {
         throw StoreError("map store " + path + ": " + e.what());
+      }
+      if (!out.graph.HasNode(out.local_maps.back().anchor())) {
+        throw StoreError("map store " + path + ": local map " + std::to_string(out.local_maps.back().id()) +
+                         " is anchored to node " + std::to_string(out.local_maps.back().anchor()) +
+                         ", which the graph does not hold (damaged; left untouched)");
       }
     }
   }

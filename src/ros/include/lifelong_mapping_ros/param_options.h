@@ -1,11 +1,13 @@
 // Reads an options struct's named parameters (a core option table: names and a setter) from a
 // node handle's namespace, whatever type the YAML gave them: double, bool or int. Names that are
-// not set keep the struct's defaults.
+// not set keep the struct's defaults; a name set to anything else (a string, a list) is refused
+// with std::invalid_argument naming it.
 #ifndef LIFELONG_MAPPING_ROS_PARAM_OPTIONS_H_
 #define LIFELONG_MAPPING_ROS_PARAM_OPTIONS_H_
 
 #include <ros/node_handle.h>
 
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,8 @@ void ReadParams(const ros::NodeHandle& nh, const std::vector<std::string>& names
       set(name, flag ? 1.0 : 0.0);
     } else if (nh.getParam(name, integer)) {
       set(name, static_cast<double>(integer));
+    } else if (nh.hasParam(name)) {
+      throw std::invalid_argument("parameter " + nh.resolveName(name) + " must be a number or a boolean");
     }
   }
 }
