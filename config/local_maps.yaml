@@ -26,6 +26,7 @@ scan_buffer: 2000          # scans kept while waiting for the graph node made fr
 uncertainty_color_max: 0.5 # tr(Sigma) drawn fully red in ~local_map_bounds (green: certain relative to the robot)
 map_frame: map
 base_frame: base_link
+tf_wait: 0.2               # s to wait for a scan's odometry and laser transforms
 session: -1                # session of the local maps this run creates; -1: the one after the store's (0 without a store)
 store: ""                  # the map store (SQLite file) to load at start and save with ~save_store and on shutdown; "": none
 save_on_shutdown: true     # with a store: save it when the node shuts down

@@ -25,7 +25,7 @@ match_min_angular: 0.0     # ... this (rad) since the last matched scan takes th
 ceres_translation_weight: 2.0   # prior keeping the refined pose near the prediction (translation)
 ceres_rotation_weight: 2.0      # same for rotation
 ceres_distance_residuals: false # true: residual = distance to the nearest point; false: 1 - likelihood (steadier in corridors)
-ceres_max_iterations: 20
+ceres_max_iterations: 20         # Levenberg-Marquardt iterations of one scan refinement
 ceres_function_tolerance: 1.0e-4    # the refinement stops when the cost changes by less than this fraction of the initial cost ...
 ceres_parameter_tolerance: 1.0e-8   # ... or a step is this small relative to the distance from the initial guess
 ceres_min_translation_stddev: 0.01  # floor of a match's translational standard deviation (m)

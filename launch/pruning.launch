@@ -5,6 +5,7 @@
     <param name="local_maps_node" value="local_maps_node"/>
     <param name="graph_topic" value="slam_graph_node/graph"/>
     <param name="render_resolution" value="0.05"/>
-    <param name="unreachable_uncertainty" value="100.0"/>
+    <param name="unreachable_uncertainty" value="100.0"/>  <!-- u(l) of a local map no landmark reaches (Eq. 7) -->
+    <param name="service_wait" value="5.0"/>  <!-- s to wait for local_maps_node's services at each ~prune call -->
   </node>
 </launch>

@@ -8,11 +8,20 @@
     <rosparam file="$(arg config)" command="load"/>
     <param name="session" value="$(arg session)"/>
     <param name="store" value="$(arg store)"/>
-    <param name="map_frame" value="map"/>
-    <param name="odom_frame" value="odom"/>
-    <param name="base_frame" value="base_link"/>
-    <param name="map_resolution" value="0.05"/>
-    <param name="map_publish_period" value="5.0"/>
+    <!-- The node's own parameters (config/slam.yaml holds the SLAM core's), with their defaults. -->
+    <param name="map_frame" value="map"/>             <!-- frame of the graph, ~map and the TF it publishes -->
+    <param name="odom_frame" value="odom"/>           <!-- odometry frame: TF map -> odom is published -->
+    <param name="base_frame" value="base_link"/>      <!-- robot frame; scans are turned into it through TF -->
+    <param name="map_resolution" value="0.05"/>       <!-- m, cell size of ~map (the graph's keyframe scans) -->
+    <param name="map_publish_period" value="5.0"/>    <!-- s (wall time) between renders of ~map -->
+    <param name="tf_publish_period" value="0.05"/>    <!-- s (wall time) between TF map -> odom messages -->
+    <param name="transform_tolerance" value="0.1"/>   <!-- s the TF map -> odom is stamped ahead, as amcl does -->
+    <param name="tf_wait" value="0.2"/>               <!-- s to wait for a scan's odometry and laser transforms -->
+    <param name="queue_size" value="1000"/>           <!-- scans queued for the SLAM thread; the oldest go beyond -->
+    <!-- With a store: where this session starts in the stored map's frame, before it relocalizes. -->
+    <param name="start_x" value="0.0"/>
+    <param name="start_y" value="0.0"/>
+    <param name="start_theta" value="0.0"/>
     <remap from="scan" to="$(arg scan_topic)"/>
   </node>
 </launch>

@@ -16,6 +16,7 @@
 #include "lifelong_mapping/io/graph_file.h"
 #include "lifelong_mapping/pose_graph/initialization.h"
 #include "lifelong_mapping/pose_graph/optimizer.h"
+#include "tool_arguments.h"
 
 namespace {
 
@@ -46,7 +47,12 @@ int main(int argc, char** argv) {
       init = argv[++i];
       if (init != "file" && init != "chordal") return Usage();
     } else if (arg == "--max-iterations" && i + 1 < argc) {
-      max_iterations = std::atoi(argv[++i]);
+      try {
+        max_iterations = static_cast<int>(lifelong_mapping::tools::ParseInteger(arg, argv[++i], 1));
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "bench_graph: %s\n", e.what());
+        return Usage();
+      }
     } else if (arg == "--dogleg") {
       dogleg = true;
     } else if (!arg.empty() && arg[0] == '-') {
@@ -62,6 +68,12 @@ int main(int argc, char** argv) {
       const auto start = std::chrono::steady_clock::now();
       io::GraphFileInfo info;
       pose_graph::PoseGraph graph = io::ReadPoseGraph(file, &info);
+      for (const std::string& warning : info.warnings) std::fprintf(stderr, "bench_graph: %s: %s\n", file.c_str(), warning.c_str());
+      // An empty or foreign file reads as a graph without edges, whose cost 0 would look optimal.
+      if (graph.edges().empty()) {
+        throw std::runtime_error(file + ": no edge read (" + std::to_string(info.vertices_read) +
+                                 " vertices): not a g2o or TORO 2D pose graph, or cut short");
+      }
       if (init == "chordal" && !pose_graph::InitializeChordal(&graph)) {
         std::fprintf(stderr, "bench_graph: %s: chordal initialization failed, using the file's poses\n",
                      file.c_str());

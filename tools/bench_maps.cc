@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "lifelong_mapping/plot/line_plot.h"
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "../test/core/synthetic_world.h"
+#include "tool_arguments.h"
 
 namespace lm = lifelong_mapping;
 
@@ -33,14 +35,27 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     if (arg == "--plot" && i + 1 < argc) {
       plot_path = argv[++i];
-    } else if (std::atoi(arg.c_str()) > 0) {
-      sizes.push_back(std::atoi(arg.c_str()));
+    } else if (!arg.empty() && arg[0] != '-') {
+      try {
+        sizes.push_back(static_cast<int>(lm::tools::ParseInteger("a number of local maps", arg, 1)));
+      } catch (const std::invalid_argument& e) {
+        std::fprintf(stderr, "bench_maps: %s\nusage: bench_maps [--plot FILE.png] [L ...]\n", e.what());
+        return 1;
+      }
     } else {
       std::fprintf(stderr, "usage: bench_maps [--plot FILE.png] [L ...]\n");
       return 1;
     }
   }
   if (sizes.empty()) sizes = {10, 100, 1000, 5000};
+  // The plot's folder is checked now, not after the benchmarks have run.
+  if (!plot_path.empty()) {
+    const std::filesystem::path folder = std::filesystem::absolute(plot_path).parent_path();
+    if (!std::filesystem::is_directory(folder)) {
+      std::fprintf(stderr, "bench_maps: --plot %s: no folder %s\n", plot_path.c_str(), folder.c_str());
+      return 1;
+    }
+  }
   lm::plot::Series full_series{"full render", {}, {}, cv::Scalar(180, 90, 0)};
   lm::plot::Series incremental_series{"re-render after one anchor moved", {}, {}, cv::Scalar(0, 140, 0)};
   const lm::testing_data::SyntheticWorld world = lm::testing_data::OfficeFloor();

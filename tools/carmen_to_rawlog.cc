@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -98,6 +99,10 @@ int Main(int argc, char** argv) {
   }
   const std::string& input = positional[0];
   const std::string& output = positional[1];
+  if (std::error_code error; std::filesystem::equivalent(input, output, error)) {
+    std::fprintf(stderr, "carmen_to_rawlog: the output %s is the input: refused, it would be overwritten\n", output.c_str());
+    return 1;
+  }
 
   io::CarmenLog log;
   try {

@@ -15,6 +15,7 @@
 #include "lifelong_mapping/grid/occupancy_grid.h"
 #include "lifelong_mapping/local_maps/renderer.h"
 #include "lifelong_mapping/store/map_store.h"
+#include "tool_arguments.h"
 
 namespace lm = lifelong_mapping;
 
@@ -33,7 +34,18 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (arg == "--out") out = argv[++i];
-    else if (arg == "--resolution") resolution = std::stod(argv[++i]);
+    else if (arg == "--resolution") {
+      try {
+        resolution = lm::tools::ParseNumber(arg, argv[++i]);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "store_info: " << e.what() << "\n";
+        return 1;
+      }
+      if (!(resolution >= 0.005 && resolution <= 1.0)) {
+        std::cerr << "store_info: --resolution must lie in [0.005, 1] m\n";
+        return 1;
+      }
+    }
     else {
       std::cerr << "store_info: unknown argument " << arg << "\n";
       return 1;

@@ -2,7 +2,7 @@
 // every local map with its cells from local_maps_node (~get_local_maps), computes u(ℓ) (Eq. 7)
 // on the SLAM graph it follows (~graph of slam_graph_node), runs Algorithm 1 and, unless it is a
 // dry run, removes the pruned maps there (~remove_local_maps), which republishes /map.
-// Parameters: local_maps_node (its name), graph_topic, render_resolution, unreachable_uncertainty.
+// Parameters: local_maps_node (its name), graph_topic, render_resolution, unreachable_uncertainty, service_wait (launch/pruning.launch says what each is).
 #include <lifelong_mapping/GetLocalMaps.h>
 #include <lifelong_mapping/PoseGraph.h>
 #include <lifelong_mapping/PruneLocalMaps.h>

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 
 #include "lifelong_mapping_ros/conversions.h"
 
@@ -49,6 +50,12 @@ bool ParseConverterArgs(int argc, char** argv, const char* tool, const char* usa
   if (positional.size() != 2) return false;
   options->input = positional[0];
   options->output = positional[1];
+  std::error_code error;
+  if (std::filesystem::equivalent(options->input, options->output, error)) {
+    std::fprintf(stderr, "%s: the output %s is the input: refused, it would be overwritten\n", tool,
+                 options->output.c_str());
+    return false;
+  }
   return true;
 }
 

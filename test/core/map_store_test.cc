@@ -241,6 +241,14 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   EXPECT_THROW(SaveStore(damaged, snapshot), StoreError);
   EXPECT_EQ(Bytes(damaged), damaged_before);
   EXPECT_THROW(LoadStore(TempPath("missing.db"), {}), StoreError);
+  // A file of no bytes (`touch map.db`) is a new store: nothing saved in it, a save fills it.
+  const std::string touched = TempPath("touched.db");
+  std::ofstream{touched};
+  ASSERT_TRUE(std::filesystem::exists(touched));
+  EXPECT_FALSE(StoreExists(touched));
+  SaveStore(touched, snapshot);
+  EXPECT_TRUE(StoreExists(touched));
+  ExpectSame(snapshot, LoadStore(touched, {}));
   // A store that lost a node another row names: refused with what is missing, left as it was.
   const auto expect_refused = [](const std::string& store, const std::string& sql, const std::string& message) {
     sqlite3* handle = nullptr;

@@ -2,10 +2,16 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "lifelong_mapping/local_maps/local_maps_options.h"
 #include "lifelong_mapping/pose_graph/graph_reduction.h"
+#include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/slam/laser_slam_options.h"
 
 namespace lifelong_mapping {
@@ -39,11 +45,33 @@ TEST(Options, SetAndGetRoundTrip) {
   EXPECT_FALSE(SetOption("no_such_parameter", 1.0, &options));
 }
 
+TEST(Options, BadSlamParametersAreRefusedByName) {
+  EXPECT_EQ(ValidateOptions(LaserSlamOptions()), "");
+  // Each value would otherwise end in an OpenCV assertion, a Ceres error or an endless loop.
+  const std::vector<std::pair<std::string, double>> bad = {
+      {"resolution", 0.0},          {"resolution", -0.05},        {"field_sigma", 0.0},
+      {"max_range", -1.0},          {"branch_and_bound_depth", 40}, {"branch_and_bound_depth", 0},
+      {"optimizer_max_iterations", -1}, {"loop_query_every", 0},  {"submap_keyframes", 1},
+      {"loop_min_score", 1.5},      {"odom_min_trans_stddev", 0.0}, {"ceres_max_iterations", 0},
+      {"resolution", std::nan("")}};
+  for (const auto& [name, value] : bad) {
+    LaserSlamOptions options;
+    ASSERT_TRUE(SetOption(name, value, &options)) << name;
+    const std::string why = ValidateOptions(options);
+    EXPECT_NE(why.find(name), std::string::npos) << name << " = " << value << ": \"" << why << "\"";
+  }
+  LaserSlamOptions windows;
+  windows.loop_min_window_linear = 5.0;  // above loop_max_window_linear (4)
+  EXPECT_NE(ValidateOptions(windows).find("loop_min_window_linear"), std::string::npos);
+  EXPECT_THROW(LaserSlam{windows}, std::invalid_argument);
+  EXPECT_NO_THROW(LaserSlam{LaserSlamOptions()});
+}
+
 TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   const YAML::Node root = YAML::LoadFile(std::string(LM_SOURCE_DIR) + "/config/local_maps.yaml");
   // The node's own parameters, next to the core's.
   const std::set<std::string> node_only = {"graph_topic", "render_resolution", "publish_period", "scan_buffer",
-                                           "uncertainty_color_max", "map_frame", "base_frame", "session", "store",
+                                           "uncertainty_color_max", "map_frame", "base_frame", "tf_wait", "session", "store",
                                            "save_on_shutdown", "store_place_radius", "store_place_heading", "prune_at_end", "prune_epsilon_q_pct", "prune_gain",
                                            "prune_penalty", "prune_lambda", "prune_sort_by_cost"};
   const local_maps::AdaptiveLocalMapsOptions defaults;

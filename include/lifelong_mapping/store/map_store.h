@@ -43,7 +43,9 @@ struct MapSnapshot {
   std::vector<SessionRecord> sessions;
 };
 
-// Whether `path` exists; throws StoreError if it exists and is not a valid store.
+// Whether `path` holds a saved map: false for no file, an empty one or an SQLite file without
+// tables (a new store, which SaveStore fills); throws StoreError for anything else that is not a
+// valid store.
 bool StoreExists(const std::string& path);
 
 // Reads the whole store. The local maps get `options` for what their bytes do not carry (ray

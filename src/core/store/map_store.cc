@@ -220,11 +220,14 @@ CREATE TABLE IF NOT EXISTS local_maps (id INTEGER PRIMARY KEY, anchor INTEGER, s
 
 bool StoreExists(const std::string& path) {
   if (!std::filesystem::exists(path)) return false;
+  // A file of no bytes (`touch map.db`) is a new store, as SQLite itself treats it.
+  if (std::filesystem::is_regular_file(path) && std::filesystem::file_size(path) == 0) return false;
   // Read-write: after a save was killed, SQLite must be able to roll its hot journal back (a
   // read-only open reports the file as unreadable).
   Database db(path, true);
-  Validate(db, false);
-  return true;
+  Validate(db, true);
+  Statement count(db, "SELECT count(*) FROM sqlite_master");
+  return count.Next() && count.Int(0) > 0;  // no table yet: nothing saved
 }
 
 MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions& options) {
