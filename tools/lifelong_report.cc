@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "lifelong_mapping/local_maps/adaptive_local_maps.h"
 #include "lifelong_mapping/local_maps/renderer.h"
 #include "lifelong_mapping/plot/line_plot.h"
 #include "lifelong_mapping/pruning/local_map_pruner.h"
@@ -75,7 +76,7 @@ double MaxDeviation(const std::vector<double>& pruned, const std::vector<double>
 
 // Fig. 8-like: cost-sorted pruning of the final unpruned set for several ε_q (a share of q).
 void EpsilonSweep(const std::string& store_path, const std::string& out) {
-  const lm::store::MapSnapshot snapshot = lm::store::LoadStore(store_path, {});
+  const lm::store::MapSnapshot snapshot = lm::store::LoadStore(store_path, lm::local_maps::AdaptiveLocalMapsOptions().map);
   std::vector<lm::local_maps::PlacedLocalMap> placed;
   std::vector<const lm::local_maps::LocalMap*> pointers;
   for (const auto& m : snapshot.local_maps) {

@@ -13,11 +13,16 @@
 #include <vector>
 
 #include "lifelong_mapping/grid/occupancy_grid.h"
+#include "lifelong_mapping/local_maps/adaptive_local_maps.h"
 #include "lifelong_mapping/local_maps/renderer.h"
 #include "lifelong_mapping/store/map_store.h"
 #include "tool_arguments.h"
 
 namespace lm = lifelong_mapping;
+
+// The thresholds a stored map's log-odds are read with (the bytes carry the log-odds only): those
+// of config/local_maps.yaml, whose defaults AdaptiveLocalMapsOptions holds.
+const lm::local_maps::LocalMapOptions kMapOptions = lm::local_maps::AdaptiveLocalMapsOptions().map;
 
 int main(int argc, char** argv) {
   if (argc < 2 || std::string(argv[1]) == "--help") {
@@ -53,7 +58,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (!lm::store::StoreExists(path)) throw lm::store::StoreError("no store at " + path);
-    const lm::store::MapSnapshot snapshot = lm::store::LoadStore(path, {});
+    const lm::store::MapSnapshot snapshot = lm::store::LoadStore(path, kMapOptions);
     std::printf("store %s: %.2f MB\n", path.c_str(), lm::store::StoreBytes(path) / 1e6);
     std::printf("sessions %zu\n", snapshot.sessions.size());
     for (const auto& s : snapshot.sessions) {

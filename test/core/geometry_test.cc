@@ -79,10 +79,18 @@ TEST(Pose2, CovariancePropagationMatchesMonteCarlo) {
   }
   sample_cov /= kSamples;
   EXPECT_LT((sample_cov - c.covariance).norm() / c.covariance.norm(), 0.03);
-  // Inverse then compose back: covariance of a ⊕ ⊖a's mean is the identity pose.
+  // The inverse's covariance, every entry, against sampling ⊖a (a has a large offset from the
+  // origin, so the off-diagonal terms are large and a sign error in them shows).
   const UncertainPose2 inv = Inverse(a);
-  EXPECT_NEAR(inv.covariance.trace(), (InverseJacobian(a.mean) * a.covariance * InverseJacobian(a.mean).transpose()).trace(), 1e-12);
-  EXPECT_GT(inv.covariance.trace(), 0.0);
+  Eigen::Matrix3d inverse_cov = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < kSamples; ++i) {
+    const Pose2 sa = Pose2::FromVector(a.mean.vector() + la * Eigen::Vector3d(n(rng), n(rng), n(rng)));
+    const Eigen::Vector3d d = Diff(geometry::Inverse(sa), inv.mean);
+    inverse_cov += d * d.transpose();
+  }
+  inverse_cov /= kSamples;
+  EXPECT_GT(std::abs(inv.covariance(0, 1)), 0.1 * inv.covariance.norm()) << "no off-diagonal term to check";
+  EXPECT_LT((inverse_cov - inv.covariance).norm() / inv.covariance.norm(), 0.03);
 }
 
 }  // namespace

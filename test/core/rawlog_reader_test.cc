@@ -12,6 +12,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "test_data.h"
+
 namespace lifelong_mapping {
 namespace io {
 namespace {
@@ -21,7 +23,7 @@ const char kSenaLog[] = "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Fac
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }
 
 std::string UalLog() {
-  return std::string(LM_DEFAULT_SHARED_DIR) + "/datasets/ual-almeria-2d-laser-odometry/ual_dataset_2014_05_23_2dlaser_odo.rawlog";
+  return testing_data::DatasetPath("ual-almeria-2d-laser-odometry/ual_dataset_2014_05_23_2dlaser_odo.rawlog");
 }
 
 std::string TempPath(const std::string& name) {
@@ -73,7 +75,7 @@ TEST(RawlogReaderTest, MaxScansStopsEarly) {
 }
 
 TEST(RawlogReaderTest, ReadsOldObservationLogWithOdometry) {
-  if (!Exists(UalLog())) GTEST_SKIP() << "shared dataset not present";
+  LM_REQUIRE_FILE(UalLog());
   const RawlogData data = ReadRawlog(UalLog());
   // `rawlog-edit --info`: SICK_FRONT_OBS 3318 scans, ODOMETRY 15351 readings.
   EXPECT_EQ(data.scans.size(), 3318u);

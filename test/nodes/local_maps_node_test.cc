@@ -17,7 +17,10 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <vector>
 
+#include "lifelong_mapping/local_maps/adaptive_local_maps.h"
+#include "lifelong_mapping/local_maps/renderer.h"
 #include "lifelong_mapping_ros/conversions.h"
 
 #include "node_test.h"
@@ -113,13 +116,30 @@ TEST(LocalMapsNode, MapsARealBagAndServesItsLocalMaps) {
   auto all = GetMaps(true);
   ASSERT_TRUE(all.success) << all.message;
   ASSERT_GE(all.local_maps.size(), 2u);
+  std::vector<lifelong_mapping::local_maps::LocalMap> decoded_maps;
   for (const auto& m : all.local_maps) {
-    const auto decoded = conv::FromLocalMapMsg(m, {});
+    decoded_maps.push_back(conv::FromLocalMapMsg(m, lifelong_mapping::local_maps::AdaptiveLocalMapsOptions().map));
+    const auto& decoded = decoded_maps.back();
     EXPECT_EQ(decoded.id(), m.id);
     EXPECT_EQ(decoded.anchor(), m.anchor_id);
+    EXPECT_EQ(decoded.version(), m.version);
+    EXPECT_EQ(decoded.session(), m.session);
     EXPECT_EQ(decoded.CountCells(lifelong_mapping::grid::CellState::kOccupied), m.occupied_cells);
+    EXPECT_EQ(decoded.CountCells(lifelong_mapping::grid::CellState::kFree), m.free_cells);
+    EXPECT_GT(m.free_cells, m.occupied_cells) << "a map of a real run is mostly free space";
+    EXPECT_NEAR(decoded.frame_in_anchor().x, m.frame_in_anchor.x, 1e-9);
+    EXPECT_NEAR(decoded.frame_in_anchor().y, m.frame_in_anchor.y, 1e-9);
+    EXPECT_NEAR(decoded.frame_in_anchor().theta, m.frame_in_anchor.theta, 1e-9);
     EXPECT_GE(m.uncertainty, 0.0);
   }
+  // The decoded maps, rendered here at their anchors' poses, are /map: nothing lost on the wire.
+  std::vector<lifelong_mapping::local_maps::PlacedLocalMap> placed;
+  for (size_t i = 0; i < decoded_maps.size(); ++i) {
+    placed.push_back({&decoded_maps[i], conv::FromPose2D(all.local_maps[i].anchor_pose)});
+  }
+  const auto here = lifelong_mapping::local_maps::Render(placed, map.info.resolution);
+  EXPECT_EQ(here.CountCells(lifelong_mapping::grid::CellState::kOccupied), OccupiedCells(map))
+      << "the local maps as served do not render to /map";
 
   // Pick a map whose removal changes the render (~render of all but it differs from all).
   std::vector<int64_t> ids;
