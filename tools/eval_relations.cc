@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
   try {
     const evaluation::Trajectory trajectory = evaluation::ReadTrajectory(trajectory_path);
     const std::vector<io::Relation> relations = io::ReadRelations(relations_path);
+    if (relations.empty()) {
+      std::fprintf(stderr, "eval_relations: %s holds no relation\n", relations_path.c_str());
+      return 2;
+    }
     const evaluation::RelationsMetric m = evaluation::EvaluateRelations(trajectory, relations);
     if (m.relations_missing > 0) {
       std::fprintf(stderr, "eval_relations: %zu of %zu relations have a stamp not in the trajectory (left out)\n",

@@ -27,6 +27,7 @@
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping/store/map_store.h"
+#include "tool_arguments.h"
 
 namespace lm = lifelong_mapping;
 
@@ -48,15 +49,26 @@ Table ReadCsv(const std::string& path, std::vector<std::string>* logs = nullptr)
   size_t row = 1;
   while (std::getline(in, line)) {
     ++row;
+    if (line.empty()) continue;
+    const std::string where = path + ":" + std::to_string(row);
     std::stringstream fields(line);
     size_t i = 0;
     for (std::string f; std::getline(fields, f, ','); ++i) {
-      if (i >= names.size()) throw std::runtime_error(path + ":" + std::to_string(row) + ": too many fields");
+      if (i >= names.size()) throw std::runtime_error(where + ": too many fields");
       if (names[i] == "log") {
         if (logs) logs->push_back(f);
         continue;
       }
-      table[names[i]].push_back(std::stod(f));
+      try {
+        table[names[i]].push_back(lm::tools::ParseNumber("column " + names[i], f));
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(where + ": " + e.what());
+      }
+    }
+    // Every column as long as the others: a row cut short (a run killed while writing) is refused.
+    if (i != names.size()) {
+      throw std::runtime_error(where + ": " + std::to_string(i) + " fields, the header has " +
+                               std::to_string(names.size()));
     }
   }
   if (table["mission"].empty()) throw std::runtime_error(path + ": no missions");
@@ -110,14 +122,24 @@ void EpsilonSweep(const std::string& store_path, const std::string& out) {
 int main(int argc, char** argv) {
   std::map<std::string, std::string> paths;
   std::string out, store_path;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  const char* usage =
+      "usage: lifelong_report --none none.csv [--naive naive.csv] [--sorted sorted.csv] --out DIR [--store none.db]\n";
+  for (int i = 1; i < argc; i += 2) {
     const std::string arg = argv[i];
+    if (i + 1 >= argc) {
+      std::cerr << "lifelong_report: missing value after " << arg << "\n" << usage;
+      return 1;
+    }
     if (arg == "--out") out = argv[i + 1];
     else if (arg == "--store") store_path = argv[i + 1];
     else if (arg == "--none" || arg == "--naive" || arg == "--sorted") paths[arg.substr(2)] = argv[i + 1];
+    else {
+      std::cerr << "lifelong_report: unknown argument " << arg << "\n" << usage;
+      return 1;
+    }
   }
   if (out.empty() || paths.count("none") == 0) {
-    std::cerr << "usage: lifelong_report --none none.csv [--naive naive.csv] [--sorted sorted.csv] --out DIR\n";
+    std::cerr << usage;
     return 1;
   }
   try {
