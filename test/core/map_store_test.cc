@@ -269,6 +269,16 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   expect_refused(lost, "DELETE FROM nodes WHERE id = 5; DELETE FROM edges WHERE from_id = 5 OR to_id = 5;",
                  "the scan of node 5 has no node");
   expect_refused(lost, "DELETE FROM scans WHERE node_id = 5;", "anchored to node 5");
+  // A table altered or dropped by hand: refused before anything is read, saying which.
+  const std::string altered = TempPath("altered.db");
+  SaveStore(altered, snapshot);
+  expect_refused(altered, "ALTER TABLE local_maps RENAME COLUMN session TO mission;", "missing or altered: local_maps(");
+  const std::string dropped = TempPath("dropped.db");
+  SaveStore(dropped, snapshot);
+  expect_refused(dropped, "DROP TABLE scans;", "missing or altered: scans(node_id INTEGER, data BLOB)");
+  const std::string dropped_before = Bytes(dropped);
+  EXPECT_THROW(SaveStore(dropped, snapshot), StoreError) << "saved over a store of another layout";
+  EXPECT_EQ(Bytes(dropped), dropped_before);
 }
 
 }  // namespace

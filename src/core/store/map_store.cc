@@ -104,6 +104,32 @@ int64_t PragmaInt(Database& db, const std::string& pragma) {
   return s.Next() ? s.Int(0) : 0;
 }
 
+const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS sessions (id INTEGER PRIMARY KEY, started REAL, ended REAL, note TEXT);
+CREATE TABLE IF NOT EXISTS nodes (id INTEGER PRIMARY KEY, session INTEGER, stamp REAL, x REAL, y REAL, theta REAL,
+                                  fixed INTEGER);
+CREATE TABLE IF NOT EXISTS edges (position INTEGER PRIMARY KEY, from_id INTEGER, to_id INTEGER, x REAL, y REAL,
+                                  theta REAL, information BLOB, type INTEGER);
+CREATE TABLE IF NOT EXISTS scans (node_id INTEGER PRIMARY KEY, data BLOB);
+CREATE TABLE IF NOT EXISTS local_maps (id INTEGER PRIMARY KEY, anchor INTEGER, session INTEGER, version INTEGER,
+                                       data BLOB);
+)sql";
+
+// "table(column type, ...)" for every table of `db`, sorted by table: what a store's layout is
+// compared by.
+std::vector<std::string> TableLayouts(Database& db) {
+  std::vector<std::string> layouts;
+  Statement tables(db, "SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name");
+  while (tables.Next()) {
+    const std::string table = tables.Text(0);
+    std::string layout = table + "(";
+    Statement columns(db, "PRAGMA table_info(\"" + table + "\")");
+    for (bool first = true; columns.Next(); first = false) layout += (first ? "" : ", ") + columns.Text(1) + " " + columns.Text(2);
+    layouts.push_back(layout + ")");
+  }
+  return layouts;
+}
+
 // Refuses (throws) unless the open file is an intact store of our schema; `empty_ok` accepts a
 // file without any table yet (a new store). Reading the first page is also where SQLite reports
 // "file is not a database" and rolls back a save that was interrupted.
@@ -130,6 +156,23 @@ void Validate(Database& db, bool empty_ok) {
                      " is newer than this build's " + std::to_string(kSchemaVersion) + "; refused");
   }
   if (schema < 1) throw StoreError("map store " + db.path() + ": no schema version; refused, left untouched");
+  // The tables and columns this build reads and writes, exactly (a table dropped or altered by
+  // hand would otherwise fail later, in the middle of a load, as "no such column").
+  static const std::vector<std::string> expected = [] {
+    Database reference(":memory:", true);
+    reference.Exec(kSchema);
+    return TableLayouts(reference);
+  }();
+  const std::vector<std::string> layouts = TableLayouts(db);
+  if (layouts != expected) {
+    std::string missing;
+    for (const std::string& layout : expected) {
+      if (std::find(layouts.begin(), layouts.end(), layout) == layouts.end()) missing += (missing.empty() ? "" : "; ") + layout;
+    }
+    throw StoreError("map store " + db.path() + ": its tables are not this schema's (" +
+                     (missing.empty() ? std::string("extra tables") : "missing or altered: " + missing) +
+                     "); refused, left untouched");
+  }
   Statement check(db, "PRAGMA quick_check");
   const std::string verdict = check.Next() ? check.Text(0) : "no answer";
   if (verdict != "ok") {
@@ -205,16 +248,6 @@ Eigen::Matrix3d DecodeMatrix(const std::vector<uint8_t>& in) {
   return m;
 }
 
-const char* kSchema = R"sql(
-CREATE TABLE IF NOT EXISTS sessions (id INTEGER PRIMARY KEY, started REAL, ended REAL, note TEXT);
-CREATE TABLE IF NOT EXISTS nodes (id INTEGER PRIMARY KEY, session INTEGER, stamp REAL, x REAL, y REAL, theta REAL,
-                                  fixed INTEGER);
-CREATE TABLE IF NOT EXISTS edges (position INTEGER PRIMARY KEY, from_id INTEGER, to_id INTEGER, x REAL, y REAL,
-                                  theta REAL, information BLOB, type INTEGER);
-CREATE TABLE IF NOT EXISTS scans (node_id INTEGER PRIMARY KEY, data BLOB);
-CREATE TABLE IF NOT EXISTS local_maps (id INTEGER PRIMARY KEY, anchor INTEGER, session INTEGER, version INTEGER,
-                                       data BLOB);
-)sql";
 
 }  // namespace
 
