@@ -3,6 +3,7 @@
 #ifndef LIFELONG_MAPPING_TOOLS_READ_SCANS_H_
 #define LIFELONG_MAPPING_TOOLS_READ_SCANS_H_
 
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -27,6 +28,10 @@ inline bool EndsWith(const std::string& s, const std::string& suffix) {
 inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t max_scans,
                                                 std::vector<std::string>* warnings) {
   std::vector<sensor::LaserScan> scans;
+  if (std::filesystem::is_directory(input)) throw std::runtime_error(input + " is a folder, not a log");
+  if (!std::filesystem::exists(input)) throw std::runtime_error("no such file: " + input);
+  const bool carmen = EndsWith(input, ".clf") || EndsWith(input, ".clf.bz2") || EndsWith(input, ".log") ||
+                      EndsWith(input, ".log.bz2") || EndsWith(input, ".gfs") || EndsWith(input, ".txt");
   if (EndsWith(input, ".bag")) {
     ros_conversions::BagScanReaderOptions reader;
     reader.max_scans = max_scans;
@@ -42,12 +47,15 @@ inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t
 #else
     throw std::runtime_error("this build has no MRPT (libmrpt-obs-dev) to read " + input);
 #endif
-  } else {
+  } else if (carmen) {
     io::CarmenReadOptions reader;
     reader.max_scans = max_scans;
     io::CarmenLog log = io::ReadCarmenLog(input, reader);
     scans = std::move(log.scans);
     warnings->insert(warnings->end(), log.warnings.begin(), log.warnings.end());
+  } else {
+    throw std::runtime_error(input + ": unknown kind of log; the tools read .bag, CARMEN .clf/.log (plain or .bz2), " +
+                             "MRPT .rawlog and CoreSLAM .dat");
   }
   return scans;
 }
