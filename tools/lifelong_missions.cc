@@ -154,18 +154,27 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
   if (!in) return rows;  // nothing done yet
   std::string line;
   if (!std::getline(in, line) || line != header) throw std::runtime_error(args.csv + " is not a lifelong_missions CSV");
+  // The header's columns but the mission and the log.
+  const size_t columns = static_cast<size_t>(std::count(header.begin(), header.end(), ',')) + 1 - 2;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
+    const size_t index = rows.size();
+    const std::string where = args.csv + " row " + std::to_string(index + 1);
+    // Every row the tool writes ends its line: one that does not was cut inside a field, and
+    // appending to it would join the next row onto it.
+    if (in.eof()) throw std::runtime_error(where + " does not end its line (cut short by a crash? delete it to resume before it)");
+    const size_t fields_in_row = static_cast<size_t>(std::count(line.begin(), line.end(), ',')) + 1;
+    if (fields_in_row != columns + 2) {
+      throw std::runtime_error(where + " has " + std::to_string(fields_in_row) + " fields, the header " +
+                               std::to_string(columns + 2) + " (a row cut short by a crash? delete it to resume before it)");
+    }
     std::stringstream fields(line);
     std::string mission, log;
     std::getline(fields, mission, ',');
     std::getline(fields, log, ',');
-    const size_t index = rows.size();
-    const std::string where = args.csv + " row " + std::to_string(index + 1);
     if (index >= plan.size() || mission != std::to_string(plan[index].mission) || log != log_name(plan[index])) {
-      throw std::runtime_error(args.csv + " row " + std::to_string(index + 1) + " (" + mission + ", " + log +
-                               ") is not this plan's mission " + std::to_string(index + 1) +
-                               ": same --log list, --seed, --dropout?");
+      throw std::runtime_error(where + " (" + mission + ", " + log + ") is not this plan's mission " +
+                               std::to_string(index + 1) + ": same --log list, --seed, --dropout?");
     }
     std::string rest;
     std::getline(fields, rest);
@@ -175,15 +184,8 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(where + ": " + e.what());
     }
-    // The header's columns but the mission and the log.
-    const size_t columns = static_cast<size_t>(std::count(header.begin(), header.end(), ',')) + 1 - 2;
-    if (values.size() != columns) {
-      throw std::runtime_error(where + " has " + std::to_string(values.size() + 2) + " fields, the header " +
-                               std::to_string(columns + 2) + " (a row cut short by a crash? delete it to resume before it)");
-    }
-    if ( (values[0] != 0.0) != plan[index].relocalize) {
-      throw std::runtime_error(args.csv + " row " + std::to_string(index + 1) +
-                               " has another dropout draw than this plan: same --seed and --dropout?");
+    if ((values[0] != 0.0) != plan[index].relocalize) {
+      throw std::runtime_error(where + " has another dropout draw than this plan: same --seed and --dropout?");
     }
     rows.push_back(values);
   }

@@ -51,6 +51,7 @@ Table ReadCsv(const std::string& path, std::vector<std::string>* logs = nullptr)
     ++row;
     if (line.empty()) continue;
     const std::string where = path + ":" + std::to_string(row);
+    if (in.eof()) throw std::runtime_error(where + ": the last row does not end its line (cut short)");
     std::stringstream fields(line);
     size_t i = 0;
     for (std::string f; std::getline(fields, f, ','); ++i) {

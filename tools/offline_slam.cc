@@ -97,18 +97,6 @@ int main(int argc, char** argv) {
     if (const std::string invalid = lm::slam::ValidateOptions(options); !invalid.empty()) {
       throw std::invalid_argument("laser SLAM: " + invalid);
     }
-    std::filesystem::create_directories(output);
-    const auto wall_start = std::chrono::steady_clock::now();
-    std::vector<std::string> warnings;
-    std::vector<lm::sensor::LaserScan> scans = lm::tools::ReadScans(input, max_scans, &warnings);
-    for (const auto& w : warnings) std::cerr << "offline_slam: warning: " << w << "\n";
-    if (scans.empty()) throw std::runtime_error("no usable scan in " + input);
-    const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-    double first_stamp = scans.front().stamp, last_stamp = scans.front().stamp;
-    for (const auto& s : scans) {
-      first_stamp = std::min(first_stamp, s.stamp);
-      last_stamp = std::max(last_stamp, s.stamp);
-    }
     lm::local_maps::AdaptiveLocalMapsOptions local_maps_options;
     if (!local_maps_config.empty()) {
       lm::tools::LoadConfig(local_maps_config, [&](const std::string& name, double value) {
@@ -125,6 +113,18 @@ int main(int argc, char** argv) {
     }
     const std::string invalid = lm::local_maps::ValidateOptions(local_maps_options);
     if (!invalid.empty()) throw std::runtime_error("local maps: " + invalid);
+    std::filesystem::create_directories(output);
+    const auto wall_start = std::chrono::steady_clock::now();
+    std::vector<std::string> warnings;
+    std::vector<lm::sensor::LaserScan> scans = lm::tools::ReadScans(input, max_scans, &warnings);
+    for (const auto& w : warnings) std::cerr << "offline_slam: warning: " << w << "\n";
+    if (scans.empty()) throw std::runtime_error("no usable scan in " + input);
+    const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    double first_stamp = scans.front().stamp, last_stamp = scans.front().stamp;
+    for (const auto& s : scans) {
+      first_stamp = std::min(first_stamp, s.stamp);
+      last_stamp = std::max(last_stamp, s.stamp);
+    }
     // The adaptive local maps follow the SLAM run: each new keyframe's scan goes into its nearby
     // local map (seed 000 Sec. III-B), with the graph's uncertainty as it is at that moment.
     lm::local_maps::AdaptiveLocalMaps local_maps(local_maps_options);

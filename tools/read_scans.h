@@ -3,6 +3,8 @@
 #ifndef LIFELONG_MAPPING_TOOLS_READ_SCANS_H_
 #define LIFELONG_MAPPING_TOOLS_READ_SCANS_H_
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -30,16 +32,18 @@ inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t
   std::vector<sensor::LaserScan> scans;
   if (std::filesystem::is_directory(input)) throw std::runtime_error(input + " is a folder, not a log");
   if (!std::filesystem::exists(input)) throw std::runtime_error("no such file: " + input);
-  const bool carmen = EndsWith(input, ".clf") || EndsWith(input, ".clf.bz2") || EndsWith(input, ".log") ||
-                      EndsWith(input, ".log.bz2") || EndsWith(input, ".gfs") || EndsWith(input, ".txt");
-  if (EndsWith(input, ".bag")) {
+  std::string name = input;  // extensions in any case: LOG.CLF is a CARMEN log too
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+  const bool carmen = EndsWith(name, ".clf") || EndsWith(name, ".clf.bz2") || EndsWith(name, ".log") ||
+                      EndsWith(name, ".log.bz2") || EndsWith(name, ".gfs") || EndsWith(name, ".txt");
+  if (EndsWith(name, ".bag")) {
     ros_conversions::BagScanReaderOptions reader;
     reader.max_scans = max_scans;
     scans = ros_conversions::ReadBagScans(input, reader, warnings);
-  } else if (EndsWith(input, ".dat")) {
+  } else if (EndsWith(name, ".dat")) {
     scans = io::ReadCoreSlamLog(input);
     if (max_scans && scans.size() > max_scans) scans.resize(max_scans);
-  } else if (EndsWith(input, ".rawlog")) {
+  } else if (EndsWith(name, ".rawlog")) {
 #ifdef LM_HAVE_MRPT
     io::RawlogData log = io::ReadRawlog(input, max_scans);
     scans = std::move(log.scans);
@@ -55,7 +59,7 @@ inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t
     warnings->insert(warnings->end(), log.warnings.begin(), log.warnings.end());
   } else {
     throw std::runtime_error(input + ": unknown kind of log; the tools read .bag, CARMEN .clf/.log (plain or .bz2), " +
-                             "MRPT .rawlog and CoreSLAM .dat");
+                             ".gfs or .txt, MRPT .rawlog and CoreSLAM .dat");
   }
   return scans;
 }

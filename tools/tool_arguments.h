@@ -27,12 +27,12 @@ inline double ParseNumber(const std::string& option, const std::string& text) {
   return value;
 }
 
-// `text` as a whole number no smaller than `min`; else std::invalid_argument naming `option`.
-inline long ParseInteger(const std::string& option, const std::string& text, long min) {
+// `text` as a whole number in [min, max]; else std::invalid_argument naming `option`.
+inline long ParseInteger(const std::string& option, const std::string& text, long min, long max = 1000000000L) {
   const double value = ParseNumber(option, text);
-  if (value != std::floor(value) || value < static_cast<double>(min) || value > 1e15) {
-    throw std::invalid_argument(option + " expects a whole number of at least " + std::to_string(min) + ", got '" +
-                                text + "'");
+  if (value != std::floor(value) || value < static_cast<double>(min) || value > static_cast<double>(max)) {
+    throw std::invalid_argument(option + " expects a whole number from " + std::to_string(min) + " to " +
+                                std::to_string(max) + ", got '" + text + "'");
   }
   return static_cast<long>(value);
 }

@@ -269,6 +269,17 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   expect_refused(lost, "DELETE FROM nodes WHERE id = 5; DELETE FROM edges WHERE from_id = 5 OR to_id = 5;",
                  "the scan of node 5 has no node");
   expect_refused(lost, "DELETE FROM scans WHERE node_id = 5;", "anchored to node 5");
+  // SQLite's own tables (ANALYZE writes sqlite_stat1) are not a foreign layout.
+  const std::string analyzed = TempPath("analyzed.db");
+  SaveStore(analyzed, snapshot);
+  {
+    sqlite3* handle = nullptr;
+    ASSERT_EQ(sqlite3_open(analyzed.c_str(), &handle), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(handle, "CREATE INDEX by_session ON nodes(session); ANALYZE;", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(handle);
+  }
+  ExpectSame(snapshot, LoadStore(analyzed, {}));
+  EXPECT_NO_THROW(SaveStore(analyzed, snapshot));
   // A table altered or dropped by hand: refused before anything is read, saying which.
   const std::string altered = TempPath("altered.db");
   SaveStore(altered, snapshot);

@@ -97,6 +97,12 @@ TEST_F(LifelongMissions, ResumesWhereItStoppedAndRefusesAnotherPlan) {
   }
   write_csv({three[0], three[1], three[2], cut});
   refused(plan + "--missions 4 --resume", "row 3 has 4 fields");
+  // Cut inside its last field: as many fields, but no end of line (appending would join rows).
+  {
+    std::ofstream out(csv(), std::ios::trunc);
+    out << three[0] << "\n" << three[1] << "\n" << three[2] << "\n" << three[3].substr(0, three[3].size() - 2);
+  }
+  refused(plan + "--missions 4 --resume", "row 3 does not end its line");
 }
 
 }  // namespace

@@ -154,14 +154,14 @@ std::string ValidateOptions(const LaserSlamOptions& o) {
   c.Require(o.branch_and_bound_depth >= 1 && o.branch_and_bound_depth <= 12, "branch_and_bound_depth must lie in [1, 12]");
   c.Require(o.loop_covariance_window_linear > 0.0 && o.loop_covariance_window_angular > 0.0,
             "loop_covariance_window_linear and loop_covariance_window_angular must be positive");
-  c.Require(o.matcher_cache_size >= 1, "matcher_cache_size must be at least 1");
+  c.Require(o.matcher_cache_size >= 0, "matcher_cache_size must not be negative (0 keeps one, as 1 does)");
   c.Require(o.reloc_max_distance > 0.0 && o.reloc_window_linear >= 0.0 && o.reloc_window_angular >= 0.0,
             "reloc_max_distance must be positive, reloc_window_linear and reloc_window_angular not negative");
   c.Require(o.prior_submap_max_gap > 0.0, "prior_submap_max_gap must be positive");
   c.Require(o.optimizer.loop_closure_huber_scale >= 0.0, "optimizer_huber_scale must not be negative (0: no robust loss)");
   c.Require(o.optimizer.max_iterations >= 1, "optimizer_max_iterations must be at least 1");
   c.Require(o.loop_outlier_chi2 >= 0.0, "loop_outlier_chi2 must not be negative (0: keep all)");
-  c.Require(o.optimize_every_loops >= 1, "optimize_every_loops must be at least 1");
+  c.Require(o.optimize_every_loops >= 0, "optimize_every_loops must not be negative (0: after every closure, as 1)");
   c.Require(o.running_function_tolerance > 0.0, "running_function_tolerance must be positive");
   return c.failed;
 }

@@ -119,7 +119,9 @@ CREATE TABLE IF NOT EXISTS local_maps (id INTEGER PRIMARY KEY, anchor INTEGER, s
 // compared by.
 std::vector<std::string> TableLayouts(Database& db) {
   std::vector<std::string> layouts;
-  Statement tables(db, "SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name");
+  // SQLite's own tables (sqlite_stat1 after an ANALYZE, ...) are not the schema's.
+  Statement tables(db, "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite\\_%' ESCAPE '\\' "
+                       "ORDER BY name");
   while (tables.Next()) {
     const std::string table = tables.Text(0);
     std::string layout = table + "(";
@@ -165,13 +167,17 @@ void Validate(Database& db, bool empty_ok) {
   }();
   const std::vector<std::string> layouts = TableLayouts(db);
   if (layouts != expected) {
-    std::string missing;
-    for (const std::string& layout : expected) {
-      if (std::find(layouts.begin(), layouts.end(), layout) == layouts.end()) missing += (missing.empty() ? "" : "; ") + layout;
-    }
+    const auto absent = [](const std::vector<std::string>& from, const std::vector<std::string>& in) {
+      std::string list;
+      for (const std::string& layout : from) {
+        if (std::find(in.begin(), in.end(), layout) == in.end()) list += (list.empty() ? "" : "; ") + layout;
+      }
+      return list;
+    };
+    const std::string missing = absent(expected, layouts), extra = absent(layouts, expected);
     throw StoreError("map store " + db.path() + ": its tables are not this schema's (" +
-                     (missing.empty() ? std::string("extra tables") : "missing or altered: " + missing) +
-                     "); refused, left untouched");
+                     (missing.empty() ? "" : "missing or altered: " + missing) + (missing.empty() || extra.empty() ? "" : "; ") +
+                     (extra.empty() ? "" : "not this schema's: " + extra) + "); refused, left untouched");
   }
   Statement check(db, "PRAGMA quick_check");
   const std::string verdict = check.Next() ? check.Text(0) : "no answer";
