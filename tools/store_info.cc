@@ -25,15 +25,23 @@ namespace lm = lifelong_mapping;
 const lm::local_maps::LocalMapOptions kMapOptions = lm::local_maps::AdaptiveLocalMapsOptions().map;
 
 int main(int argc, char** argv) {
-  if (argc < 2 || std::string(argv[1]) == "--help") {
-    std::cerr << "usage: store_info STORE [--out PREFIX] [--resolution 0.05]\n";
-    return 1;
-  }
-  const std::string path = argv[1];
-  std::string out;
+  const char* usage = "usage: store_info STORE [--out PREFIX] [--resolution 0.05]\n";
+  std::string path, out;
   double resolution = 0.05;
-  for (int i = 2; i < argc; ++i) {
+  for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << usage;
+      return 0;
+    }
+    if (arg.empty() || arg[0] != '-') {  // the store, before or after the options
+      if (!path.empty()) {
+        std::cerr << "store_info: one store at a time (" << path << ", " << arg << ")\n" << usage;
+        return 1;
+      }
+      path = arg;
+      continue;
+    }
     if (i + 1 >= argc) {
       std::cerr << "store_info: missing value after " << arg << "\n";
       return 1;
@@ -52,9 +60,13 @@ int main(int argc, char** argv) {
       }
     }
     else {
-      std::cerr << "store_info: unknown argument " << arg << "\n";
+      std::cerr << "store_info: unknown argument " << arg << "\n" << usage;
       return 1;
     }
+  }
+  if (path.empty()) {
+    std::cerr << usage;
+    return 1;
   }
   try {
     if (!lm::store::StoreExists(path)) throw lm::store::StoreError("no store at " + path);
