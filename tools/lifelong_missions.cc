@@ -44,6 +44,7 @@
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
+#include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "read_scans.h"
 #include "tool_arguments.h"
 
@@ -287,6 +288,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
 }  // namespace
 
 int main(int argc, char** argv) {
+  lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
   const Arguments args = Parse(argc, argv);
   lm::slam::LaserSlamOptions slam_options;
   lm::local_maps::AdaptiveLocalMapsOptions map_options;

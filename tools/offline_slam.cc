@@ -23,6 +23,7 @@
 #include "lifelong_mapping/grid/occupancy_grid.h"
 #include "lifelong_mapping/io/graph_file.h"
 #include "lifelong_mapping/slam/laser_slam.h"
+#include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "read_scans.h"
 #include "tool_arguments.h"
 
@@ -46,6 +47,7 @@ void ApplyOption(const std::string& name, double value, lm::slam::LaserSlamOptio
 }  // namespace
 
 int main(int argc, char** argv) {
+  lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
   std::string input, output, config;
   std::vector<std::string> sets, local_maps_sets;
   std::string local_maps_config;

@@ -42,6 +42,7 @@
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "lifelong_mapping_ros/param_options.h"
 #include "lifelong_mapping_ros/scan_input.h"
 
@@ -490,6 +491,7 @@ class LocalMapsNode {
 }  // namespace
 
 int main(int argc, char** argv) {
+  lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
   ros::init(argc, argv, "local_maps_node");
   // Held for the whole of main: when a constructor throws, its own handles go, and with the last
   // one roscpp shuts down and ROS_FATAL below would print nothing (ros/ros_comm#688).

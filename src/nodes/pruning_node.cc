@@ -18,6 +18,7 @@
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "lifelong_mapping_ros/param_options.h"
 
 namespace lm = lifelong_mapping;
@@ -153,6 +154,7 @@ class PruningNode {
 }  // namespace
 
 int main(int argc, char** argv) {
+  lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
   ros::init(argc, argv, "pruning_node");
   // Held for the whole of main: when a constructor throws, its own handles go, and with the last
   // one roscpp shuts down and ROS_FATAL below would print nothing (ros/ros_comm#688).

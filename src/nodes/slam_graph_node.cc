@@ -27,6 +27,7 @@
 #include "lifelong_mapping/io/graph_file.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "lifelong_mapping_ros/param_options.h"
 #include "lifelong_mapping_ros/scan_input.h"
 #include "lifelong_mapping/slam/laser_slam.h"
@@ -375,6 +376,7 @@ class SlamGraphNode {
 }  // namespace
 
 int main(int argc, char** argv) {
+  lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
   ros::init(argc, argv, "slam_graph_node");
   // Held for the whole of main: when a constructor throws, its own handles go, and with the last
   // one roscpp shuts down and ROS_FATAL below would print nothing (ros/ros_comm#688).
