@@ -29,8 +29,11 @@ void UseHugePageMalloc(char** argv) {
       self.filename() != std::filesystem::path(argv[0]).filename()) {
     return;  // not our own image (a debugger's or valgrind's): leave it alone
   }
-  const std::string value =
-      (tunables != nullptr && *tunables != '\0' ? std::string(tunables) + ":" : std::string()) + kTunable + "=1";
+  // Huge pages, and blocks up to 32 MB from the heap, whose freed memory up to 256 MB stays
+  // mapped: the fields a run remakes all the time then reuse pages already touched instead of
+  // faulting (and zeroing) fresh ones.
+  const std::string value = (tunables != nullptr && *tunables != '\0' ? std::string(tunables) + ":" : std::string()) +
+                            kTunable + "=1:glibc.malloc.mmap_threshold=33554432:glibc.malloc.trim_threshold=268435456";
   if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
   execv(self.c_str(), argv);  // returns only on failure: go on without huge pages
 #else

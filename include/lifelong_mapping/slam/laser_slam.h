@@ -99,16 +99,23 @@ class LaserSlam {
     pose_graph::NodeId anchor = 0;
     pose_graph::NodeId first = 0, last = 0;
     std::vector<pose_graph::NodeId> ids;                    // its keyframes
-    std::shared_ptr<scan_matching::LikelihoodField> field;  // in the anchor's frame; null: not built (prior)
+    // Its keyframes' points in the anchor's frame, drawn when it closed; empty for a prior submap
+    // (drawn at the graph's poses when its field is built).
+    std::vector<Eigen::Vector2d> points;
+    std::shared_ptr<scan_matching::LikelihoodField> field;  // in the anchor's frame; null: not built now
   };
 
   pose_graph::Edge OdometryEdge(pose_graph::NodeId from, pose_graph::NodeId to, const geometry::Pose2& delta) const;
   void RebuildLocalField();
   void MaybeCloseSubmap();
-  // A submap of the given keyframes (in id order), anchored at the middle one; its likelihood
-  // field now, or (prior submaps) on first use.
-  void AddSubmap(const std::vector<pose_graph::NodeId>& ids, bool build_now);
-  void BuildField(size_t index);
+  // A submap of the given keyframes (in id order), anchored at the middle one; with `draw_now`
+  // its points are drawn at the keyframes' poses now (a submap this run closes), else when its
+  // field is first built (a prior submap).
+  void AddSubmap(const std::vector<pose_graph::NodeId>& ids, bool draw_now);
+  // The submap's keyframe points in its anchor's frame at the graph's current poses.
+  std::vector<Eigen::Vector2d> SubmapPoints(const Submap& submap) const;
+  // The submap's likelihood field, built on demand; the matcher_cache_size most recently used
+  // are kept. The reference lasts until the next call.
   const scan_matching::LikelihoodField& FieldFor(size_t index);
   int SearchLoopClosures(pose_graph::NodeId query);
   // Matches keyframe `query` against a submap around `predicted` (query in the anchor's frame):
@@ -146,7 +153,7 @@ class LaserSlam {
   std::vector<ScanRecord> scans_;
   std::vector<Submap> submaps_;
   std::list<std::pair<size_t, std::unique_ptr<scan_matching::BranchAndBoundMatcher>>> matcher_cache_;
-  std::list<size_t> prior_fields_;  // prior submaps whose field is built, most recently built first
+  std::list<size_t> built_fields_;  // submaps whose field is built, most recently used first
 
   bool initialized_ = false;
   bool has_prior_ = false, connected_ = false;

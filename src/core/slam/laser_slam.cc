@@ -234,38 +234,43 @@ void LaserSlam::MaybeCloseSubmap() {
   next_submap_start_ += std::max(1, length / 2);
 }
 
-void LaserSlam::AddSubmap(const std::vector<NodeId>& ids, bool build_now) {
+void LaserSlam::AddSubmap(const std::vector<NodeId>& ids, bool draw_now) {
   Submap submap;
   submap.first = ids.front();
   submap.last = ids.back();
   submap.anchor = ids[(ids.size() - 1) / 2];
   submap.ids = ids;
   submaps_.push_back(std::move(submap));
-  if (build_now) BuildField(submaps_.size() - 1);
+  if (draw_now) submaps_.back().points = SubmapPoints(submaps_.back());
 }
 
-void LaserSlam::BuildField(size_t index) {
-  Submap& submap = submaps_[index];
+std::vector<Eigen::Vector2d> LaserSlam::SubmapPoints(const Submap& submap) const {
   const Pose2& anchor = graph_.node(submap.anchor).pose;
   std::vector<Eigen::Vector2d> points;
   for (NodeId id : submap.ids) {
     const Pose2 relative = geometry::Between(anchor, graph_.node(id).pose);
     for (const auto& p : keyframes_.at(id).points) points.push_back(relative * p);
   }
-  submap.field = std::make_shared<scan_matching::LikelihoodField>(points, options_.resolution, options_.field_sigma, 0.5,
-                                                                  options_.ceres.distance_residuals);
+  return points;
 }
 
 const scan_matching::LikelihoodField& LaserSlam::FieldFor(size_t index) {
   Submap& submap = submaps_[index];
-  if (submap.field) return *submap.field;
-  // A prior submap, built on first use at the graph's current poses; at most matcher_cache_size
-  // of them are kept, so a store of many missions does not fill the memory.
-  BuildField(index);
-  prior_fields_.push_front(index);
-  while (static_cast<int>(prior_fields_.size()) > std::max(1, options_.matcher_cache_size)) {
-    submaps_[prior_fields_.back()].field.reset();
-    prior_fields_.pop_back();
+  if (submap.field) {
+    built_fields_.splice(built_fields_.begin(), built_fields_, std::find(built_fields_.begin(), built_fields_.end(), index));
+    return *submap.field;
+  }
+  // Built on first use, from the points drawn when the submap closed (the same field every time),
+  // or for a prior submap at the graph's current poses; at most matcher_cache_size of them are
+  // kept (each some MB), so neither a long run nor a store of many missions fills the memory.
+  const std::vector<Eigen::Vector2d> prior_points = submap.points.empty() ? SubmapPoints(submap) : std::vector<Eigen::Vector2d>();
+  submap.field = std::make_shared<scan_matching::LikelihoodField>(submap.points.empty() ? prior_points : submap.points,
+                                                                  options_.resolution, options_.field_sigma, 0.5,
+                                                                  options_.ceres.distance_residuals);
+  built_fields_.push_front(index);
+  while (static_cast<int>(built_fields_.size()) > std::max(1, options_.matcher_cache_size)) {
+    submaps_[built_fields_.back()].field.reset();  // a matcher holding it keeps its own reference
+    built_fields_.pop_back();
   }
   return *submap.field;
 }

@@ -1,5 +1,6 @@
 // The nodes and offline runners ask glibc's malloc to back their memory with transparent huge
-// pages (the tunable glibc.malloc.hugetlb=1): a run keeps a likelihood field per submap and
+// pages (the tunable glibc.malloc.hugetlb=1, with mmap and trim thresholds that keep freed
+// memory for reuse): a run keeps a likelihood field per submap and
 // remakes others at every keyframe, hundreds of MB touched for the first time, and a page fault
 // per 4 KB cost a quarter of an ACES run on this project's VM (docs/benchmarks.md). glibc reads
 // its tunables only at start-up, so the program re-executes itself once with the tunable added.
