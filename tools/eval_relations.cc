@@ -6,10 +6,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <stdexcept>
 #include <string>
 
 #include "lifelong_mapping/evaluation/relations_metric.h"
 #include "lifelong_mapping/io/relations.h"
+#include "tool_arguments.h"
 
 namespace {
 
@@ -19,10 +21,13 @@ int Usage(const char* why) {
   return 2;
 }
 
-bool ParseSeconds(const char* text, double* value) {
-  char* end = nullptr;
-  *value = std::strtod(text, &end);
-  return end != text && *end == '\0';
+bool ParseSeconds(const std::string& option, const char* text, double* value) {
+  try {
+    *value = lifelong_mapping::tools::ParseNumber(option, text);
+    return true;
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
 }
 
 }  // namespace
@@ -42,9 +47,9 @@ int main(int argc, char** argv) {
     } else if (arg == "--name") {
       name = value;
     } else if (arg == "--data-seconds") {
-      if (!ParseSeconds(value, &data_seconds)) return Usage("--data-seconds needs a number");
+      if (!ParseSeconds(arg, value, &data_seconds)) return Usage("--data-seconds needs a number");
     } else if (arg == "--wall-seconds") {
-      if (!ParseSeconds(value, &wall_seconds)) return Usage("--wall-seconds needs a number");
+      if (!ParseSeconds(arg, value, &wall_seconds)) return Usage("--wall-seconds needs a number");
     } else {
       return Usage(("unknown argument " + arg).c_str());
     }
