@@ -213,10 +213,12 @@ int main(int argc, char** argv) {
     std::snprintf(line, sizeof(line),
                   "offline_slam scans=%zu skipped=%zu keyframes=%zu loop_closures=%zu local_failures=%zu "
                   "data_s=%.1f read_s=%.2f slam_s=%.2f wall_s=%.2f realtime_factor=%.1f local_s=%.2f loop_s=%.2f "
-                  "optimize_s=%.2f optimizations=%zu ambiguous_loops=%zu local_maps_s=%.2f",
+                  "optimize_s=%.2f optimizations=%zu loop_queries=%zu loop_matches=%zu unique_checks=%zu ambiguous_loops=%zu "
+                  "matchers_built=%zu local_maps_s=%.2f",
                   st.scans, st.skipped, st.keyframes, st.loop_closures, st.local_match_failures, data_seconds,
                   read_seconds, slam_seconds, wall, data_seconds / std::max(1e-9, slam_seconds), st.local_seconds,
-                  st.loop_seconds, st.optimize_seconds, st.optimizations, st.loop_matches_ambiguous, local_maps_seconds);
+                  st.loop_seconds, st.optimize_seconds, st.optimizations, st.loop_queries, st.loop_matches_tried,
+                  st.loop_unique_checks, st.loop_matches_ambiguous, st.matchers_built, local_maps_seconds);
     std::cout << line << std::endl;
     if (!local_maps_line.empty()) std::cout << local_maps_line << std::endl;
     std::ofstream summary(output + "/summary.txt");

@@ -47,6 +47,20 @@ TEST(Pose2, ComposeInverseAndBetweenAreConsistent) {
   EXPECT_LT((Pose2(0, 0, M_PI / 2) * Eigen::Vector2d(1, 0) - Eigen::Vector2d(0, 1)).norm(), 1e-12);
 }
 
+TEST(Pose2, AppendTransformedAppendsTheOnePointTransformOfEachPoint) {
+  const Pose2 pose(1.5, -2.0, 2.7);
+  const std::vector<Eigen::Vector2d> points = {{0.0, 0.0}, {1.0, 0.0}, {-3.25, 4.5}, {1e-3, -7.0}};
+  std::vector<Eigen::Vector2d> out = {{9.0, 9.0}};  // kept: the points are appended
+  AppendTransformed(pose, points, &out);
+  ASSERT_EQ(out.size(), points.size() + 1);
+  EXPECT_EQ(out[0], Eigen::Vector2d(9.0, 9.0));
+  for (size_t i = 0; i < points.size(); ++i) EXPECT_EQ(out[i + 1], pose * points[i]) << i;  // bit for bit
+  // The first point is the pose's origin; the second lies one metre along its heading.
+  EXPECT_NEAR(out[1].x(), 1.5, 1e-15);
+  EXPECT_NEAR((out[2] - out[1]).x(), std::cos(2.7), 1e-15);
+  EXPECT_NEAR((out[2] - out[1]).y(), std::sin(2.7), 1e-15);
+}
+
 TEST(Pose2, JacobiansMatchNumericDifferentiation) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-3.0, 3.0);

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 namespace lifelong_mapping {
 namespace geometry {
@@ -31,6 +32,10 @@ struct Pose2 {
   Eigen::Vector2d operator*(const Eigen::Vector2d& p) const;
   std::string ToString() const;
 };
+
+// Appends pose * p for every p of `points` to `out` (one cos and sin for all of them; the same
+// values as the one-point operator).
+void AppendTransformed(const Pose2& pose, const std::vector<Eigen::Vector2d>& points, std::vector<Eigen::Vector2d>* out);
 
 // a ⊕ b: the pose b, given in the frame of a, expressed in a's parent frame.
 Pose2 Compose(const Pose2& a, const Pose2& b);

@@ -37,6 +37,8 @@ struct LaserSlamStats {
   size_t scans = 0, skipped = 0, keyframes = 0, local_match_failures = 0, matches_skipped = 0;
   size_t loop_queries = 0, loop_matches_tried = 0, loop_closures = 0, loop_closures_rejected = 0, optimizations = 0;
   size_t loop_matches_ambiguous = 0;  // loop matches refused for a rival as good elsewhere in the window
+  size_t loop_unique_checks = 0;      // rival searches run for the uniqueness test
+  size_t matchers_built = 0;          // branch-and-bound matchers built (a miss of the matcher cache)
   double local_seconds = 0, loop_seconds = 0, optimize_seconds = 0;
   // On a loaded map: relocalizations accepted, and the session keyframe (0-based) at which the
   // first was (-1: never).

@@ -28,6 +28,12 @@ Eigen::Vector2d Pose2::operator*(const Eigen::Vector2d& p) const {
   return {c * p.x() - s * p.y() + x, s * p.x() + c * p.y() + y};
 }
 
+void AppendTransformed(const Pose2& pose, const std::vector<Eigen::Vector2d>& points, std::vector<Eigen::Vector2d>* out) {
+  const double c = std::cos(pose.theta), s = std::sin(pose.theta);
+  out->reserve(out->size() + points.size());
+  for (const Eigen::Vector2d& p : points) out->emplace_back(c * p.x() - s * p.y() + pose.x, s * p.x() + c * p.y() + pose.y);
+}
+
 std::string Pose2::ToString() const {
   char buffer[96];
   std::snprintf(buffer, sizeof(buffer), "(%.4f, %.4f, %.4f)", x, y, theta);

@@ -38,8 +38,7 @@ IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& grap
     const geometry::Pose2 robot_in_anchor = geometry::Compose(
         geometry::Between(graph.node(anchor).pose, graph.node(node).pose), robot_in_node);
     std::vector<Eigen::Vector2d> points;
-    points.reserve(returns.size());
-    for (const auto& p : returns) points.push_back(robot_in_anchor * p);
+    geometry::AppendTransformed(robot_in_anchor, returns, &points);
     for (auto it = range.first; it != range.second; ++it) {
       const LocalMap& candidate = maps_.at(it->second);
       if (!candidate.Covers(robot_in_anchor.translation()) || Coverage(candidate, points) < options_.min_coverage) continue;

@@ -26,6 +26,7 @@ DiscreteScan DiscretizeKeeping(const std::vector<Eigen::Vector2d>& points, const
                                const Eigen::Vector2d& origin, double resolution, int cols, int pad, Keep keep) {
   const double c = std::cos(pose.theta), s = std::sin(pose.theta);
   const double ox = origin.x(), oy = origin.y(), px = pose.x, py = pose.y;
+  const double inverse_resolution = 1.0 / resolution;  // a product instead of two divisions per point
   DiscreteScan scan;
   scan.pad = pad;
   scan.count = points.size();
@@ -35,7 +36,7 @@ DiscreteScan DiscretizeKeeping(const std::vector<Eigen::Vector2d>& points, const
   size_t n = 0;
   for (const Eigen::Vector2d& p : points) {
     const double x = c * p.x() - s * p.y() + px, y = s * p.x() + c * p.y() + py;
-    const int col = FloorToInt((x - ox) / resolution), row = FloorToInt((y - oy) / resolution);
+    const int col = FloorToInt((x - ox) * inverse_resolution), row = FloorToInt((y - oy) * inverse_resolution);
     if (!keep(col, row)) continue;
     scan.cells[n] = Eigen::Vector2i(col, row);
     scan.offsets[n] = (row + pad) * stride + col + pad;

@@ -19,8 +19,8 @@ std::vector<Eigen::Vector2d> ScanToPoints(const LaserScan& scan, double max_rang
 }
 
 std::vector<Eigen::Vector2d> ScanToRobotFramePoints(const LaserScan& scan, double max_range) {
-  std::vector<Eigen::Vector2d> points = ScanToPoints(scan, max_range);
-  for (auto& p : points) p = scan.sensor_pose * p;
+  std::vector<Eigen::Vector2d> points;
+  geometry::AppendTransformed(scan.sensor_pose, ScanToPoints(scan, max_range), &points);
   return points;
 }
 

@@ -218,7 +218,7 @@ void LaserSlam::RebuildLocalField() {
   for (auto it = keyframes_.rbegin(); it != keyframes_.rend() && count < options_.local_keyframes; ++it, ++count) {
     if (has_prior_ && it->first < session_first_) break;
     const Pose2& pose = graph_.node(it->first).pose;
-    for (const auto& p : it->second.points) points.push_back(pose * p);
+    geometry::AppendTransformed(pose, it->second.points, &points);
   }
   local_field_ = scan_matching::LikelihoodField(points, options_.resolution, options_.field_sigma, 1.0,
                                                 options_.ceres.distance_residuals);
@@ -249,7 +249,7 @@ std::vector<Eigen::Vector2d> LaserSlam::SubmapPoints(const Submap& submap) const
   std::vector<Eigen::Vector2d> points;
   for (NodeId id : submap.ids) {
     const Pose2 relative = geometry::Between(anchor, graph_.node(id).pose);
-    for (const auto& p : keyframes_.at(id).points) points.push_back(relative * p);
+    geometry::AppendTransformed(relative, keyframes_.at(id).points, &points);
   }
   return points;
 }
@@ -457,6 +457,7 @@ const scan_matching::BranchAndBoundMatcher& LaserSlam::MatcherFor(size_t submap_
     }
   }
   FieldFor(submap_index);
+  ++stats_.matchers_built;
   matcher_cache_.emplace_front(submap_index, std::make_unique<scan_matching::BranchAndBoundMatcher>(
                                                  submaps_[submap_index].field, options_.branch_and_bound_depth));
   while (static_cast<int>(matcher_cache_.size()) > std::max(1, options_.matcher_cache_size)) matcher_cache_.pop_back();
@@ -543,6 +544,7 @@ bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& pred
   // than loop_unique_separation scores within loop_unique_ratio of it (docs/design.md,
   // "Uniqueness of a wide-window match").
   if (require_unique && window.linear >= options_.loop_unique_min_window && options_.loop_unique_ratio > 0.0) {
+    ++stats_.loop_unique_checks;
     const scan_matching::ScanMatchResult rival = matcher.Match(
         points, predicted, window, options_.loop_unique_ratio * coarse.score, &coarse.pose, options_.loop_unique_separation);
     if (rival.success) {
