@@ -150,6 +150,63 @@ TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {
   EXPECT_LT(std::abs(near.pose.theta - truth.theta), 0.003);
 }
 
+// The coarse levels are 8-bit upper bounds: on any raster, the quantized score of a shift is at
+// least the exact one and at most one step above it.
+TEST(ScanMatching, QuantizedScoreBoundsTheExactScoreFromAbove) {
+  std::mt19937 random(7);
+  std::uniform_real_distribution<float> value(0.0f, 0.93f);
+  cv::Mat raster(60, 80, CV_32F);
+  for (int r = 0; r < raster.rows; ++r) {
+    for (int c = 0; c < raster.cols; ++c) raster.at<float>(r, c) = (r * c) % 5 == 0 ? 0.0f : value(random);
+  }
+  raster.at<float>(10, 10) = 0.93f;  // the largest value, an exact multiple of nothing
+  const double unit = 0.93 / 255.0 * (1.0 + 1e-6);
+  cv::Mat quantized;
+  raster.convertTo(quantized, CV_8U, 1.0 / unit, 0.501);
+  std::vector<Eigen::Vector2d> points;
+  for (int i = 0; i < 200; ++i) points.emplace_back(0.05 * (i % 37) + 0.3, 0.037 * (i % 23) + 0.2);
+  const DiscreteScan scan = Discretize(points, Pose2(0.1, 0.2, 0.3), Eigen::Vector2d::Zero(), 0.05, raster.cols, 0);
+  int checked = 0;
+  for (int dy = -12; dy <= 12; dy += 3) {
+    for (int dx = -12; dx <= 12; dx += 3) {
+      const double exact = ScoreShifted(raster, scan, dx, dy);
+      const double bound = ScoreShiftedAboveQuantized(quantized, scan, dx, dy, -1.0, unit);
+      EXPECT_GE(bound, exact) << dx << " " << dy;
+      EXPECT_LE(bound, exact + unit * (1.0 + 1e-6)) << dx << " " << dy;
+      ++checked;
+      // Given up below a floor it cannot reach, kept above one it can.
+      EXPECT_LT(ScoreShiftedAboveQuantized(quantized, scan, dx, dy, bound + 0.05, unit), bound + 0.05);
+      EXPECT_EQ(ScoreShiftedAboveQuantized(quantized, scan, dx, dy, bound - 0.05, unit), bound);
+    }
+  }
+  EXPECT_EQ(checked, 81);
+}
+
+// With its coarse levels rounded up, branch and bound still finds the exhaustive optimum from
+// many starting guesses, and a floor just below that optimum still finds it (a bound rounded
+// below a leaf would cut it there).
+TEST(ScanMatching, BranchAndBoundWithQuantizedLevelsFindsTheOptimumFromEveryGuess) {
+  const std::vector<Eigen::Vector2d> room = SyntheticRoom();
+  auto field = std::make_shared<LikelihoodField>(room, 0.05, 0.05, 1.0);
+  const std::vector<Eigen::Vector2d> scan = Transform(geometry::Inverse(Pose2(0.2, -0.1, 0.05)), room);
+  std::vector<Eigen::Vector2d> sparse;
+  for (size_t i = 0; i < scan.size(); i += 5) sparse.push_back(scan[i]);
+  const BranchAndBoundMatcher matcher(field, 6);
+  const SearchWindow window{0.5, 0.1};
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> offset(-0.3, 0.3);
+  for (int trial = 0; trial < 12; ++trial) {
+    const Pose2 guess(offset(random), offset(random), 0.2 * offset(random));
+    const ScanMatchResult exhaustive = CorrelativeMatch(*field, sparse, guess, window);
+    const ScanMatchResult bnb = matcher.Match(sparse, guess, window, 0.1);
+    ASSERT_TRUE(bnb.success) << trial;
+    EXPECT_NEAR(bnb.score, exhaustive.score, 1e-9) << trial;
+    const ScanMatchResult tight = matcher.Match(sparse, guess, window, exhaustive.score - 1e-7);
+    ASSERT_TRUE(tight.success) << trial;
+    EXPECT_NEAR(tight.score, exhaustive.score, 1e-9) << trial;
+  }
+}
+
 // The rival search (a match's uniqueness test): in a corridor whose doors repeat every 2 m the
 // best pose away from the true one is a door period along it and scores as well; in a room of
 // distinct walls nothing 1 m away comes near the optimum.

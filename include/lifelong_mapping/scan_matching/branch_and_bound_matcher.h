@@ -8,6 +8,7 @@
 #include <memory>
 #include <vector>
 
+#include "lifelong_mapping/scan_matching/discrete_scan.h"
 #include "lifelong_mapping/scan_matching/likelihood_field.h"
 #include "lifelong_mapping/scan_matching/scan_match_result.h"
 
@@ -42,10 +43,17 @@ class BranchAndBoundMatcher {
     int level;  // the block is 2^level cells wide; 0: one translation
     double score;
   };
+  // The mean over the scan's points of level `level` at the shift (dx, dy), given up below `floor`:
+  // the exact score at level 0, an upper bound on every score of the block above it.
+  double ScoreAbove(int level, const DiscreteScan& scan, int dx, int dy, double floor) const;
+
   std::shared_ptr<const LikelihoodField> field_;
   int depth_;
-  std::vector<cv::Mat> levels_;  // levels_[h](r, c) = max of the field over [r, r+2^h) × [c, c+2^h)
-  double max_value_ = 1.0;       // the field's largest value: what a point not yet scored can add
+  cv::Mat field_level_;               // level 0: the field's values, padded (CV_32F)
+  std::vector<cv::Mat> bound_levels_;  // [h], h ≥ 1: max of the field over [r, r+2^h) × [c, c+2^h), as
+                                       // CV_8U multiples of unit_ rounded up ([0] unused)
+  double max_value_ = 1.0;             // the field's largest value: what a point not yet scored can add
+  double unit_ = 1.0;                  // what one step of the 8-bit levels stands for
 };
 
 }  // namespace scan_matching

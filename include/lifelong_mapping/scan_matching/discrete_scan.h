@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -58,30 +59,38 @@ inline bool BoxOutside(const cv::Mat& raster, const DiscreteScan::Box& box, int 
          box.min_row + dy + pad >= raster.rows;
 }
 
-// The raster value at point i's cell shifted by (dx, dy), 0 outside the raster.
-inline float ValueOrZero(const cv::Mat& raster, const DiscreteScan& scan, size_t i, int dx, int dy) {
+// The raster value (of element type T) at point i's cell shifted by (dx, dy), 0 outside the raster.
+template <typename T>
+inline T ValueOrZeroOf(const cv::Mat& raster, const DiscreteScan& scan, size_t i, int dx, int dy) {
   const unsigned c = static_cast<unsigned>(scan.cells[i].x() + dx + scan.pad);
   const unsigned r = static_cast<unsigned>(scan.cells[i].y() + dy + scan.pad);
-  return c < static_cast<unsigned>(raster.cols) && r < static_cast<unsigned>(raster.rows) ? raster.at<float>(r, c)
-                                                                                         : 0.0f;
+  return c < static_cast<unsigned>(raster.cols) && r < static_cast<unsigned>(raster.rows) ? raster.at<T>(r, c) : T(0);
 }
 
-// Sum of the raster over the cells [begin, end) of chunk `box`, shifted by (dx, dy), added to
-// `sum` in the points' order; 0 for a cell outside. Inside the raster it is one add per point,
-// across its border a bounds test each, and outside nothing (adding 0 would not change the sum).
-inline void AddChunk(const cv::Mat& raster, const DiscreteScan& scan, const DiscreteScan::Box& box, size_t begin,
-                     size_t end, int dx, int dy, double* sum) {
+// Sum of the raster (element type T, summed in Sum) over the cells [begin, end) of chunk `box`,
+// shifted by (dx, dy), added to `sum` in the points' order; 0 for a cell outside. Inside the
+// raster it is one add per point, across its border a bounds test each, and outside nothing
+// (adding 0 would not change the sum).
+template <typename T, typename Sum>
+inline void AddChunkOf(const cv::Mat& raster, const DiscreteScan& scan, const DiscreteScan::Box& box, size_t begin,
+                       size_t end, int dx, int dy, Sum* sum) {
   if (FitsInside(raster, box, scan.pad, dx, dy)) {
-    const float* values = raster.ptr<float>(0);
+    const T* values = raster.ptr<T>(0);
     const int shift = dy * raster.cols + dx;
-    double s = *sum;
+    Sum s = *sum;
     for (size_t i = begin; i < end; ++i) s += values[scan.offsets[i] + shift];
     *sum = s;
   } else if (!BoxOutside(raster, box, scan.pad, dx, dy)) {
-    double s = *sum;
-    for (size_t i = begin; i < end; ++i) s += ValueOrZero(raster, scan, i, dx, dy);
+    Sum s = *sum;
+    for (size_t i = begin; i < end; ++i) s += ValueOrZeroOf<T>(raster, scan, i, dx, dy);
     *sum = s;
   }
+}
+
+// The CV_32F case, summed in double.
+inline void AddChunk(const cv::Mat& raster, const DiscreteScan& scan, const DiscreteScan::Box& box, size_t begin,
+                     size_t end, int dx, int dy, double* sum) {
+  AddChunkOf<float, double>(raster, scan, box, begin, end, dx, dy, sum);
 }
 
 // Mean over the scan's points of the CV_32F `raster` (laid out as Discretize was told) at their
@@ -115,6 +124,24 @@ inline double ScoreShiftedAbove(const cv::Mat& raster, const DiscreteScan& scan,
     if (end < n && sum + static_cast<double>(n - end) * max_value < need) return floor - 1.0;
   }
   return sum / static_cast<double>(scan.count);
+}
+
+// ScoreShiftedAbove on a CV_8U raster of quantized values, raster value k standing for k · unit:
+// the sum is exact (integers), and the mean is returned in the raster's units, k · unit averaged.
+// The points left are bounded by 255 each. Branch and bound's coarse levels (an upper bound on
+// the field's values, rounded up) are kept this way, in a quarter of the memory.
+inline double ScoreShiftedAboveQuantized(const cv::Mat& raster, const DiscreteScan& scan, int dx, int dy,
+                                         double floor, double unit) {
+  if (scan.cells.empty()) return 0.0;
+  const size_t n = scan.cells.size();
+  const double need = floor * static_cast<double>(scan.count) / unit - 1e-6;  // in units
+  int64_t sum = 0;
+  for (size_t k = 0; k < scan.chunks.size(); ++k) {
+    const size_t end = std::min(n, (k + 1) * DiscreteScan::kChunk);
+    AddChunkOf<uint8_t, int64_t>(raster, scan, scan.chunks[k], k * DiscreteScan::kChunk, end, dx, dy, &sum);
+    if (end < n && static_cast<double>(sum + static_cast<int64_t>(n - end) * 255) < need) return floor - 1.0;
+  }
+  return static_cast<double>(sum) * unit / static_cast<double>(scan.count);
 }
 
 }  // namespace scan_matching

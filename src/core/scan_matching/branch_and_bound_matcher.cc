@@ -35,18 +35,36 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
     : field_(std::move(field)), depth_(std::max(1, depth)) {
   // Pad so that a block starting left of / above the field still bounds the part of it inside.
   const int pad = Padding(depth_);
-  cv::Mat padded;
-  cv::copyMakeBorder(field_->values(), padded, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
-  levels_.push_back(padded);
-  cv::minMaxLoc(padded, nullptr, &max_value_);
+  cv::copyMakeBorder(field_->values(), field_level_, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+  cv::minMaxLoc(field_level_, nullptr, &max_value_);
+  if (depth_ == 1) return;
+  // The coarse levels only bound scores, so they are kept rounded up to 8 bits: a cell's k stands
+  // for k · unit ≥ its value (unit a hair above max/255, so that k ≤ 255 and rounding cannot take
+  // a bound below the value). Rounding up commutes with the max, so the levels below are the
+  // rounded-up float levels exactly. 1 byte a cell instead of 4 (a matcher cache of 40 submaps held
+  // some 400 MB on Intel).
+  unit_ = std::max(max_value_, 1e-12) / 255.0 * (1.0 + 1e-6);
+  // round(v / unit + 0.501) ≥ v / unit + 0.001: above v even after convertTo's float arithmetic
+  // (relative error ~1e-7, at most ~3e-5 of a step here); saturated at 255, which stands for ≥ max.
+  cv::Mat quantized;
+  field_level_.convertTo(quantized, CV_8U, 1.0 / unit_, 0.501);
   // level_h(r, c) = max over padded[r .. r+2^h) × [c .. c+2^h), by doubling: the max of level_{h−1}
   // at (r, c) and s = 2^(h−1) cells right, then of that and s cells down. Two passes per level
   // instead of a 2^h-wide dilation's 2^(h+1); outside the raster counts as 0 (every value is ≥ 0).
+  bound_levels_.push_back(cv::Mat());  // level 0 is field_level_, exact
+  const cv::Mat* previous = &quantized;
   for (int h = 1; h < depth_; ++h) {
     const int s = 1 << (h - 1);
-    const cv::Mat& previous = levels_.back();
-    levels_.push_back(MaxWithShifted(MaxWithShifted(previous, s, 0), 0, s));
+    bound_levels_.push_back(MaxWithShifted(MaxWithShifted(*previous, s, 0), 0, s));
+    previous = &bound_levels_.back();
   }
+}
+
+double BranchAndBoundMatcher::ScoreAbove(int level, const DiscreteScan& scan, int dx, int dy, double floor) const {
+  // A hair above the rounded sum of the quantized bound, so that no rounding of the two sums can
+  // put a block's bound below one of its leaves.
+  if (level > 0) return ScoreShiftedAboveQuantized(bound_levels_[static_cast<size_t>(level)], scan, dx, dy, floor, unit_) * (1.0 + 1e-9);
+  return ScoreShiftedAbove(field_level_, scan, dx, dy, floor, max_value_);
 }
 
 ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>& points,
@@ -81,7 +99,7 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
   for (size_t a = 0; a < rotated.size(); ++a) {
     for (int dy = -n_lin; dy <= n_lin; dy += top_size) {
       for (int dx = -n_lin; dx <= n_lin; dx += top_size) {
-        const double score = ScoreShiftedAbove(levels_[top], rotated[a], dx, dy, min_score, max_value_);
+        const double score = ScoreAbove(top, rotated[a], dx, dy, min_score);
         if (score > min_score) candidates.push_back({static_cast<int>(a), dx, dy, top, score});
       }
     }
@@ -113,8 +131,7 @@ ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>&
         const int dx = candidate.dx + ox, dy = candidate.dy + oy;
         if (dx > n_lin || dy > n_lin) continue;
         children[count++] = {candidate.angle_index, dx, dy, level,
-                             ScoreShiftedAbove(levels_[level], rotated[candidate.angle_index], dx, dy, best.score,
-                                               max_value_)};
+                             ScoreAbove(level, rotated[candidate.angle_index], dx, dy, best.score)};
       }
     }
     for (size_t i = 1; i < count; ++i) {  // best first: insertion sort of at most 4
