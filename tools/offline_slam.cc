@@ -209,7 +209,7 @@ int main(int argc, char** argv) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     const auto& st = slam.stats();
     const double data_seconds = last_stamp - first_stamp;
-    char line[512];
+    char line[1024];
     std::snprintf(line, sizeof(line),
                   "offline_slam scans=%zu skipped=%zu keyframes=%zu loop_closures=%zu local_failures=%zu "
                   "data_s=%.1f read_s=%.2f slam_s=%.2f wall_s=%.2f realtime_factor=%.1f local_s=%.2f loop_s=%.2f "

@@ -63,8 +63,9 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
 double BranchAndBoundMatcher::ScoreAbove(int level, const DiscreteScan& scan, int dx, int dy, double floor) const {
   // A hair above the rounded sum of the quantized bound, so that no rounding of the two sums can
   // put a block's bound below one of its leaves.
-  if (level > 0) return ScoreShiftedAboveQuantized(bound_levels_[static_cast<size_t>(level)], scan, dx, dy, floor, unit_) * (1.0 + 1e-9);
-  return ScoreShiftedAbove(field_level_, scan, dx, dy, floor, max_value_);
+  if (level == 0) return ScoreShiftedAbove(field_level_, scan, dx, dy, floor, max_value_);
+  const cv::Mat& bounds = bound_levels_[static_cast<size_t>(level)];
+  return ScoreShiftedAboveQuantized(bounds, scan, dx, dy, floor, unit_) * (1.0 + 1e-9);
 }
 
 ScanMatchResult BranchAndBoundMatcher::Match(const std::vector<Eigen::Vector2d>& points,
