@@ -159,27 +159,24 @@ TEST(ScanMatching, QuantizedScoreBoundsTheExactScoreFromAbove) {
   for (int r = 0; r < raster.rows; ++r) {
     for (int c = 0; c < raster.cols; ++c) raster.at<float>(r, c) = (r * c) % 5 == 0 ? 0.0f : value(random);
   }
-  raster.at<float>(10, 10) = 0.93f;  // the largest value, an exact multiple of nothing
-  const double unit = 0.93 / 255.0 * (1.0 + 1e-6);
-  cv::Mat quantized;
-  raster.convertTo(quantized, CV_8U, 1.0 / unit, 0.501);
+  raster.at<float>(10, 10) = 0.93f;  // the largest value
+  double unit = 0.0;
+  const cv::Mat quantized = QuantizeUpward(raster, 0.93, &unit);
+  EXPECT_EQ(quantized.at<uint8_t>(10, 10), 255);
   std::vector<Eigen::Vector2d> points;
   for (int i = 0; i < 200; ++i) points.emplace_back(0.05 * (i % 37) + 0.3, 0.037 * (i % 23) + 0.2);
   const DiscreteScan scan = Discretize(points, Pose2(0.1, 0.2, 0.3), Eigen::Vector2d::Zero(), 0.05, raster.cols, 0);
-  int checked = 0;
   for (int dy = -12; dy <= 12; dy += 3) {
     for (int dx = -12; dx <= 12; dx += 3) {
       const double exact = ScoreShifted(raster, scan, dx, dy);
       const double bound = ScoreShiftedAboveQuantized(quantized, scan, dx, dy, -1.0, unit);
       EXPECT_GE(bound, exact) << dx << " " << dy;
       EXPECT_LE(bound, exact + unit * (1.0 + 1e-6)) << dx << " " << dy;
-      ++checked;
       // Given up below a floor it cannot reach, kept above one it can.
       EXPECT_LT(ScoreShiftedAboveQuantized(quantized, scan, dx, dy, bound + 0.05, unit), bound + 0.05);
       EXPECT_EQ(ScoreShiftedAboveQuantized(quantized, scan, dx, dy, bound - 0.05, unit), bound);
     }
   }
-  EXPECT_EQ(checked, 81);
 }
 
 // With its coarse levels rounded up, branch and bound still finds the exhaustive optimum from

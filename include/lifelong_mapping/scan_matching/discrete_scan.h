@@ -126,6 +126,11 @@ inline double ScoreShiftedAbove(const cv::Mat& raster, const DiscreteScan& scan,
   return sum / static_cast<double>(scan.count);
 }
 
+// A CV_32F raster of values in [0, max_value] as CV_8U multiples of *unit (a hair above
+// max_value / 255), rounded up: k · unit ≥ the value it stands for, so a score of it bounds the
+// exact score from above, by at most one unit. O(cells).
+cv::Mat QuantizeUpward(const cv::Mat& values, double max_value, double* unit);
+
 // ScoreShiftedAbove on a CV_8U raster of quantized values, raster value k standing for k · unit:
 // the sum is exact (integers), and the mean is returned in the raster's units, k · unit averaged.
 // The points left are bounded by 255 each. Branch and bound's coarse levels (an upper bound on

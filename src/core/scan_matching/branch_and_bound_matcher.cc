@@ -38,16 +38,10 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
   cv::copyMakeBorder(field_->values(), field_level_, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
   cv::minMaxLoc(field_level_, nullptr, &max_value_);
   if (depth_ == 1) return;
-  // The coarse levels only bound scores, so they are kept rounded up to 8 bits: a cell's k stands
-  // for k · unit ≥ its value (unit a hair above max/255, so that k ≤ 255 and rounding cannot take
-  // a bound below the value). Rounding up commutes with the max, so the levels below are the
-  // rounded-up float levels exactly. 1 byte a cell instead of 4 (a matcher cache of 40 submaps held
-  // some 400 MB on Intel).
-  unit_ = std::max(max_value_, 1e-12) / 255.0 * (1.0 + 1e-6);
-  // round(v / unit + 0.501) ≥ v / unit + 0.001: above v even after convertTo's float arithmetic
-  // (relative error ~1e-7, at most ~3e-5 of a step here); saturated at 255, which stands for ≥ max.
-  cv::Mat quantized;
-  field_level_.convertTo(quantized, CV_8U, 1.0 / unit_, 0.501);
+  // The coarse levels only bound scores, so they are kept rounded up to 8 bits (QuantizeUpward).
+  // Rounding up commutes with the max, so the levels below are the rounded-up float levels
+  // exactly. 1 byte a cell instead of 4 (a matcher cache of 40 submaps held some 400 MB on Intel).
+  const cv::Mat quantized = QuantizeUpward(field_level_, max_value_, &unit_);
   // level_h(r, c) = max over padded[r .. r+2^h) × [c .. c+2^h), by doubling: the max of level_{h−1}
   // at (r, c) and s = 2^(h−1) cells right, then of that and s cells down. Two passes per level
   // instead of a 2^h-wide dilation's 2^(h+1); outside the raster counts as 0 (every value is ≥ 0).

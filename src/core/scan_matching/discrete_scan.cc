@@ -76,5 +76,14 @@ DiscreteScan DiscretizeForWindow(const std::vector<Eigen::Vector2d>& points, con
   });
 }
 
+cv::Mat QuantizeUpward(const cv::Mat& values, double max_value, double* unit) {
+  *unit = std::max(max_value, 1e-12) / 255.0 * (1.0 + 1e-6);  // so that max_value / unit < 255
+  // round(v / unit + 0.501) ≥ v / unit + 0.001: above v even after convertTo's float arithmetic
+  // (relative error ~1e-7, at most ~3e-5 of a step here); saturated at 255, which stands for ≥ max.
+  cv::Mat quantized;
+  values.convertTo(quantized, CV_8U, 1.0 / *unit, 0.501);
+  return quantized;
+}
+
 }  // namespace scan_matching
 }  // namespace lifelong_mapping
