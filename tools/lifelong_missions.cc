@@ -13,9 +13,12 @@
 //   lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...
 //                     [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q CELLS | --epsilon-q-pct P] [--max-scans N]
 //                     [--config config/slam.yaml] [--local-maps-config config/local_maps.yaml] [--resume]
+//                     [--memory-phases]
 //
 // --resume continues an interrupted experiment: the missions the CSV already holds (which must
 // follow the same plan, and the store must hold exactly their sessions) are skipped.
+// --memory-phases prints each mission's resident and peak memory after each of its phases
+// (loading, mapping, ..., saving): where a mission's peak comes from.
 //
 // Each log gets its own region of the map frame (2 km apart), so that logs of different buildings
 // share one store without overlapping; a mission starts at its log's first start pose (the dock).
@@ -58,7 +61,7 @@ struct Arguments {
   double dropout = 0.3, epsilon_q = 0.0, epsilon_q_pct = 0.0;
   unsigned seed = 1;
   size_t max_scans = 0;
-  bool resume = false;
+  bool resume = false, memory_phases = false;
 };
 
 [[noreturn]] void Usage(const std::string& why) {
@@ -66,7 +69,8 @@ struct Arguments {
             << "usage: lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...\n"
                "                         [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q CELLS | --epsilon-q-pct P]\n"
                "                         [--max-scans N]\n"
-               "                         [--config slam.yaml] [--local-maps-config local_maps.yaml] [--resume]\n";
+               "                         [--config slam.yaml] [--local-maps-config local_maps.yaml] [--resume]\n"
+               "                         [--memory-phases]\n";
   std::exit(1);
 }
 
@@ -90,8 +94,8 @@ Arguments Parse(int argc, char** argv) {
   Arguments a;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (arg == "--resume") {
-      a.resume = true;
+    if (arg == "--resume" || arg == "--memory-phases") {
+      (arg == "--resume" ? a.resume : a.memory_phases) = true;
       continue;
     }
     if (i + 1 >= argc) Usage("missing value after " + arg);
@@ -126,6 +130,20 @@ double PeakRssMb() {
     if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
   }
   return 0.0;
+}
+
+// With --memory-phases: the resident and the peak memory (MB, from /proc) after a phase of a mission.
+void PrintMemoryPhase(const Arguments& args, int mission, const char* phase) {
+  if (!args.memory_phases) return;
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  double rss = 0.0, peak = 0.0;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) rss = std::stod(line.substr(6)) / 1024.0;
+    if (line.rfind("VmHWM:", 0) == 0) peak = std::stod(line.substr(6)) / 1024.0;
+  }
+  std::fprintf(stderr, "lifelong_missions: mission %d memory after %s: rss_mb=%.1f peak_mb=%.1f\n", mission, phase, rss,
+               peak);
 }
 
 struct MissionPlan {
@@ -206,6 +224,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   const auto start = std::chrono::steady_clock::now();
   lm::store::MapSnapshot snapshot;
   if (lm::store::StoreExists(args.store)) snapshot = lm::store::LoadStore(args.store, map_options.map);
+  PrintMemoryPhase(args, plan.mission, "loading the store");
   const int32_t session = lm::store::NextSession(snapshot);
   // The dock of this log: its region's origin, where the log's first mission started.
   const lm::geometry::Pose2 dock(2000.0 * static_cast<double>(plan.log), 0.0, 0.0);
@@ -226,9 +245,11 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
     const auto& [id, keyframe] = *slam.keyframes().rbegin();
     maps.Integrate(slam.graph(), id, lm::geometry::Pose2(), keyframe.scan, keyframe.stamp, session);
   }
+  PrintMemoryPhase(args, plan.mission, "mapping");
   slam.Finish();
   // This mission's maps whose scans its loop closures moved, cast again at the final poses.
   maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) { return slam.KeyframeScan(id); });
+  PrintMemoryPhase(args, plan.mission, "the final optimization and rebuild");
   const size_t created = maps.maps().size() - maps_before;
   if (plan.relocalize && !snapshot.graph.nodes().empty()) {
     const auto& stats = slam.stats();
@@ -254,6 +275,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
     prune_seconds = result.seconds;
     pruned = result.pruned.size();
   }
+  PrintMemoryPhase(args, plan.mission, "pruning");
   // The render of the whole store, one raster per building (a group of overlapping maps): the
   // logs' regions lie 2 km apart, and one raster over all would be almost all empty space.
   const auto render_start = std::chrono::steady_clock::now();
@@ -265,6 +287,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   }
   const double render_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
 
+  PrintMemoryPhase(args, plan.mission, "rendering");
   lm::store::MapSnapshot out;
   out.graph = slam.graph();
   for (const auto& [id, keyframe] : slam.keyframes()) out.scans.emplace(id, keyframe.scan);
@@ -272,8 +295,10 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   out.sessions = snapshot.sessions;
   out.sessions.push_back({session, scans.front().stamp, scans.back().stamp, args.logs[plan.log]});
   lm::store::ReduceSnapshot(reduction, &out);
+  PrintMemoryPhase(args, plan.mission, "reducing the graph");
   lm::store::SaveStore(args.store, out);
 
+  PrintMemoryPhase(args, plan.mission, "saving");
   std::ostringstream row;
   row << (plan.relocalize ? 1 : 0) << "," << (slam.ConnectedToPrior() ? 1 : 0) << "," << slam.stats().keyframes << ","
       << slam.graph().nodes().size() << "," << maps.maps().size() << "," << created << "," << pruned << ","

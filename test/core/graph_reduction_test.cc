@@ -6,6 +6,7 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -164,6 +165,44 @@ TEST(GraphReduction, NeverMoreCertainThanTheFullGraph) {
       EXPECT_GE(r.trace, before.at(id).trace - 1e-12) << source << " → " << id;
     }
   }
+}
+
+TEST(GraphReduction, ListsItsEdgesInTheOrderTheyWereMadeThoughDeadSlotsAreReused) {
+  // The ring of the test above: the reduction reuses the slots of the edges it kills for the
+  // composed ones, yet the reduced graph lists the input's surviving edges first, in their input
+  // order, and the composed ones after them (the order the optimizer and the store see).
+  PoseGraph g;
+  const int n = 80;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * M_PI * (i % 40) / 40.0;
+    g.AddNode(MakeNode(i, Pose2(5.0 * std::cos(a) + 0.05 * (i / 40), 5.0 * std::sin(a), a + M_PI / 2), i / 40, i == 0));
+    if (i > 0) g.AddEdge(MakeEdge(g, i - 1, i, EdgeType::kOdometry, {1e-3, 1e-3, 1e-4}));
+  }
+  for (int i = 40; i < n; i += 3) g.AddEdge(MakeEdge(g, i - 40, i, EdgeType::kLoopClosure, {1e-3, 1e-3, 1e-4}));
+  const std::vector<Edge> input = g.edges();
+  const std::set<NodeId> retain = NodesToRetain(g, {12, 13, 14, 15, 52}, {});
+  const GraphReductionResult r = ReduceGraph(retain, &g);
+  ASSERT_GT(r.removed.size(), 40u);
+  // Where each surviving input edge was in the input.
+  std::vector<size_t> input_positions;
+  size_t composed = 0;
+  bool composed_seen = false;
+  for (const Edge& e : g.edges()) {
+    if (e.type == EdgeType::kReducedChain || e.type == EdgeType::kReducedLoop) {
+      composed_seen = true;
+      ++composed;
+      continue;
+    }
+    EXPECT_FALSE(composed_seen) << "an input edge " << e.from << "-" << e.to << " after a composed one";
+    size_t k = 0;
+    while (k < input.size() && !(input[k].from == e.from && input[k].to == e.to && input[k].type == e.type)) ++k;
+    ASSERT_LT(k, input.size());
+    input_positions.push_back(k);
+  }
+  // 12-13, 13-14, 14-15 and the closure 12-52 at least.
+  ASSERT_GE(input_positions.size(), 4u);
+  EXPECT_TRUE(std::is_sorted(input_positions.begin(), input_positions.end()));
+  EXPECT_GT(composed, 10u);
 }
 
 TEST(GraphReduction, ASnapshotKeepsItsAnchorsAndDropsTheScansOfRemovedNodes) {

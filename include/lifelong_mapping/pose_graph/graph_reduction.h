@@ -52,8 +52,11 @@ struct GraphReductionResult {
 // are merged into the less uncertain one (bounded edges; conservative, as no information is
 // summed twice). Composed edges are EdgeType::kReducedLoop when a loop closure went into them
 // (their ends stay landmarks for seed 000 Eq. 7), else kReducedChain. A node with one neighbour
-// or none is simply removed. Kept nodes keep their poses and fixed flags. O(Σ degree²) worst
-// case, O(V + E) for the chains a mission leaves.
+// or none is simply removed. Kept nodes keep their poses and fixed flags; the edges are listed
+// in the order they were made (the input's first). Time O(Σ degree²): eliminating in id order
+// hands each node's neighbours on to its hub, so a mission over a loaded map makes far more
+// composed edges than it keeps (Intel, 2,720 keyframes: 250,000-300,000 made, 3,300 kept); memory
+// O(edges alive), as dead edges' slots are reused.
 GraphReductionResult ReduceGraph(const std::set<NodeId>& retain, PoseGraph* graph);
 
 }  // namespace pose_graph

@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <tuple>
@@ -99,8 +100,16 @@ std::set<NodeId> NodesToRetain(const PoseGraph& graph, const std::set<NodeId>& r
 GraphReductionResult ReduceGraph(const std::set<NodeId>& retain, PoseGraph* graph) {
   GraphReductionResult result;
   result.edges_before = graph->edges().size();
+  // Edge slots: an eliminated node's edges die as its composed edges are made, and a dead slot is
+  // reused, so memory follows the edges alive (a few per node) rather than all ever made (on a
+  // mission of 2,720 Intel keyframes over a loaded map, 250,000-300,000: up to 70 MB at once).
+  // `made` numbers the edges in the order they were made; the reduced graph lists them so.
   std::vector<Edge> edges = graph->edges();
   std::vector<bool> alive(edges.size(), true);
+  std::vector<size_t> made(edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) made[e] = e;
+  size_t next_made = edges.size();
+  std::vector<size_t> dead;  // free slots
   std::map<NodeId, std::set<size_t>> incident;
   std::map<std::pair<NodeId, NodeId>, size_t> between;  // the least uncertain edge of each pair
   auto trace_at = [&](size_t e, NodeId frame) { return OtherInFrameOf(edges[e], frame).covariance.trace(); };
@@ -114,6 +123,7 @@ GraphReductionResult ReduceGraph(const std::set<NodeId>& retain, PoseGraph* grap
   for (size_t e = 0; e < edges.size(); ++e) index(e);
   auto kill = [&](size_t e) {
     alive[e] = false;
+    dead.push_back(e);
     incident[edges[e].from].erase(e);
     incident[edges[e].to].erase(e);
     auto it = between.find(Key(edges[e].from, edges[e].to));
@@ -166,9 +176,19 @@ GraphReductionResult ReduceGraph(const std::set<NodeId>& retain, PoseGraph* grap
         if (trace_at(existing->second, edge.from) <= composed.covariance.trace()) continue;  // the old one is tighter
         kill(existing->second);
       }
-      edges.push_back(edge);
-      alive.push_back(true);
-      index(edges.size() - 1);
+      size_t slot = edges.size();
+      if (dead.empty()) {
+        edges.push_back(edge);
+        alive.push_back(true);
+        made.push_back(next_made++);
+      } else {
+        slot = dead.back();
+        dead.pop_back();
+        edges[slot] = edge;
+        alive[slot] = true;
+        made[slot] = next_made++;
+      }
+      index(slot);
     }
   }
 
@@ -176,9 +196,12 @@ GraphReductionResult ReduceGraph(const std::set<NodeId>& retain, PoseGraph* grap
   for (const auto& [id, node] : graph->nodes()) {
     if (retain.count(id)) reduced.AddNode(node);
   }
+  std::vector<size_t> order;
   for (size_t e = 0; e < edges.size(); ++e) {
-    if (alive[e]) reduced.AddEdge(edges[e]);
+    if (alive[e]) order.push_back(e);
   }
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return made[a] < made[b]; });
+  for (size_t e : order) reduced.AddEdge(edges[e]);
   *graph = std::move(reduced);
   result.edges_after = graph->edges().size();
   return result;
