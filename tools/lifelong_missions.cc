@@ -17,8 +17,8 @@
 //
 // --resume continues an interrupted experiment: the missions the CSV already holds (which must
 // follow the same plan, and the store must hold exactly their sessions) are skipped.
-// --memory-phases prints each mission's resident and peak memory after each of its phases
-// (loading, mapping, ..., saving): where a mission's peak comes from.
+// --memory-phases prints each mission's resident and peak memory and its elapsed time after each
+// of its phases (loading, mapping, ..., saving): where a mission's peak and time come from.
 //
 // Each log gets its own region of the map frame (2 km apart), so that logs of different buildings
 // share one store without overlapping; a mission starts at its log's first start pose (the dock).
@@ -132,8 +132,10 @@ double PeakRssMb() {
   return 0.0;
 }
 
-// With --memory-phases: the resident and the peak memory (MB, from /proc) after a phase of a mission.
-void PrintMemoryPhase(const Arguments& args, int mission, const char* phase) {
+// With --memory-phases: the resident and the peak memory (MB, from /proc) after a phase of a
+// mission, and the seconds since the mission started.
+void PrintMemoryPhase(const Arguments& args, int mission, const char* phase,
+                      std::chrono::steady_clock::time_point start) {
   if (!args.memory_phases) return;
   std::ifstream status("/proc/self/status");
   std::string line;
@@ -142,8 +144,8 @@ void PrintMemoryPhase(const Arguments& args, int mission, const char* phase) {
     if (line.rfind("VmRSS:", 0) == 0) rss = std::stod(line.substr(6)) / 1024.0;
     if (line.rfind("VmHWM:", 0) == 0) peak = std::stod(line.substr(6)) / 1024.0;
   }
-  std::fprintf(stderr, "lifelong_missions: mission %d memory after %s: rss_mb=%.1f peak_mb=%.1f\n", mission, phase, rss,
-               peak);
+  std::fprintf(stderr, "lifelong_missions: mission %d after %s: rss_mb=%.1f peak_mb=%.1f elapsed_s=%.2f\n", mission,
+               phase, rss, peak, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
 struct MissionPlan {
@@ -224,7 +226,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   const auto start = std::chrono::steady_clock::now();
   lm::store::MapSnapshot snapshot;
   if (lm::store::StoreExists(args.store)) snapshot = lm::store::LoadStore(args.store, map_options.map);
-  PrintMemoryPhase(args, plan.mission, "loading the store");
+  PrintMemoryPhase(args, plan.mission, "loading the store", start);
   const int32_t session = lm::store::NextSession(snapshot);
   // The dock of this log: its region's origin, where the log's first mission started.
   const lm::geometry::Pose2 dock(2000.0 * static_cast<double>(plan.log), 0.0, 0.0);
@@ -245,11 +247,11 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
     const auto& [id, keyframe] = *slam.keyframes().rbegin();
     maps.Integrate(slam.graph(), id, lm::geometry::Pose2(), keyframe.scan, keyframe.stamp, session);
   }
-  PrintMemoryPhase(args, plan.mission, "mapping");
+  PrintMemoryPhase(args, plan.mission, "mapping", start);
   slam.Finish();
   // This mission's maps whose scans its loop closures moved, cast again at the final poses.
   maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) { return slam.KeyframeScan(id); });
-  PrintMemoryPhase(args, plan.mission, "the final optimization and rebuild");
+  PrintMemoryPhase(args, plan.mission, "the final optimization and rebuild", start);
   const size_t created = maps.maps().size() - maps_before;
   if (plan.relocalize && !snapshot.graph.nodes().empty()) {
     const auto& stats = slam.stats();
@@ -275,7 +277,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
     prune_seconds = result.seconds;
     pruned = result.pruned.size();
   }
-  PrintMemoryPhase(args, plan.mission, "pruning");
+  PrintMemoryPhase(args, plan.mission, "pruning", start);
   // The render of the whole store, one raster per building (a group of overlapping maps): the
   // logs' regions lie 2 km apart, and one raster over all would be almost all empty space.
   const auto render_start = std::chrono::steady_clock::now();
@@ -287,7 +289,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   }
   const double render_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
 
-  PrintMemoryPhase(args, plan.mission, "rendering");
+  PrintMemoryPhase(args, plan.mission, "rendering", start);
   lm::store::MapSnapshot out;
   out.graph = slam.graph();
   for (const auto& [id, keyframe] : slam.keyframes()) out.scans.emplace(id, keyframe.scan);
@@ -295,10 +297,10 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   out.sessions = snapshot.sessions;
   out.sessions.push_back({session, scans.front().stamp, scans.back().stamp, args.logs[plan.log]});
   lm::store::ReduceSnapshot(reduction, &out);
-  PrintMemoryPhase(args, plan.mission, "reducing the graph");
+  PrintMemoryPhase(args, plan.mission, "reducing the graph", start);
   lm::store::SaveStore(args.store, out);
 
-  PrintMemoryPhase(args, plan.mission, "saving");
+  PrintMemoryPhase(args, plan.mission, "saving", start);
   std::ostringstream row;
   row << (plan.relocalize ? 1 : 0) << "," << (slam.ConnectedToPrior() ? 1 : 0) << "," << slam.stats().keyframes << ","
       << slam.graph().nodes().size() << "," << maps.maps().size() << "," << created << "," << pruned << ","

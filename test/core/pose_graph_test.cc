@@ -254,8 +254,8 @@ TEST(RelativeCovariance, LoopTakesTheLeastTracePathAndBoundsTheExactMarginal) {
   EXPECT_FALSE(PathCovariance(g, 0, 1234).has_value());
 }
 
-// Targets: the search stops once they are settled, with the same labels as a full search; the
-// nodes more uncertain than the last target are not explored.
+// Targets: the search stops once they are settled, with the same labels as a full search, and
+// returns only them.
 TEST(RelativeCovariance, TargetsEndTheSearchWithTheSameLabels) {
   std::mt19937 rng(11);
   PoseGraph g = RandomChain(30, &rng);
@@ -272,11 +272,7 @@ TEST(RelativeCovariance, TargetsEndTheSearchWithTheSameLabels) {
     EXPECT_EQ(some.at(t).relative.mean.vector(), all.at(t).relative.mean.vector()) << t;
     EXPECT_EQ(some.at(t).relative.covariance, all.at(t).relative.covariance) << t;
   }
-  const double last = std::max(all.at(21).trace, all.at(3).trace);
-  for (const auto& [id, label] : all) {
-    if (label.trace > last) EXPECT_EQ(some.count(id), 0u) << id << " explored beyond the last target";
-  }
-  EXPECT_LT(some.size(), all.size());
+  EXPECT_EQ(some.size(), 2u) << "the result holds the targets reached, nothing else";
   options.targets = {12345};  // none in the graph: nothing to search
   EXPECT_TRUE(PathCovariances(g, 5, options).empty());
 }

@@ -30,8 +30,8 @@ struct PathCovarianceOptions {
   // Stop expanding labels whose trace exceeds this (the search is bounded by the gate).
   double max_trace = std::numeric_limits<double>::infinity();
   bool record_paths = false;
-  // When not empty, the search stops once every one of these nodes is settled (or out of reach):
-  // their labels are the same as without it; other nodes may be missing from the result.
+  // When not empty, the search stops once every one of these nodes is settled (or out of reach),
+  // and the result holds only them (those reached), with the same labels as without targets.
   std::vector<NodeId> targets;
 };
 

@@ -71,8 +71,15 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
     }
   }
   std::map<NodeId, RelativeUncertainty> settled;
-  for (auto& [id, l] : labels) {
-    if (l.settled) settled.emplace(id, std::move(l.value));
+  if (stop_at_targets) {  // only the targets: a loop query's search settles thousands of nodes
+    for (NodeId t : options.targets) {
+      auto it = labels.find(t);
+      if (it != labels.end() && it->second.settled) settled.emplace(t, std::move(it->second.value));
+    }
+  } else {
+    for (auto& [id, l] : labels) {
+      if (l.settled) settled.emplace(id, std::move(l.value));
+    }
   }
   if (options.record_paths) {
     for (auto& [id, label] : settled) {
