@@ -163,6 +163,49 @@ TEST(PoseGraph, RemoveEdgesKeepsTheAdjacencyConsistent) {
   EXPECT_EQ(g.RemoveEdges([](const Edge&) { return false; }), 0u);
 }
 
+// The numbered links that graph searches use say what EdgesOf says, in the same order, through
+// additions, a removal and a copy; ids out of order get numbers in the order they were added.
+TEST(PoseGraph, LinksMirrorTheEdgesThroughRemovalsAndCopies) {
+  PoseGraph g;
+  const std::vector<NodeId> ids = {40, 7, 19, 3};
+  for (size_t i = 0; i < ids.size(); ++i) AddNodeAt(&g, ids[i], Pose2(static_cast<double>(i), 0, 0));
+  g.AddEdge(MakeEdge(40, 7, Pose2(1, 0, 0), {0.1, 0.1, 0.1}));
+  g.AddEdge(MakeEdge(19, 7, Pose2(-1, 0, 0), {0.1, 0.1, 0.1}));
+  g.AddEdge(MakeEdge(19, 3, Pose2(1, 0, 0), {0.1, 0.1, 0.1}));
+  g.AddEdge(MakeEdge(40, 3, Pose2(3, 0, 0), {0.1, 0.1, 0.1}, EdgeType::kLoopClosure));
+  auto expect_mirrored = [](const PoseGraph& graph) {
+    ASSERT_EQ(graph.NumNodes(), graph.nodes().size());
+    for (const auto& [id, node] : graph.nodes()) {
+      const uint32_t number = graph.NumberOf(id);
+      EXPECT_EQ(graph.IdOf(number), id);
+      const auto& edges = graph.EdgesOf(id);
+      const auto& links = graph.LinksOf(number);
+      ASSERT_EQ(links.size(), edges.size()) << id;
+      for (size_t k = 0; k < links.size(); ++k) {
+        const Edge& e = graph.edges()[edges[k]];
+        EXPECT_EQ(links[k].edge, edges[k]);
+        EXPECT_EQ(links[k].backwards, e.to == id);
+        EXPECT_EQ(graph.IdOf(links[k].other), e.to == id ? e.from : e.to);
+      }
+    }
+  };
+  EXPECT_EQ(g.NumberOf(40), 0u);
+  EXPECT_EQ(g.NumberOf(3), 3u);
+  EXPECT_THROW(g.NumberOf(8), std::out_of_range);
+  expect_mirrored(g);
+  ASSERT_EQ(g.LinksOf(g.NumberOf(7)).size(), 2u);
+  EXPECT_TRUE(g.LinksOf(g.NumberOf(7))[0].backwards);  // 40 -> 7 arrives at 7
+  g.RemoveEdges([](const Edge& e) { return e.from == 19 && e.to == 7; });
+  expect_mirrored(g);
+  EXPECT_EQ(g.LinksOf(g.NumberOf(7)).size(), 1u);
+  const PoseGraph copy = g;
+  expect_mirrored(copy);
+  g.Clear();
+  EXPECT_EQ(g.NumNodes(), 0u);
+  AddNodeAt(&g, 5, Pose2());
+  EXPECT_EQ(g.NumberOf(5), 0u);
+}
+
 // The covariance kept per edge follows its edge through a removal (index for index) and a copy.
 TEST(PoseGraph, EachEdgeKeepsItsOwnCovarianceThroughRemovalsAndCopies) {
   PoseGraph g;

@@ -69,6 +69,21 @@ class PoseGraph {
   const Eigen::Matrix3d& EdgeCovariance(size_t index) const { return covariances_[index]; }
   // Indices into edges() of the edges touching `id`.
   const std::vector<size_t>& EdgesOf(NodeId id) const;
+
+  // For graph searches (relative_covariance.h), which visit thousands of nodes per call: every
+  // node has a number, 0, 1, ... in the order nodes were added, and each number its edges as links
+  // to the other end's number, in edge order (as EdgesOf). Arrays indexed by number then replace
+  // hash maps keyed by id, and a link is read without touching the edge.
+  struct Link {
+    uint32_t other;   // the other end's number
+    uint32_t edge;    // index into edges()
+    bool backwards;   // this node is the edge's `to`: traversed, the edge is inverted
+  };
+  size_t NumNodes() const { return ids_.size(); }
+  // The number of node `id`; throws std::out_of_range if there is none.
+  uint32_t NumberOf(NodeId id) const;
+  NodeId IdOf(uint32_t number) const { return ids_[number]; }
+  const std::vector<Link>& LinksOf(uint32_t number) const { return links_[number]; }
   size_t NumLoopClosures() const;
   // Removes the edges for which `remove(edge)` is true; returns how many. O(E).
   size_t RemoveEdges(const std::function<bool(const Edge&)>& remove);
@@ -79,6 +94,10 @@ class PoseGraph {
   std::vector<Edge> edges_;
   std::vector<Eigen::Matrix3d> covariances_;  // of edges_, index for index
   std::unordered_map<NodeId, std::vector<size_t>> adjacency_;
+  std::unordered_map<NodeId, uint32_t> numbers_;
+  std::vector<NodeId> ids_;                // by number
+  std::vector<std::vector<Link>> links_;   // by number
+  void IndexEdge(size_t edge_index);       // adds the edge to adjacency_ and links_
 };
 
 // Every node's connected component, labelled by the smallest node id in it. O(V + E).

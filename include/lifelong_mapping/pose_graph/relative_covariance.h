@@ -38,7 +38,8 @@ struct PathCovarianceOptions {
 // Single-source search (seed 000 Eq. 7): for every node reachable from `source` with
 // tr(Σ) ≤ max_trace, the relative pose compounded from edge measurements along the least-trace
 // path and its covariance. O(E log V) per call (less with targets: the nodes less uncertain than
-// the last target to settle).
+// the last target to settle), plus O(V) to set up an array over the node numbers of
+// PoseGraph::LinksOf, which the search walks instead of hashing ids.
 std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, NodeId source,
                                                       const PathCovarianceOptions& options = {});
 

@@ -30,6 +30,24 @@ void PoseGraph::AddNode(const Node& node) {
   if (nodes_.empty()) added.fixed = true;
   nodes_.emplace(node.id, added);
   adjacency_[node.id];
+  numbers_.emplace(node.id, static_cast<uint32_t>(ids_.size()));
+  ids_.push_back(node.id);
+  links_.emplace_back();
+}
+
+void PoseGraph::IndexEdge(size_t edge_index) {
+  const Edge& edge = edges_[edge_index];
+  adjacency_[edge.from].push_back(edge_index);
+  adjacency_[edge.to].push_back(edge_index);
+  const uint32_t from = numbers_.at(edge.from), to = numbers_.at(edge.to);
+  links_[from].push_back({to, static_cast<uint32_t>(edge_index), false});
+  links_[to].push_back({from, static_cast<uint32_t>(edge_index), true});
+}
+
+uint32_t PoseGraph::NumberOf(NodeId id) const {
+  auto it = numbers_.find(id);
+  if (it == numbers_.end()) throw std::out_of_range("pose graph: no node " + std::to_string(id));
+  return it->second;
 }
 
 void PoseGraph::AddEdge(const Edge& edge) {
@@ -47,10 +65,9 @@ void PoseGraph::AddEdge(const Edge& edge) {
                                 std::to_string(edge.to) +
                                 " has an information matrix that is not symmetric positive definite");
   }
-  adjacency_[edge.from].push_back(edges_.size());
-  adjacency_[edge.to].push_back(edges_.size());
   edges_.push_back(edge);
   covariances_.push_back(edge.Covariance());
+  IndexEdge(edges_.size() - 1);
 }
 
 const Node& PoseGraph::node(NodeId id) const {
@@ -92,10 +109,8 @@ size_t PoseGraph::RemoveEdges(const std::function<bool(const Edge&)>& remove) {
   edges_ = std::move(kept);
   covariances_ = std::move(kept_covariances);
   for (auto& [id, list] : adjacency_) list.clear();
-  for (size_t i = 0; i < edges_.size(); ++i) {
-    adjacency_[edges_[i].from].push_back(i);
-    adjacency_[edges_[i].to].push_back(i);
-  }
+  for (auto& list : links_) list.clear();
+  for (size_t i = 0; i < edges_.size(); ++i) IndexEdge(i);
   return removed;
 }
 
@@ -104,6 +119,9 @@ void PoseGraph::Clear() {
   edges_.clear();
   covariances_.clear();
   adjacency_.clear();
+  numbers_.clear();
+  ids_.clear();
+  links_.clear();
 }
 
 std::map<NodeId, NodeId> ConnectedComponents(const PoseGraph& graph) {

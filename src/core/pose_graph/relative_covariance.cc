@@ -2,9 +2,8 @@
 
 #include <ceres/ceres.h>
 
+#include <cstdint>
 #include <queue>
-#include <unordered_map>
-#include <unordered_set>
 
 #include "lifelong_mapping/pose_graph/internal/cost_functions.h"
 
@@ -20,73 +19,99 @@ std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, No
 
 std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& graph, const std::vector<NodeId>& sources,
                                                              const PathCovarianceOptions& options) {
+  // Labels of the nodes reached, in the order reached; slot[number] is a node's, or -1. Nodes
+  // are addressed by their numbers (PoseGraph::NumberOf), so no step hashes an id.
   struct Label {
     RelativeUncertainty value;
+    uint32_t number = 0;
+    int32_t parent = -1;  // the slot it was reached from (record_paths)
     bool settled = false;
   };
-  std::unordered_map<NodeId, Label> labels;  // tentative, then settled
-  std::unordered_map<NodeId, NodeId> parent;  // only with record_paths
-  std::unordered_set<NodeId> targets;
+  std::vector<Label> labels;
+  std::vector<int32_t> slot(graph.NumNodes(), -1);
+  std::vector<char> is_target;
+  size_t targets_left = 0;
   for (NodeId t : options.targets) {
-    if (graph.HasNode(t)) targets.insert(t);
+    if (!graph.HasNode(t)) continue;
+    if (is_target.empty()) is_target.assign(graph.NumNodes(), 0);
+    char& flag = is_target[graph.NumberOf(t)];
+    targets_left += flag == 0;
+    flag = 1;
   }
   const bool stop_at_targets = !options.targets.empty();
-  if (stop_at_targets && targets.empty()) return {};
-  using Entry = std::pair<double, NodeId>;
+  if (stop_at_targets && targets_left == 0) return {};
+  // Ordered by trace, then id (ties settle as they always have).
+  struct Entry {
+    double trace;
+    NodeId id;
+    uint32_t number;
+    bool operator>(const Entry& o) const { return trace != o.trace ? trace > o.trace : id > o.id; }
+  };
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
   for (NodeId source : sources) {
     if (!graph.HasNode(source)) continue;
-    RelativeUncertainty& start = labels[source].value;
+    const uint32_t number = graph.NumberOf(source);
+    if (slot[number] < 0) {
+      slot[number] = static_cast<int32_t>(labels.size());
+      labels.emplace_back();
+      labels.back().number = number;
+    }
+    RelativeUncertainty& start = labels[slot[number]].value;
     start.to = source;
     start.from = source;
-    queue.push({0.0, source});
+    queue.push({0.0, source, number});
   }
   while (!queue.empty()) {
-    const auto [trace, id] = queue.top();
+    const Entry top = queue.top();
     queue.pop();
-    Label& current = labels.find(id)->second;  // references into the map survive its rehashing
-    if (current.settled || current.value.trace != trace) continue;  // settled, or a stale entry
-    current.settled = true;
-    const RelativeUncertainty& label = current.value;
-    if (stop_at_targets && targets.erase(id) && targets.empty()) break;
-    for (size_t edge_index : graph.EdgesOf(id)) {
-      const Edge& edge = graph.edges()[edge_index];
-      // The edge as a relative pose out of `id`, reversed (⊖z, J Σ Jᵀ) when traversed backwards.
-      const NodeId next = edge.to == id ? edge.from : edge.to;
-      auto it = labels.find(next);
-      if (it != labels.end() && it->second.settled) continue;
-      UncertainPose2 step{edge.measurement, graph.EdgeCovariance(edge_index)};
-      if (edge.to == id) step = geometry::Inverse(step);
-      const UncertainPose2 compounded = geometry::Compose(label.relative, step);
+    const int32_t current = slot[top.number];
+    if (labels[current].settled || labels[current].value.trace != top.trace) continue;  // settled, or stale
+    labels[current].settled = true;
+    if (stop_at_targets && is_target[top.number] && --targets_left == 0) break;
+    // Copied: labels grows below.
+    const geometry::UncertainPose2 relative = labels[current].value.relative;
+    const NodeId from = labels[current].value.from;
+    for (const PoseGraph::Link& link : graph.LinksOf(top.number)) {
+      int32_t next = slot[link.other];
+      if (next >= 0 && labels[next].settled) continue;
+      // The edge as a relative pose out of this node, reversed (⊖z, J Σ Jᵀ) when traversed backwards.
+      UncertainPose2 step{graph.edges()[link.edge].measurement, graph.EdgeCovariance(link.edge)};
+      if (link.backwards) step = geometry::Inverse(step);
+      const UncertainPose2 compounded = geometry::Compose(relative, step);
       const double next_trace = compounded.covariance.trace();
       if (next_trace > options.max_trace) continue;
-      if (it != labels.end() && it->second.value.trace <= next_trace) continue;
-      RelativeUncertainty& candidate = it != labels.end() ? it->second.value : labels[next].value;
-      candidate.to = next;
-      candidate.from = label.from;
-      candidate.relative = compounded;
-      candidate.trace = next_trace;
-      if (options.record_paths) parent[next] = id;
-      queue.push({next_trace, next});
+      if (next >= 0 && labels[next].value.trace <= next_trace) continue;
+      if (next < 0) {
+        next = slot[link.other] = static_cast<int32_t>(labels.size());
+        labels.emplace_back();
+        labels.back().number = link.other;
+      }
+      Label& candidate = labels[next];
+      candidate.value.to = graph.IdOf(link.other);
+      candidate.value.from = from;
+      candidate.value.relative = compounded;
+      candidate.value.trace = next_trace;
+      candidate.parent = current;
+      queue.push({next_trace, candidate.value.to, link.other});
     }
   }
   std::map<NodeId, RelativeUncertainty> settled;
+  auto emit = [&](Label& l) {
+    if (options.record_paths) {
+      for (int32_t n = slot[l.number];; n = labels[n].parent) {
+        l.value.path.insert(l.value.path.begin(), graph.IdOf(labels[n].number));
+        if (labels[n].parent < 0) break;  // a source
+      }
+    }
+    settled.emplace(l.value.to, std::move(l.value));
+  };
   if (stop_at_targets) {  // only the targets: a loop query's search settles thousands of nodes
-    for (NodeId t : options.targets) {
-      auto it = labels.find(t);
-      if (it != labels.end() && it->second.settled) settled.emplace(t, std::move(it->second.value));
+    for (Label& l : labels) {
+      if (l.settled && is_target[l.number]) emit(l);
     }
   } else {
-    for (auto& [id, l] : labels) {
-      if (l.settled) settled.emplace(id, std::move(l.value));
-    }
-  }
-  if (options.record_paths) {
-    for (auto& [id, label] : settled) {
-      for (NodeId n = id;; n = parent.at(n)) {
-        label.path.insert(label.path.begin(), n);
-        if (parent.count(n) == 0) break;  // a source
-      }
+    for (Label& l : labels) {
+      if (l.settled) emit(l);
     }
   }
   return settled;
