@@ -155,15 +155,17 @@ TEST(PoseGraph, RemoveEdgesKeepsTheAdjacencyConsistent) {
   EXPECT_NEAR(EdgeChiSquared(g, g.edges().front()), 0.0, 1e-12);
   EXPECT_EQ(g.RemoveEdges([](const Edge& e) { return e.type == EdgeType::kLoopClosure; }), 1u);
   EXPECT_EQ(g.NumLoopClosures(), 0u);
-  EXPECT_EQ(g.EdgesOf(0).size(), 1u);
-  EXPECT_EQ(g.EdgesOf(3).size(), 1u);
+  EXPECT_EQ(g.LinksOf(g.NumberOf(0)).size(), 1u);
+  EXPECT_EQ(g.LinksOf(g.NumberOf(3)).size(), 1u);
   for (NodeId id = 0; id < 4; ++id) {
-    for (size_t k : g.EdgesOf(id)) EXPECT_TRUE(g.edges()[k].from == id || g.edges()[k].to == id);
+    for (const PoseGraph::Link& link : g.LinksOf(g.NumberOf(id))) {
+      EXPECT_TRUE(g.edges()[link.edge].from == id || g.edges()[link.edge].to == id);
+    }
   }
   EXPECT_EQ(g.RemoveEdges([](const Edge&) { return false; }), 0u);
 }
 
-// The numbered links that graph searches use say what EdgesOf says, in the same order, through
+// The numbered links list, for each node, the edges that touch it in edge order, through
 // additions, a removal and a copy; ids out of order get numbers in the order they were added.
 TEST(PoseGraph, LinksMirrorTheEdgesThroughRemovalsAndCopies) {
   PoseGraph g;
@@ -178,7 +180,10 @@ TEST(PoseGraph, LinksMirrorTheEdgesThroughRemovalsAndCopies) {
     for (const auto& [id, node] : graph.nodes()) {
       const uint32_t number = graph.NumberOf(id);
       EXPECT_EQ(graph.IdOf(number), id);
-      const auto& edges = graph.EdgesOf(id);
+      std::vector<size_t> edges;  // touching `id`, by brute force
+      for (size_t k = 0; k < graph.edges().size(); ++k) {
+        if (graph.edges()[k].from == id || graph.edges()[k].to == id) edges.push_back(k);
+      }
       const auto& links = graph.LinksOf(number);
       ASSERT_EQ(links.size(), edges.size()) << id;
       for (size_t k = 0; k < links.size(); ++k) {

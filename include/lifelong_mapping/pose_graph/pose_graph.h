@@ -67,13 +67,10 @@ class PoseGraph {
   // edges()[index].Covariance(), computed once when the edge was added (graph searches compound
   // it many times).
   const Eigen::Matrix3d& EdgeCovariance(size_t index) const { return covariances_[index]; }
-  // Indices into edges() of the edges touching `id`.
-  const std::vector<size_t>& EdgesOf(NodeId id) const;
-
-  // For graph searches (relative_covariance.h), which visit thousands of nodes per call: every
-  // node has a number, 0, 1, ... in the order nodes were added, and each number its edges as links
-  // to the other end's number, in edge order (as EdgesOf). Arrays indexed by number then replace
-  // hash maps keyed by id, and a link is read without touching the edge.
+  // The adjacency, for graph searches (relative_covariance.h visits thousands of nodes per call):
+  // every node has a number, 0, 1, ... in the order nodes were added, and each number its edges
+  // as links to the other end's number, in edge order. Arrays indexed by number then replace hash
+  // maps keyed by id, and a link is read without touching the edge.
   struct Link {
     uint32_t other;   // the other end's number
     uint32_t edge;    // index into edges()
@@ -93,11 +90,10 @@ class PoseGraph {
   std::map<NodeId, Node> nodes_;
   std::vector<Edge> edges_;
   std::vector<Eigen::Matrix3d> covariances_;  // of edges_, index for index
-  std::unordered_map<NodeId, std::vector<size_t>> adjacency_;
   std::unordered_map<NodeId, uint32_t> numbers_;
   std::vector<NodeId> ids_;                // by number
   std::vector<std::vector<Link>> links_;   // by number
-  void IndexEdge(size_t edge_index);       // adds the edge to adjacency_ and links_
+  void IndexEdge(size_t edge_index);       // adds the edge to links_
 };
 
 // Every node's connected component, labelled by the smallest node id in it. O(V + E).

@@ -29,7 +29,6 @@ void PoseGraph::AddNode(const Node& node) {
   Node added = node;
   if (nodes_.empty()) added.fixed = true;
   nodes_.emplace(node.id, added);
-  adjacency_[node.id];
   numbers_.emplace(node.id, static_cast<uint32_t>(ids_.size()));
   ids_.push_back(node.id);
   links_.emplace_back();
@@ -37,8 +36,6 @@ void PoseGraph::AddNode(const Node& node) {
 
 void PoseGraph::IndexEdge(size_t edge_index) {
   const Edge& edge = edges_[edge_index];
-  adjacency_[edge.from].push_back(edge_index);
-  adjacency_[edge.to].push_back(edge_index);
   const uint32_t from = numbers_.at(edge.from), to = numbers_.at(edge.to);
   links_[from].push_back({to, static_cast<uint32_t>(edge_index), false});
   links_[to].push_back({from, static_cast<uint32_t>(edge_index), true});
@@ -82,12 +79,6 @@ Node& PoseGraph::mutable_node(NodeId id) {
   return it->second;
 }
 
-const std::vector<size_t>& PoseGraph::EdgesOf(NodeId id) const {
-  static const std::vector<size_t> kEmpty;
-  auto it = adjacency_.find(id);
-  return it == adjacency_.end() ? kEmpty : it->second;
-}
-
 size_t PoseGraph::NumLoopClosures() const {
   size_t count = 0;
   for (const Edge& e : edges_) count += e.type == EdgeType::kLoopClosure;
@@ -108,7 +99,6 @@ size_t PoseGraph::RemoveEdges(const std::function<bool(const Edge&)>& remove) {
   if (removed == 0) return 0;
   edges_ = std::move(kept);
   covariances_ = std::move(kept_covariances);
-  for (auto& [id, list] : adjacency_) list.clear();
   for (auto& list : links_) list.clear();
   for (size_t i = 0; i < edges_.size(); ++i) IndexEdge(i);
   return removed;
@@ -118,7 +108,6 @@ void PoseGraph::Clear() {
   nodes_.clear();
   edges_.clear();
   covariances_.clear();
-  adjacency_.clear();
   numbers_.clear();
   ids_.clear();
   links_.clear();
@@ -135,14 +124,13 @@ std::map<NodeId, NodeId> ConnectedComponents(const PoseGraph& graph) {
 
 std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node) {
   std::set<NodeId> reached{node};
-  std::vector<NodeId> stack{node};
+  if (!graph.HasNode(node)) return reached;
+  std::vector<uint32_t> stack{graph.NumberOf(node)};
   while (!stack.empty()) {
-    const NodeId n = stack.back();
+    const uint32_t n = stack.back();
     stack.pop_back();
-    for (size_t e : graph.EdgesOf(n)) {
-      const Edge& edge = graph.edges()[e];
-      const NodeId other = edge.from == n ? edge.to : edge.from;
-      if (reached.insert(other).second) stack.push_back(other);
+    for (const PoseGraph::Link& link : graph.LinksOf(n)) {
+      if (reached.insert(graph.IdOf(link.other)).second) stack.push_back(link.other);
     }
   }
   return reached;
