@@ -105,9 +105,11 @@ class SlamGraphNode {
   }
 
  private:
-  // Each kind of problem (the reason up to its first ':' or digit) is reported at most every 2 s.
-  bool ShouldWarn(const std::string& reason) {
-    const std::string kind = reason.substr(0, reason.find_first_of(":0123456789"));
+  // Each kind of problem (the reason up to its first ':' or digit) is reported at most every 2 s
+  // per scan frame: a scan from a frame nobody publishes is not hidden behind the transform the
+  // node is waiting for on its own laser's scans.
+  bool ShouldWarn(const std::string& reason, const std::string& frame = "") {
+    const std::string kind = reason.substr(0, reason.find_first_of(":0123456789")) + "|" + frame;
     std::lock_guard<std::mutex> lock(warn_mutex_);
     const ros::WallTime now = ros::WallTime::now();
     auto it = last_warned_.find(kind);
@@ -120,7 +122,7 @@ class SlamGraphNode {
     lm::sensor::LaserScan scan;
     std::string why;
     if (!scan_input_->Convert(*msg, &odom_frame_, &scan, &why)) {
-      if (ShouldWarn(why)) {
+      if (ShouldWarn(why, msg->header.frame_id)) {
         ROS_WARN("slam_graph_node: skipping scan at %.3f from '%s': %s", msg->header.stamp.toSec(),
                  msg->header.frame_id.c_str(), why.c_str());
       }
