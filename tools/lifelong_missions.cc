@@ -122,30 +122,26 @@ Arguments Parse(int argc, char** argv) {
   return a;
 }
 
-// Peak resident memory of this process (MB), from /proc.
-double PeakRssMb() {
+// A field of /proc/self/status in MB ("VmHWM:" the peak resident memory, "VmRSS:" the current).
+double StatusMb(const std::string& field) {
   std::ifstream status("/proc/self/status");
   std::string line;
   while (std::getline(status, line)) {
-    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+    if (line.rfind(field, 0) == 0) return std::stod(line.substr(field.size())) / 1024.0;
   }
   return 0.0;
 }
 
-// With --memory-phases: the resident and the peak memory (MB, from /proc) after a phase of a
-// mission, and the seconds since the mission started.
+double PeakRssMb() { return StatusMb("VmHWM:"); }
+
+// With --memory-phases: the resident and the peak memory (MB) after a phase of a mission, and the
+// seconds since the mission started.
 void PrintMemoryPhase(const Arguments& args, int mission, const char* phase,
                       std::chrono::steady_clock::time_point start) {
   if (!args.memory_phases) return;
-  std::ifstream status("/proc/self/status");
-  std::string line;
-  double rss = 0.0, peak = 0.0;
-  while (std::getline(status, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) rss = std::stod(line.substr(6)) / 1024.0;
-    if (line.rfind("VmHWM:", 0) == 0) peak = std::stod(line.substr(6)) / 1024.0;
-  }
   std::fprintf(stderr, "lifelong_missions: mission %d after %s: rss_mb=%.1f peak_mb=%.1f elapsed_s=%.2f\n", mission,
-               phase, rss, peak, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+               phase, StatusMb("VmRSS:"), PeakRssMb(),
+               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
 struct MissionPlan {
