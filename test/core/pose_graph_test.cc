@@ -234,6 +234,45 @@ TEST(PoseGraph, EachEdgeKeepsItsOwnCovarianceThroughRemovalsAndCopies) {
   EXPECT_TRUE(all_match(copy));
 }
 
+// Connected (the union-find kept with the edges) agrees with a graph walk for every pair of
+// nodes, through merges of components, a removal that splits one, a copy and Clear.
+TEST(PoseGraph, ConnectedAgreesWithAWalkThroughMergesSplitsAndCopies) {
+  std::mt19937 rng(3);
+  PoseGraph g;
+  const int n = 40;
+  for (int i = 0; i < n; ++i) AddNodeAt(&g, 100 - i, Pose2(i, 0, 0));  // numbers run opposite to ids
+  auto expect_agrees = [](const PoseGraph& graph) {
+    for (const auto& [a, node_a] : graph.nodes()) {
+      const std::set<NodeId> component = ComponentOf(graph, a);
+      for (const auto& [b, node_b] : graph.nodes()) {
+        ASSERT_EQ(graph.Connected(graph.NumberOf(a), graph.NumberOf(b)), component.count(b) == 1) << a << " " << b;
+      }
+    }
+  };
+  expect_agrees(g);  // no edges: every node alone
+  std::uniform_int_distribution<int> pick(0, n - 1);
+  for (int k = 0; k < 30; ++k) {
+    const int a = pick(rng), b = pick(rng);
+    if (a == b) continue;
+    g.AddEdge(MakeEdge(100 - a, 100 - b, Pose2(1, 0, 0), {0.1, 0.1, 0.1},
+                       k % 3 ? EdgeType::kOdometry : EdgeType::kLoopClosure));
+    expect_agrees(g);
+  }
+  size_t components = 0;
+  for (uint32_t i = 0; i < g.NumNodes(); ++i) components += g.ComponentRoot(i) == i;
+  EXPECT_GT(components, 1u) << "the draw should leave several components";
+  EXPECT_GT(g.RemoveEdges([](const Edge& e) { return e.type == EdgeType::kLoopClosure; }), 0u);
+  expect_agrees(g);
+  const PoseGraph copy = g;
+  expect_agrees(copy);
+  g.Clear();
+  AddNodeAt(&g, 1, Pose2());
+  AddNodeAt(&g, 2, Pose2());
+  EXPECT_FALSE(g.Connected(0, 1));
+  g.AddEdge(MakeEdge(1, 2, Pose2(1, 0, 0), {0.1, 0.1, 0.1}));
+  EXPECT_TRUE(g.Connected(0, 1));
+}
+
 // A chain 0 → 1 → ... → n with random relative poses (exact measurements).
 PoseGraph RandomChain(int n, std::mt19937* rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -323,6 +362,30 @@ TEST(RelativeCovariance, TargetsEndTheSearchWithTheSameLabels) {
   EXPECT_EQ(some.size(), 2u) << "the result holds the targets reached, nothing else";
   options.targets = {12345};  // none in the graph: nothing to search
   EXPECT_TRUE(PathCovariances(g, 5, options).empty());
+}
+
+// A target in another component (an island of the store) is out of reach from the start: the
+// search ends at the last reachable target instead of settling the whole component.
+TEST(RelativeCovariance, ATargetOnAnIslandDoesNotProlongTheSearch) {
+  std::mt19937 rng(5);
+  PoseGraph g = RandomChain(200, &rng);
+  for (NodeId id = 1000; id < 1003; ++id) AddNodeAt(&g, id, Pose2(0.5 * static_cast<double>(id - 1000), 1, 0));
+  g.AddEdge(MakeEdge(1000, 1001, Pose2(0.5, 0, 0), {0.1, 0.1, 0.1}));  // the island: 1000-1001, and 1002 alone
+  const auto all = PathCovariances(g, 0);
+  ASSERT_EQ(all.size(), 201u);
+  PathCovarianceOptions options;
+  size_t settled = 0;
+  options.settled_count = &settled;
+  options.targets = {3, 1001, 1002};
+  const auto some = PathCovariances(g, 0, options);
+  ASSERT_EQ(some.size(), 1u);
+  EXPECT_EQ(some.at(3).relative.covariance, all.at(3).relative.covariance);
+  EXPECT_EQ(settled, 4u) << "nodes 0..3 along the chain, then the search ends";
+  options.targets = {1001};
+  EXPECT_TRUE(PathCovariances(g, 0, options).empty());
+  EXPECT_EQ(settled, 0u);
+  options.targets = {1000};  // from the island, its own node is reached
+  EXPECT_EQ(PathCovariances(g, 1001, options).count(1000), 1u);
 }
 
 }  // namespace

@@ -81,6 +81,13 @@ class PoseGraph {
   uint32_t NumberOf(NodeId id) const;
   NodeId IdOf(uint32_t number) const { return ids_[number]; }
   const std::vector<Link>& LinksOf(uint32_t number) const { return links_[number]; }
+  // Whether a path of edges joins two nodes (by number): a union-find kept with the edges, so a
+  // search can tell at once that a target lies in another component (an island of the store).
+  // O(log V) (union by size, no path compression on reads: concurrent readers stay safe).
+  bool Connected(uint32_t a, uint32_t b) const { return ComponentRoot(a) == ComponentRoot(b); }
+  // A number standing for its node's component (the same for every node of it until the next
+  // edge is added or removed).
+  uint32_t ComponentRoot(uint32_t number) const;
   size_t NumLoopClosures() const;
   // Removes the edges for which `remove(edge)` is true; returns how many. O(E).
   size_t RemoveEdges(const std::function<bool(const Edge&)>& remove);
@@ -93,7 +100,10 @@ class PoseGraph {
   std::unordered_map<NodeId, uint32_t> numbers_;
   std::vector<NodeId> ids_;                // by number
   std::vector<std::vector<Link>> links_;   // by number
-  void IndexEdge(size_t edge_index);       // adds the edge to links_
+  std::vector<uint32_t> parent_;           // union-find over numbers: parent, or itself at a root
+  std::vector<uint32_t> component_size_;   // of the component a root stands for
+  void IndexEdge(size_t edge_index);       // adds the edge to links_ and joins its ends
+  void Join(uint32_t a, uint32_t b);
 };
 
 // Every node's connected component, labelled by the smallest node id in it. O(V + E).

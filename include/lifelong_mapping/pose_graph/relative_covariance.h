@@ -30,9 +30,12 @@ struct PathCovarianceOptions {
   // Stop expanding labels whose trace exceeds this (the search is bounded by the gate).
   double max_trace = std::numeric_limits<double>::infinity();
   bool record_paths = false;
-  // When not empty, the search stops once every one of these nodes is settled (or out of reach),
+  // When not empty, the search stops once every one of these nodes is settled (or out of reach:
+  // beyond max_trace, or in no source's component, which PoseGraph::Connected tells at once),
   // and the result holds only them (those reached), with the same labels as without targets.
   std::vector<NodeId> targets;
+  // When set, receives how many nodes the search settled: what it cost.
+  size_t* settled_count = nullptr;
 };
 
 // Single-source search (seed 000 Eq. 7): for every node reachable from `source` with

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace lifelong_mapping {
@@ -30,8 +31,31 @@ void PoseGraph::AddNode(const Node& node) {
   if (nodes_.empty()) added.fixed = true;
   nodes_.emplace(node.id, added);
   numbers_.emplace(node.id, static_cast<uint32_t>(ids_.size()));
+  parent_.push_back(static_cast<uint32_t>(ids_.size()));
+  component_size_.push_back(1);
   ids_.push_back(node.id);
   links_.emplace_back();
+}
+
+uint32_t PoseGraph::ComponentRoot(uint32_t number) const {
+  while (parent_[number] != number) number = parent_[number];
+  return number;
+}
+
+void PoseGraph::Join(uint32_t a, uint32_t b) {
+  uint32_t ra = ComponentRoot(a), rb = ComponentRoot(b);
+  if (ra != rb) {
+    if (component_size_[ra] < component_size_[rb]) std::swap(ra, rb);
+    parent_[rb] = ra;
+    component_size_[ra] += component_size_[rb];
+  }
+  for (uint32_t n : {a, b}) {  // compress both paths (writes happen only here, never on reads)
+    while (parent_[n] != ra) {
+      const uint32_t up = parent_[n];
+      parent_[n] = ra;
+      n = up;
+    }
+  }
 }
 
 void PoseGraph::IndexEdge(size_t edge_index) {
@@ -39,6 +63,7 @@ void PoseGraph::IndexEdge(size_t edge_index) {
   const uint32_t from = numbers_.at(edge.from), to = numbers_.at(edge.to);
   links_[from].push_back({to, static_cast<uint32_t>(edge_index), false});
   links_[to].push_back({from, static_cast<uint32_t>(edge_index), true});
+  Join(from, to);
 }
 
 uint32_t PoseGraph::NumberOf(NodeId id) const {
@@ -100,6 +125,10 @@ size_t PoseGraph::RemoveEdges(const std::function<bool(const Edge&)>& remove) {
   edges_ = std::move(kept);
   covariances_ = std::move(kept_covariances);
   for (auto& list : links_) list.clear();
+  for (uint32_t n = 0; n < parent_.size(); ++n) {  // a removed edge may split a component
+    parent_[n] = n;
+    component_size_[n] = 1;
+  }
   for (size_t i = 0; i < edges_.size(); ++i) IndexEdge(i);
   return removed;
 }
@@ -111,6 +140,8 @@ void PoseGraph::Clear() {
   numbers_.clear();
   ids_.clear();
   links_.clear();
+  parent_.clear();
+  component_size_.clear();
 }
 
 std::map<NodeId, NodeId> ConnectedComponents(const PoseGraph& graph) {

@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <queue>
 
@@ -31,14 +32,24 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
   std::vector<int32_t> slot(graph.NumNodes(), -1);
   std::vector<char> is_target;
   size_t targets_left = 0;
+  // A target in no source's component is out of reach: counted, it would keep the search going
+  // until the gate had settled the whole component (a loop query near an island of the store).
+  std::vector<uint32_t> source_components;
+  for (NodeId source : sources) {
+    if (graph.HasNode(source)) source_components.push_back(graph.ComponentRoot(graph.NumberOf(source)));
+  }
+  std::sort(source_components.begin(), source_components.end());
   for (NodeId t : options.targets) {
     if (!graph.HasNode(t)) continue;
+    const uint32_t component = graph.ComponentRoot(graph.NumberOf(t));
+    if (!std::binary_search(source_components.begin(), source_components.end(), component)) continue;
     if (is_target.empty()) is_target.assign(graph.NumNodes(), 0);
     char& flag = is_target[graph.NumberOf(t)];
     targets_left += flag == 0;
     flag = 1;
   }
   const bool stop_at_targets = !options.targets.empty();
+  if (options.settled_count != nullptr) *options.settled_count = 0;
   if (stop_at_targets && targets_left == 0) return {};
   // Ordered by trace, then id (ties settle as they always have).
   struct Entry {
@@ -94,6 +105,9 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
       candidate.parent = current;
       queue.push({next_trace, candidate.value.to, link.other});
     }
+  }
+  if (options.settled_count != nullptr) {
+    *options.settled_count = static_cast<size_t>(std::count_if(labels.begin(), labels.end(), [](const Label& l) { return l.settled; }));
   }
   std::map<NodeId, RelativeUncertainty> settled;
   auto emit = [&](Label& l) {
