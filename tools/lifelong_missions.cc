@@ -245,6 +245,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   }
   PrintMemoryPhase(args, plan.mission, "mapping", start);
   slam.Finish();
+  slam.ReleaseMatchers();  // what pruning and rendering allocate then reuses their memory
   // This mission's maps whose scans its loop closures moved, cast again at the final poses.
   maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) { return slam.KeyframeScan(id); });
   PrintMemoryPhase(args, plan.mission, "the final optimization and rebuild", start);

@@ -156,6 +156,7 @@ int main(int argc, char** argv) {
     // are issue 3's module, which the SLAM does not need, and bench-maps measures them).
     const double slam_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count() -
                                 read_seconds - local_maps_seconds;
+    slam.ReleaseMatchers();  // the map and the local maps' render below reuse their memory
 
     lm::evaluation::Trajectory trajectory;
     for (const auto& [stamp, pose] : slam.Trajectory()) trajectory.push_back({stamp, pose});

@@ -138,6 +138,35 @@ TEST(LaserSlam, ClosesTheLoopAndFollowsTheTruth) {
   EXPECT_LT((last.translation() - estimate.back().translation()).norm(), 1e-9);
 }
 
+// Releasing the loop-closure matchers mid-run frees them all; the search then builds the ones it
+// needs again, and the run ends exactly as one that kept them (a submap's field is drawn from
+// points fixed when it closed).
+TEST(LaserSlam, ReleasedMatchersAreRebuiltAndTheRunIsUnchanged) {
+  const Simulation sim = Simulate();
+  LaserSlam kept(LaserSlamOptions{}), released(LaserSlamOptions{});
+  const size_t half = sim.scans.size() / 2;
+  size_t built_before_release = 0;
+  for (size_t i = 0; i < sim.scans.size(); ++i) {
+    ASSERT_TRUE(kept.AddScan(sim.scans[i]).accepted);
+    ASSERT_TRUE(released.AddScan(sim.scans[i]).accepted);
+    if (i + 1 == half) {
+      ASSERT_GT(released.NumCachedMatchers(), 0u) << "the first lap should have tried loop closures";
+      built_before_release = released.stats().matchers_built;
+      released.ReleaseMatchers();
+      EXPECT_EQ(released.NumCachedMatchers(), 0u);
+    }
+  }
+  kept.Finish();
+  released.Finish();
+  EXPECT_GT(released.stats().matchers_built, kept.stats().matchers_built) << "some were built again";
+  EXPECT_GT(released.stats().matchers_built, built_before_release);
+  EXPECT_EQ(released.stats().loop_closures, kept.stats().loop_closures);
+  ASSERT_EQ(released.graph().nodes().size(), kept.graph().nodes().size());
+  for (const auto& [id, node] : kept.graph().nodes()) {
+    EXPECT_EQ(released.graph().node(id).pose.vector(), node.pose.vector()) << id;
+  }
+}
+
 // The solves during a run stop early (running_function_tolerance); Finish() still ends at the
 // optimum of the tight tolerance: solving its graph again moves no node.
 TEST(LaserSlam, TheFinalOptimizationReachesTheOptimumTheRunningOnesStopShortOf) {

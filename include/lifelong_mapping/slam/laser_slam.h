@@ -75,6 +75,12 @@ class LaserSlam {
   void Optimize() { Optimize(options_.optimizer.function_tolerance); }
   // Ends the run: final optimization (if enabled).
   void Finish();
+  // Frees the branch-and-bound matchers and submap fields kept for loop closure (up to
+  // matcher_cache_size of each, some 100 MB on a loaded store). A later search builds them again,
+  // as it does after evicting one from the cache. Call it once the loop search is over, before
+  // work that needs memory of its own (pruning and rendering at the end of a mission).
+  void ReleaseMatchers();
+  size_t NumCachedMatchers() const { return matcher_cache_.size(); }
 
   const pose_graph::PoseGraph& graph() const { return graph_; }
   const std::map<pose_graph::NodeId, Keyframe>& keyframes() const { return keyframes_; }

@@ -626,6 +626,12 @@ void LaserSlam::Finish() {
   if (options_.final_optimization) Optimize();
 }
 
+void LaserSlam::ReleaseMatchers() {
+  matcher_cache_.clear();
+  for (size_t index : built_fields_) submaps_[index].field.reset();
+  built_fields_.clear();
+}
+
 std::vector<std::pair<double, Pose2>> LaserSlam::Trajectory() const {
   std::vector<std::pair<double, Pose2>> trajectory;
   trajectory.reserve(scans_.size());
