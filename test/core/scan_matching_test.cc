@@ -516,6 +516,50 @@ TEST(ScanMatching, RealScanRecoversAKnownOffset) {
   }
 }
 
+// A field laid with branch and bound's zero border in its own block: the same likelihoods, bit
+// for bit, a border of zeros, and the same results from all three matchers as the plain field,
+// whose matcher copies it into a padded raster — on a real scan, from several displaced guesses.
+TEST(ScanMatching, APaddedFieldServesTheMatchersInPlaceWithTheSameResults) {
+  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  const std::vector<Eigen::Vector2d> points = SenaScan50Points();
+  ASSERT_GT(points.size(), 150u);
+  const int depth = 6, pad = BranchAndBoundMatcher::Padding(depth);
+  EXPECT_EQ(pad, 32);
+  auto plain = std::make_shared<LikelihoodField>(points, 0.05, 0.05, 0.5, false);
+  auto padded = std::make_shared<LikelihoodField>(points, 0.05, 0.05, 0.5, false, pad);
+  ASSERT_EQ(padded->padding(), pad);
+  ASSERT_EQ(padded->width(), plain->width());
+  ASSERT_EQ(padded->height(), plain->height());
+  EXPECT_FALSE(padded->values().isContinuous()) << "a view into the padded block";
+  EXPECT_EQ(cv::norm(padded->values(), plain->values(), cv::NORM_INF), 0.0);
+  const cv::Mat& block = padded->padded_values();
+  ASSERT_EQ(block.rows, plain->height() + 2 * pad);
+  EXPECT_EQ(cv::sum(block)[0], cv::sum(plain->values())[0]) << "nothing but zeros around the field";
+  EXPECT_EQ(cv::norm(block(cv::Rect(pad, pad, plain->width(), plain->height())), plain->values(), cv::NORM_INF), 0.0);
+  const BranchAndBoundMatcher with_copy(plain, depth), in_place(padded, depth);
+  for (const Pose2& truth : {Pose2(0.35, -0.2, 0.15), Pose2(-0.5, 0.4, -0.3), Pose2(0.9, 0.6, 0.02)}) {
+    const std::vector<Eigen::Vector2d> moved = Transform(geometry::Inverse(truth), points);
+    const ScanMatchResult a = with_copy.Match(moved, Pose2(), {1.2, 0.4}, 0.3);
+    const ScanMatchResult b = in_place.Match(moved, Pose2(), {1.2, 0.4}, 0.3);
+    ASSERT_TRUE(a.success && b.success) << truth.ToString();
+    EXPECT_EQ(a.score, b.score);
+    EXPECT_EQ(a.pose.vector(), b.pose.vector());
+    const ScanMatchResult fine_a = CeresRefine(*plain, moved, a.pose, CeresScanMatcherOptions());
+    const ScanMatchResult fine_b = CeresRefine(*padded, moved, b.pose, CeresScanMatcherOptions());
+    EXPECT_EQ(fine_a.pose.vector(), fine_b.pose.vector());
+    EXPECT_EQ(fine_a.covariance, fine_b.covariance);
+    EXPECT_LT((fine_b.pose.translation() - truth.translation()).norm(), 0.01) << fine_b.pose.ToString();
+    // The correlative matcher over a window that runs off the field's edge (±2 m around a guess
+    // 1 m out): scores read from the border.
+    const SearchWindow window{2.0, 0.1, 0.02};
+    const ScanMatchResult c = CorrelativeMatch(*plain, moved, Pose2(1.0, 0.0, truth.theta), window);
+    const ScanMatchResult d = CorrelativeMatch(*padded, moved, Pose2(1.0, 0.0, truth.theta), window);
+    EXPECT_EQ(c.score, d.score);
+    EXPECT_EQ(c.pose.vector(), d.pose.vector());
+    EXPECT_EQ(c.covariance, d.covariance);
+  }
+}
+
 TEST(ScanMatching, ConsecutiveRealScansConvergeToOnePoseFromPerturbedGuesses) {
   LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
   const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 40);

@@ -5,6 +5,7 @@
 #ifndef LIFELONG_MAPPING_SCAN_MATCHING_BRANCH_AND_BOUND_MATCHER_H_
 #define LIFELONG_MAPPING_SCAN_MATCHING_BRANCH_AND_BOUND_MATCHER_H_
 
+#include <algorithm>
 #include <memory>
 #include <vector>
 
@@ -18,7 +19,12 @@ namespace scan_matching {
 class BranchAndBoundMatcher {
  public:
   // Keeps a reference to `field`, which must outlive the matcher. O(depth · cells) to build.
+  // A field made with Padding(depth) cells of padding serves as level 0 in place; any other is
+  // copied into a padded raster first.
   BranchAndBoundMatcher(std::shared_ptr<const LikelihoodField> field, int depth);
+  // The zero border (cells) the levels of a matcher of `depth` need around the field: the widest
+  // block, 2^(depth−1) cells, may start that far left of / above it.
+  static int Padding(int depth) { return 1 << (std::max(1, depth) - 1); }
 
   // Best pose within `window` of `initial` whose score is at least `min_score`; success=false if
   // none. The covariance is not computed here (refine with the Ceres matcher).
@@ -49,7 +55,8 @@ class BranchAndBoundMatcher {
 
   std::shared_ptr<const LikelihoodField> field_;
   int depth_;
-  cv::Mat field_level_;               // level 0: the field's values, padded (CV_32F)
+  cv::Mat field_level_;               // level 0: the field's values, padded (CV_32F; the field's own
+                                      // padded_values() when its padding fits)
   std::vector<cv::Mat> bound_levels_;  // [h], h ≥ 1: max of the field over [r, r+2^h) × [c, c+2^h), as
                                        // CV_8U multiples of unit_ rounded up ([0] unused)
   double max_value_ = 1.0;             // the field's largest value: what a point not yet scored can add

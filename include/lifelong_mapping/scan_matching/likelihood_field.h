@@ -18,15 +18,23 @@ class LikelihoodField {
   LikelihoodField() = default;
   // Covers the bounding box of `points` plus `margin` metres on every side. O(cells). Without
   // `with_distances` only the likelihoods are kept (distances() is empty): all the matchers need
-  // unless the Ceres matcher uses distance residuals.
+  // unless the Ceres matcher uses distance residuals. `padding` cells of zeros are laid around
+  // the likelihoods in the same block (padded_values()): branch and bound's levels need that
+  // border (BranchAndBoundMatcher::Padding), and use such a field in place instead of copying it.
   LikelihoodField(const std::vector<Eigen::Vector2d>& points, double resolution, double sigma, double margin,
-                  bool with_distances = true);
+                  bool with_distances = true, int padding = 0);
 
   double resolution() const { return resolution_; }
   const Eigen::Vector2d& origin() const { return origin_; }  // world position of cell (0, 0)'s corner
   int width() const { return values_.cols; }
   int height() const { return values_.rows; }
-  const cv::Mat& values() const { return values_; }  // CV_32F, row = y index, col = x index
+  // CV_32F, row = y index, col = x index. A view into padded_values(): continuous only without
+  // padding, so code that indexes its memory directly uses padded_values() instead.
+  const cv::Mat& values() const { return values_; }
+  // values() with padding() cells of zeros on every side, continuous: element (r + padding,
+  // c + padding) is values()(r, c).
+  const cv::Mat& padded_values() const { return padded_; }
+  int padding() const { return padding_; }
   // Distance from each cell centre to the nearest point, truncated at max_distance() (3σ): the
   // Ceres matcher's residual, quadratic near the optimum where the likelihood is flat. Empty for a
   // field made without distances.
@@ -49,7 +57,9 @@ class LikelihoodField {
  private:
   double resolution_ = 0.05;
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  cv::Mat padded_;  // the block values_ is a view into
   cv::Mat values_;
+  int padding_ = 0;
   cv::Mat distances_;
   double max_distance_ = 0.2;
 };

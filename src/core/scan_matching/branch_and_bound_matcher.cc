@@ -12,8 +12,6 @@ namespace lifelong_mapping {
 namespace scan_matching {
 
 namespace {
-int Padding(int depth) { return 1 << (depth - 1); }
-
 // out(r, c) = max(in(r, c), in(r + dy, c + dx)), the second term 0 outside `in` (so out = in
 // there: every value is ≥ 0). One of dx, dy is 0.
 cv::Mat MaxWithShifted(const cv::Mat& in, int dx, int dy) {
@@ -35,7 +33,11 @@ BranchAndBoundMatcher::BranchAndBoundMatcher(std::shared_ptr<const LikelihoodFie
     : field_(std::move(field)), depth_(std::max(1, depth)) {
   // Pad so that a block starting left of / above the field still bounds the part of it inside.
   const int pad = Padding(depth_);
-  cv::copyMakeBorder(field_->values(), field_level_, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+  if (field_->padding() == pad) {
+    field_level_ = field_->padded_values();  // shared, not copied
+  } else {
+    cv::copyMakeBorder(field_->values(), field_level_, pad, pad, pad, pad, cv::BORDER_CONSTANT, cv::Scalar(0));
+  }
   cv::minMaxLoc(field_level_, nullptr, &max_value_);
   if (depth_ == 1) return;
   // The coarse levels only bound scores, so they are kept rounded up to 8 bits (QuantizeUpward).

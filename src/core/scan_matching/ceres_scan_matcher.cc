@@ -105,10 +105,13 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
                             const geometry::Pose2& initial, const CeresScanMatcherOptions& options) {
   ScanMatchResult result;
   if (field.empty() || points.empty()) return result;
-  const cv::Mat& values = options.distance_residuals ? field.distances() : field.values();
+  // The likelihoods with their zero border (the interpolator clamps to the raster's edge, and the
+  // field's own edge is 0 as well: the margin is wider than the likelihood's 3σ reach).
+  const cv::Mat& values = options.distance_residuals ? field.distances() : field.padded_values();
+  const int pad = options.distance_residuals ? 0 : field.padding();
   if (values.empty()) throw std::invalid_argument("CeresRefine: distance residuals need a field made with distances");
   CV_Assert(values.isContinuous());
-  Grid grid(values.ptr<float>(), 0, values.rows, 0, values.cols);
+  Grid grid(values.ptr<float>(), -pad, values.rows - pad, -pad, values.cols - pad);
   Interpolator interpolator(grid);
   // Distances in units of σ (the truncation is 3σ), or 1 − L, averaged over the points.
   const double weight = (options.distance_residuals ? 3.0 / field.max_distance() : 1.0) /

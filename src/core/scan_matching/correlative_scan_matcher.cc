@@ -29,10 +29,10 @@ ScanMatchResult CorrelativeMatch(const LikelihoodField& field, const std::vector
   for (int a = -n_angles; a <= n_angles; ++a) {
     const double theta = initial.theta + a * step;
     const DiscreteScan scan = DiscretizeForWindow(points, geometry::Pose2(initial.x, initial.y, theta), field.origin(), res,
-                                                  field.width(), field.height(), 0, n_lin);
+                                                  field.width(), field.height(), field.padding(), n_lin);
     for (int dy = -n_lin; dy <= n_lin; ++dy) {
       for (int dx = -n_lin; dx <= n_lin; ++dx) {
-        const Sample sample{theta, initial.x + dx * res, initial.y + dy * res, ScoreShifted(field.values(), scan, dx, dy)};
+        const Sample sample{theta, initial.x + dx * res, initial.y + dy * res, ScoreShifted(field.padded_values(), scan, dx, dy)};
         samples.push_back(sample);
         if (sample.score > best.score) best = sample;
       }

@@ -9,8 +9,8 @@ namespace lifelong_mapping {
 namespace scan_matching {
 
 LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, double resolution, double sigma,
-                                 double margin, bool with_distances)
-    : resolution_(resolution) {
+                                 double margin, bool with_distances, int padding)
+    : resolution_(resolution), padding_(std::max(0, padding)) {
   if (points.empty()) return;
   Eigen::Vector2d lo(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
   Eigen::Vector2d hi = -lo;
@@ -26,7 +26,8 @@ LikelihoodField::LikelihoodField(const std::vector<Eigen::Vector2d>& points, dou
   // square around each point a little wider than its 3σ disc (`radius` below); farther cells stay
   // 0. O(points · (2 radius + 1)²) to find each cell's nearest d², then
   // one exp per cell: exp is monotone, so the exp of the least d² is the greatest exp, bit for bit.
-  values_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(0));
+  padded_ = cv::Mat(rows + 2 * padding_, cols + 2 * padding_, CV_32F, cv::Scalar(0));
+  values_ = padded_(cv::Rect(padding_, padding_, cols, rows));
   max_distance_ = 3.0 * sigma;
   if (with_distances) distances_ = cv::Mat(rows, cols, CV_32F, cv::Scalar(static_cast<float>(max_distance_)));
   // Least d² per cell, valid between the first and last column a point reached in each row (the

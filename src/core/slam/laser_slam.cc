@@ -266,7 +266,9 @@ const scan_matching::LikelihoodField& LaserSlam::FieldFor(size_t index) {
   const std::vector<Eigen::Vector2d> prior_points = submap.points.empty() ? SubmapPoints(submap) : std::vector<Eigen::Vector2d>();
   submap.field = std::make_shared<scan_matching::LikelihoodField>(submap.points.empty() ? prior_points : submap.points,
                                                                   options_.resolution, options_.field_sigma, 0.5,
-                                                                  options_.ceres.distance_residuals);
+                                                                  options_.ceres.distance_residuals,
+                                                                  scan_matching::BranchAndBoundMatcher::Padding(
+                                                                      options_.branch_and_bound_depth));
   built_fields_.push_front(index);
   while (static_cast<int>(built_fields_.size()) > std::max(1, options_.matcher_cache_size)) {
     submaps_[built_fields_.back()].field.reset();  // a matcher holding it keeps its own reference
