@@ -234,8 +234,12 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   options.relocalization = plan.relocalize;
   lm::slam::LaserSlam slam(options, session);
   slam.LoadPrior(snapshot.graph, snapshot.scans, dock);
+  const bool had_map = !snapshot.graph.nodes().empty();
+  snapshot.graph.Clear();  // the SLAM holds its own copies from here on
+  snapshot.scans.clear();
   lm::local_maps::AdaptiveLocalMaps maps(map_options);
   for (auto& m : snapshot.local_maps) maps.Insert(std::move(m));
+  snapshot.local_maps.clear();
   const size_t maps_before = maps.maps().size();
   for (const auto& scan : scans) {
     const lm::slam::AddScanResult r = slam.AddScan(scan);
@@ -250,7 +254,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) { return slam.KeyframeScan(id); });
   PrintMemoryPhase(args, plan.mission, "the final optimization and rebuild", start);
   const size_t created = maps.maps().size() - maps_before;
-  if (plan.relocalize && !snapshot.graph.nodes().empty()) {
+  if (plan.relocalize && had_map) {
     const auto& stats = slam.stats();
     std::fprintf(stderr, "lifelong_missions: mission %d: %zu relocalization(s), the first at keyframe %ld of %zu; %s\n",
                  plan.mission, stats.relocalizations, stats.first_relocalization_keyframe, stats.keyframes,
