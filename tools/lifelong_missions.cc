@@ -22,6 +22,7 @@
 //
 // Each log gets its own region of the map frame (2 km apart), so that logs of different buildings
 // share one store without overlapping; a mission starts at its log's first start pose (the dock).
+#include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -249,7 +250,14 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   }
   PrintMemoryPhase(args, plan.mission, "mapping", start);
   slam.Finish();
-  slam.ReleaseMatchers();  // what pruning and rendering allocate then reuses their memory
+  // The loop search is over: its matchers go, and the freed blocks scattered through the heap are
+  // handed back (the huge-page tunables keep up to 256 MB otherwise). Pruning's rasters then
+  // take fresh pages below the mapping's peak instead of raising it (an Intel mission's freed
+  // blocks lie between what the run keeps, too small for them).
+  slam.ReleaseMatchers();
+#ifdef __GLIBC__
+  malloc_trim(0);
+#endif
   // This mission's maps whose scans its loop closures moved, cast again at the final poses.
   maps.RebuildMoved(slam.graph(), [&](lm::pose_graph::NodeId id) { return slam.KeyframeScan(id); });
   PrintMemoryPhase(args, plan.mission, "the final optimization and rebuild", start);
