@@ -96,10 +96,16 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
     nodes_after_bad_input = observed.graph.nodes.size();
   }
   // The run goes on and closes its loop.
+  const auto seen = [] {  // what the node said, for a failure's message
+    std::lock_guard<std::mutex> l(observed.mutex);
+    std::string text = std::to_string(observed.graph.nodes.size()) + " graph nodes; warnings:";
+    for (const std::string& w : observed.warnings) text += "\n  " + w;
+    return text;
+  };
   ASSERT_TRUE(WaitFor([] { std::lock_guard<std::mutex> l(observed.mutex); return LoopClosures(observed.graph) > 0; }, 120.0))
-      << "no loop closure in the graph";
+      << "no loop closure in the graph: " << seen();
   ASSERT_TRUE(WaitFor([&] { std::lock_guard<std::mutex> l(observed.mutex); return observed.graph.nodes.size() > nodes_after_bad_input + 20; }, 60.0))
-      << "the node stopped mapping after the bad scans";
+      << "the node stopped mapping after the bad scans: " << seen();
 
   // TF map → odom.
   EXPECT_TRUE(tf_buffer.canTransform("map", "odom", ros::Time(0), ros::Duration(5.0)));
