@@ -133,9 +133,13 @@ TEST(LaserSlam, ClosesTheLoopAndFollowsTheTruth) {
   EXPECT_GT(slam.stats().loop_closures, 5u);
   EXPECT_GT(slam.graph().NumLoopClosures(), 5u);
   EXPECT_EQ(slam.stats().keyframes, slam.graph().nodes().size());
-  // map → odom composes with the last odometry to the last pose.
+  // map → odom takes the last odometry, metres off, to the true last pose (within the SLAM error).
   const Pose2 last = geometry::Compose(slam.MapToOdom(), sim.odometry.back());
-  EXPECT_LT((last.translation() - estimate.back().translation()).norm(), 1e-9);
+  // (Both compared in the frame of their first pose, as MaxError does.)
+  const Pose2 true_last = geometry::Between(sim.truth.front(), sim.truth.back());
+  const Pose2 odometry_last = geometry::Between(sim.odometry.front(), sim.odometry.back());
+  EXPECT_GT((odometry_last.translation() - true_last.translation()).norm(), 0.5);
+  EXPECT_LT((geometry::Between(estimate.front(), last).translation() - true_last.translation()).norm(), 0.08);
 }
 
 // Releasing the loop-closure matchers mid-run frees them all; the search then builds the ones it
@@ -489,6 +493,47 @@ TEST(LaserSlam, ALocalMatchRecoversFromAnOdometryGlitch) {
   const auto [kept, failures_without] = heading_error(options);
   EXPECT_GT(kept, 0.2);
   EXPECT_GE(failures_without, 1u);
+}
+
+// The edge into a keyframe is a scan-match edge exactly when every scan since the previous
+// keyframe matched, the keyframe's own scan included; else it is an odometry edge. The glitch
+// (no recovery search) makes unmatched scans, one of which turns more than keyframe_angle and so
+// makes a keyframe itself.
+TEST(LaserSlam, AKeyframeEdgeIsAScanMatchOnlyIfEveryScanIntoItMatched) {
+  Simulation sim = Simulate(42);
+  const size_t glitch = 60;
+  const Pose2 slip(0.0, 0.2, 0.5);
+  for (size_t i = glitch; i < sim.scans.size(); ++i) {
+    const Pose2 since = geometry::Between(sim.odometry[glitch - 1], sim.odometry[i]);
+    sim.scans[i].odometry = geometry::Compose(geometry::Compose(sim.odometry[glitch - 1], slip), since);
+  }
+  LaserSlamOptions options;
+  options.loop_closure = false;
+  options.local_recovery_window_angular = options.local_window_angular;
+  options.local_recovery_window_linear = options.local_window_linear;
+  LaserSlam slam(options);
+  bool all_matched = true;
+  size_t unmatched_keyframes = 0, scan_match_edges = 0, odometry_edges = 0;
+  for (size_t i = 0; i < 150; ++i) {
+    const AddScanResult result = slam.AddScan(sim.scans[i]);
+    ASSERT_TRUE(result.accepted);
+    all_matched = all_matched && result.matched;
+    if (!result.keyframe) continue;
+    if (i == 0) {  // the first keyframe: no edge into it
+      all_matched = true;
+      continue;
+    }
+    unmatched_keyframes += !result.matched;
+    const pose_graph::NodeId id = slam.graph().nodes().rbegin()->first;
+    const pose_graph::Edge& edge = slam.graph().edges().back();
+    ASSERT_EQ(edge.to, id) << "scan " << i;
+    EXPECT_EQ(edge.type, all_matched ? pose_graph::EdgeType::kScanMatch : pose_graph::EdgeType::kOdometry) << "scan " << i;
+    (edge.type == pose_graph::EdgeType::kScanMatch ? scan_match_edges : odometry_edges) += 1;
+    all_matched = true;
+  }
+  EXPECT_GE(unmatched_keyframes, 1u) << "the glitch should make a keyframe of an unmatched scan";
+  EXPECT_GE(odometry_edges, 1u);
+  EXPECT_GE(scan_match_edges, 10u);
 }
 
 TEST(LaserSlam, RefusesBadInputWithAReason) {

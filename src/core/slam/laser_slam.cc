@@ -123,6 +123,9 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
   }
   stats_.local_seconds += SecondsSince(start);
 
+  // This scan counts towards the edge to the next keyframe, this one's own included: an unmatched
+  // scan that makes the keyframe must not lend the edge the covariance of an earlier match.
+  if (!result.matched && initialized_) keyframe_matched_since_last_ = false;
   bool make_keyframe = !initialized_;
   if (initialized_) {
     const Pose2 since = geometry::Between(graph_.node(last_keyframe_).pose, pose);
@@ -195,7 +198,6 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
       }
     }
   }
-  if (!result.matched && initialized_) keyframe_matched_since_last_ = false;
   ScanRecord record;
   record.stamp = scan.stamp;
   record.keyframe = last_keyframe_;
