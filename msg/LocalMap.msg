@@ -8,6 +8,9 @@ time created
 uint64 version
 # The anchor node's current (optimized) pose in the map frame.
 geometry_msgs/Pose2D anchor_pose
+# false: the anchor node is not in local_maps_node's graph (yet); anchor_pose is then meaningless
+# and /map leaves the map out.
+bool anchor_in_graph
 # tr(Σ) of the anchor relative to the newest graph node (seed 000 Eq. 7, least-trace path); -1: no path.
 float64 uncertainty
 float32 resolution

@@ -37,6 +37,12 @@ namespace {
 using Table = std::map<std::string, std::vector<double>>;
 
 // `logs` (optional) gets the log column, one name per mission.
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string joined;
+  for (const std::string& name : names) joined += (joined.empty() ? "" : ",") + name;
+  return joined;
+}
+
 Table ReadCsv(const std::string& path, std::vector<std::string>* logs = nullptr) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
@@ -70,6 +76,13 @@ Table ReadCsv(const std::string& path, std::vector<std::string>* logs = nullptr)
     if (i != names.size()) {
       throw std::runtime_error(where + ": " + std::to_string(i) + " fields, the header has " +
                                std::to_string(names.size()));
+    }
+  }
+  // The columns the report reads (stored_nodes and relocalization are optional: older CSVs).
+  for (const char* column : {"mission", "local_maps", "occupied", "free", "render_ms", "store_mb", "rss_mb", "prune_s",
+                             "mission_s"}) {
+    if (std::find(names.begin(), names.end(), column) == names.end()) {
+      throw std::runtime_error(path + ": no column '" + column + "' in the header (" + JoinNames(names) + ")");
     }
   }
   if (table["mission"].empty()) throw std::runtime_error(path + ": no missions");
@@ -189,7 +202,7 @@ int main(int argc, char** argv) {
         for (auto it = first10; it != rows.end(); ++it) {
           if (t.at("relocalization")[*it] > 0.5) rss.push_back(t.at("rss_mb")[*it]);
         }
-        if (rss.empty()) continue;
+        if (rss.empty() || !(rss.front() > 0.0)) continue;
         std::printf("lifelong_log_relocalized variant=%s log=%s missions=%zu rss_mb_first=%.0f rss_mb_max=%.0f "
                     "rss_mb_last=%.0f rss_growth_pct=%.1f\n",
                     variant.c_str(), name.c_str(), rss.size(), rss.front(), *std::max_element(rss.begin(), rss.end()),
@@ -212,6 +225,7 @@ int main(int argc, char** argv) {
       plot.y_label = unit;
       plot.log_y = log_y;
       for (const auto& [variant, t] : tables) {
+        if (!t.count(column)) continue;  // an older CSV without it
         plot.series.push_back({variant == "none" ? "no pruning" : variant + " pruning", t.at("mission"), t.at(column),
                                colors.at(variant)});
       }

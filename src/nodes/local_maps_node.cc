@@ -317,6 +317,7 @@ class LocalMapsNode {
       const auto trace = traces.find(map.anchor());
       res.local_maps.push_back(conv::ToLocalMapMsg(map, placed ? graph_.node(map.anchor()).pose : lm::geometry::Pose2(),
                                                    trace == traces.end() ? -1.0 : trace->second, req.with_cells));
+      res.local_maps.back().anchor_in_graph = placed;
     }
     res.message = std::to_string(ids.size()) + " local map(s)";
     return true;

@@ -86,13 +86,15 @@ class PruningNode {
       res.message = "could not fetch the local maps: " + get.response.message;
       return true;
     }
-    // The maps, at the anchor poses local_maps_node renders them at.
+    // The maps, at the anchor poses local_maps_node renders them at. A map whose anchor is not in
+    // its graph is not in /map either: it is left out, so never pruned.
     std::deque<lm::local_maps::LocalMap> maps;
     std::map<int64_t, uint64_t> versions;
     std::vector<lm::local_maps::PlacedLocalMap> placed;
     std::vector<const lm::local_maps::LocalMap*> pointers;
     try {
       for (const auto& m : get.response.local_maps) {
+        if (!m.anchor_in_graph) continue;
         versions[m.id] = m.version;
         maps.push_back(conv::FromLocalMapMsg(m, MapOptions()));
         placed.push_back({&maps.back(), conv::FromPose2D(m.anchor_pose)});

@@ -54,6 +54,12 @@ class SlamGraphNode {
     private_nh_.param("tf_wait", tf_wait_, 0.2);
     private_nh_.param("queue_size", queue_size_, 1000);
     private_nh_.param("session", session_, -1);
+    if (!(map_resolution_ > 0.0) || !(map_publish_period_ > 0.0) || !(tf_publish_period_ > 0.0) || queue_size_ < 1) {
+      throw std::invalid_argument("slam_graph_node: map_resolution, map_publish_period, tf_publish_period and queue_size must be positive");
+    }
+    if (!(transform_tolerance_ >= 0.0) || !(tf_wait_ >= 0.0)) {
+      throw std::invalid_argument("slam_graph_node: transform_tolerance and tf_wait must be >= 0");
+    }
     ray_.max_range = options.max_range;
     scan_input_ = std::make_unique<conv::ScanInput>(tf_buffer_, base_frame_, tf_wait_);
     // A mission on a stored map (~store): the earlier sessions' graph and keyframe scans, and this
@@ -250,7 +256,17 @@ class SlamGraphNode {
     return lm::grid::BuildGrid(scans, map_resolution_, ray_);
   }
 
-  void OnMapTimer(const ros::WallTimerEvent&) {
+  // A failed render (say, memory for the grid of a store spanning kilometres) must not end the
+  // node: roscpp catches exceptions in service callbacks only, not in timers.
+  void OnMapTimer(const ros::WallTimerEvent& event) {
+    try {
+      PublishMap(event);
+    } catch (const std::exception& e) {
+      ROS_ERROR_THROTTLE(30.0, "slam_graph_node: ~map not published: %s", e.what());
+    }
+  }
+
+  void PublishMap(const ros::WallTimerEvent&) {
     KeyframeScans scans;
     ros::Time stamp;
     {
@@ -290,6 +306,18 @@ class SlamGraphNode {
     Eigen::Matrix3d covariance;
     lm::geometry::Pose2 relative = lm::geometry::Between(graph.node(req.from_id).pose, graph.node(req.to_id).pose);
     if (req.exact) {
+      // The exact marginal factors the whole component densely, O((3N)^3) under the lock that the
+      // SLAM worker needs: refused beyond a size that takes seconds (read at each call).
+      int exact_max_nodes = 1500;
+      private_nh_.param("exact_covariance_max_nodes", exact_max_nodes, 1500);
+      const size_t component = lm::pose_graph::ComponentOf(graph, req.from_id).size();
+      if (static_cast<long>(component) > exact_max_nodes) {
+        res.success = false;
+        res.message = "exact: the component holds " + std::to_string(component) +
+                      " nodes, more than ~exact_covariance_max_nodes (" + std::to_string(exact_max_nodes) +
+                      "); ask for the path covariance (exact: false)";
+        return true;
+      }
       const auto exact = lm::pose_graph::ExactRelativeCovariance(graph, req.from_id, req.to_id);
       if (!exact) {
         res.success = false;

@@ -147,9 +147,15 @@ TEST(AdaptiveLocalMaps, AMapIsCastAgainWhenItsScansMoved) {
   EXPECT_EQ(differing(maps.maps().at(id)), 0);
   EXPECT_EQ(maps.maps().at(id).known_bounds(), expected.known_bounds());
   EXPECT_TRUE(maps.RebuildMoved(g, lookup).empty());  // nothing moved since
-  g.mutable_node(1).pose = Pose2(0.5 + 0.004, 0.0, 0.0003);  // moved, but by less than the tolerance (0.01 m)
+  // The shift is the move plus the turn times the lever (max_range, 20 m): 0.004 m + 0.0003 rad is
+  // 0.010 m, under rebuild_min_shift (0.025 m); a turn alone of 0.0015 rad is 0.030 m, over it.
+  ASSERT_EQ(options.rebuild_min_shift, 0.025);
+  ASSERT_EQ(options.map.ray.max_range, 20.0);
+  g.mutable_node(1).pose = Pose2(truth1.x + 0.004, truth1.y, truth1.theta + 0.0003);
   EXPECT_TRUE(maps.RebuildMoved(g, lookup).empty());
   EXPECT_EQ(differing(maps.maps().at(id)), 0);
+  g.mutable_node(1).pose = Pose2(truth1.x, truth1.y, truth1.theta + 0.0015);
+  EXPECT_EQ(maps.RebuildMoved(g, lookup), std::vector<LocalMapId>{id}) << "a turn far out at the lever is a shift";
   g.mutable_node(1).pose = truth1;
 
   // A map restored from the store holds scans of earlier runs, which this run cannot cast again:

@@ -218,10 +218,12 @@ TEST(GraphReduction, ASnapshotKeepsItsAnchorsAndDropsTheScansOfRemovedNodes) {
   }
   local_maps::LocalMapOptions map_options;
   snapshot.local_maps.emplace_back(1, 125, 1, 0.0, map_options);
+  const size_t nodes_before = snapshot.graph.nodes().size();
   const auto result = store::ReduceSnapshot({}, &snapshot);
   EXPECT_TRUE(snapshot.graph.HasNode(125));
   EXPECT_EQ(snapshot.scans.size(), snapshot.graph.nodes().size());
-  for (NodeId id : result.removed) EXPECT_FALSE(snapshot.scans.count(id));
+  for (const auto& [id, scan] : snapshot.scans) EXPECT_TRUE(snapshot.graph.HasNode(id)) << id;
+  EXPECT_EQ(result.removed.size(), nodes_before - snapshot.graph.nodes().size());
   // The anchor (7.5 m) holds its place, so the first pass keeps 0, 4, ..., 20 (6 m), then 29
   // (8.7 m), 33, 37: 10 nodes with the anchor; node 24 (7.2 m) goes.
   EXPECT_EQ(snapshot.graph.nodes().size(), 10u);

@@ -2,6 +2,7 @@
 // least-trace path covariance (seed 000 Eq. 7) against the exact marginals of ceres::Covariance.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <random>
 #include <set>
 
@@ -234,16 +235,33 @@ TEST(PoseGraph, EachEdgeKeepsItsOwnCovarianceThroughRemovalsAndCopies) {
   EXPECT_TRUE(all_match(copy));
 }
 
-// Connected (the union-find kept with the edges) agrees with a graph walk for every pair of
-// nodes, through merges of components, a removal that splits one, a copy and Clear.
+// The nodes a walk over the edges list reaches from `start` (independent of the union-find).
+std::set<NodeId> WalkFrom(const PoseGraph& graph, NodeId start) {
+  std::set<NodeId> reached{start};
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (const Edge& e : graph.edges()) {
+      if (reached.count(e.from) != reached.count(e.to)) grew |= reached.insert(e.from).second | reached.insert(e.to).second;
+    }
+  }
+  return reached;
+}
+
+// Connected (the union-find kept with the edges), ComponentOf and ConnectedComponents agree with
+// a walk over the edges for every pair of nodes, through merges of components, a removal that
+// splits one, a copy and Clear.
 TEST(PoseGraph, ConnectedAgreesWithAWalkThroughMergesSplitsAndCopies) {
   std::mt19937 rng(3);
   PoseGraph g;
   const int n = 40;
   for (int i = 0; i < n; ++i) AddNodeAt(&g, 100 - i, Pose2(i, 0, 0));  // numbers run opposite to ids
   auto expect_agrees = [](const PoseGraph& graph) {
+    const std::map<NodeId, NodeId> label = ConnectedComponents(graph);
+    ASSERT_EQ(label.size(), graph.nodes().size());
     for (const auto& [a, node_a] : graph.nodes()) {
-      const std::set<NodeId> component = ComponentOf(graph, a);
+      const std::set<NodeId> component = WalkFrom(graph, a);
+      ASSERT_EQ(ComponentOf(graph, a), component) << a;
+      ASSERT_EQ(label.at(a), *component.begin()) << a;  // labelled by the smallest id
       for (const auto& [b, node_b] : graph.nodes()) {
         ASSERT_EQ(graph.Connected(graph.NumberOf(a), graph.NumberOf(b)), component.count(b) == 1) << a << " " << b;
       }

@@ -131,6 +131,7 @@ TEST(LocalMapsNode, MapsARealBagAndServesItsLocalMaps) {
     EXPECT_NEAR(decoded.frame_in_anchor().y, m.frame_in_anchor.y, 1e-9);
     EXPECT_NEAR(decoded.frame_in_anchor().theta, m.frame_in_anchor.theta, 1e-9);
     EXPECT_GE(m.uncertainty, 0.0);
+    EXPECT_TRUE(m.anchor_in_graph) << "map " << m.id << ": its anchor is a node of the graph the node renders with";
   }
   // The decoded maps, rendered here at their anchors' poses, are /map: nothing lost on the wire.
   std::vector<lifelong_mapping::local_maps::PlacedLocalMap> placed;

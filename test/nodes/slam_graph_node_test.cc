@@ -141,6 +141,12 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   // points differ, so it is not a strict bound).
   EXPECT_LT(srv.response.trace, path_trace * 1.5);
   EXPECT_GT(srv.response.trace, path_trace * 0.05);
+  // Beyond ~exact_covariance_max_nodes the exact marginal is refused, with the reason.
+  ros::param::set("slam_graph_node/exact_covariance_max_nodes", 10);
+  ASSERT_TRUE(covariance.call(srv));
+  ros::param::del("slam_graph_node/exact_covariance_max_nodes");
+  EXPECT_FALSE(srv.response.success);
+  EXPECT_NE(srv.response.message.find("exact_covariance_max_nodes"), std::string::npos) << srv.response.message;
   srv.request.to_id = 1000000;
   ASSERT_TRUE(covariance.call(srv));
   EXPECT_FALSE(srv.response.success);

@@ -83,6 +83,20 @@ TEST(LifelongReport, ReportsTheMeasuredFiguresOfEveryVariant) {
   }
   EXPECT_TRUE(fs::exists(dir / "out" / "local_maps.png"));
   EXPECT_TRUE(fs::exists(dir / "out" / "occupied.png"));
+
+  // A CSV without a column the report reads is refused, naming the file and the column.
+  {
+    std::ofstream csv(dir / "short.csv");
+    csv << "mission,log,local_maps,occupied,free,render_ms,store_mb,prune_s,mission_s\n1,a,5,100,1000,10.0,1.5,0.01,3.0\n";
+  }
+  const std::string refused = std::string("'") + LM_LIFELONG_REPORT + "' --none '" + (dir / "short.csv").string() +
+                              "' --out '" + (dir / "out2").string() + "' 2>&1";
+  pipe = ::popen(refused.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  out.clear();
+  for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+  EXPECT_NE(::pclose(pipe), 0) << out;
+  EXPECT_NE(out.find("short.csv: no column 'rss_mb'"), std::string::npos) << out;
   fs::remove_all(dir);
 }
 

@@ -106,9 +106,11 @@ class PoseGraph {
   void Join(uint32_t a, uint32_t b);
 };
 
-// Every node's connected component, labelled by the smallest node id in it. O(V + E).
+// Every node's connected component, labelled by the smallest node id in it. Read from the graph's
+// union-find (PoseGraph::ComponentRoot): O(V log V).
 std::map<NodeId, NodeId> ConnectedComponents(const PoseGraph& graph);
-// The nodes connected to `node`, `node` included. O(V + E) over its component.
+// The nodes connected to `node`, `node` included (just `node` if the graph has no such node).
+// From the union-find: O(V log V) over the whole graph.
 std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node);
 
 }  // namespace pose_graph

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -146,25 +147,22 @@ void PoseGraph::Clear() {
 
 std::map<NodeId, NodeId> ConnectedComponents(const PoseGraph& graph) {
   std::map<NodeId, NodeId> label;
-  for (const auto& [id, node] : graph.nodes()) {  // ascending: the first reached is the smallest
-    if (label.count(id)) continue;
-    for (NodeId member : ComponentOf(graph, id)) label[member] = id;
+  std::unordered_map<uint32_t, NodeId> label_of_root;
+  for (const auto& [id, node] : graph.nodes()) {  // ascending: the first of a root is the smallest
+    const NodeId first = label_of_root.emplace(graph.ComponentRoot(graph.NumberOf(id)), id).first->second;
+    label.emplace_hint(label.end(), id, first);
   }
   return label;
 }
 
 std::set<NodeId> ComponentOf(const PoseGraph& graph, NodeId node) {
-  std::set<NodeId> reached{node};
-  if (!graph.HasNode(node)) return reached;
-  std::vector<uint32_t> stack{graph.NumberOf(node)};
-  while (!stack.empty()) {
-    const uint32_t n = stack.back();
-    stack.pop_back();
-    for (const PoseGraph::Link& link : graph.LinksOf(n)) {
-      if (reached.insert(graph.IdOf(link.other)).second) stack.push_back(link.other);
-    }
+  if (!graph.HasNode(node)) return {node};
+  const uint32_t root = graph.ComponentRoot(graph.NumberOf(node));
+  std::set<NodeId> members;
+  for (const auto& [id, unused] : graph.nodes()) {
+    if (graph.ComponentRoot(graph.NumberOf(id)) == root) members.emplace_hint(members.end(), id);
   }
-  return reached;
+  return members;
 }
 
 }  // namespace pose_graph
