@@ -357,6 +357,15 @@ TEST(RelativeCovariance, LoopTakesTheLeastTracePathAndBoundsTheExactMarginal) {
   AddNodeAt(&g, 99, Pose2());
   EXPECT_FALSE(PathCovariance(g, 0, 99).has_value());
   EXPECT_FALSE(PathCovariance(g, 0, 1234).has_value());
+  // Another component (an island: its own loose chain, no fixed node) leaves the exact marginal
+  // as it was, and has none with the first.
+  AddNodeAt(&g, 100, Pose2(5, 5, 0));
+  g.AddEdge(MakeEdge(99, 100, Pose2(5, 5, 0), {0.5, 0.5, 0.1}));
+  const auto with_island = ExactRelativeCovariance(g, 0, 9);
+  ASSERT_TRUE(with_island.has_value());
+  EXPECT_LT((*with_island - *exact).norm(), 1e-12 * exact->norm());
+  EXPECT_FALSE(ExactRelativeCovariance(g, 0, 100).has_value());
+  EXPECT_TRUE(ExactRelativeCovariance(g, 99, 100).has_value());
 }
 
 // Targets: the search stops once they are settled, with the same labels as a full search, and

@@ -57,7 +57,8 @@ std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId
 
 // Exact first-order marginal covariance of the pose of b in the frame of a at the graph's current
 // (optimized) estimate, from the joint covariance of ceres::Covariance with the fixed nodes as
-// gauge. Meant as a test oracle: it factors the whole problem.
+// gauge; nullopt if a and b are not connected. Meant as a test oracle: it factors a's whole
+// component densely, O((3N)^3) for N nodes in it.
 std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b);
 
 }  // namespace pose_graph

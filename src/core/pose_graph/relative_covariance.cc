@@ -142,17 +142,21 @@ std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId
 
 std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b) {
   if (!graph.HasNode(a) || !graph.HasNode(b)) return std::nullopt;
+  if (!graph.Connected(graph.NumberOf(a), graph.NumberOf(b))) return std::nullopt;
+  // Only a's component: the others share no edge with it, so they leave its marginals unchanged.
+  const uint32_t root = graph.ComponentRoot(graph.NumberOf(a));
   ceres::Problem problem;
   std::map<NodeId, Eigen::Vector3d> values;
-  for (const auto& [id, node] : graph.nodes()) values[id] = node.pose.vector();
+  for (const auto& [id, node] : graph.nodes()) {
+    if (graph.ComponentRoot(graph.NumberOf(id)) == root) values[id] = node.pose.vector();
+  }
   for (const Edge& edge : graph.edges()) {
+    if (!values.count(edge.from)) continue;
     problem.AddResidualBlock(internal::MahalanobisEdgeCost::Create(edge.measurement, edge.information),
                              nullptr, values[edge.from].data(), values[edge.to].data());
   }
-  for (const auto& [id, node] : graph.nodes()) {
-    if (node.fixed && problem.HasParameterBlock(values[id].data())) {
-      problem.SetParameterBlockConstant(values[id].data());
-    }
+  for (auto& [id, value] : values) {
+    if (graph.node(id).fixed && problem.HasParameterBlock(value.data())) problem.SetParameterBlockConstant(value.data());
   }
   if (!problem.HasParameterBlock(values[a].data()) || !problem.HasParameterBlock(values[b].data())) {
     return std::nullopt;
