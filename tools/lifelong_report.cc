@@ -36,13 +36,15 @@ namespace {
 // A CSV of lifelong_missions: column name → values, one per mission.
 using Table = std::map<std::string, std::vector<double>>;
 
-// `logs` (optional) gets the log column, one name per mission.
+// The names, comma-separated (a CSV header, for messages).
 std::string JoinNames(const std::vector<std::string>& names) {
   std::string joined;
   for (const std::string& name : names) joined += (joined.empty() ? "" : ",") + name;
   return joined;
 }
 
+// `logs` (optional) gets the log column, one name per mission. Throws naming the file, the row or
+// the column for a CSV cut short, a field that is not a number, or a column the report needs.
 Table ReadCsv(const std::string& path, std::vector<std::string>* logs = nullptr) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error("cannot read " + path);
