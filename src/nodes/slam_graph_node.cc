@@ -310,7 +310,7 @@ class SlamGraphNode {
       // SLAM worker needs: refused beyond a size that takes seconds (read at each call).
       int exact_max_nodes = 1500;
       private_nh_.param("exact_covariance_max_nodes", exact_max_nodes, 1500);
-      const size_t component = lm::pose_graph::ComponentOf(graph, req.from_id).size();
+      const size_t component = graph.ComponentSize(graph.NumberOf(req.from_id));
       if (static_cast<long>(component) > exact_max_nodes) {
         res.success = false;
         res.message = "exact: the component holds " + std::to_string(component) +

@@ -457,19 +457,25 @@ TEST(LaserSlam, AMissionDoesNotDependOnTheStoresNodeIds) {
   EXPECT_EQ(worst, 0.0);
 }
 
+// The simulation with an odometry glitch (0.2 m, 0.5 rad) before scan 60, on the first straight
+// 6 m in: the odometry from there on is the old one with the slip inserted.
+Simulation SimulateWithGlitch() {
+  Simulation sim = Simulate(42);
+  const size_t glitch = 60;
+  const Pose2 slip(0.0, 0.2, 0.5);
+  for (size_t i = glitch; i < sim.scans.size(); ++i) {
+    const Pose2 since = geometry::Between(sim.odometry[glitch - 1], sim.odometry[i]);
+    sim.scans[i].odometry = geometry::Compose(geometry::Compose(sim.odometry[glitch - 1], slip), since);
+  }
+  return sim;
+}
+
 // An odometry glitch between two scans (here 0.5 rad and 0.2 m; a mission on the ACES log met
 // one of 0.25 rad) is more than the local window and than the Ceres refinement recovers alone.
 // Searched again in the wider recovery window, the match keeps the heading; without that search
 // the glitch stays in it, and no loop closure is there to undo it.
 TEST(LaserSlam, ALocalMatchRecoversFromAnOdometryGlitch) {
-  Simulation sim = Simulate(42);
-  const size_t glitch = 60;  // on the first straight, 6 m in
-  const Pose2 slip(0.0, 0.2, 0.5);
-  for (size_t i = glitch; i < sim.scans.size(); ++i) {
-    // The odometry from here on is the old one with the slip inserted before scan `glitch`.
-    const Pose2 since = geometry::Between(sim.odometry[glitch - 1], sim.odometry[i]);
-    sim.scans[i].odometry = geometry::Compose(geometry::Compose(sim.odometry[glitch - 1], slip), since);
-  }
+  const Simulation sim = SimulateWithGlitch();
   const size_t end = 150;  // well before the loop closes
   auto heading_error = [&](const LaserSlamOptions& options) {
     LaserSlam slam(options);
@@ -500,13 +506,7 @@ TEST(LaserSlam, ALocalMatchRecoversFromAnOdometryGlitch) {
 // (no recovery search) makes unmatched scans, one of which turns more than keyframe_angle and so
 // makes a keyframe itself.
 TEST(LaserSlam, AKeyframeEdgeIsAScanMatchOnlyIfEveryScanIntoItMatched) {
-  Simulation sim = Simulate(42);
-  const size_t glitch = 60;
-  const Pose2 slip(0.0, 0.2, 0.5);
-  for (size_t i = glitch; i < sim.scans.size(); ++i) {
-    const Pose2 since = geometry::Between(sim.odometry[glitch - 1], sim.odometry[i]);
-    sim.scans[i].odometry = geometry::Compose(geometry::Compose(sim.odometry[glitch - 1], slip), since);
-  }
+  const Simulation sim = SimulateWithGlitch();
   LaserSlamOptions options;
   options.loop_closure = false;
   options.local_recovery_window_angular = options.local_window_angular;

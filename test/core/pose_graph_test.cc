@@ -261,6 +261,7 @@ TEST(PoseGraph, ConnectedAgreesWithAWalkThroughMergesSplitsAndCopies) {
     for (const auto& [a, node_a] : graph.nodes()) {
       const std::set<NodeId> component = WalkFrom(graph, a);
       ASSERT_EQ(ComponentOf(graph, a), component) << a;
+      ASSERT_EQ(graph.ComponentSize(graph.NumberOf(a)), component.size()) << a;
       ASSERT_EQ(label.at(a), *component.begin()) << a;  // labelled by the smallest id
       for (const auto& [b, node_b] : graph.nodes()) {
         ASSERT_EQ(graph.Connected(graph.NumberOf(a), graph.NumberOf(b)), component.count(b) == 1) << a << " " << b;

@@ -82,7 +82,8 @@ TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
   // the scan of every node it keeps.
   EXPECT_LT(after_first.graph.nodes().size(), first.nodes.size());
   EXPECT_EQ(after_first.scans.size(), after_first.graph.nodes().size()) << "every kept keyframe's scan is stored";
-  ASSERT_GE(after_first.local_maps.size(), 2u);  // every anchor among the nodes: LoadStore refuses a store without
+  // (Every map's anchor is among the kept nodes: LoadStore refuses a store where one is not.)
+  ASSERT_GE(after_first.local_maps.size(), 2u);
 
   // Mission 2 on the same store: session 1, tied to session 0 by relocalization.
   const size_t prior_nodes = after_first.graph.nodes().size();

@@ -88,6 +88,8 @@ class PoseGraph {
   // A number standing for its node's component (the same for every node of it until the next
   // edge is added or removed).
   uint32_t ComponentRoot(uint32_t number) const;
+  // How many nodes the component of node `number` holds. O(log V).
+  size_t ComponentSize(uint32_t number) const { return component_size_[ComponentRoot(number)]; }
   size_t NumLoopClosures() const;
   // Removes the edges for which `remove(edge)` is true; returns how many. O(E).
   size_t RemoveEdges(const std::function<bool(const Edge&)>& remove);

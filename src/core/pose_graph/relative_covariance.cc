@@ -144,12 +144,9 @@ std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, N
   if (!graph.HasNode(a) || !graph.HasNode(b)) return std::nullopt;
   if (!graph.Connected(graph.NumberOf(a), graph.NumberOf(b))) return std::nullopt;
   // Only a's component: the others share no edge with it, so they leave its marginals unchanged.
-  const uint32_t root = graph.ComponentRoot(graph.NumberOf(a));
   ceres::Problem problem;
   std::map<NodeId, Eigen::Vector3d> values;
-  for (const auto& [id, node] : graph.nodes()) {
-    if (graph.ComponentRoot(graph.NumberOf(id)) == root) values[id] = node.pose.vector();
-  }
+  for (NodeId id : ComponentOf(graph, a)) values[id] = graph.node(id).pose.vector();
   for (const Edge& edge : graph.edges()) {
     if (!values.count(edge.from)) continue;
     problem.AddResidualBlock(internal::MahalanobisEdgeCost::Create(edge.measurement, edge.information),
