@@ -1,0 +1,127 @@
+// rostest of pruning_node against a stand-in for local_maps_node: this test serves
+// /local_maps_node/get_local_maps and ~remove_local_maps itself, with four local maps of a
+// synthetic room, all drawn from the same scans. Two have their anchor in the graph; two do not
+// (a stored map whose anchor slam_graph_node has not published yet), so /map leaves them out and
+// pruning must too: they are never counted, never pruned, never sent to ~remove_local_maps, even
+// where they are exact copies of a placed map.
+#include <gtest/gtest.h>
+#include <lifelong_mapping/GetLocalMaps.h>
+#include <lifelong_mapping/PruneLocalMaps.h>
+#include <lifelong_mapping/RemoveLocalMaps.h>
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <deque>
+#include <mutex>
+#include <set>
+
+#include "../core/synthetic_world.h"
+#include "lifelong_mapping/local_maps/local_map.h"
+#include "lifelong_mapping_ros/conversions.h"
+#include "node_test.h"
+
+namespace {
+
+namespace lm = lifelong_mapping;
+
+constexpr int64_t kPlacedA = 10, kPlacedB = 11, kUnplacedCopy = 12, kUnplacedOther = 13;
+
+// The stand-in's state: the maps it serves and the remove requests it got.
+struct StandIn {
+  std::mutex mutex;
+  std::vector<lifelong_mapping::LocalMap> maps;
+  std::vector<lifelong_mapping::RemoveLocalMaps::Request> removes;
+};
+StandIn stand_in;
+
+std::vector<lifelong_mapping::LocalMap> MakeMaps() {
+  lm::testing_data::SyntheticWorld world;
+  world.AddBox(-4.013, -3.021, 5.017, 3.012);
+  world.AddBox(0.512, 0.509, 1.013, 1.518);
+  lm::local_maps::LocalMapOptions options;
+  options.size = 12.0;
+  auto make = [&](int64_t id, const std::vector<lm::geometry::Pose2>& robots, bool placed) {
+    lm::local_maps::LocalMap map(id, /*anchor=*/id * 100, 0, 0.0, options);
+    for (const auto& robot : robots) map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0), robot);
+    // An unplaced map comes at the zero pose, as local_maps_node sends it: exactly on top of the placed ones.
+    auto msg = lm::ros_conversions::ToLocalMapMsg(map, lm::geometry::Pose2(), placed ? 0.1 : -1.0, true);
+    msg.anchor_in_graph = placed;
+    return msg;
+  };
+  const std::vector<lm::geometry::Pose2> room = {{-2.0, -1.0, 0.0}, {2.0, 1.5, 1.0}};
+  return {make(kPlacedA, room, true), make(kPlacedB, room, true), make(kUnplacedCopy, room, false),
+          make(kUnplacedOther, {{3.8, 2.0, -2.0}}, false)};
+}
+
+bool OnGet(lifelong_mapping::GetLocalMaps::Request&, lifelong_mapping::GetLocalMaps::Response& res) {
+  std::lock_guard<std::mutex> l(stand_in.mutex);
+  res.local_maps = stand_in.maps;
+  res.success = true;
+  return true;
+}
+
+bool OnRemove(lifelong_mapping::RemoveLocalMaps::Request& req, lifelong_mapping::RemoveLocalMaps::Response& res) {
+  std::lock_guard<std::mutex> l(stand_in.mutex);
+  stand_in.removes.push_back(req);
+  res.success = true;
+  res.removed = req.ids;
+  return true;
+}
+
+lifelong_mapping::PruneLocalMaps::Response Prune(double epsilon, bool dry_run) {
+  lifelong_mapping::PruneLocalMaps prune;
+  prune.request.epsilon_q = epsilon;
+  prune.request.gain = 1.0;
+  prune.request.penalty = -10.0;
+  prune.request.lambda = 0.0;
+  prune.request.sort_by_cost = true;
+  prune.request.dry_run = dry_run;
+  EXPECT_TRUE(ros::service::call("pruning_node/prune", prune));
+  EXPECT_TRUE(prune.response.success) << prune.response.message;
+  return prune.response;
+}
+
+TEST(PruningNodeUnplaced, MapsWithoutAnAnchorInTheGraphAreNeitherCountedNorPruned) {
+  ASSERT_TRUE(ros::service::waitForService("pruning_node/prune", ros::Duration(30.0)));
+  {
+    std::lock_guard<std::mutex> l(stand_in.mutex);
+    ASSERT_EQ(stand_in.maps.size(), 4u);
+    ASSERT_GT(stand_in.maps[kUnplacedOther - kPlacedA].occupied_cells, 0u);
+  }
+
+  // ε_q = 0: the two placed maps are exact copies, so one goes; the unplaced copy would be a third.
+  const auto dry = Prune(0.0, true);
+  EXPECT_EQ(dry.local_maps_before, 2u);
+  ASSERT_EQ(dry.pruned_ids.size(), 1u);
+  EXPECT_TRUE(dry.pruned_ids[0] == kPlacedA || dry.pruned_ids[0] == kPlacedB) << dry.pruned_ids[0];
+  EXPECT_EQ(dry.q_after, dry.q_before);
+  EXPECT_GT(dry.q_before, 0);
+
+  // Any loss allowed: every placed map may go, the unplaced ones still not.
+  const auto all = Prune(1e9, false);
+  EXPECT_EQ(all.local_maps_before, 2u);
+  EXPECT_EQ(all.local_maps_after, 0u);
+  const std::set<int64_t> pruned(all.pruned_ids.begin(), all.pruned_ids.end());
+  EXPECT_EQ(pruned, (std::set<int64_t>{kPlacedA, kPlacedB}));
+
+  std::lock_guard<std::mutex> l(stand_in.mutex);
+  ASSERT_EQ(stand_in.removes.size(), 1u) << "the dry run removed nothing, the real one asked once";
+  const auto& remove = stand_in.removes[0];
+  EXPECT_EQ(std::set<int64_t>(remove.ids.begin(), remove.ids.end()), (std::set<int64_t>{kPlacedA, kPlacedB}));
+  ASSERT_EQ(remove.versions.size(), remove.ids.size());
+  for (size_t i = 0; i < remove.ids.size(); ++i) {
+    EXPECT_EQ(remove.versions[i], stand_in.maps[remove.ids[i] - kPlacedA].version) << "map " << remove.ids[i];
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  stand_in.maps = MakeMaps();
+  ros::ServiceServer get, remove;
+  return lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "pruning_node_unplaced_test", [&](ros::NodeHandle& nh) {
+    get = nh.advertiseService("/local_maps_node/get_local_maps", OnGet);
+    remove = nh.advertiseService("/local_maps_node/remove_local_maps", OnRemove);
+    return std::vector<ros::Subscriber>();
+  });
+}
