@@ -14,7 +14,7 @@ no_return_free_range: 5.0  # beams without a return clear this far (0: not at al
 hit_log_odds: 0.85         # added at a return
 miss_log_odds: -0.4        # added along a beam
 min_log_odds: -4.0         # clamps
-max_log_odds: 4.0
+max_log_odds: 4.0          # (a cell's log-odds stay within [min_log_odds, max_log_odds])
 occupied_threshold: 0.5    # log-odds above: occupied
 free_threshold: -0.3       # log-odds below: free (one miss, as OctoMap's defaults: p_miss 0.4 against 0.5)
 
@@ -24,14 +24,14 @@ render_resolution: 0.05    # cell size of /map
 publish_period: 1.0        # s (wall time); /map is re-rendered at most this often, when the graph or the maps changed
 scan_buffer: 2000          # scans kept while waiting for the graph node made from them
 uncertainty_color_max: 0.5 # tr(Sigma) drawn fully red in ~local_map_bounds (green: certain relative to the robot)
-map_frame: map
-base_frame: base_link
+map_frame: map             # frame of /map and of the graph's poses
+base_frame: base_link      # robot frame; scans are turned into it through TF
 tf_wait: 0.2               # s to wait for a scan's odometry and laser transforms
 session: -1                # session of the local maps this run creates; -1: the one after the store's (0 without a store)
 store: ""                  # the map store (SQLite file) to load at start and save with ~save_store and on shutdown; "": none
 save_on_shutdown: true     # with a store: save it when the node shuts down
 store_place_radius: 1.0    # before a save the graph keeps one node per place: none kept closer than this (m) ... (0: keep all)
-store_place_heading: 0.785 # ... and this (rad); anchors of local maps always stay (pose_graph/graph_reduction.h)
+store_place_heading: 0.7853981634 # ... and this (rad); anchors of local maps always stay (pose_graph/graph_reduction.h)
 
 # --- pruning at the end of a mission (seed 000 Algorithm 1; also on demand: pruning_node ~prune) ---
 prune_at_end: false        # prune when the node shuts down, before the store is saved
@@ -40,3 +40,4 @@ prune_gain: 1.0            # p(s) for s > 1 (Eq. 9)
 prune_penalty: -10.0       # p(1)
 prune_lambda: 0.0          # weight of u (Eq. 10)
 prune_sort_by_cost: true   # false: the naive order
+prune_unreachable_uncertainty: 100.0  # u(l) of a local map no landmark reaches (Eq. 7)

@@ -32,16 +32,16 @@ ceres_min_translation_stddev: 0.01  # floor of a match's translational standard 
 ceres_min_rotation_stddev: 0.004    # floor of a match's rotational standard deviation (rad)
 
 # --- odometry motion model (edges when matching fails): sigma_t = a*d + b*|dtheta|, sigma_r = c*|dtheta| + e*d ---
-odom_trans_per_m: 0.05
-odom_trans_per_rad: 0.02
-odom_rot_per_rad: 0.05
-odom_rot_per_m: 0.02
-odom_min_trans_stddev: 0.005
-odom_min_rot_stddev: 0.002
+odom_trans_per_m: 0.05          # a: m of sigma_t per m travelled
+odom_trans_per_rad: 0.02        # b: m of sigma_t per rad turned
+odom_rot_per_rad: 0.05          # c: rad of sigma_r per rad turned
+odom_rot_per_m: 0.02            # e: rad of sigma_r per m travelled
+odom_min_trans_stddev: 0.005    # floor of sigma_t (m)
+odom_min_rot_stddev: 0.002      # floor of sigma_r (rad)
 scan_match_covariance_scale: 1.0   # scales the covariance of sequential scan-match edges
 
 # --- loop closure ---
-loop_closure: true
+loop_closure: true             # false: odometry and local matching only
 submap_keyframes: 15           # keyframes per loop-closure submap (submaps overlap by half)
 loop_min_keyframe_gap: 30      # a submap must end this many keyframes before the query keyframe
 loop_max_trace: 200.0          # gate: only anchors with tr(Sigma(query, anchor)) below this (seed 000 Eq. 7)
@@ -77,7 +77,7 @@ matcher_cache_size: 40         # branch-and-bound matchers kept in memory
 
 # --- optimization (Ceres, Huber loss on loop closures) ---
 optimizer_huber_scale: 1.0     # in whitened units; 0 disables the robust loss
-optimizer_max_iterations: 100
+optimizer_max_iterations: 100  # per solve of the whole graph
 loop_outlier_chi2: 25.0        # after optimizing, drop loop closures whose chi^2 (3 dof) exceeds this; 0 keeps all
 optimize_every_loops: 40       # optimize after this many new loop closures
 running_function_tolerance: 1.0e-4  # those solves stop when the cost changes by less than this fraction (the final one at 1e-9)

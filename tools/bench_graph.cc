@@ -37,6 +37,12 @@ int Usage() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (lifelong_mapping::tools::HelpRequested(argc, argv)) {
+    std::printf("bench_graph: optimizes 2D pose graphs (g2o or TORO) with the SE-Sync cost model and prints\n"
+                "graph=NAME cost=X iterations=N wall_s=X per file, to compare with the published optima.\n"
+                "usage: bench_graph [--init file|chordal] [--max-iterations N] [--dogleg] FILE...\n");
+    return 0;
+  }
   std::string init = "file";
   int max_iterations = 200;
   bool dogleg = false;

@@ -29,6 +29,12 @@ double Ms(std::chrono::steady_clock::time_point start) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (lifelong_mapping::tools::HelpRequested(argc, argv)) {
+    std::printf("bench_maps: render time of the global grid against the number of local maps L (seed 000 Fig. 3),\n"
+                "full and incremental, on synthetic local maps, then one pruning call over the same maps.\n"
+                "usage: bench_maps [--plot FILE.png] [L ...]\n");
+    return 0;
+  }
   std::vector<int> sizes;
   std::string plot_path;
   for (int i = 1; i < argc; ++i) {

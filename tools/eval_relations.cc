@@ -34,6 +34,13 @@ bool ParseSeconds(const std::string& option, const char* text, double* value) {
 
 int main(int argc, char** argv) {
   using namespace lifelong_mapping;
+  if (tools::HelpRequested(argc, argv)) {
+    std::printf("eval_relations: scores a trajectory (\"stamp x y theta\" per line) against ground-truth relations\n"
+                "(Kuemmerle et al. 2009) and prints one line: dataset=NAME trans_mean_m=X trans_std_m=X rot_mean_deg=X\n"
+                "rot_std_deg=X relations=N data_s=X wall_s=X\n"
+                "usage: eval_relations --trajectory FILE --relations FILE --name NAME [--data-seconds X --wall-seconds X]\n");
+    return 0;
+  }
   std::string trajectory_path, relations_path, name;
   double data_seconds = 0.0, wall_seconds = 0.0;
   for (int i = 1; i < argc; ++i) {

@@ -65,13 +65,15 @@ struct Arguments {
   bool resume = false, memory_phases = false;
 };
 
+constexpr const char* kUsage =
+    "usage: lifelong_missions --store FILE --csv FILE --log FILE [--log FILE]... [--variant sorted|naive|none]\n"
+    "                         [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q CELLS | --epsilon-q-pct P]\n"
+    "                         [--max-scans N]\n"
+    "                         [--config slam.yaml] [--local-maps-config local_maps.yaml] [--resume]\n"
+    "                         [--memory-phases]\n";
+
 [[noreturn]] void Usage(const std::string& why) {
-  std::cerr << "lifelong_missions: " << why << "\n"
-            << "usage: lifelong_missions --store FILE --csv FILE --variant none|naive|sorted --log FILE [--log FILE]...\n"
-               "                         [--missions 50] [--dropout 0.3] [--seed 1] [--epsilon-q CELLS | --epsilon-q-pct P]\n"
-               "                         [--max-scans N]\n"
-               "                         [--config slam.yaml] [--local-maps-config local_maps.yaml] [--resume]\n"
-               "                         [--memory-phases]\n";
+  std::cerr << "lifelong_missions: " << why << "\n" << kUsage;
   std::exit(1);
 }
 
@@ -93,6 +95,7 @@ long Integer(const std::string& option, const std::string& text, long min) {
 
 Arguments Parse(int argc, char** argv) {
   Arguments a;
+  int epsilon_given = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--resume" || arg == "--memory-phases") {
@@ -108,14 +111,15 @@ Arguments Parse(int argc, char** argv) {
     else if (arg == "--missions") a.missions = static_cast<int>(Integer(arg, value, 1));
     else if (arg == "--dropout") a.dropout = Number(arg, value);
     else if (arg == "--seed") a.seed = static_cast<unsigned>(Integer(arg, value, 0));
-    else if (arg == "--epsilon-q") a.epsilon_q = Number(arg, value);
-    else if (arg == "--epsilon-q-pct") a.epsilon_q_pct = Number(arg, value);
+    else if (arg == "--epsilon-q") a.epsilon_q = Number(arg, value), epsilon_given += 1;
+    else if (arg == "--epsilon-q-pct") a.epsilon_q_pct = Number(arg, value), epsilon_given += 1;
     else if (arg == "--max-scans") a.max_scans = static_cast<size_t>(Integer(arg, value, 0));
     else if (arg == "--config") a.config = value;
     else if (arg == "--local-maps-config") a.local_maps_config = value;
     else Usage("unknown argument " + arg);
   }
   if (a.store.empty() || a.csv.empty() || a.logs.empty()) Usage("--store, --csv and at least one --log are needed");
+  if (epsilon_given > 1) Usage("give ε_q once: --epsilon-q (cells) or --epsilon-q-pct (a share of the occupied cells)");
   if (a.variant != "none" && a.variant != "naive" && a.variant != "sorted") Usage("--variant must be none, naive or sorted");
   if (a.missions < 1 || a.dropout < 0.0 || a.dropout > 1.0 || a.epsilon_q < 0.0 || a.epsilon_q_pct < 0.0) {
     Usage("bad --missions, --dropout or --epsilon-q");
@@ -219,7 +223,8 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
 // One mission, in the child process: the CSV row (without the mission number and log), or throws.
 std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm::slam::LaserSlamOptions& slam_options,
                        const lm::local_maps::AdaptiveLocalMapsOptions& map_options,
-                       const lm::pose_graph::GraphReductionOptions& reduction) {
+                       const lm::pose_graph::GraphReductionOptions& reduction, const lm::pruning::PruningOptions& pruning_config,
+                       double unreachable_uncertainty) {
   const auto start = std::chrono::steady_clock::now();
   lm::store::MapSnapshot snapshot;
   if (lm::store::StoreExists(args.store)) snapshot = lm::store::LoadStore(args.store, map_options.map);
@@ -273,14 +278,14 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   double prune_seconds = 0.0;
   size_t pruned = 0;
   if (args.variant != "none") {
-    lm::pruning::PruningOptions pruning;
+    lm::pruning::PruningOptions pruning = pruning_config;  // gain, penalty, λ of --local-maps-config
     pruning.epsilon_q = args.epsilon_q;
     pruning.epsilon_q_fraction = args.epsilon_q_pct / 100.0;  // a share of the occupied cells, when given
     pruning.sort_by_cost = args.variant == "sorted";
     pruning.resolution = map_options.map.resolution;
     std::vector<const lm::local_maps::LocalMap*> pointers;
     for (const auto& [id, m] : maps.maps()) pointers.push_back(&m);
-    const auto u = lm::pruning::LocalMapUncertainties(slam.graph(), pointers, 100.0);
+    const auto u = lm::pruning::LocalMapUncertainties(slam.graph(), pointers, unreachable_uncertainty);
     const auto result = lm::pruning::PruneLocalMaps(maps.Placed(slam.graph()), u, pruning);
     for (auto id : result.pruned) maps.Remove(id);
     prune_seconds = result.seconds;
@@ -323,22 +328,39 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (lm::tools::HelpRequested(argc, argv)) {
+    std::cout << "lifelong_missions: the lifelong experiment of seed 000 Sec. IV, offline. Runs N missions in a row\n"
+                 "on one map store, each replaying one of the logs (shuffled) as a new session that relocalizes\n"
+                 "against the store, or with probability --dropout cannot; then prunes (--variant), reduces the\n"
+                 "graph and saves the store. One CSV row per mission, one summary line at the end. The prune_gain,\n"
+                 "prune_penalty, prune_lambda and prune_unreachable_uncertainty of --local-maps-config apply;\n"
+                 "--variant and --epsilon-q* decide the order and epsilon_q.\n"
+              << kUsage;
+    return 0;
+  }
   lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
   const Arguments args = Parse(argc, argv);
   lm::slam::LaserSlamOptions slam_options;
   lm::local_maps::AdaptiveLocalMapsOptions map_options;
   lm::pose_graph::GraphReductionOptions reduction;
+  lm::pruning::PruningOptions pruning;
+  double pruning_unreachable = 100.0;
   try {
     if (!args.config.empty()) {
-      lm::tools::LoadConfig(args.config, [&](const std::string& n, double v) { return lm::slam::SetOption(n, v, &slam_options); },
-                            false);
+      lm::tools::LoadConfig(args.config, [&](const std::string& n, double v) { return lm::slam::SetOption(n, v, &slam_options); });
     }
     if (!args.local_maps_config.empty()) {
       lm::tools::LoadConfig(args.local_maps_config, [&](const std::string& n, double v) {
-        if (n == "store_place_radius") reduction.place_radius = v;
-        if (n == "store_place_heading") reduction.place_heading = v;
+        // The node's store and pruning parameters that a mission here uses too; --variant and
+        // --epsilon-q* decide the order and ε_q (prune_sort_by_cost, prune_epsilon_q_pct are skipped).
+        if (n == "store_place_radius") return reduction.place_radius = v, true;
+        if (n == "store_place_heading") return reduction.place_heading = v, true;
+        if (n == "prune_gain") return pruning.gain = v, true;
+        if (n == "prune_penalty") return pruning.penalty = v, true;
+        if (n == "prune_lambda") return pruning.lambda = v, true;
+        if (n == "prune_unreachable_uncertainty") return pruning_unreachable = v, true;
         return lm::local_maps::SetOption(n, v, &map_options);
-      }, true);
+      }, lm::tools::LocalMapsNodeParameters());
     }
     if (const std::string invalid = lm::slam::ValidateOptions(slam_options); !invalid.empty()) {
       throw std::invalid_argument(args.config + ": " + invalid);
@@ -348,6 +370,9 @@ int main(int argc, char** argv) {
     }
     const std::string invalid = lm::pose_graph::ValidateGraphReductionOptions(reduction);
     if (!invalid.empty()) throw std::invalid_argument("store_place_*: " + invalid);
+    if (const std::string bad = lm::pruning::ValidatePruningOptions(pruning); !bad.empty() || !(pruning_unreachable >= 0.0)) {
+      throw std::invalid_argument(args.local_maps_config + ": prune_*: " + (bad.empty() ? "prune_unreachable_uncertainty must be >= 0" : bad));
+    }
   } catch (const std::exception& e) {
     std::cerr << "lifelong_missions: " << e.what() << "\n";
     return 1;
@@ -398,7 +423,7 @@ int main(int argc, char** argv) {
       std::string row;
       int code = 0;
       try {
-        row = RunMission(args, p, slam_options, map_options, reduction);
+        row = RunMission(args, p, slam_options, map_options, reduction, pruning, pruning_unreachable);
       } catch (const std::exception& e) {
         row = std::string("error: ") + e.what();
         code = 2;

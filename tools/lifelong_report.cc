@@ -140,6 +140,14 @@ int main(int argc, char** argv) {
   std::string out, store_path;
   const char* usage =
       "usage: lifelong_report --none none.csv [--naive naive.csv] [--sorted sorted.csv] --out DIR [--store none.db]\n";
+  if (lm::tools::HelpRequested(argc, argv)) {
+    std::cout << "lifelong_report: the figures of the lifelong experiment (seed 000 Sec. IV) from lifelong_missions'\n"
+                 "CSVs: one line per variant (deviations against the unpruned run) and PNG plots (local maps,\n"
+                 "occupied / free cells, render time, store size, memory per mission); with --store, the maps\n"
+                 "cost-sorted pruning leaves for several epsilon_q (Fig. 8).\n"
+              << usage;
+    return 0;
+  }
   for (int i = 1; i < argc; i += 2) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) {

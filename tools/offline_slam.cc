@@ -30,8 +30,8 @@ namespace lm = lifelong_mapping;
 
 namespace {
 
-void Usage() {
-  std::cerr << "usage: offline_slam --input FILE(.bag|.clf|.clf.bz2|.log|.rawlog|.dat) --output DIR [--config YAML]\n"
+void Usage(std::ostream& out = std::cerr) {
+  out << "usage: offline_slam --input FILE(.bag|.clf|.clf.bz2|.log|.rawlog|.dat) --output DIR [--config YAML]\n"
                "                    [--set name=value]... [--max-scans N] [--map-resolution M] [--no-map]\n"
                "                    [--local-maps-config config/local_maps.yaml] [--lm-set name=value]...\n";
 }
@@ -46,6 +46,13 @@ void ApplyOption(const std::string& name, double value, lm::slam::LaserSlamOptio
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (lm::tools::HelpRequested(argc, argv)) {
+    std::cout << "offline_slam: feeds a recorded run (rosbag, CARMEN log, MRPT rawlog or CoreSLAM log) through the\n"
+                 "SLAM core of slam_graph_node without a ROS master, as fast as it can; writes the trajectory of\n"
+                 "every scan, the optimized graph (g2o), the map (PGM + YAML + PNG) and a summary into --output.\n";
+    Usage(std::cout);
+    return 0;
+  }
   lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
   std::string input, output, config;
   std::vector<std::string> sets, local_maps_sets;
@@ -87,7 +94,7 @@ int main(int argc, char** argv) {
     }
     lm::slam::LaserSlamOptions options;
     if (!config.empty()) {
-      lm::tools::LoadConfig(config, [&](const std::string& name, double value) { return lm::slam::SetOption(name, value, &options); }, false);
+      lm::tools::LoadConfig(config, [&](const std::string& name, double value) { return lm::slam::SetOption(name, value, &options); });
     }
     for (const std::string& s : sets) {
       const size_t eq = s.find('=');
@@ -102,7 +109,7 @@ int main(int argc, char** argv) {
     if (!local_maps_config.empty()) {
       lm::tools::LoadConfig(local_maps_config, [&](const std::string& name, double value) {
         return lm::local_maps::SetOption(name, value, &local_maps_options);
-      }, true);
+      }, lm::tools::LocalMapsNodeParameters());
     }
     for (const std::string& s : local_maps_sets) {
       const size_t eq = s.find('=');

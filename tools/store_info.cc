@@ -31,7 +31,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
-      std::cout << usage;
+      std::cout << "store_info: what a map store holds (sessions, graph nodes and edges, keyframe scans, local maps)\n"
+                   "and, with --out, the render of its local maps as PREFIX_N.pgm/.yaml/.png, one per building.\n"
+                   "The store is only read.\n"
+                << usage;
       return 0;
     }
     if (arg.empty() || arg[0] != '-') {  // the store, before or after the options

@@ -10,11 +10,22 @@
 #include <cmath>
 #include <cstdlib>
 #include <functional>
+#include <set>
 #include <stdexcept>
 #include <string>
 
 namespace lifelong_mapping {
 namespace tools {
+
+// Whether -h or --help is among the arguments: the tool then prints what it does and its usage
+// on stdout and exits 0, before it reads anything else.
+inline bool HelpRequested(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "-h" || arg == "--help") return true;
+  }
+  return false;
+}
 
 // `text` as a finite number, the whole of it; else std::invalid_argument naming `option`.
 inline double ParseNumber(const std::string& option, const std::string& text) {
@@ -37,12 +48,24 @@ inline long ParseInteger(const std::string& option, const std::string& text, lon
   return static_cast<long>(value);
 }
 
+// local_maps_node's own parameters in config/local_maps.yaml (its topic, frames, rates, store and
+// end-of-mission pruning), which an offline tool given that file has no use for.
+inline const std::set<std::string>& LocalMapsNodeParameters() {
+  static const std::set<std::string> names = {
+      "graph_topic",   "render_resolution",  "publish_period",     "scan_buffer",         "uncertainty_color_max",
+      "map_frame",     "base_frame",         "tf_wait",            "session",             "store",
+      "save_on_shutdown", "store_place_radius", "store_place_heading", "prune_at_end",     "prune_epsilon_q_pct",
+      "prune_gain",    "prune_penalty",      "prune_lambda",       "prune_sort_by_cost",  "prune_unreachable_uncertainty"};
+  return names;
+}
+
 // Reads the `name: number|boolean` pairs of a YAML file and hands each to `apply`, which returns
-// false for a name it does not know: an error, unless `node_keys_allowed` (config/local_maps.yaml
-// also holds the node's own parameters, topics and frames, which an offline run has no use for).
-// Throws std::runtime_error naming the file and the parameter.
+// false for a name it does not know. Names in `skipped` (a node's own parameters, of any type)
+// are passed over when `apply` does not take them; any other name `apply` refuses, or whose
+// value is not a number or boolean, is an error: std::runtime_error naming the file and the
+// parameter (a misspelt name is never silently ignored).
 inline void LoadConfig(const std::string& path, const std::function<bool(const std::string&, double)>& apply,
-                       bool node_keys_allowed) {
+                       const std::set<std::string>& skipped = {}) {
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
@@ -52,15 +75,16 @@ inline void LoadConfig(const std::string& path, const std::function<bool(const s
   if (!root.IsMap()) throw std::runtime_error("config " + path + " is not a map of parameters");
   for (const auto& entry : root) {
     const std::string name = entry.first.as<std::string>();
+    const bool skippable = skipped.count(name) > 0;
     double value = 0.0;
     try {
       const std::string text = entry.second.IsScalar() ? entry.second.as<std::string>() : std::string();
       value = text == "true" || text == "false" ? (text == "true" ? 1.0 : 0.0) : entry.second.as<double>();
     } catch (const YAML::Exception&) {
-      if (node_keys_allowed) continue;  // a frame or topic name
+      if (skippable) continue;  // a frame or topic name
       throw std::runtime_error("config " + path + ": parameter '" + name + "' is not a number or boolean");
     }
-    if (!apply(name, value) && !node_keys_allowed) {
+    if (!apply(name, value) && !skippable) {
       throw std::runtime_error("config " + path + ": unknown parameter '" + name + "'");
     }
   }

@@ -43,7 +43,7 @@
 #include "lifelong_mapping/store/snapshot_reduction.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/huge_page_malloc.h"
-#include "lifelong_mapping_ros/param_options.h"
+#include "lifelong_mapping_ros/node_parameters.h"
 #include "lifelong_mapping_ros/scan_input.h"
 
 namespace lm = lifelong_mapping;
@@ -57,10 +57,10 @@ namespace {
 constexpr double kStampMatch = 1e-4;
 
 // The core's parameters from the private namespace (names of local_maps::OptionNames()).
-lm::local_maps::AdaptiveLocalMapsOptions ReadOptions(const ros::NodeHandle& nh) {
+lm::local_maps::AdaptiveLocalMapsOptions ReadOptions(conv::NodeParameters* params) {
   lm::local_maps::AdaptiveLocalMapsOptions options;
-  conv::ReadParams(nh, lm::local_maps::OptionNames(),
-                   [&](const std::string& name, double value) { lm::local_maps::SetOption(name, value, &options); });
+  params->ReadOptions(lm::local_maps::OptionNames(),
+                      [&](const std::string& name, double value) { lm::local_maps::SetOption(name, value, &options); });
   const std::string invalid = lm::local_maps::ValidateOptions(options);
   if (!invalid.empty()) throw std::invalid_argument("local_maps_node: " + invalid);
   return options;
@@ -88,35 +88,38 @@ std::string CheckIds(const std::vector<int64_t>& ids, const Maps& maps, bool emp
 class LocalMapsNode {
  public:
   LocalMapsNode() : private_nh_("~"), tf_listener_(tf_buffer_) {
-    maps_ = std::make_unique<lm::local_maps::AdaptiveLocalMaps>(ReadOptions(private_nh_));
-    private_nh_.param<std::string>("map_frame", map_frame_, "map");
-    private_nh_.param<std::string>("base_frame", base_frame_, "base_link");
-    private_nh_.param("render_resolution", render_resolution_, 0.05);
-    private_nh_.param("publish_period", publish_period_, 1.0);
-    private_nh_.param("scan_buffer", scan_buffer_, 2000);
-    private_nh_.param("session", session_, -1);
-    private_nh_.param<std::string>("store", store_, "");
-    private_nh_.param("save_on_shutdown", save_on_shutdown_, true);
-    private_nh_.param("store_place_radius", reduction_.place_radius, reduction_.place_radius);
-    private_nh_.param("store_place_heading", reduction_.place_heading, reduction_.place_heading);
+    conv::NodeParameters params(private_nh_);
+    maps_ = std::make_unique<lm::local_maps::AdaptiveLocalMaps>(ReadOptions(&params));
+    map_frame_ = params.Get<std::string>("map_frame", "map");
+    base_frame_ = params.Get<std::string>("base_frame", "base_link");
+    render_resolution_ = params.Get("render_resolution", 0.05);
+    publish_period_ = params.Get("publish_period", 1.0);
+    scan_buffer_ = params.Get("scan_buffer", 2000);
+    session_ = params.Get("session", -1);
+    store_ = params.Get<std::string>("store", "");
+    save_on_shutdown_ = params.Get("save_on_shutdown", true);
+    params.Get("store_place_radius", &reduction_.place_radius);
+    params.Get("store_place_heading", &reduction_.place_heading);
     if (const std::string invalid = lm::pose_graph::ValidateGraphReductionOptions(reduction_); !invalid.empty()) {
       throw std::invalid_argument("local_maps_node: bad store_place_* parameters: " + invalid);
     }
-    private_nh_.param("prune_at_end", prune_at_end_, false);
-    private_nh_.param("prune_epsilon_q_pct", prune_epsilon_pct_, 0.0);
-    private_nh_.param("prune_gain", prune_.gain, prune_.gain);
-    private_nh_.param("prune_penalty", prune_.penalty, prune_.penalty);
-    private_nh_.param("prune_lambda", prune_.lambda, prune_.lambda);
-    private_nh_.param("prune_sort_by_cost", prune_.sort_by_cost, prune_.sort_by_cost);
+    prune_at_end_ = params.Get("prune_at_end", false);
+    prune_epsilon_pct_ = params.Get("prune_epsilon_q_pct", 0.0);
+    params.Get("prune_gain", &prune_.gain);
+    params.Get("prune_penalty", &prune_.penalty);
+    params.Get("prune_lambda", &prune_.lambda);
+    params.Get("prune_sort_by_cost", &prune_.sort_by_cost);
+    prune_unreachable_ = params.Get("prune_unreachable_uncertainty", 100.0);
     prune_.resolution = render_resolution_;
-    if (prune_epsilon_pct_ < 0.0 || prune_epsilon_pct_ > 100.0 || !lm::pruning::ValidatePruningOptions(prune_).empty()) {
-      throw std::invalid_argument("local_maps_node: bad prune_* parameters: " + lm::pruning::ValidatePruningOptions(prune_));
+    if (prune_epsilon_pct_ < 0.0 || prune_epsilon_pct_ > 100.0 || !(prune_unreachable_ >= 0.0) ||
+        !lm::pruning::ValidatePruningOptions(prune_).empty()) {
+      throw std::invalid_argument("local_maps_node: bad prune_* parameters (prune_epsilon_q_pct in [0, 100], "
+                                  "prune_unreachable_uncertainty >= 0) " + lm::pruning::ValidatePruningOptions(prune_));
     }
-    private_nh_.param("uncertainty_color_max", uncertainty_color_max_, 0.5);
-    double tf_wait = 0.2;
-    private_nh_.param("tf_wait", tf_wait, tf_wait);
-    std::string graph_topic;
-    private_nh_.param<std::string>("graph_topic", graph_topic, "slam_graph_node/graph");
+    uncertainty_color_max_ = params.Get("uncertainty_color_max", 0.5);
+    const double tf_wait = params.Get("tf_wait", 0.2);
+    const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
+    params.RejectUnknown();
     if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1) {
       throw std::invalid_argument("local_maps_node: render_resolution, publish_period and scan_buffer must be positive");
     }
@@ -442,7 +445,7 @@ class LocalMapsNode {
       std::vector<const lm::local_maps::LocalMap*> pointers;
       for (const auto& [id, map] : maps_->maps()) pointers.push_back(&map);
       const auto result =
-          lm::pruning::PruneLocalMaps(placed, lm::pruning::LocalMapUncertainties(graph_, pointers, 100.0), options);
+          lm::pruning::PruneLocalMaps(placed, lm::pruning::LocalMapUncertainties(graph_, pointers, prune_unreachable_), options);
       for (auto id : result.pruned) maps_->Remove(id);
       std::fprintf(stderr, "local_maps_node: pruned %zu of %zu local maps at the end of the mission, q %ld -> %ld\n",
                    result.pruned.size(), result.maps_before, result.q_before, result.q_after);
@@ -483,6 +486,7 @@ class LocalMapsNode {
   lm::pose_graph::GraphReductionOptions reduction_;
   bool save_on_shutdown_ = true, prune_at_end_ = false;
   double prune_epsilon_pct_ = 0.0;
+  double prune_unreachable_ = 100.0;  // u(ℓ) of a map no landmark reaches (Eq. 7), at the end-of-mission pruning
   lm::pruning::PruningOptions prune_;
   std::map<lm::pose_graph::NodeId, lm::sensor::LaserScan> keyframe_scans_;  // of every node, prior and new
   std::vector<lm::store::SessionRecord> sessions_;                           // the store's, before this one

@@ -19,7 +19,7 @@
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/huge_page_malloc.h"
-#include "lifelong_mapping_ros/param_options.h"
+#include "lifelong_mapping_ros/node_parameters.h"
 
 namespace lm = lifelong_mapping;
 namespace conv = lifelong_mapping::ros_conversions;
@@ -29,12 +29,15 @@ namespace {
 class PruningNode {
  public:
   PruningNode() : private_nh_("~") {
-    private_nh_.param<std::string>("local_maps_node", local_maps_node_, "local_maps_node");
-    std::string graph_topic;
-    private_nh_.param<std::string>("graph_topic", graph_topic, "slam_graph_node/graph");
-    private_nh_.param("render_resolution", resolution_, 0.05);
-    private_nh_.param("unreachable_uncertainty", unreachable_, 100.0);
-    private_nh_.param("service_wait", service_wait_, 5.0);
+    conv::NodeParameters params(private_nh_);
+    local_maps_node_ = params.Get<std::string>("local_maps_node", "local_maps_node");
+    const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
+    // The render pruning checks is the one local_maps_node publishes: its resolution unless set here.
+    resolution_ = params.Get("render_resolution",
+                             conv::NodeParameters(ros::NodeHandle("/" + local_maps_node_)).Get("render_resolution", 0.05));
+    unreachable_ = params.Get("unreachable_uncertainty", 100.0);
+    service_wait_ = params.Get("service_wait", 5.0);
+    params.RejectUnknown();
     if (!(resolution_ > 0.0) || !(unreachable_ >= 0.0)) {
       throw std::invalid_argument("pruning_node: render_resolution must be positive, unreachable_uncertainty ≥ 0");
     }

@@ -28,7 +28,7 @@
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/huge_page_malloc.h"
-#include "lifelong_mapping_ros/param_options.h"
+#include "lifelong_mapping_ros/node_parameters.h"
 #include "lifelong_mapping_ros/scan_input.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/store/map_store.h"
@@ -42,18 +42,23 @@ class SlamGraphNode {
  public:
   SlamGraphNode() : private_nh_("~"), tf_listener_(tf_buffer_) {
     lm::slam::LaserSlamOptions options;
-    conv::ReadParams(private_nh_, lm::slam::OptionNames(),
-                     [&](const std::string& name, double value) { lm::slam::SetOption(name, value, &options); });
-    private_nh_.param<std::string>("map_frame", map_frame_, "map");
-    private_nh_.param<std::string>("odom_frame", odom_frame_, "odom");
-    private_nh_.param<std::string>("base_frame", base_frame_, "base_link");
-    private_nh_.param("map_resolution", map_resolution_, 0.05);
-    private_nh_.param("map_publish_period", map_publish_period_, 5.0);
-    private_nh_.param("tf_publish_period", tf_publish_period_, 0.05);
-    private_nh_.param("transform_tolerance", transform_tolerance_, 0.1);
-    private_nh_.param("tf_wait", tf_wait_, 0.2);
-    private_nh_.param("queue_size", queue_size_, 1000);
-    private_nh_.param("session", session_, -1);
+    conv::NodeParameters params(private_nh_);
+    params.ReadOptions(lm::slam::OptionNames(),
+                       [&](const std::string& name, double value) { lm::slam::SetOption(name, value, &options); });
+    map_frame_ = params.Get<std::string>("map_frame", "map");
+    odom_frame_ = params.Get<std::string>("odom_frame", "odom");
+    base_frame_ = params.Get<std::string>("base_frame", "base_link");
+    map_resolution_ = params.Get("map_resolution", 0.05);
+    map_publish_period_ = params.Get("map_publish_period", 5.0);
+    tf_publish_period_ = params.Get("tf_publish_period", 0.05);
+    transform_tolerance_ = params.Get("transform_tolerance", 0.1);
+    tf_wait_ = params.Get("tf_wait", 0.2);
+    queue_size_ = params.Get("queue_size", 1000);
+    session_ = params.Get("session", -1);
+    const std::string store = params.Get<std::string>("store", "");
+    const lm::geometry::Pose2 start(params.Get("start_x", 0.0), params.Get("start_y", 0.0), params.Get("start_theta", 0.0));
+    params.Declare("exact_covariance_max_nodes");  // read at each ~relative_covariance call
+    params.RejectUnknown();
     if (!(map_resolution_ > 0.0) || !(map_publish_period_ > 0.0) || !(tf_publish_period_ > 0.0) || queue_size_ < 1) {
       throw std::invalid_argument("slam_graph_node: map_resolution, map_publish_period, tf_publish_period and queue_size must be positive");
     }
@@ -65,8 +70,6 @@ class SlamGraphNode {
     // A mission on a stored map (~store): the earlier sessions' graph and keyframe scans, and this
     // session's number after theirs unless ~session says otherwise. A foreign or damaged store
     // stops the node (it is never overwritten).
-    std::string store;
-    private_nh_.param<std::string>("store", store, "");
     lm::store::MapSnapshot prior;
     if (!store.empty() && lm::store::StoreExists(store)) prior = lm::store::LoadStore(store, {});
     if (session_ < 0) session_ = lm::store::NextSession(prior);
@@ -78,11 +81,7 @@ class SlamGraphNode {
     }
     slam_ = std::make_unique<lm::slam::LaserSlam>(options, session_);
     if (!prior.graph.nodes().empty()) {
-      double x = 0.0, y = 0.0, theta = 0.0;
-      private_nh_.param("start_x", x, 0.0);
-      private_nh_.param("start_y", y, 0.0);
-      private_nh_.param("start_theta", theta, 0.0);
-      slam_->LoadPrior(prior.graph, prior.scans, lm::geometry::Pose2(x, y, theta));
+      slam_->LoadPrior(prior.graph, prior.scans, start);
       ROS_INFO("slam_graph_node: loaded %zu nodes of %zu session(s) from %s; this is session %d", prior.graph.nodes().size(),
                prior.sessions.size(), store.c_str(), session_);
     }
@@ -308,8 +307,7 @@ class SlamGraphNode {
     if (req.exact) {
       // The exact marginal factors the whole component densely, O((3N)^3) under the lock that the
       // SLAM worker needs: refused beyond a size that takes seconds (read at each call).
-      int exact_max_nodes = 1500;
-      private_nh_.param("exact_covariance_max_nodes", exact_max_nodes, 1500);
+      const int exact_max_nodes = conv::NodeParameters(private_nh_).Get("exact_covariance_max_nodes", 1500);
       const size_t component = graph.ComponentSize(graph.NumberOf(req.from_id));
       if (static_cast<long>(component) > exact_max_nodes) {
         res.success = false;

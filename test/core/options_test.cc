@@ -3,6 +3,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -13,6 +15,7 @@
 #include "lifelong_mapping/pose_graph/graph_reduction.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/slam/laser_slam_options.h"
+#include "../../tools/tool_arguments.h"
 
 namespace lifelong_mapping {
 namespace slam {
@@ -69,11 +72,8 @@ TEST(Options, BadSlamParametersAreRefusedByName) {
 
 TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   const YAML::Node root = YAML::LoadFile(std::string(LM_SOURCE_DIR) + "/config/local_maps.yaml");
-  // The node's own parameters, next to the core's.
-  const std::set<std::string> node_only = {"graph_topic", "render_resolution", "publish_period", "scan_buffer",
-                                           "uncertainty_color_max", "map_frame", "base_frame", "tf_wait", "session", "store",
-                                           "save_on_shutdown", "store_place_radius", "store_place_heading", "prune_at_end", "prune_epsilon_q_pct", "prune_gain",
-                                           "prune_penalty", "prune_lambda", "prune_sort_by_cost"};
+  // The node's own parameters, next to the core's: the offline tools skip these names.
+  const std::set<std::string>& node_only = tools::LocalMapsNodeParameters();
   const local_maps::AdaptiveLocalMapsOptions defaults;
   EXPECT_EQ(local_maps::ValidateOptions(defaults), "");
   std::set<std::string> in_yaml;
@@ -90,7 +90,7 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   for (const std::string& name : node_only) EXPECT_EQ(in_yaml.count(name), 1u) << name << " missing";
   const pose_graph::GraphReductionOptions reduction;
   EXPECT_NEAR(root["store_place_radius"].as<double>(), reduction.place_radius, 1e-9);
-  EXPECT_NEAR(root["store_place_heading"].as<double>(), reduction.place_heading, 1e-3);
+  EXPECT_NEAR(root["store_place_heading"].as<double>(), reduction.place_heading, 1e-9);
   local_maps::AdaptiveLocalMapsOptions bad;
   bad.map.resolution = 2.0 * bad.map.size;  // coarser than the map
   EXPECT_NE(local_maps::ValidateOptions(bad), "");
@@ -103,6 +103,29 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   bad = defaults;
   bad.rebuild_min_shift = -0.01;
   EXPECT_NE(local_maps::ValidateOptions(bad).find("rebuild_min_shift"), std::string::npos);
+}
+
+// The offline tools' config reader: a local_maps.yaml with the node's own names passes; a
+// misspelt name, or a core parameter that is not a number, stops the tool naming it.
+TEST(Options, AnOfflineToolRefusesAMisspeltNameInTheLocalMapsYaml) {
+  const std::string path = ::testing::TempDir() + "lm_options_test.yaml";
+  auto load = [&](const std::string& text) {
+    std::ofstream(path) << text;
+    local_maps::AdaptiveLocalMapsOptions options;
+    tools::LoadConfig(path, [&](const std::string& n, double v) { return local_maps::SetOption(n, v, &options); },
+                      tools::LocalMapsNodeParameters());
+    return options;
+  };
+  EXPECT_NEAR(load("sigma_min: 0.07\nmap_frame: world\ngraph_topic: g\nprune_gain: 2\n").sigma_min, 0.07, 1e-12);
+  try {
+    load("sigma_mn: 0.07\n");
+    ADD_FAILURE() << "a misspelt name was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'sigma_mn'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load("sigma_min: small\n"), std::runtime_error);
+  EXPECT_THROW(load("frame_of_map: map\n"), std::runtime_error);  // a string under an unknown name
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -1,0 +1,87 @@
+// A node's private parameters, read strictly. roscpp's NodeHandle::param keeps the default when a
+// value has the wrong type and never hears of a misspelt name; here a value of the wrong type
+// stops the node with the parameter's name, and so, once the node has read every name it knows,
+// does any other name in its namespace (`sigma_mn` for `sigma_min`).
+#ifndef LIFELONG_MAPPING_ROS_NODE_PARAMETERS_H_
+#define LIFELONG_MAPPING_ROS_NODE_PARAMETERS_H_
+
+#include <ros/node_handle.h>
+#include <ros/param.h>
+
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "lifelong_mapping_ros/param_options.h"
+
+namespace lifelong_mapping {
+namespace ros_conversions {
+
+class NodeParameters {
+ public:
+  explicit NodeParameters(const ros::NodeHandle& private_nh) : nh_(private_nh) {}
+
+  // The value of ~name, or `fallback` when it is not set. A double accepts an integer value;
+  // otherwise the type must match (a string for a std::string, true/false for a bool).
+  template <typename T>
+  T Get(const std::string& name, const T& fallback) {
+    known_.insert(name);
+    if (!nh_.hasParam(name)) return fallback;
+    T value;
+    if (nh_.getParam(name, value)) return value;
+    if constexpr (std::is_same_v<T, double>) {
+      int integer = 0;
+      if (nh_.getParam(name, integer)) return static_cast<double>(integer);
+    }
+    throw std::invalid_argument("parameter " + nh_.resolveName(name) + " must be " + TypeName<T>());
+  }
+  template <typename T>
+  void Get(const std::string& name, T* value) {
+    *value = Get(name, *value);
+  }
+  // A core option table's names (ReadParams).
+  template <typename Set>
+  void ReadOptions(const std::vector<std::string>& names, Set set) {
+    known_.insert(names.begin(), names.end());
+    ReadParams(nh_, names, set);
+  }
+  // A name the node reads later (at each service call), so that it is not taken for a misspelt one.
+  void Declare(const std::string& name) { known_.insert(name); }
+
+  // Throws std::invalid_argument naming every parameter of the namespace the node never asked
+  // for. Call it once every name is read or declared.
+  void RejectUnknown() const {
+    std::vector<std::string> all;
+    if (!ros::param::getParamNames(all)) return;  // no master answer: nothing to check against
+    const std::string prefix = nh_.getNamespace() + "/";
+    std::string unknown;
+    for (const std::string& full : all) {
+      if (full.compare(0, prefix.size(), prefix) != 0) continue;
+      const std::string name = full.substr(prefix.size(), full.find('/', prefix.size()) - prefix.size());
+      if (known_.count(name) == 0 && unknown.find(" " + name + ",") == std::string::npos) unknown += " " + name + ",";
+    }
+    if (unknown.empty()) return;
+    unknown.pop_back();
+    throw std::invalid_argument("unknown parameter(s) in " + nh_.getNamespace() + ":" + unknown +
+                                " (misspelt? the node's parameters are in its config/*.yaml and launch file)");
+  }
+
+ private:
+  template <typename T>
+  static const char* TypeName() {
+    if constexpr (std::is_same_v<T, bool>) return "true or false";
+    if constexpr (std::is_same_v<T, int>) return "a whole number";
+    if constexpr (std::is_same_v<T, double>) return "a number";
+    return "a string";
+  }
+
+  ros::NodeHandle nh_;
+  std::set<std::string> known_;
+};
+
+}  // namespace ros_conversions
+}  // namespace lifelong_mapping
+
+#endif  // LIFELONG_MAPPING_ROS_NODE_PARAMETERS_H_

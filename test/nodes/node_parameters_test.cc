@@ -1,0 +1,82 @@
+// rostest of NodeParameters, the strict reader of a node's private parameters, on a real
+// parameter server: a value of the wrong type and a name the node never asks for (a misspelt
+// one) are errors naming the parameter; an integer passes for a number; a name declared for a
+// later read is not taken for a misspelt one.
+#include <gtest/gtest.h>
+#include <ros/ros.h>
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "lifelong_mapping_ros/node_parameters.h"
+
+namespace {
+
+using lifelong_mapping::ros_conversions::NodeParameters;
+
+// A fresh private namespace per test, so that the tests do not see each other's parameters.
+ros::NodeHandle Namespace(const std::string& name) {
+  ros::NodeHandle nh("~/" + name);
+  nh.deleteParam("");
+  return nh;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(NodeParameters, ReadsSetValuesAndKeepsDefaultsOfUnsetOnes) {
+  ros::NodeHandle nh = Namespace("plain");
+  nh.setParam("rate", 5);  // an integer where a number is expected
+  nh.setParam("frame", std::string("odom"));
+  nh.setParam("enabled", false);
+  NodeParameters params(nh);
+  EXPECT_DOUBLE_EQ(params.Get("rate", 1.0), 5.0);
+  EXPECT_EQ(params.Get<std::string>("frame", "map"), "odom");
+  EXPECT_FALSE(params.Get("enabled", true));
+  EXPECT_EQ(params.Get("queue", 7), 7);
+  EXPECT_EQ(ErrorOf([&] { params.RejectUnknown(); }), "");
+}
+
+TEST(NodeParameters, AValueOfTheWrongTypeIsAnErrorNamingIt) {
+  ros::NodeHandle nh = Namespace("typed");
+  nh.setParam("publish_period", std::string("2"));
+  nh.setParam("map_frame", 5);
+  NodeParameters params(nh);
+  const std::string number = ErrorOf([&] { params.Get("publish_period", 1.0); });
+  EXPECT_NE(number.find("typed/publish_period must be a number"), std::string::npos) << number;
+  const std::string text = ErrorOf([&] { params.Get<std::string>("map_frame", "map"); });
+  EXPECT_NE(text.find("typed/map_frame must be a string"), std::string::npos) << text;
+}
+
+TEST(NodeParameters, ANameTheNodeNeverReadsIsAnError) {
+  ros::NodeHandle nh = Namespace("misspelt");
+  nh.setParam("sigma_mn", 0.1);
+  nh.setParam("tf_wait", 0.5);
+  nh.setParam("later", 3);
+  nh.setParam("nested/deeper", 1.0);
+  NodeParameters params(nh);
+  EXPECT_DOUBLE_EQ(params.Get("tf_wait", 0.2), 0.5);
+  params.ReadOptions({"sigma_min"}, [](const std::string&, double) { ADD_FAILURE() << "sigma_min is not set"; });
+  params.Declare("later");
+  const std::string error = ErrorOf([&] { params.RejectUnknown(); });
+  EXPECT_NE(error.find("sigma_mn"), std::string::npos) << error;
+  EXPECT_NE(error.find("nested"), std::string::npos) << error;
+  EXPECT_EQ(error.find("tf_wait"), std::string::npos) << error;
+  EXPECT_EQ(error.find("later"), std::string::npos) << error;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "node_parameters_test");
+  ros::NodeHandle nh;
+  return RUN_ALL_TESTS();
+}
