@@ -19,7 +19,7 @@ find_package(SQLite3 REQUIRED)
 find_package(mrpt-obs QUIET)
 
 add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg LocalMap.msg)
-add_service_files(FILES RelativeCovariance.srv SaveMap.srv GetLocalMaps.srv RemoveLocalMaps.srv RenderLocalMaps.srv PruneLocalMaps.srv SaveStore.srv)
+add_service_files(FILES RelativeCovariance.srv SaveMap.srv GetLocalMaps.srv RemoveLocalMaps.srv RenderLocalMaps.srv PruneLocalMaps.srv SaveStore.srv OptimizeGraph.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs)
 
 catkin_package(
@@ -49,7 +49,7 @@ endif()
 # ---- ROS layer ------------------------------------------------------------------------------
 include_directories(include ${catkin_INCLUDE_DIRS})
 add_library(lifelong_mapping_ros src/ros/conversions.cc src/ros/bag_scan_reader.cc src/ros/scan_bag_writer.cc
-  src/ros/scan_input.cc src/ros/huge_page_malloc.cc)
+  src/ros/scan_input.cc src/ros/huge_page_malloc.cc src/ros/shutdown_request.cc)
 target_include_directories(lifelong_mapping_ros PUBLIC src/ros/include)
 target_link_libraries(lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
 add_dependencies(lifelong_mapping_ros ${PROJECT_NAME}_generate_messages_cpp)
@@ -138,7 +138,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(node_parameters_test lifelong_mapping_ros ${catkin_LIBRARIES})
   add_rostest(test/nodes/node_parameters.test DEPENDENCIES node_parameters_test)
   catkin_add_executable_with_gtest(two_missions_test test/nodes/two_missions_test.cc EXCLUDE_FROM_ALL)
-  target_link_libraries(two_missions_test lifelong_mapping_core ${catkin_LIBRARIES})
+  target_link_libraries(two_missions_test lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
   add_dependencies(two_missions_test pruning_node local_maps_node slam_graph_node lifelong_mapping_test_bags ${PROJECT_NAME}_generate_messages_cpp)
   add_rostest(test/nodes/two_missions.test ARGS bag:=${LM_SENA_BAG} DEPENDENCIES two_missions_test)
 endif()

@@ -20,6 +20,8 @@ free_threshold: -0.3       # log-odds below: free (one miss, as OctoMap's defaul
 
 # --- the node ---
 graph_topic: slam_graph_node/graph  # the SLAM graph (lifelong_mapping/PoseGraph)
+optimize_service: slam_graph_node/optimize  # asked to optimize before ~save_store saves the graph; "": never
+final_graph_wait: 10.0     # s (wall time) to wait at SIGINT for slam_graph_node's final graph before saving (roslaunch escalates at 15)
 render_resolution: 0.05    # cell size of /map
 publish_period: 1.0        # s (wall time); /map is re-rendered at most this often, when the graph or the maps changed
 scan_buffer: 2000          # scans kept while waiting for the graph node made from them

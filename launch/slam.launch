@@ -18,6 +18,7 @@
     <param name="transform_tolerance" value="0.1"/>   <!-- s the TF map -> odom is stamped ahead, as amcl does -->
     <param name="tf_wait" value="0.2"/>               <!-- s to wait for a scan's odometry and laser transforms -->
     <param name="queue_size" value="1000"/>           <!-- scans queued for the SLAM thread; the oldest go beyond -->
+    <param name="drain_seconds" value="5.0"/>         <!-- s (wall time) at SIGINT to map the queued scans before the final graph -->
     <param name="exact_covariance_max_nodes" value="1500"/>  <!-- ~relative_covariance with exact: true is refused for a larger component (it factors it densely; read at each call) -->
     <!-- With a store: where this session starts in the stored map's frame, before it relocalizes. -->
     <param name="start_x" value="0.0"/>

@@ -41,6 +41,11 @@ while player_running; do sleep 1; done
 sleep 6   # the node drains its queue and the map timer renders once more
 END=$(date +%s.%N)
 
+echo "demo: rosservice call /slam_graph_node/optimize (the loop closures found since the last optimization)"
+rosservice call /slam_graph_node/optimize > "$OUT/optimize.txt"
+grep -E "^(success|message|seconds):" "$OUT/optimize.txt"
+grep -q "success: True" "$OUT/optimize.txt" || { echo "demo: optimize failed"; exit 1; }
+sleep 2   # local_maps_node re-renders /map from the optimized graph
 echo "demo: rosservice call /slam_graph_node/save_map"
 rosservice call /slam_graph_node/save_map "directory: '$OUT'" | tee "$OUT/save_map.txt"
 grep -q "success: True" "$OUT/save_map.txt" || { echo "demo: save_map failed"; exit 1; }

@@ -55,7 +55,8 @@ inline const std::set<std::string>& LocalMapsNodeParameters() {
       "graph_topic",   "render_resolution",  "publish_period",     "scan_buffer",         "uncertainty_color_max",
       "map_frame",     "base_frame",         "tf_wait",            "session",             "store",
       "save_on_shutdown", "store_place_radius", "store_place_heading", "prune_at_end",     "prune_epsilon_q_pct",
-      "prune_gain",    "prune_penalty",      "prune_lambda",       "prune_sort_by_cost",  "prune_unreachable_uncertainty"};
+      "prune_gain",    "prune_penalty",      "prune_lambda",       "prune_sort_by_cost",  "prune_unreachable_uncertainty",
+      "optimize_service", "final_graph_wait"};
   return names;
 }
 

@@ -6,18 +6,21 @@
 // (latched, at most every ~publish_period) with ~local_map_bounds, and serves ~get_local_maps,
 // ~remove_local_maps, ~render and ~save_map. With ~store it continues a stored map: it loads the
 // local maps, keyframe scans and session log at start and saves the whole store (with the graph
-// slam_graph_node publishes) on ~save_store and on shutdown. Parameters: config/local_maps.yaml.
+// slam_graph_node publishes) on ~save_store (after asking it to optimize) and on shutdown (SIGINT:
+// after its final graph arrived, or final_graph_wait passed). Parameters: config/local_maps.yaml.
 //
 // Only the keyframe scans are integrated: their pose is exactly the graph node's, so a loop
 // closure that moves the node moves the scan's cells with it; in-between scans would be anchored
 // by odometry alone.
 #include <lifelong_mapping/GetLocalMaps.h>
+#include <lifelong_mapping/OptimizeGraph.h>
 #include <lifelong_mapping/PoseGraph.h>
 #include <lifelong_mapping/RemoveLocalMaps.h>
 #include <lifelong_mapping/RenderLocalMaps.h>
 #include <lifelong_mapping/SaveMap.h>
 #include <lifelong_mapping/SaveStore.h>
 #include <nav_msgs/OccupancyGrid.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_ros/buffer.h>
@@ -27,7 +30,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cmath>
 #include <deque>
 #include <filesystem>
 #include <set>
@@ -45,6 +47,7 @@
 #include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "lifelong_mapping_ros/node_parameters.h"
 #include "lifelong_mapping_ros/scan_input.h"
+#include "lifelong_mapping_ros/shutdown_request.h"
 
 namespace lm = lifelong_mapping;
 namespace conv = lifelong_mapping::ros_conversions;
@@ -111,14 +114,17 @@ class LocalMapsNode {
     params.Get("prune_sort_by_cost", &prune_.sort_by_cost);
     prune_unreachable_ = params.Get("prune_unreachable_uncertainty", 100.0);
     prune_.resolution = render_resolution_;
-    if (prune_epsilon_pct_ < 0.0 || prune_epsilon_pct_ > 100.0 || !(prune_unreachable_ >= 0.0) ||
+    if (prune_epsilon_pct_ < 0.0 || prune_epsilon_pct_ > 100.0 || !(prune_unreachable_ >= 0.0) || !std::isfinite(prune_unreachable_) ||
         !lm::pruning::ValidatePruningOptions(prune_).empty()) {
       throw std::invalid_argument("local_maps_node: bad prune_* parameters (prune_epsilon_q_pct in [0, 100], "
-                                  "prune_unreachable_uncertainty >= 0) " + lm::pruning::ValidatePruningOptions(prune_));
+                                  "prune_unreachable_uncertainty finite, >= 0) " + lm::pruning::ValidatePruningOptions(prune_));
     }
     uncertainty_color_max_ = params.Get("uncertainty_color_max", 0.5);
     const double tf_wait = params.Get("tf_wait", 0.2);
     const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
+    optimize_service_ = params.Get<std::string>("optimize_service", "slam_graph_node/optimize");
+    final_graph_wait_ = params.Get("final_graph_wait", 10.0);
+    if (!(final_graph_wait_ >= 0.0)) throw std::invalid_argument("local_maps_node: final_graph_wait must be >= 0");
     params.RejectUnknown();
     if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1) {
       throw std::invalid_argument("local_maps_node: render_resolution, publish_period and scan_buffer must be positive");
@@ -129,6 +135,10 @@ class LocalMapsNode {
     lm::store::MapSnapshot prior;
     if (!store_.empty() && lm::store::StoreExists(store_)) prior = lm::store::LoadStore(store_, maps_->options().map);
     if (session_ < 0) session_ = lm::store::NextSession(prior);
+    if (lm::store::SessionTaken(prior, session_)) {
+      throw std::invalid_argument("~session " + std::to_string(session_) + " is already in the store " + store_ +
+                                  "; leave ~session at -1 for the next one");
+    }
     for (auto& map : prior.local_maps) maps_->Insert(std::move(map));
     keyframe_scans_ = std::move(prior.scans);
     sessions_ = std::move(prior.sessions);
@@ -175,6 +185,7 @@ class LocalMapsNode {
   }
 
   void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
+    if (msg->is_final) final_graph_ = true;
     try {
       graph_ = conv::FromPoseGraphMsg(*msg);
     } catch (const std::exception& e) {
@@ -250,17 +261,20 @@ class LocalMapsNode {
       auto it = keyframe_scans_.find(id);
       return it == keyframe_scans_.end() ? nullptr : &it->second;
     });
-    if (!rebuilt.empty()) ROS_DEBUG("local_maps_node: %zu local maps cast again at corrected poses", rebuilt.size());
+    if (rebuilt.empty()) return;
+    dirty_ = true;
+    ROS_DEBUG("local_maps_node: %zu local maps cast again at corrected poses", rebuilt.size());
   }
 
+  // Re-renders and publishes /map (and the bounds); dirty_ stays set if it throws, so the timer tries again.
   void Publish() {
-    dirty_ = false;
     RebuildMovedMaps();
     const auto stats = renderer_->Update(maps_->Placed(graph_));
     const ros::Time stamp = graph_.nodes().empty() ? ros::Time::now() : conv::ToRosTime(graph_.nodes().rbegin()->second.stamp);
     map_pub_.publish(conv::ToOccupancyGridMsg(renderer_->grid(), map_frame_, stamp));
     ROS_DEBUG("local_maps_node: /map from %zu local maps (%zu re-rasterized%s)", maps_->maps().size(), stats.rasterized,
               stats.full ? ", full" : "");
+    dirty_ = false;
     if (bounds_pub_.getNumSubscribers() > 0) PublishBounds(stamp);  // a graph search over every session
   }
 
@@ -309,6 +323,9 @@ class LocalMapsNode {
     res.message = CheckIds(req.ids, maps_->maps(), true);
     res.success = res.message.empty();
     if (!res.success) return true;
+    // The cells as /map will show them: maps whose scans the latest graph moved are cast again
+    // first (else pruning would judge cells the next render no longer has).
+    if (req.with_cells) RebuildMovedMaps();
     std::vector<int64_t> ids = req.ids;
     if (ids.empty()) {
       for (const auto& [id, map] : maps_->maps()) ids.push_back(id);
@@ -349,7 +366,12 @@ class LocalMapsNode {
       }
       res.message = "removed " + std::to_string(req.ids.size()) + " local map(s)";
       ROS_INFO("local_maps_node: %s, %zu left", res.message.c_str(), maps_->maps().size());
-      Publish();
+      dirty_ = true;
+      try {
+        Publish();
+      } catch (const std::exception& e) {  // the maps are removed either way; the timer renders /map again
+        ROS_ERROR("local_maps_node: publishing /map after the removal failed: %s", e.what());
+      }
     }
     res.remaining = static_cast<uint32_t>(maps_->maps().size());
     return true;
@@ -422,6 +444,18 @@ class LocalMapsNode {
   }
 
   bool OnSaveStore(lifelong_mapping::SaveStore::Request& req, lifelong_mapping::SaveStore::Response& res) {
+    // In mid-mission the graph may hold loop closures not optimized yet (the running optimization
+    // waits for optimize_every_loops of them): the SLAM node optimizes now and returns the graph.
+    if (!optimize_service_.empty()) {
+      lifelong_mapping::OptimizeGraph optimize;
+      if (ros::service::waitForService(optimize_service_, ros::Duration(1.0)) && ros::service::call(optimize_service_, optimize) &&
+          optimize.response.success) {
+        OnGraph(boost::make_shared<const lifelong_mapping::PoseGraph>(optimize.response.graph));
+      } else {
+        ROS_WARN("local_maps_node: %s did not optimize the graph (%s); saving the graph as last received",
+                 optimize_service_.c_str(), optimize.response.message.c_str());
+      }
+    }
     try {
       res.message = SaveStore(req.path.empty() ? store_ : req.path);
       res.success = true;
@@ -434,6 +468,22 @@ class LocalMapsNode {
   }
 
  public:
+  // At SIGINT, with ROS still up: the final graph of slam_graph_node (is_final, after it mapped its
+  // queued scans and optimized once more), waited for up to final_graph_wait while the callbacks
+  // run, so that the store holds the mission's optimized poses and its last keyframes.
+  void AwaitFinalGraph() {
+    if (store_.empty() && !prune_at_end_) return;
+    if (graph_sub_.getNumPublishers() == 0) return;  // no SLAM node: nothing to wait for
+    const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(final_graph_wait_);
+    while (!final_graph_ && ros::ok() && ros::WallTime::now() < until) {
+      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+    }
+    if (!final_graph_) {
+      std::fprintf(stderr, "local_maps_node: no final graph from %s within %.1f s; saving the graph as last received\n",
+                   graph_sub_.getTopic().c_str(), final_graph_wait_);
+    }
+  }
+
   // The end of a mission: pruning (seed 000 Algorithm 1, "at the end of a mapping run") when
   // prune_at_end, then, with a store and save_on_shutdown, the store.
   void SaveOnShutdown() {
@@ -486,7 +536,10 @@ class LocalMapsNode {
   lm::pose_graph::GraphReductionOptions reduction_;
   bool save_on_shutdown_ = true, prune_at_end_ = false;
   double prune_epsilon_pct_ = 0.0;
-  double prune_unreachable_ = 100.0;  // u(ℓ) of a map no landmark reaches (Eq. 7), at the end-of-mission pruning
+  double prune_unreachable_ = 100.0;
+  std::string optimize_service_;  // slam_graph_node's ~optimize, called before ~save_store; "": not
+  double final_graph_wait_ = 10.0;
+  bool final_graph_ = false;       // slam_graph_node's final graph (is_final) has arrived  // u(ℓ) of a map no landmark reaches (Eq. 7), at the end-of-mission pruning
   lm::pruning::PruningOptions prune_;
   std::map<lm::pose_graph::NodeId, lm::sensor::LaserScan> keyframe_scans_;  // of every node, prior and new
   std::vector<lm::store::SessionRecord> sessions_;                           // the store's, before this one
@@ -497,14 +550,21 @@ class LocalMapsNode {
 
 int main(int argc, char** argv) {
   lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
-  ros::init(argc, argv, "local_maps_node");
+  ros::init(argc, argv, "local_maps_node", ros::init_options::NoSigintHandler);
+  lm::ros_conversions::InstallShutdownRequest();
   // Held for the whole of main: when a constructor throws, its own handles go, and with the last
   // one roscpp shuts down and ROS_FATAL below would print nothing (ros/ros_comm#688).
   ros::NodeHandle keep_ros_up;
   try {
     LocalMapsNode node;
-    ros::spin();
+    // ros::spin(), until SIGINT (then the final graph is awaited with ROS still up) or until ROS
+    // shuts down by itself (rosnode kill: the store is saved with the graph as last received).
+    while (ros::ok() && !lm::ros_conversions::ShutdownRequested()) {
+      ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
+    }
+    if (ros::ok()) node.AwaitFinalGraph();
     node.SaveOnShutdown();
+    ros::shutdown();
   } catch (const std::exception& e) {
     ROS_FATAL("%s", e.what());
     return 1;

@@ -10,6 +10,7 @@
 #include <ros/ros.h>
 
 #include <chrono>
+#include <cmath>
 #include <deque>
 #include <map>
 #include <mutex>
@@ -38,8 +39,8 @@ class PruningNode {
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
     service_wait_ = params.Get("service_wait", 5.0);
     params.RejectUnknown();
-    if (!(resolution_ > 0.0) || !(unreachable_ >= 0.0)) {
-      throw std::invalid_argument("pruning_node: render_resolution must be positive, unreachable_uncertainty ≥ 0");
+    if (!(resolution_ > 0.0) || !(unreachable_ >= 0.0) || !std::isfinite(unreachable_)) {
+      throw std::invalid_argument("pruning_node: render_resolution must be positive, unreachable_uncertainty finite and ≥ 0");
     }
     graph_sub_ = nh_.subscribe(graph_topic, 2, &PruningNode::OnGraph, this);
     prune_srv_ = private_nh_.advertiseService("prune", &PruningNode::OnPrune, this);
@@ -96,10 +97,11 @@ class PruningNode {
     std::vector<lm::local_maps::PlacedLocalMap> placed;
     std::vector<const lm::local_maps::LocalMap*> pointers;
     try {
+      const lm::local_maps::LocalMapOptions map_options = MapOptions();  // read from the parameter server once
       for (const auto& m : get.response.local_maps) {
         if (!m.anchor_in_graph) continue;
         versions[m.id] = m.version;
-        maps.push_back(conv::FromLocalMapMsg(m, MapOptions()));
+        maps.push_back(conv::FromLocalMapMsg(m, map_options));
         placed.push_back({&maps.back(), conv::FromPose2D(m.anchor_pose)});
         pointers.push_back(&maps.back());
       }

@@ -2,8 +2,12 @@
 // each scan's stamp comes from TF (odom → base_link), the laser's mounting from TF too. A worker
 // thread runs the SLAM core (matching, loop closure, Ceres optimization) so the callbacks never
 // block; the node publishes ~graph, ~path, ~markers, ~map and TF map → odom, and serves
-// ~relative_covariance and ~save_map. Parameters: config/slam.yaml (core) and the ones below.
+// ~relative_covariance, ~optimize and ~save_map. Stopped (SIGINT: Ctrl-C, or roslaunch at the end
+// of a mission), it maps the scans it had queued (up to ~drain_seconds), optimizes once more and
+// publishes that final graph (is_final) for local_maps_node to save, then shuts down.
+// Parameters: config/slam.yaml (core) and launch/slam.launch.
 #include <geometry_msgs/TransformStamped.h>
+#include <lifelong_mapping/OptimizeGraph.h>
 #include <lifelong_mapping/PoseGraph.h>
 #include <lifelong_mapping/RelativeCovariance.h>
 #include <lifelong_mapping/SaveMap.h>
@@ -30,6 +34,7 @@
 #include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "lifelong_mapping_ros/node_parameters.h"
 #include "lifelong_mapping_ros/scan_input.h"
+#include "lifelong_mapping_ros/shutdown_request.h"
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/store/map_store.h"
 
@@ -54,6 +59,7 @@ class SlamGraphNode {
     transform_tolerance_ = params.Get("transform_tolerance", 0.1);
     tf_wait_ = params.Get("tf_wait", 0.2);
     queue_size_ = params.Get("queue_size", 1000);
+    drain_seconds_ = params.Get("drain_seconds", 5.0);
     session_ = params.Get("session", -1);
     const std::string store = params.Get<std::string>("store", "");
     const lm::geometry::Pose2 start(params.Get("start_x", 0.0), params.Get("start_y", 0.0), params.Get("start_theta", 0.0));
@@ -62,8 +68,8 @@ class SlamGraphNode {
     if (!(map_resolution_ > 0.0) || !(map_publish_period_ > 0.0) || !(tf_publish_period_ > 0.0) || queue_size_ < 1) {
       throw std::invalid_argument("slam_graph_node: map_resolution, map_publish_period, tf_publish_period and queue_size must be positive");
     }
-    if (!(transform_tolerance_ >= 0.0) || !(tf_wait_ >= 0.0)) {
-      throw std::invalid_argument("slam_graph_node: transform_tolerance and tf_wait must be >= 0");
+    if (!(transform_tolerance_ >= 0.0) || !(tf_wait_ >= 0.0) || !(drain_seconds_ >= 0.0)) {
+      throw std::invalid_argument("slam_graph_node: transform_tolerance, tf_wait and drain_seconds must be >= 0");
     }
     ray_.max_range = options.max_range;
     scan_input_ = std::make_unique<conv::ScanInput>(tf_buffer_, base_frame_, tf_wait_);
@@ -73,11 +79,9 @@ class SlamGraphNode {
     lm::store::MapSnapshot prior;
     if (!store.empty() && lm::store::StoreExists(store)) prior = lm::store::LoadStore(store, {});
     if (session_ < 0) session_ = lm::store::NextSession(prior);
-    for (const auto& [id, node] : prior.graph.nodes()) {
-      if (node.session == session_) {
-        throw std::invalid_argument("~session " + std::to_string(session_) + " is already in the store " + store +
-                                    "; leave ~session at -1 for the next one");
-      }
+    if (lm::store::SessionTaken(prior, session_)) {
+      throw std::invalid_argument("~session " + std::to_string(session_) + " is already in the store " + store +
+                                  "; leave ~session at -1 for the next one");
     }
     slam_ = std::make_unique<lm::slam::LaserSlam>(options, session_);
     if (!prior.graph.nodes().empty()) {
@@ -93,6 +97,7 @@ class SlamGraphNode {
     scan_sub_ = nh_.subscribe("scan", 200, &SlamGraphNode::OnScan, this);
     covariance_srv_ = private_nh_.advertiseService("relative_covariance", &SlamGraphNode::OnRelativeCovariance, this);
     save_srv_ = private_nh_.advertiseService("save_map", &SlamGraphNode::OnSaveMap, this);
+    optimize_srv_ = private_nh_.advertiseService("optimize", &SlamGraphNode::OnOptimize, this);
     tf_timer_ = nh_.createWallTimer(ros::WallDuration(tf_publish_period_), &SlamGraphNode::PublishTf, this);
     map_timer_ = nh_.createWallTimer(ros::WallDuration(map_publish_period_), &SlamGraphNode::OnMapTimer, this);
     worker_ = std::thread(&SlamGraphNode::Work, this);
@@ -100,16 +105,44 @@ class SlamGraphNode {
              base_frame_.c_str(), lm::slam::OptionNames().size());
   }
 
-  ~SlamGraphNode() {
-    {
-      std::lock_guard<std::mutex> lock(queue_mutex_);
-      stop_ = true;
+  ~SlamGraphNode() { StopWorker(ros::WallTime()); }
+
+  // The end of the session: the queued scans mapped (for up to drain_seconds), the final
+  // optimization (LaserSlam::Finish), and the graph published with is_final, given time to reach
+  // the subscribers before ROS goes down.
+  void Finish() {
+    const size_t queued = StopWorker(ros::WallTime::now() + ros::WallDuration(drain_seconds_));
+    if (queued > 0) ROS_WARN("slam_graph_node: %zu queued scans left unmapped at shutdown (drain_seconds)", queued);
+    std::lock_guard<std::mutex> lock(slam_mutex_);
+    if (slam_->keyframes().empty()) return;
+    const ros::WallTime start = ros::WallTime::now();
+    try {
+      slam_->Finish();
+    } catch (const std::exception& e) {
+      ROS_ERROR("slam_graph_node: the final optimization failed: %s", e.what());
     }
-    queue_cv_.notify_all();
-    if (worker_.joinable()) worker_.join();
+    map_to_odom_ = slam_->MapToOdom();
+    PublishGraph(true);
+    ROS_INFO("slam_graph_node: final graph published (%zu nodes, %zu loop closures, optimized in %.2f s)",
+             slam_->graph().nodes().size(), slam_->graph().NumLoopClosures(), (ros::WallTime::now() - start).toSec());
+    ros::WallDuration(1.0).sleep();  // the message is written to the subscribers' sockets meanwhile
   }
 
  private:
+  // Stops the worker once the queue is empty or at `drain_until` (at once if that has passed);
+  // returns the scans left in the queue.
+  size_t StopWorker(const ros::WallTime& drain_until) {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      stop_ = true;
+      drain_until_ = drain_until;
+    }
+    queue_cv_.notify_all();
+    if (worker_.joinable()) worker_.join();
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    return queue_.size();
+  }
+
   // Each kind of problem (the reason up to its first ':' or digit) is reported at most every 2 s
   // per scan frame: a scan from a frame nobody publishes is not hidden behind the transform the
   // node is waiting for on its own laser's scans.
@@ -148,7 +181,7 @@ class SlamGraphNode {
       {
         std::unique_lock<std::mutex> lock(queue_mutex_);
         queue_cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
-        if (stop_) return;
+        if (stop_ && (queue_.empty() || ros::WallTime::now() >= drain_until_)) return;
         scan = std::move(queue_.front());
         queue_.pop_front();
       }
@@ -179,10 +212,12 @@ class SlamGraphNode {
     }
   }
 
-  // Called with slam_mutex_ held.
-  void PublishGraph() {
+  // Called with slam_mutex_ held. Returns the graph message published.
+  lifelong_mapping::PoseGraph PublishGraph(bool is_final = false) {
     const ros::Time stamp = last_stamp_;
-    graph_pub_.publish(conv::ToPoseGraphMsg(slam_->graph(), map_frame_, stamp));
+    lifelong_mapping::PoseGraph graph = conv::ToPoseGraphMsg(slam_->graph(), map_frame_, stamp);
+    graph.is_final = is_final;
+    graph_pub_.publish(graph);
     nav_msgs::Path path;
     path.header.frame_id = map_frame_;
     path.header.stamp = stamp;
@@ -219,6 +254,7 @@ class SlamGraphNode {
     markers.markers = {nodes, odometry, loops};
     path_pub_.publish(path);
     markers_pub_.publish(markers);
+    return graph;
   }
 
   void PublishTf(const ros::WallTimerEvent&) {
@@ -341,6 +377,25 @@ class SlamGraphNode {
     return true;
   }
 
+  bool OnOptimize(lifelong_mapping::OptimizeGraph::Request&, lifelong_mapping::OptimizeGraph::Response& res) {
+    std::lock_guard<std::mutex> lock(slam_mutex_);
+    const ros::WallTime start = ros::WallTime::now();
+    try {
+      slam_->Optimize();
+    } catch (const std::exception& e) {
+      res.success = false;
+      res.message = std::string("the optimization failed: ") + e.what();
+      return true;
+    }
+    map_to_odom_ = slam_->MapToOdom();
+    res.graph = PublishGraph();
+    res.seconds = (ros::WallTime::now() - start).toSec();
+    res.success = true;
+    res.message = "optimized " + std::to_string(slam_->graph().nodes().size()) + " nodes, " +
+                  std::to_string(slam_->graph().NumLoopClosures()) + " loop closures";
+    return true;
+  }
+
   bool OnSaveMap(lifelong_mapping::SaveMap::Request& req, lifelong_mapping::SaveMap::Response& res) {
     try {
       if (req.directory.empty()) throw std::runtime_error("directory is empty");
@@ -375,12 +430,13 @@ class SlamGraphNode {
   tf2_ros::TransformBroadcaster tf_broadcaster_;
   ros::Publisher graph_pub_, path_pub_, markers_pub_, map_pub_;
   ros::Subscriber scan_sub_;
-  ros::ServiceServer covariance_srv_, save_srv_;
+  ros::ServiceServer covariance_srv_, save_srv_, optimize_srv_;
   ros::WallTimer tf_timer_, map_timer_;
   std::string map_frame_, odom_frame_, base_frame_;
   double map_resolution_ = 0.05, map_publish_period_ = 5.0, tf_publish_period_ = 0.05, transform_tolerance_ = 0.1;
   double tf_wait_ = 0.2;
   int queue_size_ = 1000, session_ = 0;
+  double drain_seconds_ = 5.0;
   lm::grid::RayCastOptions ray_;
   std::unique_ptr<conv::ScanInput> scan_input_;
 
@@ -390,6 +446,7 @@ class SlamGraphNode {
   std::condition_variable queue_cv_;
   std::deque<lm::sensor::LaserScan> queue_;
   bool stop_ = false;
+  ros::WallTime drain_until_;  // with stop_: the worker maps queued scans until then
   std::thread worker_;
 
   std::mutex slam_mutex_;
@@ -405,7 +462,8 @@ class SlamGraphNode {
 
 int main(int argc, char** argv) {
   lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
-  ros::init(argc, argv, "slam_graph_node");
+  ros::init(argc, argv, "slam_graph_node", ros::init_options::NoSigintHandler);
+  lm::ros_conversions::InstallShutdownRequest();
   // Held for the whole of main: when a constructor throws, its own handles go, and with the last
   // one roscpp shuts down and ROS_FATAL below would print nothing (ros/ros_comm#688).
   ros::NodeHandle keep_ros_up;
@@ -413,7 +471,8 @@ int main(int argc, char** argv) {
     SlamGraphNode node;
     ros::AsyncSpinner spinner(2);
     spinner.start();
-    ros::waitForShutdown();
+    if (lm::ros_conversions::WaitForShutdownRequest()) node.Finish();
+    ros::shutdown();
   } catch (const std::exception& e) {
     ROS_FATAL("slam_graph_node: %s", e.what());
     return 1;

@@ -136,7 +136,7 @@ pose_graph::PoseGraph FromPoseGraphMsg(const lifelong_mapping::PoseGraph& msg) {
     node.stamp = n.stamp.toSec();
     node.pose = FromPose2D(n.pose);
     node.fixed = n.fixed;
-    graph.AddNode(node);
+    graph.RestoreNode(node);
   }
   for (const auto& e : msg.edges) {
     pose_graph::Edge edge;

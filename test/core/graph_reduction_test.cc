@@ -167,6 +167,34 @@ TEST(GraphReduction, NeverMoreCertainThanTheFullGraph) {
   }
 }
 
+// Where a composed edge meets an existing edge between the same pair, the tighter stays, and it
+// is loop-derived if either was: its ends stay landmarks (seed 000 Eq. 7).
+TEST(GraphReduction, MergingTwoEdgesKeepsTheLoopClosureFlagOfEither) {
+  for (const bool loop_through_removed : {true, false}) {
+    PoseGraph g;
+    g.AddNode(MakeNode(0, Pose2(0, 0, 0), 0, true));
+    g.AddNode(MakeNode(1, Pose2(0.5, 0.3, 0.2)));
+    g.AddNode(MakeNode(2, Pose2(1.0, 0.0, 0.1)));
+    if (loop_through_removed) {
+      // 0 - 1 a loop closure, 1 - 2 odometry; and 0 - 2 a tight odometry edge the composed one loses to.
+      g.AddEdge(MakeEdge(g, 0, 1, EdgeType::kLoopClosure, {1e-3, 1e-3, 1e-4}));
+      g.AddEdge(MakeEdge(g, 1, 2, EdgeType::kOdometry, {1e-3, 1e-3, 1e-4}));
+      g.AddEdge(MakeEdge(g, 0, 2, EdgeType::kOdometry, {1e-5, 1e-5, 1e-6}));
+    } else {
+      // A chain through 1 that beats a loose loop closure 0 - 2.
+      g.AddEdge(MakeEdge(g, 0, 1, EdgeType::kOdometry, {1e-4, 1e-4, 1e-5}));
+      g.AddEdge(MakeEdge(g, 1, 2, EdgeType::kOdometry, {1e-4, 1e-4, 1e-5}));
+      g.AddEdge(MakeEdge(g, 0, 2, EdgeType::kLoopClosure, {1e-1, 1e-1, 1e-2}));
+    }
+    ReduceGraph({0, 2}, &g);
+    ASSERT_EQ(g.edges().size(), 1u) << loop_through_removed;
+    EXPECT_EQ(g.edges()[0].type, EdgeType::kReducedLoop) << loop_through_removed;
+    // The tighter constraint is the one kept.
+    const double kept_variance = g.edges()[0].Covariance()(0, 0);
+    EXPECT_LT(kept_variance, loop_through_removed ? 1e-4 : 1e-2) << loop_through_removed;
+  }
+}
+
 TEST(GraphReduction, ListsItsEdgesInTheOrderTheyWereMadeThoughDeadSlotsAreReused) {
   // The ring of the test above: the reduction reuses the slots of the edges it kills for the
   // composed ones, yet the reduced graph lists the input's surviving edges first, in their input

@@ -139,11 +139,31 @@ TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
   SaveStore(path, saved);
   EXPECT_TRUE(StoreExists(path));
   ExpectSame(saved, LoadStore(path, {}));
+  // A merged island's released gauge stays released: the flags come back as saved, the first
+  // node's included (PoseGraph::AddNode would fix it again).
+  MapSnapshot merged = MakeSnapshot(20, 3);
+  merged.graph.mutable_node(0).fixed = false;
+  merged.graph.mutable_node(7).fixed = true;
+  SaveStore(path, merged);
+  const MapSnapshot loaded = LoadStore(path, {});
+  EXPECT_FALSE(loaded.graph.node(0).fixed);
+  EXPECT_TRUE(loaded.graph.node(7).fixed);
+  ExpectSame(merged, loaded);
   // A second save replaces the content (it does not append).
   const MapSnapshot smaller = MakeSnapshot(12, 4);
   SaveStore(path, smaller);
   ExpectSame(smaller, LoadStore(path, {}));
   EXPECT_GT(StoreBytes(path), 0u);
+}
+
+TEST(MapStore, ASessionIsTakenByItsNodesOrByTheSessionLog) {
+  MapSnapshot snapshot = MakeSnapshot(10, 3);
+  snapshot.sessions.push_back({5, 3000.0, 3100.0, "a mission whose nodes a reduction dropped"});
+  EXPECT_TRUE(SessionTaken(snapshot, 3));
+  EXPECT_TRUE(SessionTaken(snapshot, 5));
+  EXPECT_FALSE(SessionTaken(snapshot, 4));
+  EXPECT_EQ(NextSession(snapshot), 6);
+  EXPECT_FALSE(SessionTaken(MapSnapshot(), 0));
 }
 
 TEST(MapStore, ASaveKilledAtAnyMomentLeavesThePreviousOrTheNewMap) {
@@ -269,6 +289,17 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   expect_refused(lost, "DELETE FROM nodes WHERE id = 5; DELETE FROM edges WHERE from_id = 5 OR to_id = 5;",
                  "the scan of node 5 has no node");
   expect_refused(lost, "DELETE FROM scans WHERE node_id = 5;", "anchored to node 5");
+  // Values no save writes: an unknown edge type, a session beyond 32 bits, a local map under another's row.
+  const std::vector<std::pair<std::string, std::string>> odd_values = {
+      {"UPDATE edges SET type = 99 WHERE position = 3;", "unknown type 99"},
+      {"UPDATE nodes SET session = 4294967296 WHERE id = 2;", "session of node 2 is 4294967296, beyond a 32-bit"},
+      {"UPDATE sessions SET id = -4294967296;", "session id is -4294967296, beyond a 32-bit"},
+      {"UPDATE local_maps SET id = 77 WHERE id = 5;", "the row of local map 77 holds local map 5"}};
+  for (size_t i = 0; i < odd_values.size(); ++i) {
+    const std::string odd = TempPath("odd_values_" + std::to_string(i) + ".db");
+    SaveStore(odd, MakeSnapshot(20, 0));
+    expect_refused(odd, odd_values[i].first, odd_values[i].second);
+  }
   // SQLite's own tables (ANALYZE writes sqlite_stat1) are not a foreign layout.
   const std::string analyzed = TempPath("analyzed.db");
   SaveStore(analyzed, snapshot);

@@ -101,6 +101,12 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   bad.map.ray.free_threshold = 0.1f;  // a never-seen cell would read free
   EXPECT_NE(local_maps::ValidateOptions(bad).find("unknown"), std::string::npos);
   bad = defaults;
+  bad.map.ray.hit_log_odds = -0.85;  // a hit would lower a cell (and could wrap its byte)
+  EXPECT_NE(local_maps::ValidateOptions(bad).find("hit_log_odds"), std::string::npos);
+  bad = defaults;
+  bad.map.ray.min_log_odds = 0.5;
+  EXPECT_NE(local_maps::ValidateOptions(bad).find("min_log_odds"), std::string::npos);
+  bad = defaults;
   bad.rebuild_min_shift = -0.01;
   EXPECT_NE(local_maps::ValidateOptions(bad).find("rebuild_min_shift"), std::string::npos);
 }

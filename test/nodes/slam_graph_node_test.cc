@@ -3,6 +3,7 @@
 // ranges, no ranges, an unknown frame or an old stamp are skipped with a warning while the node
 // keeps mapping.
 #include <gtest/gtest.h>
+#include <lifelong_mapping/OptimizeGraph.h>
 #include <lifelong_mapping/PoseGraph.h>
 #include <lifelong_mapping/RelativeCovariance.h>
 #include <lifelong_mapping/SaveMap.h>
@@ -151,6 +152,20 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   ASSERT_TRUE(covariance.call(srv));
   EXPECT_FALSE(srv.response.success);
   EXPECT_NE(srv.response.message.find("unknown node"), std::string::npos);
+
+  // ~optimize answers with the whole graph, which it also publishes (not the final one: the node
+  // goes on mapping). That a graph so optimized is at the optimum, two_missions checks.
+  ros::ServiceClient optimize = nh.serviceClient<lifelong_mapping::OptimizeGraph>("slam_graph_node/optimize");
+  lifelong_mapping::OptimizeGraph optimized;
+  ASSERT_TRUE(optimize.call(optimized));
+  EXPECT_TRUE(optimized.response.success) << optimized.response.message;
+  EXPECT_GE(optimized.response.graph.nodes.size(), graph.nodes.size());
+  EXPECT_GT(LoopClosures(optimized.response.graph), 0u);
+  EXPECT_FALSE(optimized.response.graph.is_final);
+  EXPECT_TRUE(WaitFor([&] {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    return observed.graph.nodes.size() >= optimized.response.graph.nodes.size();
+  }, 5.0)) << "the optimized graph was not published";
 
   // ~save_map writes the graph, the trajectory and the map; a bad directory is refused.
   ros::ServiceClient save = nh.serviceClient<lifelong_mapping::SaveMap>("slam_graph_node/save_map");

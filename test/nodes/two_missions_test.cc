@@ -2,6 +2,8 @@
 // store:=FILE` twice in a row on the real SENA bag. The first mission creates the store on
 // shutdown; the second loads it, relocalizes against it (a loop closure between the sessions in
 // the live graph), reuses its local maps instead of creating a second set, and saves both sessions.
+// Each mission ends (SIGINT) with slam_graph_node's final graph, at the optimum, and the store
+// holds that graph's poses.
 #include <gtest/gtest.h>
 #include <lifelong_mapping/PoseGraph.h>
 #include <ros/ros.h>
@@ -14,7 +16,9 @@
 #include <mutex>
 #include <set>
 
+#include "lifelong_mapping/pose_graph/optimizer.h"
 #include "lifelong_mapping/store/map_store.h"
+#include "lifelong_mapping_ros/conversions.h"
 #include "node_test.h"
 
 namespace {
@@ -28,7 +32,7 @@ struct Observed {
   std::mutex mutex;
   lifelong_mapping::PoseGraph graph;
   ros::WallTime last_graph;
-  size_t graphs = 0;
+  size_t graphs = 0, final_graphs = 0;
 };
 Observed observed;
 
@@ -37,6 +41,7 @@ void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
   observed.graph = *msg;
   observed.last_graph = ros::WallTime::now();
   ++observed.graphs;
+  observed.final_graphs += msg->is_final;
 }
 
 // One mission: roslaunch bag.launch on the store until the graph has `nodes` nodes and has settled,
@@ -45,7 +50,7 @@ lifelong_mapping::PoseGraph RunMission(const std::string& store_path, size_t nod
   {
     std::lock_guard<std::mutex> l(observed.mutex);
     observed.graph = lifelong_mapping::PoseGraph();
-    observed.graphs = 0;
+    observed.graphs = observed.final_graphs = 0;
   }
   const pid_t child = fork();
   if (child == 0) {
@@ -64,7 +69,35 @@ lifelong_mapping::PoseGraph RunMission(const std::string& store_path, size_t nod
   waitpid(child, &status, 0);
   EXPECT_TRUE(settled) << "the mission's graph did not reach " << nodes << " nodes and settle";
   std::lock_guard<std::mutex> l(observed.mutex);
+  EXPECT_EQ(observed.final_graphs, 1u) << "slam_graph_node published no final graph (is_final) as it stopped";
+  EXPECT_TRUE(observed.graph.is_final) << "the last graph of the mission is not the final one";
   return observed.graph;
+}
+
+// The final graph is at the optimum: optimizing it again, the earlier missions' nodes held where
+// they are (freeze_prior, as the SLAM node optimizes), moves no node by more than 2 mm.
+void ExpectOptimized(const lifelong_mapping::PoseGraph& msg, int session) {
+  lifelong_mapping::pose_graph::PoseGraph graph = lifelong_mapping::ros_conversions::FromPoseGraphMsg(msg);
+  for (const auto& n : msg.nodes) {
+    if (n.session != session) graph.mutable_node(n.id).fixed = true;
+  }
+  const auto before = graph.nodes();
+  lifelong_mapping::pose_graph::Optimize({}, &graph);
+  double moved = 0.0;
+  for (const auto& [id, node] : graph.nodes()) moved = std::max(moved, (node.pose.translation() - before.at(id).pose.translation()).norm());
+  EXPECT_LT(moved, 0.002) << "optimizing the final graph again moved a node by " << moved << " m";
+}
+
+// The store holds the final graph's poses: every node it keeps is one of the final graph's (the
+// earlier missions' ones included), at the same pose.
+void ExpectStoredFrom(const lifelong_mapping::PoseGraph& msg, const store::MapSnapshot& stored) {
+  std::map<int64_t, lifelong_mapping::geometry::Pose2> final_poses;
+  for (const auto& n : msg.nodes) final_poses[n.id] = lifelong_mapping::ros_conversions::FromPose2D(n.pose);
+  for (const auto& [id, node] : stored.graph.nodes()) {
+    auto it = final_poses.find(id);
+    ASSERT_NE(it, final_poses.end()) << "stored node " << id << " is not in the final graph";
+    EXPECT_LT((it->second.translation() - node.pose.translation()).norm(), 1e-6) << "node " << id;
+  }
 }
 
 TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
@@ -76,6 +109,8 @@ TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
   const auto first = RunMission(path, 150);
   ASSERT_TRUE(store::StoreExists(path)) << "no store after the first mission";
   const store::MapSnapshot after_first = store::LoadStore(path, {});
+  ExpectOptimized(first, 0);
+  ExpectStoredFrom(first, after_first);
   ASSERT_EQ(after_first.sessions.size(), 1u);
   EXPECT_EQ(after_first.sessions.front().id, 0);
   // The graph is stored reduced to one node per place (store_place_*), every anchor kept, with
@@ -102,6 +137,8 @@ TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
   EXPECT_GT(between_sessions, 0u) << "the second mission never closed a loop with the first";
 
   const store::MapSnapshot after_second = store::LoadStore(path, {});
+  ExpectOptimized(second, 1);
+  ExpectStoredFrom(second, after_second);
   ASSERT_EQ(after_second.sessions.size(), 2u);
   EXPECT_EQ(after_second.sessions.back().id, 1);
   // The same places again: the store keeps few of the second mission's nodes.

@@ -48,10 +48,14 @@ struct GraphReductionResult {
 // covariance of the composition (⊖ n_h) ⊕ n_m (geometry::Compose) and, as its measurement, the
 // pose of m relative to h at the current estimate (marginalization linearized there, as
 // Carlevaris-Bianco et al.'s generic linear constraints are: the reduced graph keeps the solution
-// of the full one). Two edges between the same pair
-// are merged into the less uncertain one (bounded edges; conservative, as no information is
-// summed twice). Composed edges are EdgeType::kReducedLoop when a loop closure went into them
-// (their ends stay landmarks for seed 000 Eq. 7), else kReducedChain. A node with one neighbour
+// of the full one). Two edges between the same pair are merged into the less uncertain one
+// (bounded edges, no information summed twice), loop-derived if either was. Every path of the
+// reduced graph composes a path of the full one, so least-trace relative covariances (seed 000
+// Eq. 7, the loop gates) are never smaller than the full graph's; jointly the star is not
+// conservative: its edges share the hub edge's uncertainty, and the optimizer takes them as
+// independent (this matters where a loaded map's nodes are optimized: not with freeze_prior).
+// Composed edges are EdgeType::kReducedLoop when a loop closure went into them (their ends stay
+// landmarks for seed 000 Eq. 7), else kReducedChain. A node with one neighbour
 // or none is simply removed. Kept nodes keep their poses and fixed flags; the edges are listed
 // in the order they were made (the input's first). Time O(Σ degree²): eliminating in id order
 // hands each node's neighbours on to its hub, so a mission over a loaded map makes far more

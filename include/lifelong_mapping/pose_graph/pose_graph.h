@@ -53,8 +53,12 @@ struct Edge {
 // Nodes by id (ordered) and edges in insertion order, with an adjacency index for graph search.
 class PoseGraph {
  public:
-  // Adds a node; its id must be new. The first node added is fixed unless one already is.
+  // Adds a node; its id must be new. The first node added is made fixed (the gauge).
   void AddNode(const Node& node);
+  // Adds a node exactly as given, its fixed flag kept even for the first: for rebuilding a graph
+  // that was saved, published or reduced, whose gauges are already decided (a merged island's
+  // released gauge stays released).
+  void RestoreNode(const Node& node);
   // Adds an edge between existing nodes; throws std::invalid_argument otherwise or if the
   // information matrix is not symmetric positive definite.
   void AddEdge(const Edge& edge);

@@ -21,7 +21,8 @@ namespace pruning {
 std::vector<pose_graph::NodeId> LandmarkNodes(const pose_graph::PoseGraph& graph);
 
 // u(ℓ) for every local map (Eq. 7), from one multi-source search over the graph: O(E log V).
-// Maps whose anchor no landmark reaches (or that is not in the graph) get `unreachable`.
+// Maps whose anchor no landmark reaches (or that is not in the graph) get `unreachable`, which
+// must be finite and ≥ 0 (std::invalid_argument otherwise).
 std::map<local_maps::LocalMapId, double> LocalMapUncertainties(const pose_graph::PoseGraph& graph,
                                                                const std::vector<const local_maps::LocalMap*>& maps,
                                                                double unreachable);

@@ -58,6 +58,10 @@ void SaveStore(const std::string& path, const MapSnapshot& snapshot);
 
 // The session number after every one in `snapshot` (its session log and its nodes); 0 if empty.
 int32_t NextSession(const MapSnapshot& snapshot);
+// Whether `session` is already used in `snapshot`: by a node or by the session log (a session
+// whose nodes a graph reduction dropped stays in the log, and a second record of it would make
+// every save fail).
+bool SessionTaken(const MapSnapshot& snapshot, int32_t session);
 
 // The file's size on disk in bytes (0 if missing), journal included.
 size_t StoreBytes(const std::string& path);

@@ -133,12 +133,12 @@ void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& r
       robot_in_frame, scan, ray, origin_, options_.resolution, size,
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r - sy, c - sx);
-        v = static_cast<int8_t>(std::max(lo, v + miss));
+        v = static_cast<int8_t>(std::clamp(v + miss, lo, hi));
         grow(c, r);
       },
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r - sy, c - sx);
-        v = static_cast<int8_t>(std::min(hi, v + hit));
+        v = static_cast<int8_t>(std::clamp(v + hit, lo, hi));
         grow(c, r);
       });
   if (c1 > c0) known_bounds_ = cv::Rect(c0, r0, c1 - c0, r1 - r0);

@@ -52,6 +52,12 @@ std::string ValidateOptions(const AdaptiveLocalMapsOptions& o) {
       std::abs(o.map.ray.max_log_odds) > max_units * LocalMap::kLogOddsPerUnit) {
     return "the log-odds clamps must lie within ±6.35 (one byte per cell)";
   }
+  if (!(o.map.ray.miss_log_odds < 0.0 && o.map.ray.hit_log_odds > 0.0)) {
+    return "miss_log_odds must be negative and hit_log_odds positive (Eq. 4: a miss lowers a cell, a hit raises it)";
+  }
+  if (!(o.map.ray.min_log_odds < 0.0 && o.map.ray.max_log_odds > 0.0)) {
+    return "min_log_odds must be negative and max_log_odds positive";
+  }
   if (!(o.map.ray.free_threshold < o.map.ray.occupied_threshold)) return "free_threshold must be below occupied_threshold";
   // A never-seen cell (0 log-odds) must read unknown: the renderer skips them (known_bounds).
   if (!(o.map.ray.free_threshold < 0.0 && o.map.ray.occupied_threshold > 0.0)) {

@@ -173,7 +173,14 @@ GraphReductionResult ReduceGraph(const std::set<NodeId>& retain, PoseGraph* grap
       edge.type = (hub->second.loop || neighbour.loop) ? EdgeType::kReducedLoop : EdgeType::kReducedChain;
       auto existing = between.find(Key(edge.from, edge.to));
       if (existing != between.end()) {
-        if (trace_at(existing->second, edge.from) <= composed.covariance.trace()) continue;  // the old one is tighter
+        // The tighter of the two stays, and it is loop-derived if either was: its ends carry a
+        // loop closure either way (landmarks of seed 000 Eq. 7).
+        Edge& old = edges[existing->second];
+        if (trace_at(existing->second, edge.from) <= composed.covariance.trace()) {  // the old one is tighter
+          if (edge.type == EdgeType::kReducedLoop && !LoopDerived(old.type)) old.type = EdgeType::kReducedLoop;
+          continue;
+        }
+        if (LoopDerived(old.type)) edge.type = EdgeType::kReducedLoop;
         kill(existing->second);
       }
       size_t slot = edges.size();
@@ -194,7 +201,7 @@ GraphReductionResult ReduceGraph(const std::set<NodeId>& retain, PoseGraph* grap
 
   PoseGraph reduced;
   for (const auto& [id, node] : graph->nodes()) {
-    if (retain.count(id)) reduced.AddNode(node);
+    if (retain.count(id)) reduced.RestoreNode(node);
   }
   std::vector<size_t> order;
   for (size_t e = 0; e < edges.size(); ++e) {

@@ -25,12 +25,16 @@ const char* EdgeTypeName(EdgeType type) {
 Eigen::Matrix3d Edge::Covariance() const { return information.inverse(); }
 
 void PoseGraph::AddNode(const Node& node) {
+  Node added = node;
+  if (nodes_.empty()) added.fixed = true;
+  RestoreNode(added);
+}
+
+void PoseGraph::RestoreNode(const Node& node) {
   if (nodes_.count(node.id)) {
     throw std::invalid_argument("pose graph: node " + std::to_string(node.id) + " exists already");
   }
-  Node added = node;
-  if (nodes_.empty()) added.fixed = true;
-  nodes_.emplace(node.id, added);
+  nodes_.emplace(node.id, node);
   numbers_.emplace(node.id, static_cast<uint32_t>(ids_.size()));
   parent_.push_back(static_cast<uint32_t>(ids_.size()));
   component_size_.push_back(1);

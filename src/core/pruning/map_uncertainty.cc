@@ -1,6 +1,8 @@
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 
+#include <cmath>
 #include <set>
+#include <stdexcept>
 
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 
@@ -26,6 +28,9 @@ std::vector<pose_graph::NodeId> LandmarkNodes(const pose_graph::PoseGraph& graph
 std::map<local_maps::LocalMapId, double> LocalMapUncertainties(const pose_graph::PoseGraph& graph,
                                                                const std::vector<const local_maps::LocalMap*>& maps,
                                                                double unreachable) {
+  if (!(unreachable >= 0.0) || !std::isfinite(unreachable)) {
+    throw std::invalid_argument("the uncertainty of an unreachable local map must be finite and >= 0 (λ · ∞ has no order)");
+  }
   // Eq. 7: u(ℓ) = min over landmarks lm of tr(lm Σ anchor(ℓ)), all anchors in one search.
   const auto reached = pose_graph::PathCovariancesFromAny(graph, LandmarkNodes(graph));
   std::map<local_maps::LocalMapId, double> u;

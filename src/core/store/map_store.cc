@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <memory>
 
 namespace lifelong_mapping {
@@ -254,6 +255,14 @@ Eigen::Matrix3d DecodeMatrix(const std::vector<uint8_t>& in) {
   return m;
 }
 
+// A stored whole number that must fit an int32 (a session id): else the store is damaged.
+int32_t Int32(const std::string& path, const std::string& what, int64_t value) {
+  if (value < std::numeric_limits<int32_t>::min() || value > std::numeric_limits<int32_t>::max()) {
+    throw StoreError("map store " + path + ": " + what + " is " + std::to_string(value) +
+                     ", beyond a 32-bit session number (damaged; left untouched)");
+  }
+  return static_cast<int32_t>(value);
+}
 
 }  // namespace
 
@@ -278,18 +287,18 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
   db.Exec("BEGIN");
   {
     Statement s(db, "SELECT id, started, ended, note FROM sessions ORDER BY id");
-    while (s.Next()) out.sessions.push_back({static_cast<int32_t>(s.Int(0)), s.Real(1), s.Real(2), s.Text(3)});
+    while (s.Next()) out.sessions.push_back({Int32(path, "session id", s.Int(0)), s.Real(1), s.Real(2), s.Text(3)});
   }
   {
     Statement s(db, "SELECT id, session, stamp, x, y, theta, fixed FROM nodes ORDER BY id");
     while (s.Next()) {
       pose_graph::Node node;
       node.id = s.Int(0);
-      node.session = static_cast<int32_t>(s.Int(1));
+      node.session = Int32(path, "session of node " + std::to_string(node.id), s.Int(1));
       node.stamp = s.Real(2);
       node.pose = geometry::Pose2(s.Real(3), s.Real(4), s.Real(5));
       node.fixed = s.Int(6) != 0;
-      out.graph.AddNode(node);
+      out.graph.RestoreNode(node);
     }
   }
   {
@@ -300,7 +309,12 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
       edge.to = s.Int(1);
       edge.measurement = geometry::Pose2(s.Real(2), s.Real(3), s.Real(4));
       edge.information = DecodeMatrix(s.Blob(5));
-      edge.type = static_cast<pose_graph::EdgeType>(s.Int(6));
+      const int64_t type = s.Int(6);
+      if (type < 0 || type > static_cast<int64_t>(pose_graph::EdgeType::kReducedLoop)) {
+        throw StoreError("map store " + path + ": edge " + std::to_string(edge.from) + " -> " + std::to_string(edge.to) +
+                         " has the unknown type " + std::to_string(type) + " (damaged; left untouched)");
+      }
+      edge.type = static_cast<pose_graph::EdgeType>(type);
       try {
         out.graph.AddEdge(edge);
       } catch (const std::exception& e) {
@@ -324,12 +338,16 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
     }
   }
   {
-    Statement s(db, "SELECT data FROM local_maps ORDER BY id");
+    Statement s(db, "SELECT id, data FROM local_maps ORDER BY id");
     while (s.Next()) {
       try {
-        out.local_maps.push_back(local_maps::LocalMap::Deserialize(s.Blob(0), options));
+        out.local_maps.push_back(local_maps::LocalMap::Deserialize(s.Blob(1), options));
       } catch (const std::exception& e) {
         throw StoreError("map store " + path + ": " + e.what());
+      }
+      if (out.local_maps.back().id() != s.Int(0)) {
+        throw StoreError("map store " + path + ": the row of local map " + std::to_string(s.Int(0)) + " holds local map " +
+                         std::to_string(out.local_maps.back().id()) + " (damaged; left untouched)");
       }
       if (!out.graph.HasNode(out.local_maps.back().anchor())) {
         throw StoreError("map store " + path + ": local map " + std::to_string(out.local_maps.back().id()) +
@@ -397,6 +415,16 @@ int32_t NextSession(const MapSnapshot& snapshot) {
   for (const SessionRecord& r : snapshot.sessions) next = std::max(next, r.id + 1);
   for (const auto& [id, node] : snapshot.graph.nodes()) next = std::max(next, node.session + 1);
   return next;
+}
+
+bool SessionTaken(const MapSnapshot& snapshot, int32_t session) {
+  for (const SessionRecord& r : snapshot.sessions) {
+    if (r.id == session) return true;
+  }
+  for (const auto& [id, node] : snapshot.graph.nodes()) {
+    if (node.session == session) return true;
+  }
+  return false;
 }
 
 size_t StoreBytes(const std::string& path) {

@@ -1,0 +1,37 @@
+#include "lifelong_mapping_ros/shutdown_request.h"
+
+#include <ros/ros.h>
+
+#include <csignal>
+
+namespace lifelong_mapping {
+namespace ros_conversions {
+namespace {
+
+volatile std::sig_atomic_t requests = 0;
+
+void OnSignal(int signal) {
+  if (signal == SIGINT && requests > 0) {  // asked twice: stop now, as roscpp would have
+    std::signal(SIGINT, SIG_DFL);
+    std::raise(SIGINT);
+    return;
+  }
+  requests = requests + 1;
+}
+
+}  // namespace
+
+void InstallShutdownRequest() {
+  std::signal(SIGINT, OnSignal);
+  std::signal(SIGTERM, OnSignal);
+}
+
+bool ShutdownRequested() { return requests > 0; }
+
+bool WaitForShutdownRequest() {
+  while (ros::ok() && !ShutdownRequested()) ros::WallDuration(0.05).sleep();
+  return ShutdownRequested() && ros::ok();
+}
+
+}  // namespace ros_conversions
+}  // namespace lifelong_mapping
