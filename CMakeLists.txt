@@ -110,6 +110,9 @@ if(CATKIN_ENABLE_TESTING)
                              LM_LIFELONG_MISSIONS="$<TARGET_FILE:lifelong_missions>"
                              LM_LIFELONG_REPORT="$<TARGET_FILE:lifelong_report>")
   add_dependencies(tools_tests lifelong_missions lifelong_report)
+  # The ROS adapters' conversions that need no master.
+  catkin_add_gtest(ros_conversions_test test/ros/conversions_test.cc)
+  target_link_libraries(ros_conversions_test lifelong_mapping_ros gtest_main)
   # The real bag the node tests play: Debian mrpt-common's SENA log, converted at build time.
   set(LM_SENA_RAWLOG "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog")
   set(LM_SENA_BAG "${CMAKE_CURRENT_BINARY_DIR}/test_data/sena.bag")

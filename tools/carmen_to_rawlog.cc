@@ -113,6 +113,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "carmen_to_rawlog: %s\n", e.what());
     return 2;
   }
+  for (const std::string& w : log.warnings) std::fprintf(stderr, "carmen_to_rawlog: warning: %s\n", w.c_str());
   if (log.scans.empty()) {
     std::fprintf(stderr, "carmen_to_rawlog: '%s' holds no FLASER/ROBOTLASER1 scans\n", input.c_str());
     return 2;

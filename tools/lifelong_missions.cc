@@ -234,6 +234,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   const lm::geometry::Pose2 dock(2000.0 * static_cast<double>(plan.log), 0.0, 0.0);
   std::vector<std::string> warnings;
   const std::vector<lm::sensor::LaserScan> scans = lm::tools::ReadScans(args.logs[plan.log], args.max_scans, &warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "lifelong_missions: mission %d: warning: %s\n", plan.mission, w.c_str());
   if (scans.empty()) throw std::runtime_error("no scans in " + args.logs[plan.log]);
 
   lm::slam::LaserSlamOptions options = slam_options;

@@ -1,5 +1,6 @@
 // MRPT rawlog -> sensor::LaserScan / sensor::OdometryReading (see rawlog_reader.h).
 #include "lifelong_mapping/mrpt/rawlog_reader.h"
+#include "lifelong_mapping/sensor/laser_mount.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,6 +23,7 @@
 #include <mrpt/obs/registerAllClasses.h>
 #include <mrpt/poses/CPose2D.h>
 #include <mrpt/poses/CPose3D.h>
+#include <mrpt/poses/CPose3D.h>
 #include <mrpt/serialization/CArchive.h>
 
 namespace lifelong_mapping {
@@ -38,8 +40,11 @@ using ::mrpt::obs::CSensoryFrame;
 
 geometry::Pose2 ToPose2(const ::mrpt::poses::CPose2D& p) { return geometry::Pose2(p.x(), p.y(), p.phi()); }
 
-// Laser pose in base_link, projected onto the plane (x, y, yaw).
-geometry::Pose2 ToPose2(const ::mrpt::poses::CPose3D& p) { return geometry::Pose2(p.x(), p.y(), p.yaw()); }
+// The laser's mount (sensor::PlanarMount): an upside-down laser is mirrored, a tilted one refused.
+sensor::LaserMount MountOf(const ::mrpt::poses::CPose3D& p, const std::string& label) {
+  const Eigen::Matrix3d rotation = p.getRotationMatrix().asEigen();
+  return sensor::PlanarMount(rotation, Eigen::Vector3d(p.x(), p.y(), p.z()), label.empty() ? "laser" : label);
+}
 
 double StampOf(const CObservation& obs) {
   return obs.timestamp == ::mrpt::Clock::time_point() ? 0.0 : ::mrpt::Clock::toDouble(obs.timestamp);
@@ -62,7 +67,7 @@ sensor::LaserScan ConvertScan(const CObservation2DRangeScan& obs) {
     const float r = obs.getScanRange(src);
     scan.ranges[i] = (obs.getScanRangeValidity(src) && std::isfinite(r)) ? r : no_return;
   }
-  scan.sensor_pose = ToPose2(obs.sensorPose);
+  sensor::ApplyMount(MountOf(obs.sensorPose, obs.sensorLabel), &scan);
   return scan;
 }
 

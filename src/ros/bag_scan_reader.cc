@@ -34,7 +34,7 @@ std::vector<sensor::LaserScan> ReadBagScans(const std::string& path, const BagSc
   std::vector<sensor::LaserScan> scans;
   std::vector<size_t> scan_sequence;
   std::vector<OdomSample> odometry;
-  std::map<std::string, geometry::Pose2> laser_mounts;  // child frame → pose in base frame
+  std::map<std::string, geometry_msgs::Transform> mounts_in_bag;  // child frame → its transform from the base frame
   rosbag::View view(bag, rosbag::TopicQuery({options.scan_topic, options.odom_topic, "/tf_static"}));
   size_t sequence = 0;
   for (const rosbag::MessageInstance& m : view) {
@@ -52,12 +52,23 @@ std::vector<sensor::LaserScan> ReadBagScans(const std::string& path, const BagSc
       auto msg = m.instantiate<tf2_msgs::TFMessage>();
       if (!msg) continue;
       for (const auto& t : msg->transforms) {
-        if (t.header.frame_id == options.base_frame) laser_mounts[t.child_frame_id] = FromTransform(t.transform);
+        if (t.header.frame_id == options.base_frame) mounts_in_bag[t.child_frame_id] = t.transform;
       }
     }
   }
-  if (view.size() == 0 || (scans.empty() && sequence == 0)) {
-    throw std::runtime_error("bag " + path + " has no " + options.scan_topic + " messages");
+  if (scans.empty()) throw std::runtime_error("bag " + path + " has no " + options.scan_topic + " messages");
+  // The mounts of the frames the scans come from (other frames of /tf_static, a tilted camera
+  // say, are not lasers and are not checked).
+  std::map<std::string, sensor::LaserMount> laser_mounts;
+  for (const auto& scan : scans) {
+    if (scan.frame_id == options.base_frame || laser_mounts.count(scan.frame_id)) continue;
+    auto it = mounts_in_bag.find(scan.frame_id);
+    if (it == mounts_in_bag.end()) continue;
+    try {
+      laser_mounts.emplace(scan.frame_id, LaserMountFromTransform(it->second, scan.frame_id));
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("bag " + path + ": " + e.what());
+    }
   }
   std::vector<OdomSample> by_time = odometry;
   std::stable_sort(by_time.begin(), by_time.end(),
@@ -73,7 +84,7 @@ std::vector<sensor::LaserScan> ReadBagScans(const std::string& path, const BagSc
         ++unknown_frame;
         continue;
       }
-      scan.sensor_pose = it->second;
+      sensor::ApplyMount(it->second, &scan);
     }
     // Odometry with the scan's own stamp (the nearest such message in the bag), else interpolated.
     auto lo = std::lower_bound(by_time.begin(), by_time.end(), scan.stamp - 1e-6,

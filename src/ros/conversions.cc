@@ -1,5 +1,7 @@
 #include "lifelong_mapping_ros/conversions.h"
 
+#include <Eigen/Geometry>
+
 #include <Eigen/Dense>
 #include <cmath>
 #include <stdexcept>
@@ -50,6 +52,12 @@ geometry_msgs::Transform ToTransform(const geometry::Pose2& pose) {
 geometry::Pose2 FromTransform(const geometry_msgs::Transform& t) {
   const auto& q = t.rotation;
   return {t.translation.x, t.translation.y, YawOf(q.x, q.y, q.z, q.w)};
+}
+
+sensor::LaserMount LaserMountFromTransform(const geometry_msgs::Transform& t, const std::string& frame) {
+  const Eigen::Quaterniond q(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z);
+  if (!(q.norm() > 1e-9)) throw std::invalid_argument("laser frame '" + frame + "': its transform has a zero quaternion");
+  return sensor::PlanarMount(q.normalized().toRotationMatrix(), {t.translation.x, t.translation.y, t.translation.z}, frame);
 }
 
 ros::Time ToRosTime(double seconds) {

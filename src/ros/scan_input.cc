@@ -23,9 +23,9 @@ bool ScanInput::Convert(const sensor_msgs::LaserScan& msg, const std::string* od
       auto it = mounts_.find(msg.header.frame_id);
       if (it == mounts_.end()) {
         const auto t = tf_buffer_.lookupTransform(base_frame_, msg.header.frame_id, ros::Time(0), ros::Duration(tf_wait_));
-        it = mounts_.emplace(msg.header.frame_id, FromTransform(t.transform)).first;
+        it = mounts_.emplace(msg.header.frame_id, LaserMountFromTransform(t.transform, msg.header.frame_id)).first;
       }
-      scan->sensor_pose = it->second;
+      sensor::ApplyMount(it->second, scan);
     }
     if (odom_frame != nullptr) {
       const auto odom = tf_buffer_.lookupTransform(*odom_frame, base_frame_, msg.header.stamp, ros::Duration(tf_wait_));
@@ -34,6 +34,9 @@ bool ScanInput::Convert(const sensor_msgs::LaserScan& msg, const std::string* od
     }
   } catch (const tf2::TransformException& e) {
     *why = std::string("no transform: ") + e.what();
+    return false;
+  } catch (const std::invalid_argument& e) {  // a tilted laser (LaserMountFromTransform)
+    *why = e.what();
     return false;
   }
   return true;

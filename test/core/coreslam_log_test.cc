@@ -66,6 +66,14 @@ TEST(CoreSlamLog, MalformedLinesNameTheLine) {
   } catch (const ParseError& e) {
     EXPECT_EQ(e.line(), 3u);
   }
+  // The real logs' trailing field is accepted; two records run together on one line are not.
+  EXPECT_EQ(ReadCoreSlamLog(WriteTemp(good + " 0\n")).size(), 1u);
+  try {
+    ReadCoreSlamLog(WriteTemp(good + "\n" + good + " " + good + "\n"));
+    FAIL() << "no error for two records on one line";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 2u);
+  }
   EXPECT_THROW(ReadCoreSlamLog("/nonexistent/exp1.dat"), ParseError);
 }
 

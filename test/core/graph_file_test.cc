@@ -154,6 +154,7 @@ TEST(GraphFile, MalformedLinesThrowParseErrorNamingTheLine) {
   ExpectParseErrorOnLine(ok + "VERTEX2 2 2 0 inf\n", 3);
   ExpectParseErrorOnLine(ok + "EDGE2 0 1 1 0 0 1 0 1 1 0\n", 3);
   ExpectParseErrorOnLine(ok + "FIX x\n", 3);
+  ExpectParseErrorOnLine(ok + "FIX 1\nFIX 99\n", 4, "unknown vertex 99");
   // Nodes 7 and 8 have no vertex line and no path to one.
   ExpectParseErrorOnLine(ok + "EDGE_SE2 0 1 1 0 0 1 0 0 1 0 1\nEDGE_SE2 7 8 1 0 0 1 0 0 1 0 1\n", 4, "vertex 7");
   // Every truncation of a valid line is rejected without crashing.

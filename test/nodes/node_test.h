@@ -1,9 +1,10 @@
-// What the rostest nodes share: waiting on a condition in wall time, and a main that subscribes
-// the observers, spins them in the background and runs the gtest cases.
+// What the rostest nodes share: waiting on a condition in wall time, a main that subscribes the
+// observers, spins them in the background and runs the gtest cases, and a call of ~prune.
 #ifndef LIFELONG_MAPPING_TEST_NODES_NODE_TEST_H_
 #define LIFELONG_MAPPING_TEST_NODES_NODE_TEST_H_
 
 #include <gtest/gtest.h>
+#include <lifelong_mapping/PruneLocalMaps.h>
 #include <ros/ros.h>
 
 #include <functional>
@@ -35,6 +36,19 @@ inline int RunNodeTests(int argc, char** argv, const char* name,
   const int result = RUN_ALL_TESTS();
   spinner.stop();
   return result;
+}
+
+// pruning_node's ~prune with seed 000's gain and penalty (1, -10), no weight on u, cost order.
+inline lifelong_mapping::PruneLocalMaps::Response CallPrune(double epsilon_q, bool dry_run) {
+  lifelong_mapping::PruneLocalMaps prune;
+  prune.request.epsilon_q = epsilon_q;
+  prune.request.gain = 1.0;
+  prune.request.penalty = -10.0;
+  prune.request.lambda = 0.0;
+  prune.request.sort_by_cost = true;
+  prune.request.dry_run = dry_run;
+  EXPECT_TRUE(ros::service::call("pruning_node/prune", prune));
+  return prune.response;
 }
 
 }  // namespace testing_nodes

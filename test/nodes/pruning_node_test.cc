@@ -42,15 +42,7 @@ std::set<int64_t> LocalMapIds() {
 }
 
 lifelong_mapping::PruneLocalMaps::Response Prune(double epsilon, bool dry_run) {
-  lifelong_mapping::PruneLocalMaps prune;
-  prune.request.epsilon_q = epsilon;
-  prune.request.gain = 1.0;
-  prune.request.penalty = -10.0;
-  prune.request.lambda = 0.0;
-  prune.request.sort_by_cost = true;
-  prune.request.dry_run = dry_run;
-  EXPECT_TRUE(ros::service::call("pruning_node/prune", prune));
-  return prune.response;
+  return lifelong_mapping::testing_nodes::CallPrune(epsilon, dry_run);
 }
 
 TEST(PruningNode, PrunesTheRunningPipelineWithoutLosingObstacles) {

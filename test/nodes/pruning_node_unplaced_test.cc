@@ -69,16 +69,9 @@ bool OnRemove(lifelong_mapping::RemoveLocalMaps::Request& req, lifelong_mapping:
 }
 
 lifelong_mapping::PruneLocalMaps::Response Prune(double epsilon, bool dry_run) {
-  lifelong_mapping::PruneLocalMaps prune;
-  prune.request.epsilon_q = epsilon;
-  prune.request.gain = 1.0;
-  prune.request.penalty = -10.0;
-  prune.request.lambda = 0.0;
-  prune.request.sort_by_cost = true;
-  prune.request.dry_run = dry_run;
-  EXPECT_TRUE(ros::service::call("pruning_node/prune", prune));
-  EXPECT_TRUE(prune.response.success) << prune.response.message;
-  return prune.response;
+  const auto response = lifelong_mapping::testing_nodes::CallPrune(epsilon, dry_run);
+  EXPECT_TRUE(response.success) << response.message;
+  return response;
 }
 
 TEST(PruningNodeUnplaced, MapsWithoutAnAnchorInTheGraphAreNeitherCountedNorPruned) {

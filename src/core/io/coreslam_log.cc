@@ -28,9 +28,12 @@ std::vector<sensor::LaserScan> ReadCoreSlamLog(const std::string& path, const Co
     ++line_number;
     const std::vector<std::string_view> fields = SplitFields(line);
     if (fields.empty()) continue;
-    if (fields.size() < kFirstRange + kRanges) {
+    // kFirstRange + kRanges fields, and the logs' trailing one (ignored, as BreezySLAM's reader
+    // does); more is two records run together, fewer a cut one.
+    if (fields.size() < kFirstRange + kRanges || fields.size() > kFirstRange + kRanges + 1) {
       throw ParseError(path, line_number,
-                       "expected " + std::to_string(kFirstRange + kRanges) + " fields, got " + std::to_string(fields.size()));
+                       "expected " + std::to_string(kFirstRange + kRanges) + " fields (or one more), got " +
+                           std::to_string(fields.size()));
     }
     sensor::LaserScan scan;
     scan.stamp = ParseDouble(fields[0], path, line_number, "timestamp") * 1e-6;

@@ -56,7 +56,7 @@ pose_graph::PoseGraph ReadPoseGraph(std::istream& in, const std::string& name, G
   *info = GraphFileInfo();
   std::map<NodeId, RawVertex> vertices;
   std::vector<RawEdge> edges;
-  std::set<NodeId> fixed;
+  std::map<NodeId, size_t> fixed;  // id → the line of its (first) FIX
   std::string line;
   size_t n = 0;
   while (std::getline(in, line)) {
@@ -106,7 +106,7 @@ pose_graph::PoseGraph ReadPoseGraph(std::istream& in, const std::string& name, G
       if (info->format == GraphFormat::kUnknown) info->format = g2o_edge ? GraphFormat::kG2o : GraphFormat::kToro;
     } else if (tag == "FIX") {
       if (f.size() < 2) throw ParseError(name, n, "FIX: expected at least one vertex id");
-      for (size_t k = 1; k < f.size(); ++k) fixed.insert(ParseInt(f[k], name, n, "FIX: id"));
+      for (size_t k = 1; k < f.size(); ++k) fixed.emplace(ParseInt(f[k], name, n, "FIX: id"), n);
     } else if (tag == "EQUIV") {
       ++info->ignored_equiv;
     } else {
@@ -176,8 +176,8 @@ pose_graph::PoseGraph ReadPoseGraph(std::istream& in, const std::string& name, G
       }
     }
   }
-  for (NodeId id : fixed) {
-    if (!poses.count(id)) throw ParseError(name, 0, "FIX names unknown vertex " + std::to_string(id));
+  for (const auto& [id, line] : fixed) {
+    if (!poses.count(id)) throw ParseError(name, line, "FIX names unknown vertex " + std::to_string(id));
   }
 
   pose_graph::PoseGraph graph;

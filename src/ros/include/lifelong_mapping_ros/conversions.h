@@ -16,6 +16,7 @@
 #include "lifelong_mapping/local_maps/local_map.h"
 #include "lifelong_mapping/local_maps/renderer.h"
 #include "lifelong_mapping/pose_graph/pose_graph.h"
+#include "lifelong_mapping/sensor/laser_mount.h"
 #include "lifelong_mapping/sensor/laser_scan.h"
 
 namespace lifelong_mapping {
@@ -28,6 +29,9 @@ geometry_msgs::Pose ToPose(const geometry::Pose2& pose);
 geometry::Pose2 FromPose(const geometry_msgs::Pose& pose);
 geometry_msgs::Transform ToTransform(const geometry::Pose2& pose);
 geometry::Pose2 FromTransform(const geometry_msgs::Transform& transform);
+// A laser's mount from the transform base ← laser (sensor::PlanarMount: upside down is mirrored,
+// tilted is refused with std::invalid_argument naming `frame`).
+sensor::LaserMount LaserMountFromTransform(const geometry_msgs::Transform& transform, const std::string& frame);
 
 // ROS time from seconds, clamped to ROS's valid range (stamps of 0 become 1 ns).
 ros::Time ToRosTime(double seconds);

@@ -11,6 +11,7 @@
 #include <mutex>
 #include <string>
 
+#include "lifelong_mapping/sensor/laser_mount.h"
 #include "lifelong_mapping/sensor/laser_scan.h"
 
 namespace lifelong_mapping {
@@ -30,7 +31,7 @@ class ScanInput {
   std::string base_frame_;
   double tf_wait_;
   std::mutex mutex_;
-  std::map<std::string, geometry::Pose2> mounts_;
+  std::map<std::string, sensor::LaserMount> mounts_;
 };
 
 }  // namespace ros_conversions
