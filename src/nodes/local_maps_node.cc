@@ -472,7 +472,8 @@ class LocalMapsNode {
   // queued scans and optimized once more), waited for up to final_graph_wait while the callbacks
   // run, so that the store holds the mission's optimized poses and its last keyframes.
   void AwaitFinalGraph() {
-    if (store_.empty() && !prune_at_end_) return;
+    const bool saves = !store_.empty() && save_on_shutdown_;
+    if (!saves && !prune_at_end_) return;              // nothing at shutdown needs the final graph
     if (graph_sub_.getNumPublishers() == 0) return;  // no SLAM node: nothing to wait for
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(final_graph_wait_);
     while (!final_graph_ && ros::ok() && ros::WallTime::now() < until) {
@@ -536,10 +537,10 @@ class LocalMapsNode {
   lm::pose_graph::GraphReductionOptions reduction_;
   bool save_on_shutdown_ = true, prune_at_end_ = false;
   double prune_epsilon_pct_ = 0.0;
-  double prune_unreachable_ = 100.0;
-  std::string optimize_service_;  // slam_graph_node's ~optimize, called before ~save_store; "": not
+  double prune_unreachable_ = 100.0;  // u(ℓ) of a map no landmark reaches (Eq. 7), at the end-of-mission pruning
+  std::string optimize_service_;      // slam_graph_node's ~optimize, called before ~save_store; "": not
   double final_graph_wait_ = 10.0;
-  bool final_graph_ = false;       // slam_graph_node's final graph (is_final) has arrived  // u(ℓ) of a map no landmark reaches (Eq. 7), at the end-of-mission pruning
+  bool final_graph_ = false;          // slam_graph_node's final graph (is_final) has arrived
   lm::pruning::PruningOptions prune_;
   std::map<lm::pose_graph::NodeId, lm::sensor::LaserScan> keyframe_scans_;  // of every node, prior and new
   std::vector<lm::store::SessionRecord> sessions_;                           // the store's, before this one

@@ -114,13 +114,13 @@ class SlamGraphNode {
     const size_t queued = StopWorker(ros::WallTime::now() + ros::WallDuration(drain_seconds_));
     if (queued > 0) ROS_WARN("slam_graph_node: %zu queued scans left unmapped at shutdown (drain_seconds)", queued);
     std::lock_guard<std::mutex> lock(slam_mutex_);
-    if (slam_->keyframes().empty()) return;
     const ros::WallTime start = ros::WallTime::now();
     try {
-      slam_->Finish();
+      if (!slam_->keyframes().empty()) slam_->Finish();
     } catch (const std::exception& e) {
       ROS_ERROR("slam_graph_node: the final optimization failed: %s", e.what());
     }
+    // Published even when nothing was mapped, so that local_maps_node does not wait in vain.
     map_to_odom_ = slam_->MapToOdom();
     PublishGraph(true);
     ROS_INFO("slam_graph_node: final graph published (%zu nodes, %zu loop closures, optimized in %.2f s)",

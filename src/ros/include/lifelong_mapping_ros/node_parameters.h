@@ -56,15 +56,16 @@ class NodeParameters {
     std::vector<std::string> all;
     if (!ros::param::getParamNames(all)) return;  // no master answer: nothing to check against
     const std::string prefix = nh_.getNamespace() + "/";
-    std::string unknown;
+    std::set<std::string> unknown;  // the first part of each name below the namespace
     for (const std::string& full : all) {
       if (full.compare(0, prefix.size(), prefix) != 0) continue;
       const std::string name = full.substr(prefix.size(), full.find('/', prefix.size()) - prefix.size());
-      if (known_.count(name) == 0 && unknown.find(" " + name + ",") == std::string::npos) unknown += " " + name + ",";
+      if (known_.count(name) == 0) unknown.insert(name);
     }
     if (unknown.empty()) return;
-    unknown.pop_back();
-    throw std::invalid_argument("unknown parameter(s) in " + nh_.getNamespace() + ":" + unknown +
+    std::string list;
+    for (const std::string& name : unknown) list += (list.empty() ? " " : ", ") + name;
+    throw std::invalid_argument("unknown parameter(s) in " + nh_.getNamespace() + ":" + list +
                                 " (misspelt? the node's parameters are in its config/*.yaml and launch file)");
   }
 
