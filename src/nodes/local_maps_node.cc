@@ -135,10 +135,7 @@ class LocalMapsNode {
     lm::store::MapSnapshot prior;
     if (!store_.empty() && lm::store::StoreExists(store_)) prior = lm::store::LoadStore(store_, maps_->options().map);
     if (session_ < 0) session_ = lm::store::NextSession(prior);
-    if (lm::store::SessionTaken(prior, session_)) {
-      throw std::invalid_argument("~session " + std::to_string(session_) + " is already in the store " + store_ +
-                                  "; leave ~session at -1 for the next one");
-    }
+    lm::store::RequireNewSession(prior, session_, store_);
     for (auto& map : prior.local_maps) maps_->Insert(std::move(map));
     keyframe_scans_ = std::move(prior.scans);
     sessions_ = std::move(prior.sessions);

@@ -79,10 +79,7 @@ class SlamGraphNode {
     lm::store::MapSnapshot prior;
     if (!store.empty() && lm::store::StoreExists(store)) prior = lm::store::LoadStore(store, {});
     if (session_ < 0) session_ = lm::store::NextSession(prior);
-    if (lm::store::SessionTaken(prior, session_)) {
-      throw std::invalid_argument("~session " + std::to_string(session_) + " is already in the store " + store +
-                                  "; leave ~session at -1 for the next one");
-    }
+    lm::store::RequireNewSession(prior, session_, store);
     slam_ = std::make_unique<lm::slam::LaserSlam>(options, session_);
     if (!prior.graph.nodes().empty()) {
       slam_->LoadPrior(prior.graph, prior.scans, start);

@@ -164,6 +164,8 @@ TEST(MapStore, ASessionIsTakenByItsNodesOrByTheSessionLog) {
   EXPECT_FALSE(SessionTaken(snapshot, 4));
   EXPECT_EQ(NextSession(snapshot), 6);
   EXPECT_FALSE(SessionTaken(MapSnapshot(), 0));
+  EXPECT_THROW(RequireNewSession(snapshot, 5, "map.db"), std::invalid_argument);
+  EXPECT_NO_THROW(RequireNewSession(snapshot, 4, "map.db"));
 }
 
 TEST(MapStore, ASaveKilledAtAnyMomentLeavesThePreviousOrTheNewMap) {

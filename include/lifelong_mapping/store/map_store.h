@@ -62,6 +62,8 @@ int32_t NextSession(const MapSnapshot& snapshot);
 // whose nodes a graph reduction dropped stays in the log, and a second record of it would make
 // every save fail).
 bool SessionTaken(const MapSnapshot& snapshot, int32_t session);
+// Throws std::invalid_argument, naming the store at `path`, if `session` is taken.
+void RequireNewSession(const MapSnapshot& snapshot, int32_t session, const std::string& path);
 
 // The file's size on disk in bytes (0 if missing), journal included.
 size_t StoreBytes(const std::string& path);

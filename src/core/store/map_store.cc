@@ -256,9 +256,11 @@ Eigen::Matrix3d DecodeMatrix(const std::vector<uint8_t>& in) {
 }
 
 // A stored whole number that must fit an int32 (a session id): else the store is damaged.
-int32_t Int32(const std::string& path, const std::string& what, int64_t value) {
+// `what` names the value, and is only called for the message.
+template <typename What>
+int32_t Int32(const std::string& path, const What& what, int64_t value) {
   if (value < std::numeric_limits<int32_t>::min() || value > std::numeric_limits<int32_t>::max()) {
-    throw StoreError("map store " + path + ": " + what + " is " + std::to_string(value) +
+    throw StoreError("map store " + path + ": " + what() + " is " + std::to_string(value) +
                      ", beyond a 32-bit session number (damaged; left untouched)");
   }
   return static_cast<int32_t>(value);
@@ -287,14 +289,14 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
   db.Exec("BEGIN");
   {
     Statement s(db, "SELECT id, started, ended, note FROM sessions ORDER BY id");
-    while (s.Next()) out.sessions.push_back({Int32(path, "session id", s.Int(0)), s.Real(1), s.Real(2), s.Text(3)});
+    while (s.Next()) out.sessions.push_back({Int32(path, [] { return std::string("session id"); }, s.Int(0)), s.Real(1), s.Real(2), s.Text(3)});
   }
   {
     Statement s(db, "SELECT id, session, stamp, x, y, theta, fixed FROM nodes ORDER BY id");
     while (s.Next()) {
       pose_graph::Node node;
       node.id = s.Int(0);
-      node.session = Int32(path, "session of node " + std::to_string(node.id), s.Int(1));
+      node.session = Int32(path, [&] { return "session of node " + std::to_string(node.id); }, s.Int(1));
       node.stamp = s.Real(2);
       node.pose = geometry::Pose2(s.Real(3), s.Real(4), s.Real(5));
       node.fixed = s.Int(6) != 0;
@@ -415,6 +417,13 @@ int32_t NextSession(const MapSnapshot& snapshot) {
   for (const SessionRecord& r : snapshot.sessions) next = std::max(next, r.id + 1);
   for (const auto& [id, node] : snapshot.graph.nodes()) next = std::max(next, node.session + 1);
   return next;
+}
+
+void RequireNewSession(const MapSnapshot& snapshot, int32_t session, const std::string& path) {
+  if (SessionTaken(snapshot, session)) {
+    throw std::invalid_argument("~session " + std::to_string(session) + " is already in the store " + path +
+                                "; leave ~session at -1 for the next one");
+  }
 }
 
 bool SessionTaken(const MapSnapshot& snapshot, int32_t session) {
