@@ -275,6 +275,11 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
                  slam.ConnectedToPrior() ? "tied to the map" : "not tied to the map");
   }
 
+  // The maps of the store that this mission never cast into stayed packed (a tenth of their cells'
+  // memory) through the mapping, where the memory peaks; pruning and the render read every map
+  // four times, so they get the cells once here, below that peak.
+  maps.UnpackAll();
+  PrintMemoryPhase(args, plan.mission, "unpacking the maps", start);
   // Pruning at the end of the mission (seed 000: "performed at the end of a mapping run").
   double prune_seconds = 0.0;
   size_t pruned = 0;

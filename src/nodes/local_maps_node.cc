@@ -487,6 +487,7 @@ class LocalMapsNode {
   void SaveOnShutdown() {
     if (prune_at_end_ && !maps_->maps().empty()) try {
       RebuildMovedMaps();
+      maps_->UnpackAll();  // pruning reads every map three times; a packed one would be decoded each time
       lm::pruning::PruningOptions options = prune_;
       const auto placed = maps_->Placed(graph_);
       options.epsilon_q_fraction = prune_epsilon_pct_ / 100.0;

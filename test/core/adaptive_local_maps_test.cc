@@ -192,6 +192,48 @@ TEST(AdaptiveLocalMaps, AMapIsCastAgainWhenItsScansMoved) {
   EXPECT_TRUE(off.RebuildMoved(g, lookup).empty());
 }
 
+// Maps restored packed (as the store loads them) stay packed until a scan is cast into one: that
+// one is unpacked, and its rebuild from the cells as loaded gives the cells of an unpacked one.
+TEST(AdaptiveLocalMaps, RestoredMapsStayPackedUntilCastInto) {
+  pose_graph::PoseGraph g = Chain(2);
+  const Pose2 truth0(0.0, 0.0, 0.0), truth1(0.5, 0.0, 0.0);
+  const std::map<pose_graph::NodeId, sensor::LaserScan> scans = {{0, RoomScan(truth0)}, {1, RoomScan(truth1)}};
+  const ScanLookup lookup = [&](pose_graph::NodeId id) -> const sensor::LaserScan* {
+    auto it = scans.find(id);
+    return it == scans.end() ? nullptr : &it->second;
+  };
+  AdaptiveLocalMapsOptions options;
+  options.map.size = 12.0;
+  LocalMap loaded(0, 0, 0, 1.0, options.map);  // an earlier run's map at node 0
+  loaded.Integrate(scans.at(0), truth0);
+  g.AddNode({5, 0, 0.0, Pose2(500.0, 0.0, 0.0), false});  // a far building's anchor, no edge to it
+  LocalMap far(1, 5, 0, 1.0, options.map);
+  far.Integrate(scans.at(0), truth0);
+  AdaptiveLocalMaps plain(options), packed(options);
+  for (AdaptiveLocalMaps* maps : {&plain, &packed}) {
+    LocalMap a = loaded.Copy(), b = far.Copy();
+    if (maps == &packed) a.Pack(), b.Pack();
+    maps->Insert(std::move(a));
+    maps->Insert(std::move(b));
+  }
+  ASSERT_TRUE(packed.maps().at(0).packed() && packed.maps().at(1).packed());
+  for (AdaptiveLocalMaps* maps : {&plain, &packed}) {
+    g.mutable_node(1).pose = Pose2(0.7, 0.1, 0.05);  // cast at a wrong estimate, then corrected
+    ASSERT_EQ(maps->Integrate(g, 1, Pose2(), scans.at(1), 3.0, 0).map, 0);
+    g.mutable_node(1).pose = truth1;
+    EXPECT_EQ(maps->RebuildMoved(g, lookup), std::vector<LocalMapId>{0});
+  }
+  EXPECT_FALSE(packed.maps().at(0).packed());
+  EXPECT_TRUE(packed.maps().at(1).packed()) << "the far map was never cast into";
+  for (LocalMapId id : {0, 1}) {
+    EXPECT_EQ(packed.maps().at(id).version(), plain.maps().at(id).version());
+    EXPECT_EQ(cv::countNonZero(packed.maps().at(id).FullCells() != plain.maps().at(id).FullCells()), 0) << id;
+  }
+  packed.UnpackAll();
+  EXPECT_FALSE(packed.maps().at(1).packed());
+  EXPECT_EQ(cv::countNonZero(packed.maps().at(1).FullCells() != far.FullCells()), 0);
+}
+
 }  // namespace
 }  // namespace local_maps
 }  // namespace lifelong_mapping

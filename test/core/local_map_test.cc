@@ -1,6 +1,6 @@
 // LocalMap: ray casting in the anchor's frame gives exact cells, one byte per cell of the part its
 // scans reached, versions, and a lossless compressed round trip that refuses damaged bytes and
-// reads the previous format.
+// reads the previous format; packed maps that read, cast and save like unpacked ones.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -199,6 +199,109 @@ TEST(LocalMap, LoadingKeepsCellsThatOpenCvsBoundingRectMisses) {
   EXPECT_EQ(back.known_bounds(), cv::Rect(30, 40, 2, 3));
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 2; ++c) EXPECT_EQ(back.Units(30 + c, 40 + r), block.at<int8_t>(r, c)) << r << ", " << c;
+}
+
+// A room mapped into a 50 m map from four poses.
+LocalMap RoomMap() {
+  testing_data::SyntheticWorld world;
+  world.AddBox(-3.0, -2.0, 3.5, 2.5);
+  LocalMap map(7, 120, 2, 1234.5, LocalMapOptions{});
+  for (int k = 0; k < 4; ++k) {
+    const geometry::Pose2 robot(0.3 * k, -0.2 * k, 0.4 * k);
+    map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0), robot);
+  }
+  return map;
+}
+
+// A packed map holds its cells in a part of the memory and gives them back exactly: the same
+// counts, cells, known rectangle and store bytes, the same version; single cells are refused
+// until it is unpacked.
+TEST(LocalMap, APackedMapKeepsEveryCellInAFractionOfTheMemory) {
+  LocalMap map = RoomMap();
+  const cv::Mat cells = map.FullCells();
+  const std::vector<uint8_t> bytes = map.Serialize();
+  const size_t occupied = map.CountCells(grid::CellState::kOccupied), free = map.CountCells(grid::CellState::kFree);
+  const size_t unpacked_bytes = map.MemoryBytes();
+  const uint64_t version = map.version();
+  const cv::Rect known = map.known_bounds();
+  map.Pack();
+  ASSERT_TRUE(map.packed());
+  EXPECT_LT(map.MemoryBytes(), unpacked_bytes / 3);  // a quarter here; a real store's maps, an eighteenth
+  EXPECT_TRUE(map.stored_bounds().empty());
+  EXPECT_EQ(map.version(), version);
+  EXPECT_EQ(map.known_bounds(), known);
+  EXPECT_EQ(map.CountCells(grid::CellState::kOccupied), occupied);
+  EXPECT_EQ(map.CountCells(grid::CellState::kFree), free);
+  EXPECT_EQ(cv::countNonZero(map.FullCells() != cells), 0);
+  EXPECT_EQ(cv::countNonZero(map.KnownCells() != cells(known)), 0);
+  EXPECT_EQ(map.Serialize(), bytes);
+  EXPECT_THROW(map.Units(known.x, known.y), std::logic_error);
+  EXPECT_THROW(map.State(known.x, known.y), std::logic_error);
+  map.Pack();  // again: nothing changes
+  EXPECT_EQ(map.Serialize(), bytes);
+  map.Unpack();
+  EXPECT_FALSE(map.packed());
+  EXPECT_EQ(map.MemoryBytes(), unpacked_bytes);
+  EXPECT_EQ(cv::countNonZero(map.FullCells() != cells), 0);
+  EXPECT_EQ(map.Units(known.x + known.width / 2, known.y + known.height / 2),
+            cells.at<int8_t>(known.y + known.height / 2, known.x + known.width / 2));
+  EXPECT_EQ(map.version(), version);
+  // A map never written holds nothing either way.
+  LocalMap empty(1, 1, 0, 0.0, TenMetres());
+  empty.Pack();
+  EXPECT_FALSE(empty.packed());
+  EXPECT_EQ(empty.MemoryBytes(), 0u);
+  EXPECT_EQ(empty.Units(3, 4), 0);
+}
+
+// Casting into a packed map unpacks it and gives the cells of the same cast into the unpacked
+// map; a copy of the packed map (what AdaptiveLocalMaps keeps of a restored map) stays as it was,
+// and resetting to it takes its cells back packed.
+TEST(LocalMap, CastingIntoAPackedMapIsCastingIntoTheMap) {
+  LocalMap plain = RoomMap();
+  LocalMap packed = plain.Copy();
+  packed.Pack();
+  const LocalMap as_loaded = packed.Copy();
+  ASSERT_TRUE(as_loaded.packed());
+  const cv::Mat loaded_cells = as_loaded.FullCells();
+  testing_data::SyntheticWorld world;
+  world.AddBox(-1.0, -4.0, 6.0, 1.0);
+  const geometry::Pose2 robot(1.5, -1.0, 0.2);
+  const sensor::LaserScan scan = world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0);
+  plain.Integrate(scan, robot);
+  packed.Integrate(scan, robot);
+  EXPECT_FALSE(packed.packed());
+  EXPECT_EQ(packed.version(), plain.version());
+  EXPECT_EQ(packed.known_bounds(), plain.known_bounds());
+  EXPECT_EQ(cv::countNonZero(packed.FullCells() != plain.FullCells()), 0);
+  EXPECT_GT(cv::countNonZero(packed.FullCells() != loaded_cells), 100);
+  EXPECT_EQ(cv::countNonZero(as_loaded.FullCells() != loaded_cells), 0);
+  packed.ResetCells(as_loaded);
+  EXPECT_TRUE(packed.packed());
+  EXPECT_EQ(cv::countNonZero(packed.FullCells() != loaded_cells), 0);
+  EXPECT_GT(packed.version(), plain.version());
+}
+
+// The store loads maps packed: the same cells and bytes as an unpacked load, the bytes given kept
+// (no second encoding) when they hold exactly the known cells, and damage refused just the same.
+TEST(LocalMap, DeserializingPackedChecksTheCellsAndKeepsTheBytes) {
+  const LocalMap map = RoomMap();
+  const std::vector<uint8_t> bytes = map.Serialize();
+  const LocalMap unpacked = LocalMap::Deserialize(bytes, LocalMapOptions{});
+  const LocalMap packed = LocalMap::Deserialize(bytes, LocalMapOptions{}, true);
+  ASSERT_TRUE(packed.packed());
+  EXPECT_FALSE(unpacked.packed());
+  EXPECT_EQ(packed.Serialize(), bytes);
+  EXPECT_EQ(packed.known_bounds(), unpacked.known_bounds());
+  EXPECT_EQ(cv::countNonZero(packed.FullCells() != unpacked.FullCells()), 0);
+  EXPECT_LT(packed.MemoryBytes(), bytes.size());
+  // The whole-grid format: the known cells are encoded again, and the same.
+  const LocalMap old = LocalMap::Deserialize(MapBytes(map, 2, map.FullCells()), LocalMapOptions{}, true);
+  ASSERT_TRUE(old.packed());
+  EXPECT_EQ(old.known_bounds(), map.known_bounds());
+  EXPECT_EQ(cv::countNonZero(old.FullCells() != map.FullCells()), 0);
+  std::vector<uint8_t> damaged(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2));
+  EXPECT_THROW(LocalMap::Deserialize(damaged, LocalMapOptions{}, true), std::runtime_error);
 }
 
 }  // namespace

@@ -138,7 +138,13 @@ TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
   const MapSnapshot saved = MakeSnapshot(40, 3);
   SaveStore(path, saved);
   EXPECT_TRUE(StoreExists(path));
-  ExpectSame(saved, LoadStore(path, {}));
+  const MapSnapshot back = LoadStore(path, {});
+  ExpectSame(saved, back);
+  // The maps come back packed (until a scan is cast into one), with the bytes they were saved as.
+  for (size_t i = 0; i < back.local_maps.size(); ++i) {
+    EXPECT_EQ(back.local_maps[i].packed(), !saved.local_maps[i].known_bounds().empty()) << i;
+    EXPECT_EQ(back.local_maps[i].Serialize(), saved.local_maps[i].Serialize()) << i;
+  }
   // A merged island's released gauge stays released: the flags come back as saved, the first
   // node's included (PoseGraph::AddNode would fix it again).
   MapSnapshot merged = MakeSnapshot(20, 3);

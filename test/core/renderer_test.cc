@@ -105,6 +105,21 @@ TEST(Renderer, ARotatedMapRendersTheNearestLocalCellOfEveryRasterCell) {
   EXPECT_LE(differ, known / 200) << differ << " of " << known;
 }
 
+// A packed map (as the store loads it) renders cell for cell like the map unpacked.
+TEST(Renderer, APackedMapRendersLikeTheMapUnpacked) {
+  const LocalMap map = BoxRoomMap({-1.5, -1.2, 1.7, 1.3}, 8.0, geometry::Pose2(0.3, -0.2, 0.4));
+  LocalMap packed = map.Copy();
+  packed.Pack();
+  ASSERT_TRUE(packed.packed());
+  const geometry::Pose2 anchor(3.21, -1.07, 0.7);
+  const RenderedGrid a = Render({{&map, anchor}}, 0.05), b = Render({{&packed, anchor}}, 0.05);
+  ASSERT_EQ(a.origin, b.origin);
+  EXPECT_GT(a.CountCells(grid::CellState::kOccupied), 100u);
+  EXPECT_EQ(cv::countNonZero(a.occupied != b.occupied), 0);
+  EXPECT_EQ(cv::countNonZero(a.free != b.free), 0);
+  EXPECT_TRUE(packed.packed());  // read, not unpacked
+}
+
 TEST(Renderer, SubsetRendersLikeThoseMapsAloneAndCountsAreExact) {
   testing_data::SyntheticWorld world;
   world.AddBox(-2.0, -2.0, 2.5, 2.0);

@@ -10,7 +10,8 @@
 // the current poses once one of them has moved more than a tolerance. A map made in this run
 // starts again from nothing; a map restored from the store (Insert), whose cells hold earlier
 // runs' scans, starts again from its cells as loaded, kept aside the first time this run casts
-// into it (one copy of each map a mission revisits). Without that a session that revisits the map
+// into it (one copy of each map a mission revisits, sharing the loaded bytes while the store's
+// maps arrive packed, local_map.h). Without that a session that revisits the map
 // would leave every scan where its live estimate was: on ACES 2.5 cm and 0.004 rad from the
 // final estimate at the median, 9 cm and 0.014 rad at the 90th percentile (docs/benchmarks.md).
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_ADAPTIVE_LOCAL_MAPS_H_
@@ -74,6 +75,10 @@ class AdaptiveLocalMaps {
   bool Remove(LocalMapId id);
   // Adds a restored map (from the store); replaces one with the same id.
   void Insert(LocalMap map);
+  // Unpacks every packed map (LocalMap::Pack; the store's maps arrive packed): for a pass that
+  // reads every map several times, such as pruning (three rasters of each), which would decode a
+  // packed map each time. O(cells of the packed maps).
+  void UnpackAll();
   // Every local map at its anchor's current pose (maps whose anchor left the graph are skipped).
   std::vector<PlacedLocalMap> Placed(const pose_graph::PoseGraph& graph) const;
   const AdaptiveLocalMapsOptions& options() const { return options_; }

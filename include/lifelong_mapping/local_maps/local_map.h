@@ -5,11 +5,20 @@
 // the rectangle the map's scans reached is held in memory (grown in 32-cell blocks as scans reach
 // further; a 50 m map of a 30 m building holds about a third of its cells): every other cell is
 // unknown. Serializes to compressed bytes for the map store.
+//
+// Packed maps (ours): a map can hold its known cells as those compressed bytes instead (Pack), a
+// quarter of the memory for a synthetic room, an eighteenth for the maps of the 50-mission store.
+// A map loaded from the store arrives packed and stays so until a scan is cast into it (Integrate
+// unpacks), so a mission holds the cells of the maps it revisits, not those of every building in
+// the store. What reads cells as a whole (the renderer, CountCells, FullCells, Serialize) decodes
+// a packed map on the fly, one map at a time; reading single cells (Units, State) of a packed map
+// is refused: Unpack() first.
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <opencv2/core.hpp>
 #include <vector>
 
@@ -57,8 +66,10 @@ class LocalMap {
   void ResetCells(const LocalMap& earlier);
 
   // Eq. 1: occupied above the occupied threshold, free below the free one, else unknown.
+  // Throws std::logic_error for a packed map.
   grid::CellState State(int col, int row) const;
   int8_t Units(int col, int row) const {
+    if (packed_) RefusePacked("Units");
     if (!stored_.contains(cv::Point(col, row))) return 0;
     return cells_.at<int8_t>(row - stored_.y, col - stored_.x);
   }
@@ -79,8 +90,12 @@ class LocalMap {
   const Eigen::Vector2d& origin() const { return origin_; }
   // The cells held in memory: stored_cells()(r, c) is cell (stored_bounds().x + c,
   // stored_bounds().y + r), CV_8S log-odds units, row = y. Every cell outside holds 0 (unknown).
+  // Both are empty for a packed map.
   const cv::Rect& stored_bounds() const { return stored_; }
   const cv::Mat& stored_cells() const { return cells_; }
+  // The cells of known_bounds() (CV_8S, KnownCells()(r, c) is cell (known_bounds().x + c,
+  // known_bounds().y + r)): a view of the cells held, or for a packed map decoded (O(cells)).
+  cv::Mat KnownCells() const;
   // All width() × height() cells (CV_8S), for comparisons and tools: O(cells).
   cv::Mat FullCells() const;
   // Every cell outside this rectangle holds 0 units (unknown; the options keep 0 unknown), so the
@@ -88,12 +103,22 @@ class LocalMap {
   // Deserialize, the cells holding non-zero units (a written cell may be back at 0). Empty: none.
   const cv::Rect& known_bounds() const { return known_bounds_; }
   const LocalMapOptions& options() const { return options_; }
-  size_t MemoryBytes() const { return cells_.total() * cells_.elemSize(); }  // the cells held
+  // The cells held, or the bytes of a packed map.
+  size_t MemoryBytes() const { return cells_.total() * cells_.elemSize() + (packed_ ? packed_->size() : 0); }
+
+  // Whether the known cells are held compressed (see above). Pack compresses them (O(cells); the
+  // version stays: the cells do not change), Unpack restores them; both do nothing when the map
+  // already is so. A map with no known cell holds nothing either way and is never packed.
+  bool packed() const { return packed_ != nullptr; }
+  void Pack();
+  void Unpack();
 
   // Bytes for the map store: a small header and the cells PNG-compressed (lossless).
   std::vector<uint8_t> Serialize() const;
-  // Throws std::runtime_error saying what is wrong for truncated, foreign or corrupt bytes.
-  static LocalMap Deserialize(const std::vector<uint8_t>& bytes, const LocalMapOptions& options);
+  // Throws std::runtime_error saying what is wrong for truncated, foreign or corrupt bytes (the
+  // cells are decoded and checked either way). `packed`: the map comes back packed, with the
+  // bytes given when they are what Pack would make (no second encoding).
+  static LocalMap Deserialize(const std::vector<uint8_t>& bytes, const LocalMapOptions& options, bool packed = false);
 
  private:
   LocalMapId id_;
@@ -105,12 +130,15 @@ class LocalMap {
   geometry::Pose2 frame_in_anchor_, anchor_in_frame_;
   // Grows the cells held to cover `needed` (grid cells), in whole blocks. O(cells held).
   void Store(const cv::Rect& needed);
+  [[noreturn]] void RefusePacked(const char* what) const;
 
   Eigen::Vector2d origin_;
   int size_ = 0;       // cells per side of the whole grid
   cv::Rect stored_;    // the cells held in cells_
   cv::Mat cells_;
   cv::Rect known_bounds_;
+  // A packed map's known cells: the PNG of Serialize (shared by copies; never changed).
+  std::shared_ptr<const std::vector<uint8_t>> packed_;
 };
 
 }  // namespace local_maps

@@ -49,7 +49,9 @@ struct MapSnapshot {
 bool StoreExists(const std::string& path);
 
 // Reads the whole store. The local maps get `options` for what their bytes do not carry (ray
-// casting). Throws StoreError for a missing, foreign, damaged or newer-schema file.
+// casting) and come back packed (LocalMap::Pack: each is unpacked when a scan is cast into it,
+// so a mission does not hold every building's cells); every map's cells are decoded and checked
+// here all the same. Throws StoreError for a missing, foreign, damaged or newer-schema file.
 MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions& options);
 
 // Replaces the store's content with `snapshot` in one transaction (creates the file if missing).

@@ -132,6 +132,10 @@ void AdaptiveLocalMaps::Insert(LocalMap map) {
   maps_.emplace(id, std::move(map));
 }
 
+void AdaptiveLocalMaps::UnpackAll() {
+  for (auto& [id, map] : maps_) map.Unpack();
+}
+
 std::vector<PlacedLocalMap> AdaptiveLocalMaps::Placed(const pose_graph::PoseGraph& graph) const {
   std::vector<PlacedLocalMap> placed;
   placed.reserve(maps_.size());

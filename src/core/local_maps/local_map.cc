@@ -56,6 +56,24 @@ cv::Rect NonZeroBounds(const cv::Mat& units) {
   return c1 < 0 ? cv::Rect() : cv::Rect(c0, r0, c1 - c0 + 1, r1 - r0 + 1);
 }
 
+// A raster of int8 units as PNG (8-bit, lossless): shifted to 0..254. Serialize's cell bytes.
+std::vector<uint8_t> EncodeUnits(const cv::Mat& units, LocalMapId id) {
+  cv::Mat shifted;
+  units.convertTo(shifted, CV_8U, 1.0, 127.0);
+  std::vector<uint8_t> png;
+  if (!cv::imencode(".png", shifted, png)) throw std::runtime_error("local map " + std::to_string(id) + ": PNG encoding failed");
+  return png;
+}
+
+// The units of EncodeUnits' bytes, which must hold a raster of `size`; empty if they do not.
+cv::Mat DecodeUnits(const std::vector<uint8_t>& png, const cv::Size& size) {
+  const cv::Mat shifted = png.empty() ? cv::Mat() : cv::imdecode(png, cv::IMREAD_UNCHANGED);
+  if (shifted.empty() || shifted.type() != CV_8U || shifted.size() != size) return cv::Mat();
+  cv::Mat units;
+  shifted.convertTo(units, CV_8S, 1.0, -127.0);
+  return units;
+}
+
 }  // namespace
 
 LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, double created_stamp,
@@ -73,6 +91,7 @@ LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, do
 
 void LocalMap::Clear() {
   cells_.release();
+  packed_.reset();
   stored_ = known_bounds_ = cv::Rect();
   ++version_;
 }
@@ -91,6 +110,7 @@ void LocalMap::ResetCells(const LocalMap& earlier) {
   cells_ = earlier.cells_.clone();
   stored_ = earlier.stored_;
   known_bounds_ = earlier.known_bounds_;
+  packed_ = earlier.packed_;  // unpacked when next cast into
   version_ = std::max(version_, earlier.version_) + 1;
 }
 
@@ -107,13 +127,41 @@ void LocalMap::Store(const cv::Rect& needed) {
   stored_ = grown;
 }
 
+void LocalMap::RefusePacked(const char* what) const {
+  throw std::logic_error("local map " + std::to_string(id_) + ": " + what + " of a packed map (Unpack() first)");
+}
+
+cv::Mat LocalMap::KnownCells() const {
+  if (known_bounds_.empty()) return cv::Mat();
+  if (!packed_) return cells_(known_bounds_ - stored_.tl());
+  cv::Mat units = DecodeUnits(*packed_, known_bounds_.size());
+  if (units.empty()) throw std::runtime_error("local map " + std::to_string(id_) + ": corrupt packed cells");
+  return units;
+}
+
+void LocalMap::Pack() {
+  if (packed_) return;
+  if (!known_bounds_.empty()) packed_ = std::make_shared<const std::vector<uint8_t>>(EncodeUnits(KnownCells(), id_));
+  cells_.release();
+  stored_ = cv::Rect();
+}
+
+void LocalMap::Unpack() {
+  if (!packed_) return;
+  const cv::Mat units = KnownCells();
+  packed_.reset();
+  Store(known_bounds_);
+  units.copyTo(cells_(known_bounds_ - stored_.tl()));
+}
+
 cv::Mat LocalMap::FullCells() const {
   cv::Mat full(size_, size_, CV_8S, cv::Scalar(0));
-  if (!stored_.empty()) cells_.copyTo(full(stored_));
+  if (!known_bounds_.empty()) KnownCells().copyTo(full(known_bounds_));
   return full;
 }
 
 void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor) {
+  Unpack();
   const grid::RayCastOptions& ray = options_.ray;
   const int miss = ToUnits(ray.miss_log_odds), hit = ToUnits(ray.hit_log_odds);
   const int lo = ToUnits(ray.min_log_odds), hi = ToUnits(ray.max_log_odds);
@@ -158,12 +206,13 @@ grid::CellState LocalMap::State(int col, int row) const { return StateOfUnits(Un
 
 size_t LocalMap::CountCells(grid::CellState state) const {
   size_t count = 0;
-  for (int r = 0; r < cells_.rows; ++r) {
-    const int8_t* row = cells_.ptr<int8_t>(r);
-    for (int c = 0; c < cells_.cols; ++c) count += StateOfUnits(row[c], options_.ray) == state;
+  const cv::Mat known = KnownCells();
+  for (int r = 0; r < known.rows; ++r) {
+    const int8_t* row = known.ptr<int8_t>(r);
+    for (int c = 0; c < known.cols; ++c) count += StateOfUnits(row[c], options_.ray) == state;
   }
-  // The cells not held are 0 units.
-  if (StateOfUnits(0, options_.ray) == state) count += static_cast<size_t>(size_) * size_ - cells_.total();
+  // The cells outside the known rectangle are 0 units.
+  if (StateOfUnits(0, options_.ray) == state) count += static_cast<size_t>(size_) * size_ - known.total();
   return count;
 }
 
@@ -191,15 +240,16 @@ std::vector<uint8_t> LocalMap::Serialize() const {
   // 0..254 so that PNG (8-bit, lossless) can hold them; no PNG for an empty map.
   for (int v : {known_bounds_.x, known_bounds_.y, known_bounds_.width, known_bounds_.height}) Put(&out, static_cast<int32_t>(v));
   if (known_bounds_.empty()) return out;
-  cv::Mat shifted;
-  cells_(known_bounds_ - stored_.tl()).convertTo(shifted, CV_8U, 1.0, 127.0);
-  std::vector<uint8_t> png;
-  if (!cv::imencode(".png", shifted, png)) throw std::runtime_error("local map " + std::to_string(id_) + ": PNG encoding failed");
-  out.insert(out.end(), png.begin(), png.end());
+  if (packed_) {
+    out.insert(out.end(), packed_->begin(), packed_->end());
+  } else {
+    const std::vector<uint8_t> png = EncodeUnits(KnownCells(), id_);
+    out.insert(out.end(), png.begin(), png.end());
+  }
   return out;
 }
 
-LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMapOptions& options) {
+LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMapOptions& options, bool packed) {
   if (bytes.size() < 4 || std::memcmp(bytes.data(), kMagic, 4) != 0) {
     throw std::runtime_error("local map bytes: not a lifelong_mapping local map (bad magic)");
   }
@@ -239,20 +289,22 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   restored.size = width * resolution;
   LocalMap map(id, anchor, session, created, restored, frame);
   map.version_ = version;
-  const std::vector<uint8_t> png(bytes.begin() + static_cast<long>(offset), bytes.end());
+  std::vector<uint8_t> png(bytes.begin() + static_cast<long>(offset), bytes.end());
   if (rect.empty() && png.empty()) return map;  // nothing known
-  const cv::Mat shifted = png.empty() ? cv::Mat() : cv::imdecode(png, cv::IMREAD_UNCHANGED);
-  if (shifted.empty() || shifted.type() != CV_8U || shifted.cols != rect.width || shifted.rows != rect.height) {
-    throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
-  }
-  cv::Mat units;
-  shifted.convertTo(units, CV_8S, 1.0, -127.0);
+  const cv::Mat units = DecodeUnits(png, rect.size());
+  if (units.empty()) throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
   // Only the cells holding non-zero units are kept (an old format holds the whole grid).
   const cv::Rect known = NonZeroBounds(units);
   if (known.empty()) return map;
+  map.known_bounds_ = known + rect.tl();
+  if (packed) {
+    // The bytes given when they hold exactly the known cells, else those cells encoded again.
+    const bool exact = known.size() == rect.size();
+    map.packed_ = std::make_shared<const std::vector<uint8_t>>(exact ? std::move(png) : EncodeUnits(units(known), id));
+    return map;
+  }
   map.Store(known + rect.tl());
   units(known).copyTo(map.cells_(known + rect.tl() - map.stored_.tl()));
-  map.known_bounds_ = known + rect.tl();
   return map;
 }
 

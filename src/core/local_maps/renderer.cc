@@ -193,10 +193,11 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
   const int64_t min_y = static_cast<int64_t>(known.y) << kFractionBits;
   const int64_t max_x = (static_cast<int64_t>(known.x + known.width) << kFractionBits) - 1;
   const int64_t max_y = (static_cast<int64_t>(known.y + known.height) << kFractionBits) - 1;
-  // The cells held start at stored_bounds().tl(); the known rectangle lies inside them.
-  const uint8_t* cells = m.stored_cells().data;
-  const size_t step = m.stored_cells().step;
-  const int64_t stored_x = m.stored_bounds().x, stored_y = m.stored_bounds().y;
+  // The known rectangle's cells (decoded here for a packed map).
+  const cv::Mat known_cells = m.KnownCells();
+  const uint8_t* cells = known_cells.data;
+  const size_t step = known_cells.step;
+  const int64_t stored_x = known.x, stored_y = known.y;
   // Each row starts from the exact value at the map's own first column (absolute, so the same in
   // every raster), so the rounding of dx adds up over the map's width only, not over the distance
   // from the map frame's origin (0.3 cell at 2 km otherwise).

@@ -343,7 +343,7 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
     Statement s(db, "SELECT id, data FROM local_maps ORDER BY id");
     while (s.Next()) {
       try {
-        out.local_maps.push_back(local_maps::LocalMap::Deserialize(s.Blob(1), options));
+        out.local_maps.push_back(local_maps::LocalMap::Deserialize(s.Blob(1), options, true));  // packed
       } catch (const std::exception& e) {
         throw StoreError("map store " + path + ": " + e.what());
       }
