@@ -64,12 +64,16 @@ geometry::Pose2 GridPose(const PlacedLocalMap& placed);
 void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2d* hi);
 // The union of those boxes over a set of maps.
 void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Eigen::Vector2d* hi);
+// The map-frame box of a placed map's known rectangle (LocalMap::known_bounds: every cell it can
+// contribute lies inside), grown by `margin` on each side; false for a map never written.
+bool KnownBounds(const PlacedLocalMap& placed, double margin, Eigen::Vector2d* lo, Eigen::Vector2d* hi);
 
-// The maps in groups whose bounding boxes overlap, or come within `margin` of each other,
-// transitively: maps of different groups share no cell, so each group can be rendered and pruned
-// on its own raster — a store holding several buildings far apart then never allocates the empty
-// space between them. Indices into `maps`, each group ascending, groups by their first index.
-// O(L log L + pairs overlapping in x) by a sweep along x.
+// The maps in groups whose known boxes (KnownBounds) overlap, or come within `margin` of each
+// other, transitively: maps of different groups share no cell, so each group can be rendered and
+// pruned on its own raster — a store holding several buildings far apart then never allocates the
+// empty space between them. A map never written is a group of its own. Indices into `maps`, each
+// group ascending, groups by their first index. O(L log L + pairs overlapping in x) by a sweep
+// along x.
 std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocalMap>& maps, double margin);
 
 // One render per group of OverlappingGroups (margin: two cells), in the groups' order, with the
@@ -97,8 +101,10 @@ void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid);
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
                      const cv::Rect& bounds);
 
-// Renders `maps` (any subset) into a grid of `resolution` covering all of them. An empty subset
-// gives an empty grid.
+// Renders `maps` (any subset) into a grid of `resolution` covering every cell they know: the
+// union of their known boxes, two cells wider on each side, on the render lattice (not their
+// whole grids: a building's 50 m maps would add 25 m of unknown cells around it). A subset with no
+// known cell gives an empty grid.
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution);
 
 // Renders into the given raster (origin, size) instead of one fitted to the maps, so renders of

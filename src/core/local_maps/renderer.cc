@@ -47,6 +47,14 @@ void MapBounds(const PlacedLocalMap& placed, Eigen::Vector2d* lo, Eigen::Vector2
   CornersBounds(placed, cv::Rect(), lo, hi);
 }
 
+bool KnownBounds(const PlacedLocalMap& placed, double margin, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
+  if (placed.map->known_bounds().empty()) return false;
+  CornersBounds(placed, placed.map->known_bounds(), lo, hi);
+  lo->array() -= margin;
+  hi->array() += margin;
+  return true;
+}
+
 void MapsBounds(const std::vector<PlacedLocalMap>& maps, Eigen::Vector2d* lo, Eigen::Vector2d* hi) {
   *lo = Eigen::Vector2d(std::numeric_limits<double>::max(), std::numeric_limits<double>::max());
   *hi = -*lo;
@@ -62,9 +70,10 @@ std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocal
   const size_t n = maps.size();
   std::vector<Eigen::Vector2d> lo(n), hi(n);
   for (size_t i = 0; i < n; ++i) {
-    MapBounds(maps[i], &lo[i], &hi[i]);
-    lo[i].array() -= margin / 2.0;
-    hi[i].array() += margin / 2.0;
+    if (!KnownBounds(maps[i], margin / 2.0, &lo[i], &hi[i])) {
+      lo[i] = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());  // no cell: a group of its own
+      hi[i] = -lo[i];
+    }
   }
   std::vector<size_t> parent(n);
   for (size_t i = 0; i < n; ++i) parent[i] = i;
@@ -291,9 +300,17 @@ cv::Mat RenderedGrid::ToImage() const {
 }
 
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) {
-  if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
-  Eigen::Vector2d lo, hi;
-  MapsBounds(maps, &lo, &hi);
+  // The union of the maps' known boxes, two cells wider on each side than MapRoi's box of one.
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max()), hi = -lo;
+  bool known = false;
+  for (const PlacedLocalMap& placed : maps) {
+    Eigen::Vector2d map_lo, map_hi;
+    if (!KnownBounds(placed, 2.0 * resolution, &map_lo, &map_hi)) continue;
+    lo = lo.cwiseMin(map_lo);
+    hi = hi.cwiseMax(map_hi);
+    known = true;
+  }
+  if (!known) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
   lo = LatticeFloor(lo, resolution);
   const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
                       static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
