@@ -115,19 +115,25 @@ TEST(AdaptiveLocalMaps, AMapMustCoverTheScanAndRemovalKeepsTheIndex) {
 }
 
 
-// Re-integration: a loop closure moves a scan's node relative to the anchor; the rebuilt map equals
-// one cast directly at the corrected poses, cell for cell; a map restored from the store is rebuilt
-// on its cells as loaded. Below the tolerance or with a scan missing nothing is rebuilt.
-TEST(AdaptiveLocalMaps, AMapIsCastAgainWhenItsScansMoved) {
+// Two nodes 0.5 m apart on a chain and the room scanned from each, with the lookup RebuildMoved
+// takes: the re-integration tests.
+class AdaptiveLocalMapsRebuild : public ::testing::Test {
+ protected:
+  AdaptiveLocalMapsRebuild() { options.map.size = 12.0; }
   pose_graph::PoseGraph g = Chain(2);
-  const Pose2 truth0(0.0, 0.0, 0.0), truth1(0.5, 0.0, 0.0);
+  const Pose2 truth0{0.0, 0.0, 0.0}, truth1{0.5, 0.0, 0.0};
   const std::map<pose_graph::NodeId, sensor::LaserScan> scans = {{0, RoomScan(truth0)}, {1, RoomScan(truth1)}};
-  const ScanLookup lookup = [&](pose_graph::NodeId id) -> const sensor::LaserScan* {
+  const ScanLookup lookup = [this](pose_graph::NodeId id) -> const sensor::LaserScan* {
     auto it = scans.find(id);
     return it == scans.end() ? nullptr : &it->second;
   };
   AdaptiveLocalMapsOptions options;
-  options.map.size = 12.0;
+};
+
+// Re-integration: a loop closure moves a scan's node relative to the anchor; the rebuilt map equals
+// one cast directly at the corrected poses, cell for cell; a map restored from the store is rebuilt
+// on its cells as loaded. Below the tolerance or with a scan missing nothing is rebuilt.
+TEST_F(AdaptiveLocalMapsRebuild, AMapIsCastAgainWhenItsScansMoved) {
   g.mutable_node(1).pose = Pose2(0.7, 0.1, 0.05);  // the estimate when the scan was cast: 0.22 m, 0.05 rad off
   AdaptiveLocalMaps maps(options);
   const LocalMapId id = maps.Integrate(g, 0, Pose2(), scans.at(0), 1.0, 0).map;
@@ -194,16 +200,7 @@ TEST(AdaptiveLocalMaps, AMapIsCastAgainWhenItsScansMoved) {
 
 // Maps restored packed (as the store loads them) stay packed until a scan is cast into one: that
 // one is unpacked, and its rebuild from the cells as loaded gives the cells of an unpacked one.
-TEST(AdaptiveLocalMaps, RestoredMapsStayPackedUntilCastInto) {
-  pose_graph::PoseGraph g = Chain(2);
-  const Pose2 truth0(0.0, 0.0, 0.0), truth1(0.5, 0.0, 0.0);
-  const std::map<pose_graph::NodeId, sensor::LaserScan> scans = {{0, RoomScan(truth0)}, {1, RoomScan(truth1)}};
-  const ScanLookup lookup = [&](pose_graph::NodeId id) -> const sensor::LaserScan* {
-    auto it = scans.find(id);
-    return it == scans.end() ? nullptr : &it->second;
-  };
-  AdaptiveLocalMapsOptions options;
-  options.map.size = 12.0;
+TEST_F(AdaptiveLocalMapsRebuild, RestoredMapsStayPackedUntilCastInto) {
   LocalMap loaded(0, 0, 0, 1.0, options.map);  // an earlier run's map at node 0
   loaded.Integrate(scans.at(0), truth0);
   g.AddNode({5, 0, 0.0, Pose2(500.0, 0.0, 0.0), false});  // a far building's anchor, no edge to it

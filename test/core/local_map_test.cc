@@ -92,7 +92,8 @@ TEST(LocalMap, ClampsLikeTheOptionsSay) {
   EXPECT_EQ(map.Units(55, 50), -80);  // min_log_odds −4.0
 }
 
-TEST(LocalMap, SerializedBytesRoundTripEveryCellAndRefuseDamage) {
+// A room mapped into a 50 m map from four poses.
+LocalMap RoomMap() {
   testing_data::SyntheticWorld world;
   world.AddBox(-3.0, -2.0, 3.5, 2.5);
   LocalMap map(7, 120, 2, 1234.5, LocalMapOptions{});
@@ -100,6 +101,11 @@ TEST(LocalMap, SerializedBytesRoundTripEveryCellAndRefuseDamage) {
     const geometry::Pose2 robot(0.3 * k, -0.2 * k, 0.4 * k);
     map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0), robot);
   }
+  return map;
+}
+
+TEST(LocalMap, SerializedBytesRoundTripEveryCellAndRefuseDamage) {
+  const LocalMap map = RoomMap();
   const std::vector<uint8_t> bytes = map.Serialize();
   EXPECT_LT(bytes.size(), static_cast<size_t>(map.width() * map.height()) / 4);  // well below a byte per cell
   const LocalMap back = LocalMap::Deserialize(bytes, LocalMapOptions{});
@@ -199,18 +205,6 @@ TEST(LocalMap, LoadingKeepsCellsThatOpenCvsBoundingRectMisses) {
   EXPECT_EQ(back.known_bounds(), cv::Rect(30, 40, 2, 3));
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 2; ++c) EXPECT_EQ(back.Units(30 + c, 40 + r), block.at<int8_t>(r, c)) << r << ", " << c;
-}
-
-// A room mapped into a 50 m map from four poses.
-LocalMap RoomMap() {
-  testing_data::SyntheticWorld world;
-  world.AddBox(-3.0, -2.0, 3.5, 2.5);
-  LocalMap map(7, 120, 2, 1234.5, LocalMapOptions{});
-  for (int k = 0; k < 4; ++k) {
-    const geometry::Pose2 robot(0.3 * k, -0.2 * k, 0.4 * k);
-    map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0), robot);
-  }
-  return map;
 }
 
 // A packed map holds its cells in a part of the memory and gives them back exactly: the same
