@@ -104,7 +104,8 @@ double MaxDeviation(const std::vector<double>& pruned, const std::vector<double>
 
 // Fig. 8-like: cost-sorted pruning of the final unpruned set for several ε_q (a share of q).
 void EpsilonSweep(const std::string& store_path, const std::string& out) {
-  const lm::store::MapSnapshot snapshot = lm::store::LoadStore(store_path, lm::local_maps::AdaptiveLocalMapsOptions().map);
+  lm::store::MapSnapshot snapshot = lm::store::LoadStore(store_path, lm::local_maps::AdaptiveLocalMapsOptions().map);
+  for (auto& m : snapshot.local_maps) m.Unpack();  // pruned 8 times: decode each map once, not 24 times
   std::vector<lm::local_maps::PlacedLocalMap> placed;
   std::vector<const lm::local_maps::LocalMap*> pointers;
   for (const auto& m : snapshot.local_maps) {

@@ -178,8 +178,9 @@ lifelong_mapping::LocalMap ToLocalMapMsg(const local_maps::LocalMap& map, const 
   msg.frame_in_anchor = ToPose2D(map.frame_in_anchor());
   msg.origin.x = map.origin().x();
   msg.origin.y = map.origin().y();
-  msg.occupied_cells = static_cast<uint32_t>(map.CountCells(grid::CellState::kOccupied));
-  msg.free_cells = static_cast<uint32_t>(map.CountCells(grid::CellState::kFree));
+  const local_maps::LocalMap::StateCounts counts = map.CountStates();  // one decode of a packed map
+  msg.occupied_cells = static_cast<uint32_t>(counts.occupied);
+  msg.free_cells = static_cast<uint32_t>(counts.free);
   if (with_cells) msg.data = map.Serialize();
   return msg;
 }

@@ -138,12 +138,16 @@ TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
   const MapSnapshot saved = MakeSnapshot(40, 3);
   SaveStore(path, saved);
   EXPECT_TRUE(StoreExists(path));
+  MapSnapshot with_empty = saved;  // and a map never written, which has nothing to pack
+  with_empty.local_maps.emplace_back(1000, 3, 3, 0.0, with_empty.local_maps.front().options());
+  SaveStore(path, with_empty);
   const MapSnapshot back = LoadStore(path, {});
-  ExpectSame(saved, back);
+  ExpectSame(with_empty, back);
+  EXPECT_FALSE(back.local_maps.back().packed());
   // The maps come back packed (until a scan is cast into one), with the bytes they were saved as.
   for (size_t i = 0; i < back.local_maps.size(); ++i) {
-    EXPECT_EQ(back.local_maps[i].packed(), !saved.local_maps[i].known_bounds().empty()) << i;
-    EXPECT_EQ(back.local_maps[i].Serialize(), saved.local_maps[i].Serialize()) << i;
+    EXPECT_EQ(back.local_maps[i].packed(), !with_empty.local_maps[i].known_bounds().empty()) << i;
+    EXPECT_EQ(back.local_maps[i].Serialize(), with_empty.local_maps[i].Serialize()) << i;
   }
   // A merged island's released gauge stays released: the flags come back as saved, the first
   // node's included (PoseGraph::AddNode would fix it again).

@@ -120,6 +120,55 @@ TEST(Renderer, APackedMapRendersLikeTheMapUnpacked) {
   EXPECT_TRUE(packed.packed());  // read, not unpacked
 }
 
+// A render's raster covers the maps' known boxes only: it holds every cell that a raster over their
+// whole grids renders, cell for cell, and nothing but unknown cells lie outside it — for rotated
+// maps at anchors anywhere, where the fixed-point samples stray most.
+TEST(Renderer, TheKnownBoxRasterHoldsEveryCellOfTheWholeGridRaster) {
+  const LocalMap a = BoxRoomMap({-1.5, -1.2, 1.7, 1.3}, 8.0, geometry::Pose2(0.3, -0.2, 0.4));
+  const LocalMap b = BoxRoomMap({-2.0, -0.8, 1.1, 2.2}, 10.0, geometry::Pose2(-0.4, 0.5, -1.1));
+  for (const auto& [pa, pb] : std::vector<std::pair<geometry::Pose2, geometry::Pose2>>{
+           {{3.21, -1.07, 0.7}, {1.0, 2.0, -2.3}},
+           {{-1999.987, 0.513, 0.7853981}, {-1998.2, 1.1, 1.5707963}},
+           {{0.025, 0.025, 0.0}, {40.0, 0.0, 3.14159}}}) {
+    const std::vector<PlacedLocalMap> maps = {{&a, pa}, {&b, pb}};
+    const RenderedGrid known = Render(maps, 0.05);
+    Eigen::Vector2d lo, hi;
+    MapsBounds(maps, &lo, &hi);
+    lo = LatticeFloor(lo, 0.05);
+    const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / 0.05)), static_cast<int>(std::ceil((hi.y() - lo.y()) / 0.05)));
+    const RenderedGrid whole = RenderInto(maps, lo, 0.05, size);
+    ASSERT_LT(known.occupied.total(), whole.occupied.total() / 2) << "the known boxes are smaller than the grids";
+    EXPECT_GT(known.CountCells(grid::CellState::kOccupied), 200u);
+    EXPECT_EQ(known.CountCells(grid::CellState::kOccupied), whole.CountCells(grid::CellState::kOccupied));
+    EXPECT_EQ(known.CountCells(grid::CellState::kFree), whole.CountCells(grid::CellState::kFree));
+    const cv::Point offset(static_cast<int>(std::lround((known.origin.x() - lo.x()) / 0.05)),
+                           static_cast<int>(std::lround((known.origin.y() - lo.y()) / 0.05)));
+    const cv::Rect inside(offset, cv::Size(known.width(), known.height()));
+    ASSERT_EQ(inside & cv::Rect(cv::Point(), size), inside);
+    EXPECT_EQ(cv::countNonZero(whole.occupied(inside) != known.occupied), 0);
+    EXPECT_EQ(cv::countNonZero(whole.free(inside) != known.free), 0);
+  }
+  // Maps none of which was ever written render as their whole grids, all unknown.
+  const LocalMap empty(5, 5, 0, 0.0, a.options());
+  const RenderedGrid blank = Render({{&empty, geometry::Pose2()}}, 0.05);
+  EXPECT_EQ(blank.width(), empty.width());
+  EXPECT_EQ(blank.CountCells(grid::CellState::kUnknown), blank.occupied.total());
+}
+
+// Maps are grouped by their known boxes: two whose grids overlap but whose known cells lie far
+// apart are rendered (and pruned) apart; a map never written goes with the maps its grid overlaps.
+TEST(Renderer, MapsAreGroupedByTheirKnownCells) {
+  const LocalMap room = BoxRoomMap({-1.5, -1.2, 1.7, 1.3}, 8.0, geometry::Pose2(0.3, -0.2, 0.4));
+  const LocalMap empty(5, 5, 0, 0.0, room.options());
+  // 6 m apart: the 8 m grids overlap by 2 m, the rooms (3.2 m wide) do not come near.
+  const std::vector<PlacedLocalMap> apart = {{&room, {}}, {&room, {6.0, 0.0, 0.0}}};
+  EXPECT_EQ(OverlappingGroups(apart, 0.1), std::vector<std::vector<size_t>>({{0}, {1}}));
+  const std::vector<PlacedLocalMap> touching = {{&room, {}}, {&room, {3.0, 0.0, 0.0}}};
+  EXPECT_EQ(OverlappingGroups(touching, 0.1), std::vector<std::vector<size_t>>({{0, 1}}));
+  const std::vector<PlacedLocalMap> with_empty = {{&room, {}}, {&empty, {2.0, 0.0, 0.0}}, {&empty, {300.0, 0.0, 0.0}}};
+  EXPECT_EQ(OverlappingGroups(with_empty, 0.1), std::vector<std::vector<size_t>>({{0, 1}, {2}}));
+}
+
 TEST(Renderer, SubsetRendersLikeThoseMapsAloneAndCountsAreExact) {
   testing_data::SyntheticWorld world;
   world.AddBox(-2.0, -2.0, 2.5, 2.0);

@@ -74,6 +74,11 @@ class LocalMap {
     return cells_.at<int8_t>(row - stored_.y, col - stored_.x);
   }
   size_t CountCells(grid::CellState state) const;
+  // The cells in each state in one pass (one decode when packed).
+  struct StateCounts {
+    size_t occupied = 0, free = 0, unknown = 0;
+  };
+  StateCounts CountStates() const;
   // Whether a point given in the anchor's frame lies inside the grid.
   bool Covers(const Eigen::Vector2d& point_in_anchor) const;
   const geometry::Pose2& frame_in_anchor() const { return frame_in_anchor_; }

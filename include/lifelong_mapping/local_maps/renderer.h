@@ -71,7 +71,7 @@ bool KnownBounds(const PlacedLocalMap& placed, double margin, Eigen::Vector2d* l
 // The maps in groups whose known boxes (KnownBounds) overlap, or come within `margin` of each
 // other, transitively: maps of different groups share no cell, so each group can be rendered and
 // pruned on its own raster — a store holding several buildings far apart then never allocates the
-// empty space between them. A map never written is a group of its own. Indices into `maps`, each
+// empty space between them. A map never written is placed by its whole grid. Indices into `maps`, each
 // group ascending, groups by their first index. O(L log L + pairs overlapping in x) by a sweep
 // along x.
 std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocalMap>& maps, double margin);
@@ -103,8 +103,8 @@ Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin
 
 // Renders `maps` (any subset) into a grid of `resolution` covering every cell they know: the
 // union of their known boxes, two cells wider on each side, on the render lattice (not their
-// whole grids: a building's 50 m maps would add 25 m of unknown cells around it). A subset with no
-// known cell gives an empty grid.
+// whole grids: a building's 50 m maps would add 25 m of unknown cells around it). Maps none of
+// which was ever written give their whole grids, unknown; an empty subset gives an empty grid.
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution);
 
 // Renders into the given raster (origin, size) instead of one fitted to the maps, so renders of

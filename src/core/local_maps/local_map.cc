@@ -204,16 +204,31 @@ grid::CellState StateOfUnits(int units, const grid::RayCastOptions& ray) {
 
 grid::CellState LocalMap::State(int col, int row) const { return StateOfUnits(Units(col, row), options_.ray); }
 
-size_t LocalMap::CountCells(grid::CellState state) const {
-  size_t count = 0;
+LocalMap::StateCounts LocalMap::CountStates() const {
+  StateCounts counts;
   const cv::Mat known = KnownCells();
   for (int r = 0; r < known.rows; ++r) {
     const int8_t* row = known.ptr<int8_t>(r);
-    for (int c = 0; c < known.cols; ++c) count += StateOfUnits(row[c], options_.ray) == state;
+    for (int c = 0; c < known.cols; ++c) {
+      const grid::CellState state = StateOfUnits(row[c], options_.ray);
+      counts.occupied += state == grid::CellState::kOccupied;
+      counts.free += state == grid::CellState::kFree;
+    }
   }
   // The cells outside the known rectangle are 0 units.
-  if (StateOfUnits(0, options_.ray) == state) count += static_cast<size_t>(size_) * size_ - known.total();
-  return count;
+  const size_t outside = static_cast<size_t>(size_) * size_ - known.total();
+  const grid::CellState zero = StateOfUnits(0, options_.ray);
+  counts.occupied += zero == grid::CellState::kOccupied ? outside : 0;
+  counts.free += zero == grid::CellState::kFree ? outside : 0;
+  counts.unknown = static_cast<size_t>(size_) * size_ - counts.occupied - counts.free;
+  return counts;
+}
+
+size_t LocalMap::CountCells(grid::CellState state) const {
+  const StateCounts counts = CountStates();
+  if (state == grid::CellState::kOccupied) return counts.occupied;
+  if (state == grid::CellState::kFree) return counts.free;
+  return counts.unknown;
 }
 
 bool LocalMap::Covers(const Eigen::Vector2d& point_in_anchor) const {

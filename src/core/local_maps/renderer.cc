@@ -70,10 +70,8 @@ std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocal
   const size_t n = maps.size();
   std::vector<Eigen::Vector2d> lo(n), hi(n);
   for (size_t i = 0; i < n; ++i) {
-    if (!KnownBounds(maps[i], margin / 2.0, &lo[i], &hi[i])) {
-      lo[i] = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());  // no cell: a group of its own
-      hi[i] = -lo[i];
-    }
+    // A map never written holds no cell: its whole grid places it (with the maps there, or alone).
+    if (!KnownBounds(maps[i], margin / 2.0, &lo[i], &hi[i])) MapBounds(maps[i], &lo[i], &hi[i]);
   }
   std::vector<size_t> parent(n);
   for (size_t i = 0; i < n; ++i) parent[i] = i;
@@ -310,7 +308,8 @@ RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) 
     hi = hi.cwiseMax(map_hi);
     known = true;
   }
-  if (!known) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
+  if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
+  if (!known) MapsBounds(maps, &lo, &hi);  // no cell known: their whole grids, all unknown
   lo = LatticeFloor(lo, resolution);
   const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
                       static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
