@@ -121,8 +121,8 @@ class LocalMap {
   // Bytes for the map store: a small header and the cells PNG-compressed (lossless).
   std::vector<uint8_t> Serialize() const;
   // Throws std::runtime_error saying what is wrong for truncated, foreign or corrupt bytes (the
-  // cells are decoded and checked either way). `packed`: the map comes back packed, with the
-  // bytes given when they are what Pack would make (no second encoding).
+  // cells are decoded and checked either way). `packed`: the map comes back packed, keeping the
+  // bytes given when their rectangle is exactly the known cells (no second encoding).
   static LocalMap Deserialize(const std::vector<uint8_t>& bytes, const LocalMapOptions& options, bool packed = false);
 
  private:

@@ -71,9 +71,9 @@ bool KnownBounds(const PlacedLocalMap& placed, double margin, Eigen::Vector2d* l
 // The maps in groups whose known boxes (KnownBounds) overlap, or come within `margin` of each
 // other, transitively: maps of different groups share no cell, so each group can be rendered and
 // pruned on its own raster — a store holding several buildings far apart then never allocates the
-// empty space between them. A map never written is placed by its whole grid. Indices into `maps`, each
-// group ascending, groups by their first index. O(L log L + pairs overlapping in x) by a sweep
-// along x.
+// empty space between them. A map never written is placed by its whole grid. Indices into `maps`,
+// each group ascending, groups by their first index. O(L log L + pairs overlapping in x) by a
+// sweep along x.
 std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocalMap>& maps, double margin);
 
 // One render per group of OverlappingGroups (margin: two cells), in the groups' order, with the

@@ -298,6 +298,7 @@ cv::Mat RenderedGrid::ToImage() const {
 }
 
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) {
+  if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
   // The union of the maps' known boxes, two cells wider on each side than MapRoi's box of one.
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max()), hi = -lo;
   bool known = false;
@@ -308,7 +309,6 @@ RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) 
     hi = hi.cwiseMax(map_hi);
     known = true;
   }
-  if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
   if (!known) MapsBounds(maps, &lo, &hi);  // no cell known: their whole grids, all unknown
   lo = LatticeFloor(lo, resolution);
   const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
