@@ -376,9 +376,9 @@ int main(int argc, char** argv) {
     }
     const std::string invalid = lm::pose_graph::ValidateGraphReductionOptions(reduction);
     if (!invalid.empty()) throw std::invalid_argument("store_place_*: " + invalid);
-    if (const std::string bad = lm::pruning::ValidatePruningOptions(pruning); !bad.empty() || !(pruning_unreachable >= 0.0) || !std::isfinite(pruning_unreachable)) {
-      throw std::invalid_argument(args.local_maps_config + ": prune_*: " + (bad.empty() ? "prune_unreachable_uncertainty must be finite and >= 0" : bad));
-    }
+    std::string bad = lm::pruning::ValidatePruningOptions(pruning);
+    if (bad.empty()) bad = lm::pruning::ValidateUnreachableUncertainty(pruning_unreachable);
+    if (!bad.empty()) throw std::invalid_argument(args.local_maps_config + ": prune_*: " + bad);
   } catch (const std::exception& e) {
     std::cerr << "lifelong_missions: " << e.what() << "\n";
     return 1;

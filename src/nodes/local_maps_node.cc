@@ -114,11 +114,10 @@ class LocalMapsNode {
     params.Get("prune_sort_by_cost", &prune_.sort_by_cost);
     prune_unreachable_ = params.Get("prune_unreachable_uncertainty", 100.0);
     prune_.resolution = render_resolution_;
-    if (prune_epsilon_pct_ < 0.0 || prune_epsilon_pct_ > 100.0 || !(prune_unreachable_ >= 0.0) || !std::isfinite(prune_unreachable_) ||
-        !lm::pruning::ValidatePruningOptions(prune_).empty()) {
-      throw std::invalid_argument("local_maps_node: bad prune_* parameters (prune_epsilon_q_pct in [0, 100], "
-                                  "prune_unreachable_uncertainty finite, >= 0) " + lm::pruning::ValidatePruningOptions(prune_));
-    }
+    std::string bad_prune = lm::pruning::ValidatePruningOptions(prune_);
+    if (bad_prune.empty()) bad_prune = lm::pruning::ValidateUnreachableUncertainty(prune_unreachable_);
+    if (bad_prune.empty() && !(prune_epsilon_pct_ >= 0.0 && prune_epsilon_pct_ <= 100.0)) bad_prune = "prune_epsilon_q_pct must lie in [0, 100]";
+    if (!bad_prune.empty()) throw std::invalid_argument("local_maps_node: bad prune_* parameters: " + bad_prune);
     uncertainty_color_max_ = params.Get("uncertainty_color_max", 0.5);
     const double tf_wait = params.Get("tf_wait", 0.2);
     const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");

@@ -39,8 +39,9 @@ class PruningNode {
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
     service_wait_ = params.Get("service_wait", 5.0);
     params.RejectUnknown();
-    if (!(resolution_ > 0.0) || !(unreachable_ >= 0.0) || !std::isfinite(unreachable_)) {
-      throw std::invalid_argument("pruning_node: render_resolution must be positive, unreachable_uncertainty finite and ≥ 0");
+    if (!(resolution_ > 0.0)) throw std::invalid_argument("pruning_node: render_resolution must be positive");
+    if (const std::string invalid = lm::pruning::ValidateUnreachableUncertainty(unreachable_); !invalid.empty()) {
+      throw std::invalid_argument("pruning_node: unreachable_uncertainty: " + invalid);
     }
     graph_sub_ = nh_.subscribe(graph_topic, 2, &PruningNode::OnGraph, this);
     prune_srv_ = private_nh_.advertiseService("prune", &PruningNode::OnPrune, this);

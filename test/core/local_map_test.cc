@@ -163,7 +163,8 @@ TEST(LocalMap, HoldsOnlyTheCellsItsScansReached) {
 
 // Local map bytes written by hand: format 2 (before the known rectangle) holds the whole grid
 // `units` (CV_8S), format 3 the cells `units` of `rect` only; the header is `header`'s.
-std::vector<uint8_t> MapBytes(const LocalMap& header, uint8_t format, const cv::Mat& units, const cv::Rect& rect = {}) {
+std::vector<uint8_t> MapBytes(const LocalMap& header, uint8_t format, const cv::Mat& units, const cv::Rect& rect = {},
+                              const std::vector<int>& png_params = {}) {
   std::vector<uint8_t> bytes = {'L', 'M', 'L', 'M', format};
   auto put = [&](const auto& v) {
     const auto* p = reinterpret_cast<const uint8_t*>(&v);
@@ -178,7 +179,7 @@ std::vector<uint8_t> MapBytes(const LocalMap& header, uint8_t format, const cv::
   cv::Mat shifted;
   units.convertTo(shifted, CV_8U, 1.0, 127.0);
   std::vector<uint8_t> png;
-  EXPECT_TRUE(cv::imencode(".png", shifted, png));
+  EXPECT_TRUE(cv::imencode(".png", shifted, png, png_params));
   bytes.insert(bytes.end(), png.begin(), png.end());
   return bytes;
 }
@@ -296,6 +297,45 @@ TEST(LocalMap, DeserializingPackedChecksTheCellsAndKeepsTheBytes) {
   EXPECT_EQ(cv::countNonZero(old.FullCells() != map.FullCells()), 0);
   std::vector<uint8_t> damaged(bytes.begin(), bytes.begin() + static_cast<long>(bytes.size() / 2));
   EXPECT_THROW(LocalMap::Deserialize(damaged, LocalMapOptions{}, true), std::runtime_error);
+}
+
+// An unpacked map keeps the bytes it was loaded from until a scan changes its cells: saving it
+// (or packing it again) writes those bytes, not a second encoding. The bytes here are PNG without
+// compression, which Serialize's own encoding never gives, so only kept bytes can match them.
+TEST(LocalMap, AMapSavesTheBytesItWasLoadedFromUntilItsCellsChange) {
+  const LocalMap room = RoomMap();
+  const std::vector<uint8_t> loaded = MapBytes(room, 3, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0});
+  ASSERT_NE(loaded, room.Serialize());
+  const LocalMap as_loaded = LocalMap::Deserialize(loaded, LocalMapOptions{}, true);
+  LocalMap map = as_loaded.Copy();
+  map.Unpack();
+  ASSERT_FALSE(map.packed());
+  EXPECT_EQ(map.Serialize(), loaded);
+  EXPECT_GT(map.MemoryBytes(), static_cast<size_t>(room.known_bounds().area()));  // the cells and the bytes
+  map.Pack();
+  EXPECT_EQ(map.Serialize(), loaded);
+  map.Unpack();
+  // A scan changes the cells: the bytes go, and the map is encoded again, cell for cell.
+  testing_data::SyntheticWorld world;
+  world.AddBox(-1.0, -4.0, 6.0, 1.0);
+  const geometry::Pose2 robot(1.5, -1.0, 0.2);
+  map.Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0), robot);
+  const size_t cells_only = map.MemoryBytes();
+  const std::vector<uint8_t> changed = map.Serialize();
+  EXPECT_NE(changed, loaded);
+  EXPECT_EQ(cv::countNonZero(LocalMap::Deserialize(changed, LocalMapOptions{}).FullCells() != map.FullCells()), 0);
+  EXPECT_EQ(map.MemoryBytes(), cells_only);  // saving keeps nothing
+  // Back to the cells as loaded (a rebuild's start): their bytes come back with them, under the
+  // bumped version.
+  map.ResetCells(as_loaded);
+  const std::vector<uint8_t> reset = MapBytes(map, 3, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0});
+  EXPECT_EQ(map.Serialize(), reset);
+  map.Unpack();
+  EXPECT_EQ(map.Serialize(), reset);
+  // Cleared, the map holds nothing to keep.
+  map.Clear();
+  EXPECT_EQ(map.MemoryBytes(), 0u);
+  EXPECT_TRUE(map.known_bounds().empty());
 }
 
 }  // namespace

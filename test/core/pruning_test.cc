@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <deque>
+#include <limits>
 
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
@@ -231,6 +232,13 @@ TEST(MapUncertainty, TraceToTheNearestLoopClosureNode) {
   EXPECT_NEAR(u.at(1), 0.04, 1e-9);
   EXPECT_NEAR(u.at(3), 0.03, 1e-9);
   EXPECT_GT(u.at(0), u.at(1));               // two edges away, with the rotation terms of the compounding
+  // The u(ℓ) of an unreachable map must be finite and ≥ 0; the nodes and tools check it with the
+  // same function when they read it.
+  for (double ok : {0.0, 99.0}) EXPECT_EQ(ValidateUnreachableUncertainty(ok), "") << ok;
+  for (double bad : {-1.0, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    EXPECT_NE(ValidateUnreachableUncertainty(bad), "") << bad;
+    EXPECT_THROW(LocalMapUncertainties(graph, pointers, bad), std::invalid_argument) << bad;
+  }
 }
 
 }  // namespace

@@ -12,7 +12,8 @@
 // unpacks), so a mission holds the cells of the maps it revisits, not those of every building in
 // the store. What reads cells as a whole (the renderer, CountCells, FullCells, Serialize) decodes
 // a packed map on the fly, one map at a time; reading single cells (Units, State) of a packed map
-// is refused: Unpack() first.
+// is refused: Unpack() first. An unpacked map keeps those bytes until its cells change, so that
+// saving a map no scan changed since it was loaded (or packed) encodes nothing again.
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 
@@ -108,8 +109,11 @@ class LocalMap {
   // Deserialize, the cells holding non-zero units (a written cell may be back at 0). Empty: none.
   const cv::Rect& known_bounds() const { return known_bounds_; }
   const LocalMapOptions& options() const { return options_; }
-  // The cells held, or the bytes of a packed map.
-  size_t MemoryBytes() const { return cells_.total() * cells_.elemSize() + (packed_ ? packed_->size() : 0); }
+  // The cells held and the compressed bytes kept (those of a packed map, or of an unpacked one
+  // whose cells have not changed since it was loaded or packed).
+  size_t MemoryBytes() const {
+    return cells_.total() * cells_.elemSize() + (packed_ ? packed_->size() : 0) + (encoded_ ? encoded_->size() : 0);
+  }
 
   // Whether the known cells are held compressed (see above). Pack compresses them (O(cells); the
   // version stays: the cells do not change), Unpack restores them; both do nothing when the map
@@ -118,7 +122,8 @@ class LocalMap {
   void Pack();
   void Unpack();
 
-  // Bytes for the map store: a small header and the cells PNG-compressed (lossless).
+  // Bytes for the map store: a small header and the cells PNG-compressed (lossless). O(cells) to
+  // encode, O(bytes) for a map whose compressed cells are kept (see above).
   std::vector<uint8_t> Serialize() const;
   // Throws std::runtime_error saying what is wrong for truncated, foreign or corrupt bytes (the
   // cells are decoded and checked either way). `packed`: the map comes back packed, keeping the
@@ -144,6 +149,10 @@ class LocalMap {
   cv::Rect known_bounds_;
   // A packed map's known cells: the PNG of Serialize (shared by copies; never changed).
   std::shared_ptr<const std::vector<uint8_t>> packed_;
+  // An unpacked map's known cells as that PNG while they are unchanged since the map was unpacked
+  // (dropped by Integrate, Clear). Copies by value share it with the cells: casting into one of
+  // two copies that share cells leaves the other's bytes stale, as its cells are not (see Copy).
+  std::shared_ptr<const std::vector<uint8_t>> encoded_;
 };
 
 }  // namespace local_maps

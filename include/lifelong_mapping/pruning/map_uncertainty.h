@@ -9,6 +9,7 @@
 #define LIFELONG_MAPPING_PRUNING_MAP_UNCERTAINTY_H_
 
 #include <map>
+#include <string>
 #include <vector>
 
 #include "lifelong_mapping/local_maps/local_map.h"
@@ -20,9 +21,13 @@ namespace pruning {
 // The landmark nodes as defined above, ascending.
 std::vector<pose_graph::NodeId> LandmarkNodes(const pose_graph::PoseGraph& graph);
 
+// "" or what is wrong with `unreachable`, the u(ℓ) given to a map no landmark reaches: it must be
+// finite (λ · ∞ has no order) and ≥ 0. What reads it from a parameter checks it at once.
+std::string ValidateUnreachableUncertainty(double unreachable);
+
 // u(ℓ) for every local map (Eq. 7), from one multi-source search over the graph: O(E log V).
-// Maps whose anchor no landmark reaches (or that is not in the graph) get `unreachable`, which
-// must be finite and ≥ 0 (std::invalid_argument otherwise).
+// Maps whose anchor no landmark reaches (or that is not in the graph) get `unreachable`
+// (std::invalid_argument if ValidateUnreachableUncertainty refuses it).
 std::map<local_maps::LocalMapId, double> LocalMapUncertainties(const pose_graph::PoseGraph& graph,
                                                                const std::vector<const local_maps::LocalMap*>& maps,
                                                                double unreachable);

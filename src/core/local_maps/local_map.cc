@@ -92,6 +92,7 @@ LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, do
 void LocalMap::Clear() {
   cells_.release();
   packed_.reset();
+  encoded_.reset();
   stored_ = known_bounds_ = cv::Rect();
   ++version_;
 }
@@ -111,6 +112,7 @@ void LocalMap::ResetCells(const LocalMap& earlier) {
   stored_ = earlier.stored_;
   known_bounds_ = earlier.known_bounds_;
   packed_ = earlier.packed_;  // unpacked when next cast into
+  encoded_ = earlier.encoded_;  // the bytes of those cells, if `earlier` kept them
   version_ = std::max(version_, earlier.version_) + 1;
 }
 
@@ -141,7 +143,10 @@ cv::Mat LocalMap::KnownCells() const {
 
 void LocalMap::Pack() {
   if (packed_) return;
-  if (!known_bounds_.empty()) packed_ = std::make_shared<const std::vector<uint8_t>>(EncodeUnits(KnownCells(), id_));
+  if (!known_bounds_.empty()) {
+    packed_ = encoded_ ? std::move(encoded_) : std::make_shared<const std::vector<uint8_t>>(EncodeUnits(KnownCells(), id_));
+  }
+  encoded_.reset();
   cells_.release();
   stored_ = cv::Rect();
 }
@@ -149,6 +154,7 @@ void LocalMap::Pack() {
 void LocalMap::Unpack() {
   if (!packed_) return;
   const cv::Mat units = KnownCells();
+  encoded_ = std::move(packed_);  // still the bytes of these cells, until a scan changes them
   packed_.reset();
   Store(known_bounds_);
   units.copyTo(cells_(known_bounds_ - stored_.tl()));
@@ -162,6 +168,7 @@ cv::Mat LocalMap::FullCells() const {
 
 void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor) {
   Unpack();
+  encoded_.reset();
   const grid::RayCastOptions& ray = options_.ray;
   const int miss = ToUnits(ray.miss_log_odds), hit = ToUnits(ray.hit_log_odds);
   const int lo = ToUnits(ray.min_log_odds), hi = ToUnits(ray.max_log_odds);
@@ -255,8 +262,9 @@ std::vector<uint8_t> LocalMap::Serialize() const {
   // 0..254 so that PNG (8-bit, lossless) can hold them; no PNG for an empty map.
   for (int v : {known_bounds_.x, known_bounds_.y, known_bounds_.width, known_bounds_.height}) Put(&out, static_cast<int32_t>(v));
   if (known_bounds_.empty()) return out;
-  if (packed_) {
-    out.insert(out.end(), packed_->begin(), packed_->end());
+  if (packed_ || encoded_) {
+    const std::vector<uint8_t>& png = packed_ ? *packed_ : *encoded_;
+    out.insert(out.end(), png.begin(), png.end());
   } else {
     const std::vector<uint8_t> png = EncodeUnits(KnownCells(), id_);
     out.insert(out.end(), png.begin(), png.end());

@@ -25,11 +25,18 @@ std::vector<pose_graph::NodeId> LandmarkNodes(const pose_graph::PoseGraph& graph
   return {landmarks.begin(), landmarks.end()};
 }
 
+std::string ValidateUnreachableUncertainty(double unreachable) {
+  if (!(unreachable >= 0.0) || !std::isfinite(unreachable)) {
+    return "the uncertainty of an unreachable local map must be finite and >= 0 (λ · ∞ has no order)";
+  }
+  return "";
+}
+
 std::map<local_maps::LocalMapId, double> LocalMapUncertainties(const pose_graph::PoseGraph& graph,
                                                                const std::vector<const local_maps::LocalMap*>& maps,
                                                                double unreachable) {
-  if (!(unreachable >= 0.0) || !std::isfinite(unreachable)) {
-    throw std::invalid_argument("the uncertainty of an unreachable local map must be finite and >= 0 (λ · ∞ has no order)");
+  if (const std::string invalid = ValidateUnreachableUncertainty(unreachable); !invalid.empty()) {
+    throw std::invalid_argument(invalid);
   }
   // Eq. 7: u(ℓ) = min over landmarks lm of tr(lm Σ anchor(ℓ)), all anchors in one search.
   const auto reached = pose_graph::PathCovariancesFromAny(graph, LandmarkNodes(graph));
