@@ -63,7 +63,7 @@ inline const std::set<std::string>& LocalMapsNodeParameters() {
 // Reads the `name: number|boolean` pairs of a YAML file and hands each to `apply`, which returns
 // false for a name it does not know. Names in `skipped` (a node's own parameters, of any type)
 // are passed over when `apply` does not take them; any other name `apply` refuses, or whose
-// value is not a number or boolean, is an error: std::runtime_error naming the file and the
+// value is not a finite number or a boolean, is an error: std::runtime_error naming the file and the
 // parameter (a misspelt name is never silently ignored).
 inline void LoadConfig(const std::string& path, const std::function<bool(const std::string&, double)>& apply,
                        const std::set<std::string>& skipped = {}) {
@@ -85,6 +85,7 @@ inline void LoadConfig(const std::string& path, const std::function<bool(const s
       if (skippable) continue;  // a frame or topic name
       throw std::runtime_error("config " + path + ": parameter '" + name + "' is not a number or boolean");
     }
+    if (!std::isfinite(value)) throw std::runtime_error("config " + path + ": parameter '" + name + "' must be a finite number");
     if (!apply(name, value) && !skippable) {
       throw std::runtime_error("config " + path + ": unknown parameter '" + name + "'");
     }

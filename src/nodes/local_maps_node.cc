@@ -41,6 +41,7 @@
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
+#include "lifelong_mapping/sensor/scan_buffer.h"
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
 #include "lifelong_mapping_ros/conversions.h"
@@ -58,6 +59,10 @@ namespace {
 // A stamp matches a graph node's when they differ by less than this (the graph message carries
 // the stamp as ROS time, the core as double seconds).
 constexpr double kStampMatch = 1e-4;
+// A scan stamped more than this before the newest one buffered is taken as a restart of the data
+// (a bag played again); within it, as a log's own step back (sensor::ScanBuffer), which
+// slam_graph_node's max_time_jitter (1 s by default) accepts too.
+constexpr double kRestartJump = 1.0;
 
 // The core's parameters from the private namespace (names of local_maps::OptionNames()).
 lm::local_maps::AdaptiveLocalMapsOptions ReadOptions(conv::NodeParameters* params) {
@@ -125,9 +130,11 @@ class LocalMapsNode {
     final_graph_wait_ = params.Get("final_graph_wait", 10.0);
     if (!(final_graph_wait_ >= 0.0)) throw std::invalid_argument("local_maps_node: final_graph_wait must be >= 0");
     params.RejectUnknown();
-    if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1) {
-      throw std::invalid_argument("local_maps_node: render_resolution, publish_period and scan_buffer must be positive");
+    if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1 || !(uncertainty_color_max_ > 0.0)) {
+      throw std::invalid_argument("local_maps_node: render_resolution, publish_period, scan_buffer and uncertainty_color_max must be positive");
     }
+    if (!(tf_wait >= 0.0)) throw std::invalid_argument("local_maps_node: tf_wait must be >= 0");
+    scans_ = std::make_unique<lm::sensor::ScanBuffer>(static_cast<size_t>(scan_buffer_), kRestartJump, kStampMatch);
     renderer_ = std::make_unique<lm::local_maps::IncrementalRenderer>(render_resolution_);
     // A mission on a stored map: its local maps, and the keyframe scans and session log to save
     // back with this mission's. A foreign or damaged store stops the node (never overwritten).
@@ -170,9 +177,11 @@ class LocalMapsNode {
       ROS_WARN_THROTTLE(2.0, "local_maps_node: skipping scan at %.3f: %s", msg->header.stamp.toSec(), why.c_str());
       return;
     }
-    if (!scans_.empty() && scan.stamp < scans_.back().stamp) scans_.clear();  // time jumped back (bag restarted)
-    scans_.push_back(std::move(scan));
-    while (static_cast<int>(scans_.size()) > scan_buffer_) scans_.pop_front();
+    const double stamp = scan.stamp;
+    if (!scans_->Add(std::move(scan))) {
+      ROS_WARN("local_maps_node: scan at %.3f is more than %.1f s before the newest buffered: the data restarted; "
+               "the scans buffered are dropped", stamp, kRestartJump);
+    }
     try {
       IntegratePending();
     } catch (const std::exception& e) {
@@ -211,23 +220,21 @@ class LocalMapsNode {
         continue;
       }
       const double stamp = graph_.node(id).stamp;
-      auto it = std::find_if(scans_.begin(), scans_.end(),
-                             [stamp](const lm::sensor::LaserScan& s) { return std::abs(s.stamp - stamp) < kStampMatch; });
-      if (it == scans_.end()) {
-        if (scans_.empty() || scans_.back().stamp < stamp) return;  // the scan has not arrived yet
+      std::optional<lm::sensor::LaserScan> scan = scans_->Take(stamp);
+      if (!scan) {
+        if (scans_->Pending(stamp)) return;  // the scan has not arrived yet
         ROS_WARN_THROTTLE(2.0, "local_maps_node: the scan of graph node %ld (stamp %.3f) is not buffered; node not mapped",
                           static_cast<long>(id), stamp);
         pending_.pop_front();
         ++lost_;
         continue;
       }
-      const auto result = maps_->Integrate(graph_, id, lm::geometry::Pose2(), *it, stamp, session_);
-      keyframe_scans_[id] = *it;
+      const auto result = maps_->Integrate(graph_, id, lm::geometry::Pose2(), *scan, stamp, session_);
+      keyframe_scans_[id] = std::move(*scan);
       if (first_stamp_ < 0.0) first_stamp_ = stamp;
       last_stamp_ = stamp;
       ++integrated_;
       if (result.created) ROS_DEBUG("local_maps_node: local map %ld anchored to node %ld", static_cast<long>(result.map), static_cast<long>(id));
-      scans_.erase(scans_.begin(), it + 1);  // older scans can no longer match a newer node
       pending_.pop_front();
       dirty_ = true;
     }
@@ -525,7 +532,7 @@ class LocalMapsNode {
   std::unique_ptr<lm::local_maps::AdaptiveLocalMaps> maps_;
   std::unique_ptr<lm::local_maps::IncrementalRenderer> renderer_;
   lm::pose_graph::PoseGraph graph_;
-  std::deque<lm::sensor::LaserScan> scans_;
+  std::unique_ptr<lm::sensor::ScanBuffer> scans_;  // keyframe scans waiting for their graph node
   std::set<lm::pose_graph::NodeId> seen_;
   std::deque<lm::pose_graph::NodeId> pending_;
   size_t integrated_ = 0, lost_ = 0;

@@ -31,21 +31,24 @@ class PruningNode {
  public:
   PruningNode() : private_nh_("~") {
     conv::NodeParameters params(private_nh_);
-    local_maps_node_ = params.Get<std::string>("local_maps_node", "local_maps_node");
+    // Resolved in this node's namespace, as its topics are (a launch under <group ns="robot1">).
+    local_maps_node_ = nh_.resolveName(params.Get<std::string>("local_maps_node", "local_maps_node"));
     const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
     // The render pruning checks is the one local_maps_node publishes: its resolution unless set here.
     resolution_ = params.Get("render_resolution",
-                             conv::NodeParameters(ros::NodeHandle("/" + local_maps_node_)).Get("render_resolution", 0.05));
+                             conv::NodeParameters(ros::NodeHandle(local_maps_node_)).Get("render_resolution", 0.05));
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
     service_wait_ = params.Get("service_wait", 5.0);
     params.RejectUnknown();
     if (!(resolution_ > 0.0)) throw std::invalid_argument("pruning_node: render_resolution must be positive");
+    // ros::service::waitForService waits for good on a negative duration.
+    if (!(service_wait_ >= 0.0)) throw std::invalid_argument("pruning_node: service_wait must be >= 0");
     if (const std::string invalid = lm::pruning::ValidateUnreachableUncertainty(unreachable_); !invalid.empty()) {
       throw std::invalid_argument("pruning_node: unreachable_uncertainty: " + invalid);
     }
     graph_sub_ = nh_.subscribe(graph_topic, 2, &PruningNode::OnGraph, this);
     prune_srv_ = private_nh_.advertiseService("prune", &PruningNode::OnPrune, this);
-    ROS_INFO("pruning_node: prunes the local maps of /%s, graph from %s", local_maps_node_.c_str(),
+    ROS_INFO("pruning_node: prunes the local maps of %s, graph from %s", local_maps_node_.c_str(),
              graph_sub_.getTopic().c_str());
   }
 
@@ -54,7 +57,7 @@ class PruningNode {
   // the render pruning checks is the one that node publishes.
   lm::local_maps::LocalMapOptions MapOptions() const {
     lm::local_maps::AdaptiveLocalMapsOptions options;
-    conv::ReadParams(ros::NodeHandle("/" + local_maps_node_), lm::local_maps::OptionNames(),
+    conv::ReadParams(ros::NodeHandle(local_maps_node_), lm::local_maps::OptionNames(),
                      [&](const std::string& name, double value) { lm::local_maps::SetOption(name, value, &options); });
     return options.map;
   }
@@ -79,8 +82,8 @@ class PruningNode {
       res.message = invalid + "; nothing pruned";
       return true;
     }
-    const std::string get_name = "/" + local_maps_node_ + "/get_local_maps";
-    const std::string remove_name = "/" + local_maps_node_ + "/remove_local_maps";
+    const std::string get_name = local_maps_node_ + "/get_local_maps";
+    const std::string remove_name = local_maps_node_ + "/remove_local_maps";
     if (!ros::service::waitForService(get_name, ros::Duration(service_wait_))) {
       res.message = get_name + " is not available: is local_maps_node running?";
       return true;

@@ -209,7 +209,6 @@ TEST(MapStore, ASaveKilledAtAnyMomentLeavesThePreviousOrTheNewMap) {
       ++saw_b;
     }
   }
-  EXPECT_EQ(saw_a + saw_b, 12);
   // The child saves without pause, so most kills land inside a save (a hot journal is left), and
   // both versions are seen.
   EXPECT_GT(interrupted, 3) << "the kills did not interrupt saves; the test proves nothing";

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -109,6 +110,18 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   bad = defaults;
   bad.rebuild_min_shift = -0.01;
   EXPECT_NE(local_maps::ValidateOptions(bad).find("rebuild_min_shift"), std::string::npos);
+  // A beam's end is cast to a cell index: a range no finite cell holds is refused up front.
+  for (double range : {std::nan(""), 1e9, -1.0}) {
+    bad = defaults;
+    bad.map.ray.no_return_free_range = range;
+    EXPECT_NE(local_maps::ValidateOptions(bad).find("no_return_free_range"), std::string::npos) << range;
+  }
+  bad = defaults;
+  bad.map.ray.max_range = std::numeric_limits<double>::infinity();
+  EXPECT_NE(local_maps::ValidateOptions(bad).find("max_range"), std::string::npos);
+  bad = defaults;
+  bad.map.ray.miss_log_odds = -0.01;  // rounds to no step of a cell's byte: casting would change nothing
+  EXPECT_NE(local_maps::ValidateOptions(bad).find("0.025"), std::string::npos);
 }
 
 // The offline tools' config reader: a local_maps.yaml with the node's own names passes; a

@@ -232,6 +232,19 @@ TEST(MapUncertainty, TraceToTheNearestLoopClosureNode) {
   EXPECT_NEAR(u.at(1), 0.04, 1e-9);
   EXPECT_NEAR(u.at(3), 0.03, 1e-9);
   EXPECT_GT(u.at(0), u.at(1));               // two edges away, with the rotation terms of the compounding
+  // A map on another component (node 7, tied to nothing) and one whose anchor the graph lacks
+  // get the `unreachable` value given.
+  pose_graph::Node island;
+  island.id = 7;
+  island.pose = geometry::Pose2(0.0, 5.0, 0.0);
+  graph.AddNode(island);
+  maps.emplace_back(10, 7, 1, 0.0, options);
+  maps.emplace_back(11, 42, 1, 0.0, options);
+  pointers = {&maps[4], &maps[5], &maps[1]};
+  const auto beyond = LocalMapUncertainties(graph, pointers, 99.0);
+  EXPECT_EQ(beyond.at(10), 99.0);
+  EXPECT_EQ(beyond.at(11), 99.0);
+  EXPECT_NEAR(beyond.at(1), 0.04, 1e-9);
   // The u(ℓ) of an unreachable map must be finite and ≥ 0; the nodes and tools check it with the
   // same function when they read it.
   for (double ok : {0.0, 99.0}) EXPECT_EQ(ValidateUnreachableUncertainty(ok), "") << ok;

@@ -1,11 +1,12 @@
 // rostest of NodeParameters, the strict reader of a node's private parameters, on a real
 // parameter server: a value of the wrong type and a name the node never asks for (a misspelt
-// one) are errors naming the parameter; an integer passes for a number; a name declared for a
+// one) and a number that is not finite are errors naming the parameter; an integer passes for a number; a name declared for a
 // later read is not taken for a misspelt one.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
 #include <functional>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -53,6 +54,25 @@ TEST(NodeParameters, AValueOfTheWrongTypeIsAnErrorNamingIt) {
   EXPECT_NE(number.find("typed/publish_period must be a number"), std::string::npos) << number;
   const std::string text = ErrorOf([&] { params.Get<std::string>("map_frame", "map"); });
   EXPECT_NE(text.find("typed/map_frame must be a string"), std::string::npos) << text;
+}
+
+// .nan and .inf mean nothing for any parameter of these nodes (a NaN tf_wait would throw inside a
+// scan callback, an infinite start pose would poison the graph): refused by name, in the node's
+// own reads and in a core option table's.
+TEST(NodeParameters, ANonFiniteNumberIsAnErrorNamingIt) {
+  ros::NodeHandle nh = Namespace("finite");
+  nh.setParam("tf_wait", std::numeric_limits<double>::quiet_NaN());
+  nh.setParam("start_x", std::numeric_limits<double>::infinity());
+  nh.setParam("sigma_min", -std::numeric_limits<double>::infinity());
+  NodeParameters params(nh);
+  const std::string nan = ErrorOf([&] { params.Get("tf_wait", 0.2); });
+  EXPECT_NE(nan.find("finite/tf_wait must be a finite number"), std::string::npos) << nan;
+  const std::string inf = ErrorOf([&] { params.Get("start_x", 0.0); });
+  EXPECT_NE(inf.find("finite/start_x must be a finite number"), std::string::npos) << inf;
+  const std::string option = ErrorOf([&] {
+    params.ReadOptions({"sigma_min"}, [](const std::string&, double) { ADD_FAILURE() << "an infinite value was set"; });
+  });
+  EXPECT_NE(option.find("finite/sigma_min must be a finite number"), std::string::npos) << option;
 }
 
 TEST(NodeParameters, ANameTheNodeNeverReadsIsAnError) {

@@ -46,7 +46,12 @@ std::string ValidateOptions(const AdaptiveLocalMapsOptions& o) {
   if (!(o.rebuild_min_shift >= 0.0)) return "rebuild_min_shift must not be negative";
   if (!(o.map.size > 0.0) || !(o.map.resolution > 0.0)) return "local_map_size and local_map_resolution must be positive";
   if (o.map.resolution > o.map.size) return "local_map_resolution must be smaller than local_map_size";
-  if (!(o.map.ray.max_range > 0.0)) return "max_range must be positive";
+  if (!(o.map.ray.max_range > 0.0) || !std::isfinite(o.map.ray.max_range)) return "max_range must be positive and finite";
+  // A beam without a return clears up to here: cells past max_range would lie outside what
+  // CastBounds and the renderer reckon with.
+  if (!(o.map.ray.no_return_free_range >= 0.0 && o.map.ray.no_return_free_range <= o.map.ray.max_range)) {
+    return "no_return_free_range must lie in [0, max_range]";
+  }
   const int8_t max_units = 127;
   if (std::abs(o.map.ray.min_log_odds) > max_units * LocalMap::kLogOddsPerUnit ||
       std::abs(o.map.ray.max_log_odds) > max_units * LocalMap::kLogOddsPerUnit) {
@@ -54,6 +59,11 @@ std::string ValidateOptions(const AdaptiveLocalMapsOptions& o) {
   }
   if (!(o.map.ray.miss_log_odds < 0.0 && o.map.ray.hit_log_odds > 0.0)) {
     return "miss_log_odds must be negative and hit_log_odds positive (Eq. 4: a miss lowers a cell, a hit raises it)";
+  }
+  // Cells hold whole units of kLogOddsPerUnit: a hit or miss that rounds to none changes nothing.
+  if (std::abs(o.map.ray.miss_log_odds) < 0.5 * LocalMap::kLogOddsPerUnit ||
+      std::abs(o.map.ray.hit_log_odds) < 0.5 * LocalMap::kLogOddsPerUnit) {
+    return "hit_log_odds and miss_log_odds must be at least 0.025 in magnitude (cells hold steps of 0.05)";
   }
   if (!(o.map.ray.min_log_odds < 0.0 && o.map.ray.max_log_odds > 0.0)) {
     return "min_log_odds must be negative and max_log_odds positive";

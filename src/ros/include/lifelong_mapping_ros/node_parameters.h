@@ -8,6 +8,7 @@
 #include <ros/node_handle.h>
 #include <ros/param.h>
 
+#include <cmath>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -23,14 +24,20 @@ class NodeParameters {
  public:
   explicit NodeParameters(const ros::NodeHandle& private_nh) : nh_(private_nh) {}
 
-  // The value of ~name, or `fallback` when it is not set. A double accepts an integer value;
-  // otherwise the type must match (a string for a std::string, true/false for a bool).
+  // The value of ~name, or `fallback` when it is not set. A double accepts an integer value and
+  // must be finite (no parameter of these nodes means anything at .nan or .inf); otherwise the
+  // type must match (a string for a std::string, true/false for a bool).
   template <typename T>
   T Get(const std::string& name, const T& fallback) {
     known_.insert(name);
     if (!nh_.hasParam(name)) return fallback;
     T value;
-    if (nh_.getParam(name, value)) return value;
+    if (nh_.getParam(name, value)) {
+      if constexpr (std::is_same_v<T, double>) {
+        if (!std::isfinite(value)) throw std::invalid_argument("parameter " + nh_.resolveName(name) + " must be a finite number");
+      }
+      return value;
+    }
     if constexpr (std::is_same_v<T, double>) {
       int integer = 0;
       if (nh_.getParam(name, integer)) return static_cast<double>(integer);
