@@ -271,6 +271,37 @@ TEST(LaserSlam, AFrozenPriorKeepsEveryLoadedPoseWhileTheSessionLocalizesAgainstI
   }
 }
 
+// A mission on a stored map whose every scan is refused (a wrong TF, a dead laser) maps nothing,
+// and its optimizations, the final one included, leave the loaded map as it was saved, even where
+// the stored graph is not at its optimum (here an edge 0.3 m at odds with the rest).
+TEST(LaserSlam, AMissionThatMapsNothingLeavesTheStoredMapAsItWas) {
+  const FirstMission& m0 = MappedFirstMission();
+  pose_graph::PoseGraph prior = m0.slam->graph();
+  const auto first = prior.nodes().begin(), tenth = std::next(first, 10);
+  pose_graph::Edge odd;
+  odd.from = first->first;
+  odd.to = tenth->first;
+  odd.measurement = geometry::Compose(geometry::Between(first->second.pose, tenth->second.pose), Pose2(0.3, 0.0, 0.0));
+  odd.information = Eigen::Matrix3d::Identity() * 1e4;
+  prior.AddEdge(odd);
+  LaserSlam mission(LaserSlamOptions{}, 1);
+  mission.LoadPrior(prior, m0.scans, Pose2());
+  sensor::LaserScan refused = m0.sim.scans.front();
+  refused.has_odometry = false;
+  EXPECT_FALSE(mission.AddScan(refused).accepted);
+  mission.Optimize();
+  mission.Finish();
+  double moved = 0.0;
+  for (const auto& [id, node] : prior.nodes()) {
+    moved = std::max(moved, (mission.graph().node(id).pose.translation() - node.pose.translation()).norm());
+  }
+  EXPECT_EQ(moved, 0.0) << "the stored map moved in a mission that mapped nothing";
+  // The same graph optimized on its own does move: the test would see a change.
+  pose_graph::PoseGraph optimized = prior;
+  pose_graph::Optimize(LaserSlamOptions{}.optimizer, &optimized);
+  EXPECT_GT((optimized.node(tenth->first).pose.translation() - tenth->second.pose.translation()).norm(), 0.01);
+}
+
 // Missions on a reduced store (store/snapshot_reduction.h): each mission relocalizes against the
 // one-node-per-place graph the last one left, follows the truth without bending that map, and
 // leaves a graph no larger than a few nodes beyond the first mission's places (55 of 429 here,

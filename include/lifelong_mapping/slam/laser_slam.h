@@ -71,7 +71,8 @@ class LaserSlam {
   bool ConnectedToPrior() const { return !has_prior_ || connected_; }
 
   AddScanResult AddScan(const sensor::LaserScan& scan);
-  // Optimizes the whole graph now, to optimizer.function_tolerance.
+  // Optimizes this session's component now, to optimizer.function_tolerance. Before the
+  // session's first keyframe it does nothing: a loaded map stays as it was saved.
   void Optimize() { Optimize(options_.optimizer.function_tolerance); }
   // Ends the run: final optimization (if enabled).
   void Finish();

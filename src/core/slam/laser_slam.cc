@@ -577,7 +577,9 @@ bool LaserSlam::MatchSubmap(NodeId query, size_t submap_index, const Pose2& pred
 }
 
 void LaserSlam::Optimize(double function_tolerance) {
-  if (graph_.edges().empty()) return;
+  // Before this session's first keyframe there is nothing of it to optimize, and a loaded map
+  // stays exactly as it was saved (a mission whose every scan was refused must not move it).
+  if (graph_.edges().empty() || last_keyframe_ < 0) return;
   pose_graph::OptimizerOptions optimizer = options_.optimizer;
   optimizer.function_tolerance = function_tolerance;
   const auto start = std::chrono::steady_clock::now();
