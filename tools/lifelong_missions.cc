@@ -29,8 +29,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -164,6 +166,20 @@ std::vector<double> RowValues(const std::string& row) {
   return values;
 }
 
+// Throws unless the store holds exactly `missions` sessions: those of the CSV's rows (--resume),
+// or none for a new run (a run's leftover store would be built on, its figures wrong).
+void RequireStoreSessions(const std::string& store, size_t missions) {
+  const size_t sessions =
+      lm::store::StoreExists(store) ? lm::store::LoadStore(store, lm::local_maps::LocalMapOptions()).sessions.size() : 0;
+  if (sessions == missions) return;
+  if (missions == 0) {
+    throw std::runtime_error("the store " + store + " already holds " + std::to_string(sessions) +
+                             " session(s) and the CSV no mission: give another --store, or delete this one to start over");
+  }
+  throw std::runtime_error("the store holds " + std::to_string(sessions) + " sessions, the CSV " +
+                           std::to_string(missions) + " missions");
+}
+
 // The values of the missions an interrupted run left in its CSV (--resume), checked against the
 // plan and the store: the rows must be missions 1, 2, ... of this plan with their logs and
 // dropout draws, and the store must hold one session per row (a mission whose store was saved
@@ -173,7 +189,10 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
                                                   const std::function<std::string(const MissionPlan&)>& log_name) {
   std::vector<std::vector<double>> rows;
   std::ifstream in(args.csv);
-  if (!in) return rows;  // nothing done yet
+  if (!in) {  // nothing done yet: nor in the store
+    RequireStoreSessions(args.store, 0);
+    return rows;
+  }
   std::string line;
   if (!std::getline(in, line) || line != header) throw std::runtime_error(args.csv + " is not a lifelong_missions CSV");
   // The header's columns but the mission and the log.
@@ -211,13 +230,7 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
     }
     rows.push_back(values);
   }
-  const size_t sessions = lm::store::StoreExists(args.store)
-                              ? lm::store::LoadStore(args.store, lm::local_maps::LocalMapOptions()).sessions.size()
-                              : 0;
-  if (sessions != rows.size()) {
-    throw std::runtime_error("the store holds " + std::to_string(sessions) + " sessions, the CSV " +
-                             std::to_string(rows.size()) + " missions");
-  }
+  RequireStoreSessions(args.store, rows.size());
   return rows;
 }
 
@@ -413,6 +426,13 @@ int main(int argc, char** argv) {
       return 1;
     }
     std::fprintf(stderr, "lifelong_missions: resuming after mission %zu of %d\n", rows.size(), args.missions);
+  } else {
+    try {
+      RequireStoreSessions(args.store, 0);
+    } catch (const std::exception& e) {
+      std::cerr << "lifelong_missions: " << e.what() << "\n";
+      return 1;
+    }
   }
   std::ofstream csv(args.csv, rows.empty() ? std::ios::trunc : std::ios::app);
   if (!csv) {
@@ -423,7 +443,10 @@ int main(int argc, char** argv) {
   for (const MissionPlan& p : plan) {
     if (static_cast<size_t>(p.mission) <= rows.size()) continue;  // done before (--resume)
     int fds[2];
-    if (pipe(fds) != 0) return 1;
+    if (pipe(fds) != 0) {
+      std::cerr << "lifelong_missions: cannot start mission " << p.mission << ": pipe: " << std::strerror(errno) << "\n";
+      return 1;
+    }
     const pid_t child = fork();
     if (child == 0) {
       close(fds[0]);
@@ -447,7 +470,12 @@ int main(int argc, char** argv) {
     int status = 0;
     waitpid(child, &status, 0);
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-      std::cerr << "lifelong_missions: mission " << p.mission << " failed: " << row << "\n";
+      // A mission killed (the OOM killer, a crash) says nothing itself: say how it ended.
+      const std::string how = WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status)) + " (" +
+                                                        strsignal(WTERMSIG(status)) + ")"
+                                                  : "exit code " + std::to_string(WEXITSTATUS(status));
+      std::cerr << "lifelong_missions: mission " << p.mission << " failed (" << how << ")"
+                << (row.empty() ? std::string() : ": " + row) << "\n";
       return 2;
     }
     csv << p.mission << "," << log_name(p) << "," << row << "\n" << std::flush;

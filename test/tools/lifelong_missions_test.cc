@@ -1,7 +1,7 @@
 // lifelong_missions --resume: an interrupted experiment continues where it stopped, with nothing
-// lost or run twice, and a CSV or store of another plan, or a CSV cut short, is refused, never
-// appended to. Runs the
-// tool on Debian mrpt-common's SENA log (a few seconds per mission).
+// lost or run twice, and a CSV or store of another plan, a CSV cut short, or a store a run left
+// without its CSV (or without --resume), is refused, never appended to. Runs the tool on Debian
+// mrpt-common's SENA log (a few seconds per mission).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -103,6 +103,12 @@ TEST_F(LifelongMissions, ResumesWhereItStoppedAndRefusesAnotherPlan) {
     out << three[0] << "\n" << three[1] << "\n" << three[2] << "\n" << three[3].substr(0, three[3].size() - 2);
   }
   refused(plan + "--missions 4 --resume", "row 3 does not end its line");
+  // A new run (no --resume) on the store a run left, or --resume without its CSV: refused, not
+  // built on (the first mission would relocalize against missions of another run).
+  write_csv(three);
+  refused(plan + "--missions 4", "already holds 3 session(s)");
+  fs::remove(csv());
+  refused(plan + "--missions 4 --resume", "already holds 3 session(s)");
 }
 
 }  // namespace
