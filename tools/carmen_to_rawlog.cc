@@ -76,7 +76,10 @@ int Main(int argc, char** argv) {
     if (arg == "-h" || arg == "--help") {
       std::fputs(kUsage, stdout);
       return 0;
-    } else if (arg == "--max-scans" && i + 1 < argc) {
+    } else if ((arg == "--max-scans" || arg == "--stamps") && i + 1 >= argc) {
+      std::fprintf(stderr, "carmen_to_rawlog: %s needs a value\n%s", arg.c_str(), kUsage);
+      return 1;
+    } else if (arg == "--max-scans") {
       char* end = nullptr;
       const long long n = std::strtoll(argv[++i], &end, 10);
       if (*end != '\0' || n < 0) {
@@ -84,7 +87,7 @@ int Main(int argc, char** argv) {
         return 1;
       }
       max_scans = static_cast<size_t>(n);
-    } else if (arg == "--stamps" && i + 1 < argc) {
+    } else if (arg == "--stamps") {
       stamps_path = argv[++i];
     } else if (!arg.empty() && arg[0] == '-') {
       std::fprintf(stderr, "carmen_to_rawlog: unknown option '%s'\n%s", arg.c_str(), kUsage);
@@ -119,28 +122,37 @@ int Main(int argc, char** argv) {
     return 2;
   }
   size_t written = 0, skipped = 0;
+  for (const sensor::LaserScan& scan : log.scans) skipped += !sensor::ValidateScan(scan).empty();
+  if (skipped == log.scans.size()) {
+    std::fprintf(stderr, "carmen_to_rawlog: none of the %zu scans in '%s' is valid (%s); '%s' not written\n",
+                 log.scans.size(), input.c_str(), sensor::ValidateScan(log.scans.front()).c_str(), output.c_str());
+    return 2;
+  }
+  std::FILE* stamps = nullptr;
   try {
     const bool gz = output.size() > 3 && output.compare(output.size() - 3, 3, ".gz") == 0;
     mrpt::io::CFileGZOutputStream out;
     if (!out.open(output, gz ? 1 : 0)) throw std::runtime_error("cannot open for writing");
     auto archive = mrpt::serialization::archiveFrom(out);
-    std::FILE* stamps = nullptr;
     if (!stamps_path.empty() && !(stamps = std::fopen(stamps_path.c_str(), "w"))) {
       throw std::runtime_error("cannot open '" + stamps_path + "' for writing");
     }
     for (const sensor::LaserScan& scan : log.scans) {
-      if (!sensor::ValidateScan(scan).empty()) {
-        ++skipped;
-        continue;
-      }
+      if (!sensor::ValidateScan(scan).empty()) continue;
       archive << *ToMrptOdometry(scan) << *ToMrptScan(scan);
       if (stamps) std::fprintf(stamps, "%.6f\n", scan.stamp);
       ++written;
     }
     out.close();
-    if (stamps && std::fclose(stamps) != 0) throw std::runtime_error("cannot write '" + stamps_path + "'");
+    std::FILE* done = stamps;
+    stamps = nullptr;
+    if (done && std::fclose(done) != 0) throw std::runtime_error("cannot write '" + stamps_path + "'");
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "carmen_to_rawlog: cannot write '%s': %s\n", output.c_str(), e.what());
+    // Neither a half-written rawlog nor a stamps file that does not match it is left behind.
+    if (stamps) std::fclose(stamps);
+    std::remove(output.c_str());
+    if (!stamps_path.empty()) std::remove(stamps_path.c_str());
+    std::fprintf(stderr, "carmen_to_rawlog: cannot write '%s': %s (removed)\n", output.c_str(), e.what());
     return 2;
   }
   std::fprintf(stderr, "wrote %s: %zu scans + %zu odometry observations (original stamps, file order); "

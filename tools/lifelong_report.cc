@@ -172,6 +172,15 @@ int main(int argc, char** argv) {
     std::map<std::string, Table> tables;
     std::map<std::string, std::vector<std::string>> logs;
     for (const auto& [variant, path] : paths) tables[variant] = ReadCsv(path, &logs[variant]);
+    // The deviations compare mission by mission: every variant must have run the missions of the
+    // unpruned run, log for log (the same --log list, --seed, --dropout, --missions).
+    for (const auto& [variant, variant_logs] : logs) {
+      if (variant_logs != logs.at("none")) {
+        throw std::runtime_error(paths.at(variant) + " holds other missions than " + paths.at("none") + " (" +
+                                 std::to_string(variant_logs.size()) + " against " + std::to_string(logs.at("none").size()) +
+                                 " missions, or other logs): same --log list, --seed, --dropout and --missions?");
+      }
+    }
     const Table& none = tables.at("none");
     const std::map<std::string, cv::Scalar> colors = {
         {"none", cv::Scalar(40, 40, 220)}, {"naive", cv::Scalar(40, 160, 40)}, {"sorted", cv::Scalar(200, 90, 0)}};

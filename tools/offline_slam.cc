@@ -122,6 +122,10 @@ int main(int argc, char** argv) {
     const std::string invalid = lm::local_maps::ValidateOptions(local_maps_options);
     if (!invalid.empty()) throw std::runtime_error("local maps: " + invalid);
     std::filesystem::create_directories(output);
+    // Writable? Found out now, not after the whole run.
+    const std::string probe = output + "/.offline_slam_write_test";
+    if (!std::ofstream(probe)) throw std::runtime_error("cannot write to " + output);
+    std::filesystem::remove(probe);
     const auto wall_start = std::chrono::steady_clock::now();
     std::vector<std::string> warnings;
     std::vector<lm::sensor::LaserScan> scans = lm::tools::ReadScans(input, max_scans, &warnings);
@@ -158,6 +162,8 @@ int main(int argc, char** argv) {
     for (const auto& [reason, count] : skip_reasons) {
       std::cerr << "offline_slam: skipped " << count << " scans: " << reason << "\n";
     }
+    // Nothing mapped (every scan refused, for the reasons above): no empty graph or map is written.
+    if (slam.keyframes().empty()) throw std::runtime_error("none of the " + std::to_string(scans.size()) + " scans of " + input + " was mapped");
     slam.Finish();
     // The SLAM alone: the adaptive local maps built alongside are timed apart (local_maps_s; they
     // are issue 3's module, which the SLAM does not need, and bench-maps measures them).
@@ -233,6 +239,8 @@ int main(int argc, char** argv) {
     summary << line << "\n" << local_maps_line << "\ninput: " << input << "\n";
     for (const auto& f : map_files) summary << "map file: " << f << "\n";
     for (const auto& name : lm::slam::OptionNames()) summary << "param " << name << " = " << lm::slam::GetOption(name, options) << "\n";
+    summary.close();
+    if (!summary) throw std::runtime_error("writing " + output + "/summary.txt failed");
   } catch (const std::exception& e) {
     std::cerr << "offline_slam: error: " << e.what() << "\n";
     return 2;

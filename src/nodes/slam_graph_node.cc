@@ -71,6 +71,9 @@ class SlamGraphNode {
     if (!(transform_tolerance_ >= 0.0) || !(tf_wait_ >= 0.0) || !(drain_seconds_ >= 0.0)) {
       throw std::invalid_argument("slam_graph_node: transform_tolerance, tf_wait and drain_seconds must be >= 0");
     }
+    // Stamping TF this far ahead is no tolerance any more (and far enough overflows ros::Time
+    // inside the TF timer, which roscpp does not catch).
+    if (transform_tolerance_ > 10.0) throw std::invalid_argument("slam_graph_node: transform_tolerance must be at most 10 s");
     ray_.max_range = options.max_range;
     scan_input_ = std::make_unique<conv::ScanInput>(tf_buffer_, base_frame_, tf_wait_);
     // A mission on a stored map (~store): the earlier sessions' graph and keyframe scans, and this
@@ -262,8 +265,14 @@ class SlamGraphNode {
       t.transform = conv::ToTransform(map_to_odom_);
     }
     // Stamped ahead by the tolerance (as gmapping and slam_toolbox do); never twice the same stamp.
+    // A clock that jumps back (a bag played again, a clock step) is followed, with a warning, so
+    // that map -> odom does not go silent until the clock passes its old maximum.
     const ros::Time now = ros::Time::now();
-    if (now <= last_tf_time_) return;
+    if (now < last_tf_time_ - ros::Duration(1.0)) {
+      ROS_WARN("slam_graph_node: the clock jumped back by %.1f s; map -> odom follows it", (last_tf_time_ - now).toSec());
+    } else if (now <= last_tf_time_) {
+      return;
+    }
     last_tf_time_ = now;
     t.header.stamp = now + ros::Duration(transform_tolerance_);
     t.header.frame_id = map_frame_;

@@ -33,9 +33,9 @@ std::vector<sensor::LaserScan> ReadBagScans(const std::string& path, const BagSc
   }
   std::vector<sensor::LaserScan> scans;
   std::vector<size_t> scan_sequence;
-  std::vector<OdomSample> odometry;
+  std::vector<OdomSample> odometry, tf_odometry;  // from odom_topic; from /tf (odom_frame → base_frame)
   std::map<std::string, geometry_msgs::Transform> mounts_in_bag;  // child frame → its transform from the base frame
-  rosbag::View view(bag, rosbag::TopicQuery({options.scan_topic, options.odom_topic, "/tf_static"}));
+  rosbag::View view(bag, rosbag::TopicQuery({options.scan_topic, options.odom_topic, "/tf", "/tf_static"}));
   size_t sequence = 0;
   for (const rosbag::MessageInstance& m : view) {
     ++sequence;
@@ -48,6 +48,14 @@ std::vector<sensor::LaserScan> ReadBagScans(const std::string& path, const BagSc
     } else if (m.getTopic() == options.odom_topic) {
       auto msg = m.instantiate<nav_msgs::Odometry>();
       if (msg) odometry.push_back({msg->header.stamp.toSec(), sequence, FromPose(msg->pose.pose)});
+    } else if (m.getTopic() == "/tf") {
+      auto msg = m.instantiate<tf2_msgs::TFMessage>();
+      if (!msg) continue;
+      for (const auto& t : msg->transforms) {
+        if (t.header.frame_id == options.odom_frame && t.child_frame_id == options.base_frame) {
+          tf_odometry.push_back({t.header.stamp.toSec(), sequence, FromTransform(t.transform)});
+        }
+      }
     } else {
       auto msg = m.instantiate<tf2_msgs::TFMessage>();
       if (!msg) continue;
@@ -56,6 +64,7 @@ std::vector<sensor::LaserScan> ReadBagScans(const std::string& path, const BagSc
       }
     }
   }
+  if (odometry.empty()) odometry = std::move(tf_odometry);
   if (scans.empty()) throw std::runtime_error("bag " + path + " has no " + options.scan_topic + " messages");
   // The mounts of the frames the scans come from (other frames of /tf_static, a tilted camera
   // say, are not lasers and are not checked).
@@ -121,7 +130,8 @@ std::vector<sensor::LaserScan> ReadBagScans(const std::string& path, const BagSc
                         " transform in /tf_static");
   }
   if (warnings && no_odometry) {
-    warnings->push_back(std::to_string(no_odometry) + " scans skipped: no odometry near their stamp");
+    warnings->push_back(std::to_string(no_odometry) + " scans skipped: no odometry near their stamp (from " +
+                        options.odom_topic + ", or " + options.odom_frame + " -> " + options.base_frame + " in /tf)");
   }
   return out;
 }

@@ -8,10 +8,13 @@
 
 #include <boost/make_shared.hpp>
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <stdexcept>
 
 #include "lifelong_mapping_ros/conversions.h"
 
@@ -87,11 +90,21 @@ geometry_msgs::TransformStamped MakeTransform(double stamp, const std::string& p
 }  // namespace
 
 // Writes the scans in the given order. Record times never go backwards (max(stamp, previous + 1 us),
-// per message), so playback order equals this order even where the log's stamps step back.
+// per message), so playback order equals this order even where the log's stamps step back. The
+// bag is written beside the output as OUTPUT.part and renamed when complete: a failure midway
+// leaves no truncated bag under the output's name.
 int WriteScanBag(const std::vector<sensor::LaserScan>& scans, const ConverterArgs& options, const std::string& tool,
                  size_t* skipped_scans) {
+  const std::string part = options.output + ".part";
+  struct RemoveUnlessDone {  // the partial bag goes however this function fails
+    const std::string& path;
+    bool done = false;
+    ~RemoveUnlessDone() {
+      if (!done) std::remove(path.c_str());
+    }
+  } cleanup{part};
   rosbag::Bag bag;
-  bag.open(options.output, rosbag::bagmode::Write);
+  bag.open(part, rosbag::bagmode::Write);
   bag.setCompression(options.lz4 ? rosbag::compression::LZ4 : rosbag::compression::Uncompressed);
   ros::Time last_record(0, 0);
   const ros::Duration tick(0, 1000);
@@ -139,6 +152,11 @@ int WriteScanBag(const std::vector<sensor::LaserScan>& scans, const ConverterArg
     }
   }
   bag.close();
+  if (written == 0) return 0;  // nothing to keep: no bag of only a header
+  if (std::rename(part.c_str(), options.output.c_str()) != 0) {
+    throw std::runtime_error("cannot rename " + part + " to " + options.output + ": " + std::strerror(errno));
+  }
+  cleanup.done = true;
   if (backwards > 0) {
     std::fprintf(stderr, "note: %zu scans have a stamp before the previous scan's; kept in file order "
                          "(record time = max(stamp, previous record time + 1 us))\n", backwards);
@@ -162,6 +180,11 @@ int WriteScanBagAndReport(const std::vector<sensor::LaserScan>& scans, const Con
     written = WriteScanBag(scans, options, tool, &skipped);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: cannot write '%s': %s\n", tool.c_str(), options.output.c_str(), e.what());
+    return 2;
+  }
+  if (written == 0) {
+    std::fprintf(stderr, "%s: none of the %zu %s in '%s' is valid (reasons above); '%s' not written\n", tool.c_str(),
+                 scans.size(), what_scans.c_str(), options.input.c_str(), options.output.c_str());
     return 2;
   }
   double first = scans.front().stamp, last = first;

@@ -1,12 +1,22 @@
 // The ROS adapters' message conversions that need no ROS master: a laser mount from a TF
 // transform (level, upside down, tilted), and a pose graph through its message and back (the
-// fixed flags as they were, a merged island's released gauge included).
+// fixed flags as they were, a merged island's released gauge included), and bags written and read
+// back, with odometry from /odom or from /tf.
 #include <gtest/gtest.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <filesystem>
+#include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
+#include "lifelong_mapping_ros/bag_scan_reader.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/scan_bag_writer.h"
 
 namespace lifelong_mapping {
 namespace ros_conversions {
@@ -60,6 +70,61 @@ TEST(RosConversions, AGraphMessageKeepsTheFixedFlagsAsTheyWere) {
   EXPECT_FALSE(back.node(11).fixed);
   EXPECT_TRUE(back.node(12).fixed);
   EXPECT_NEAR(back.node(12).pose.y, 1.0, 1e-12);
+}
+
+// Ten scans along a line, odometry 0.1 m apart.
+std::vector<sensor::LaserScan> LineOfScans() {
+  std::vector<sensor::LaserScan> scans(10);
+  for (size_t i = 0; i < scans.size(); ++i) {
+    sensor::LaserScan& scan = scans[i];
+    scan.stamp = 100.0 + 0.1 * static_cast<double>(i);
+    scan.angle_min = -1.0f, scan.angle_increment = 0.1f;
+    scan.range_min = 0.1f, scan.range_max = 30.0f;
+    scan.ranges.assign(21, 3.0f);
+    scan.sensor_pose = geometry::Pose2(0.2, 0.0, 0.0);
+    scan.odometry = geometry::Pose2(0.1 * static_cast<double>(i), 0.0, 0.02 * static_cast<double>(i));
+    scan.has_odometry = true;
+  }
+  return scans;
+}
+
+// A converted bag is read back with each scan's odometry; a bag without /odom (a robot that
+// publishes odometry as TF only) gives the same odometry from /tf; a log with no valid scan
+// leaves no bag, nor a partial one.
+TEST(RosConversions, BagsAreReadWithOdometryFromOdomOrFromTf) {
+  const std::string dir = ::testing::TempDir() + "lm_bag_test_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  ConverterArgs args;
+  args.output = dir + "/full.bag";
+  size_t skipped = 0;
+  const std::vector<sensor::LaserScan> scans = LineOfScans();
+  ASSERT_EQ(WriteScanBag(scans, args, "test", &skipped), 10);
+  EXPECT_FALSE(std::filesystem::exists(args.output + ".part"));
+  // The same bag without /odom.
+  {
+    rosbag::Bag full(args.output, rosbag::bagmode::Read), tf_only(dir + "/tf_only.bag", rosbag::bagmode::Write);
+    for (const rosbag::MessageInstance& m : rosbag::View(full, rosbag::TopicQuery({"/scan", "/tf", "/tf_static"}))) {
+      tf_only.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+    }
+  }
+  for (const std::string& name : {std::string("/full.bag"), std::string("/tf_only.bag")}) {
+    std::vector<std::string> warnings;
+    const std::vector<sensor::LaserScan> back = ReadBagScans(dir + name, BagScanReaderOptions{}, &warnings);
+    ASSERT_EQ(back.size(), scans.size()) << name << (warnings.empty() ? "" : ": " + warnings.front());
+    for (size_t i = 0; i < scans.size(); ++i) {
+      EXPECT_NEAR(back[i].odometry.x, scans[i].odometry.x, 1e-9) << name << " scan " << i;
+      EXPECT_NEAR(back[i].odometry.theta, scans[i].odometry.theta, 1e-9) << name << " scan " << i;
+      EXPECT_NEAR(back[i].sensor_pose.x, 0.2, 1e-9) << name;
+    }
+  }
+  // No valid scan (every range NaN): exit status 2, and no bag under either name.
+  std::vector<sensor::LaserScan> invalid = scans;
+  for (auto& scan : invalid) scan.ranges.assign(21, std::numeric_limits<float>::quiet_NaN());
+  args.output = dir + "/none.bag";
+  EXPECT_EQ(WriteScanBagAndReport(invalid, args, "test", "scans", ""), 2);
+  EXPECT_FALSE(std::filesystem::exists(args.output));
+  EXPECT_FALSE(std::filesystem::exists(args.output + ".part"));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -97,6 +97,23 @@ TEST(LifelongReport, ReportsTheMeasuredFiguresOfEveryVariant) {
   for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
   EXPECT_NE(::pclose(pipe), 0) << out;
   EXPECT_NE(out.find("short.csv: no column 'rss_mb'"), std::string::npos) << out;
+
+  // Variants of other missions (here a sorted run of 11 missions against 12) are refused: the
+  // deviations would compare unrelated missions.
+  write("sorted", [](int) { return 15; }, [](int) { return 1000; }, [](int) { return 300; });
+  {
+    std::ifstream in(dir / "sorted.csv");
+    std::vector<std::string> lines;
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+    std::ofstream cut(dir / "sorted.csv", std::ios::trunc);
+    for (size_t i = 0; i + 1 < lines.size(); ++i) cut << lines[i] << "\n";
+  }
+  pipe = ::popen((command + " 2>&1").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  out.clear();
+  for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+  EXPECT_NE(::pclose(pipe), 0) << out;
+  EXPECT_NE(out.find("holds other missions than"), std::string::npos) << out;
   fs::remove_all(dir);
 }
 

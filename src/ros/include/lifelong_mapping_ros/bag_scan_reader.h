@@ -1,6 +1,7 @@
 // Reads the scans of a rosbag into the core's scan type without a ROS master: odometry from
-// /odom (the message with the scan's own stamp, else interpolated between its neighbours in time),
-// the laser's mounting from /tf_static. This is how the offline runner and the benchmarks feed
+// /odom (the message with the scan's own stamp, else interpolated between its neighbours in time)
+// or, in a bag without /odom (one recorded from a robot that publishes odometry as TF only), from
+// the odom → base_link transforms of /tf; the laser's mounting from /tf_static. This is how the offline runner and the benchmarks feed
 // a bag through the same core the node runs.
 #ifndef LIFELONG_MAPPING_ROS_BAG_SCAN_READER_H_
 #define LIFELONG_MAPPING_ROS_BAG_SCAN_READER_H_
@@ -16,6 +17,7 @@ namespace ros_conversions {
 struct BagScanReaderOptions {
   std::string scan_topic = "/scan";
   std::string odom_topic = "/odom";
+  std::string odom_frame = "odom";  // the parent of base_frame in /tf, when the bag has no odom_topic
   std::string base_frame = "base_link";
   double max_interpolation_gap = 0.5;  // s; a scan farther than this from any odometry is skipped
   size_t max_scans = 0;                // 0: all

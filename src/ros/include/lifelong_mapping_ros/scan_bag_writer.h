@@ -27,8 +27,9 @@ bool ParseConverterArgs(int argc, char** argv, const char* tool, const char* usa
                         ConverterArgs* options);
 
 // Writes the valid scans (skipping, and counting in *skipped_scans, those sensor::ValidateScan
-// refuses) and returns how many were written; progress and notes go to stderr. Throws
-// rosbag::BagException when the bag cannot be written.
+// refuses) and returns how many were written; progress and notes go to stderr. The bag is
+// written as OUTPUT.part and renamed to OUTPUT once complete; with no valid scan nothing is left.
+// Throws rosbag::BagException (or std::runtime_error) when the bag cannot be written.
 int WriteScanBag(const std::vector<sensor::LaserScan>& scans, const ConverterArgs& options, const std::string& tool,
                  size_t* skipped_scans);
 
