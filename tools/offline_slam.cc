@@ -31,9 +31,12 @@ namespace lm = lifelong_mapping;
 namespace {
 
 void Usage(std::ostream& out = std::cerr) {
-  out << "usage: offline_slam --input FILE(.bag|.clf|.clf.bz2|.log|.rawlog|.dat) --output DIR [--config YAML]\n"
+  out << "usage: offline_slam --input FILE --output DIR [--config YAML]\n"
                "                    [--set name=value]... [--max-scans N] [--map-resolution M] [--no-map]\n"
-               "                    [--local-maps-config config/local_maps.yaml] [--lm-set name=value]...\n";
+               "                    [--local-maps-config config/local_maps.yaml] [--lm-set name=value]...\n"
+               "  FILE: a rosbag (.bag: /scan, odometry from /odom or else /tf odom->base_link, the laser's mount\n"
+               "  from /tf_static), a CARMEN log (.clf, .log, .gfs, .txt; plain or .bz2), an MRPT .rawlog or a\n"
+               "  CoreSLAM .dat.\n";
 }
 
 
