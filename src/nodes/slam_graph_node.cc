@@ -63,7 +63,10 @@ class SlamGraphNode {
     session_ = params.Get("session", -1);
     const std::string store = params.Get<std::string>("store", "");
     const lm::geometry::Pose2 start(params.Get("start_x", 0.0), params.Get("start_y", 0.0), params.Get("start_theta", 0.0));
-    params.Declare("exact_covariance_max_nodes");  // read at each ~relative_covariance call
+    // Read again at each ~relative_covariance call (it may be changed at run time); checked now.
+    if (params.Get("exact_covariance_max_nodes", 1500) < 1) {
+      throw std::invalid_argument("slam_graph_node: exact_covariance_max_nodes must be at least 1");
+    }
     params.RejectUnknown();
     if (!(map_resolution_ > 0.0) || !(map_publish_period_ > 0.0) || !(tf_publish_period_ > 0.0) || queue_size_ < 1) {
       throw std::invalid_argument("slam_graph_node: map_resolution, map_publish_period, tf_publish_period and queue_size must be positive");
@@ -268,7 +271,7 @@ class SlamGraphNode {
     // A clock that jumps back (a bag played again, a clock step) is followed, with a warning, so
     // that map -> odom does not go silent until the clock passes its old maximum.
     const ros::Time now = ros::Time::now();
-    if (now < last_tf_time_ - ros::Duration(1.0)) {
+    if ((last_tf_time_ - now).toSec() > 1.0) {  // (a Time before 0 would throw: compare durations)
       ROS_WARN("slam_graph_node: the clock jumped back by %.1f s; map -> odom follows it", (last_tf_time_ - now).toSec());
     } else if (now <= last_tf_time_) {
       return;
