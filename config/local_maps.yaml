@@ -25,6 +25,7 @@ final_graph_wait: 10.0     # s (wall time) to wait at SIGINT for slam_graph_node
 render_resolution: 0.05    # cell size of /map
 publish_period: 1.0        # s (wall time); /map is re-rendered at most this often, when the graph or the maps changed
 scan_buffer: 2000          # scans kept while waiting for the graph node made from them
+max_time_jitter: 1.0       # s: a scan stamped up to this before the newest buffered is a log's own step back, taken in its place; further back, a restart (keep equal to slam.yaml's)
 uncertainty_color_max: 0.5 # tr(Sigma) drawn fully red in ~local_map_bounds (green: certain relative to the robot)
 map_frame: map             # frame of /map and of the graph's poses
 base_frame: base_link      # robot frame; scans are turned into it through TF

@@ -128,14 +128,17 @@ int Main(int argc, char** argv) {
                  log.scans.size(), input.c_str(), sensor::ValidateScan(log.scans.front()).c_str(), output.c_str());
     return 2;
   }
+  // Both files are written under OUTPUT.part / STAMPS.part and renamed once complete: a failure
+  // (or a kill) midway leaves whatever was there before, never a half-written file.
+  const std::string part = output + ".part", stamps_part = stamps_path.empty() ? "" : stamps_path + ".part";
   std::FILE* stamps = nullptr;
   try {
     const bool gz = output.size() > 3 && output.compare(output.size() - 3, 3, ".gz") == 0;
     mrpt::io::CFileGZOutputStream out;
-    if (!out.open(output, gz ? 1 : 0)) throw std::runtime_error("cannot open for writing");
+    if (!out.open(part, gz ? 1 : 0)) throw std::runtime_error("cannot open " + part + " for writing");
     auto archive = mrpt::serialization::archiveFrom(out);
-    if (!stamps_path.empty() && !(stamps = std::fopen(stamps_path.c_str(), "w"))) {
-      throw std::runtime_error("cannot open '" + stamps_path + "' for writing");
+    if (!stamps_part.empty() && !(stamps = std::fopen(stamps_part.c_str(), "w"))) {
+      throw std::runtime_error("cannot open '" + stamps_part + "' for writing");
     }
     for (const sensor::LaserScan& scan : log.scans) {
       if (!sensor::ValidateScan(scan).empty()) continue;
@@ -146,13 +149,16 @@ int Main(int argc, char** argv) {
     out.close();
     std::FILE* done = stamps;
     stamps = nullptr;
-    if (done && std::fclose(done) != 0) throw std::runtime_error("cannot write '" + stamps_path + "'");
+    if (done && std::fclose(done) != 0) throw std::runtime_error("cannot write '" + stamps_part + "'");
+    if (std::rename(part.c_str(), output.c_str()) != 0) throw std::runtime_error("cannot rename " + part);
+    if (!stamps_part.empty() && std::rename(stamps_part.c_str(), stamps_path.c_str()) != 0) {
+      throw std::runtime_error("cannot rename " + stamps_part);
+    }
   } catch (const std::exception& e) {
-    // Neither a half-written rawlog nor a stamps file that does not match it is left behind.
     if (stamps) std::fclose(stamps);
-    std::remove(output.c_str());
-    if (!stamps_path.empty()) std::remove(stamps_path.c_str());
-    std::fprintf(stderr, "carmen_to_rawlog: cannot write '%s': %s (removed)\n", output.c_str(), e.what());
+    std::remove(part.c_str());  // only the files of this run
+    if (!stamps_part.empty()) std::remove(stamps_part.c_str());
+    std::fprintf(stderr, "carmen_to_rawlog: cannot write '%s': %s\n", output.c_str(), e.what());
     return 2;
   }
   std::fprintf(stderr, "wrote %s: %zu scans + %zu odometry observations (original stamps, file order); "

@@ -174,7 +174,7 @@ void RequireStoreSessions(const std::string& store, size_t missions) {
   if (sessions == missions) return;
   if (missions == 0) {
     throw std::runtime_error("the store " + store + " already holds " + std::to_string(sessions) +
-                             " session(s) and the CSV no mission: give another --store, or delete this one to start over");
+                             " session(s), and no mission of this run is done: give another --store, or delete this one to start over");
   }
   throw std::runtime_error("the store holds " + std::to_string(sessions) + " sessions, the CSV " +
                            std::to_string(missions) + " missions");
@@ -430,7 +430,7 @@ int main(int argc, char** argv) {
     try {
       RequireStoreSessions(args.store, 0);
     } catch (const std::exception& e) {
-      std::cerr << "lifelong_missions: " << e.what() << "\n";
+      std::cerr << "lifelong_missions: " << e.what() << " (no --resume; to continue the run that made it, add --resume)\n";
       return 1;
     }
   }

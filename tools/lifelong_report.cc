@@ -175,10 +175,15 @@ int main(int argc, char** argv) {
     // The deviations compare mission by mission: every variant must have run the missions of the
     // unpruned run, log for log (the same --log list, --seed, --dropout, --missions).
     for (const auto& [variant, variant_logs] : logs) {
-      if (variant_logs != logs.at("none")) {
+      // The logs, and which missions relocalized (the dropout draws: another --seed or --dropout
+      // can replay the logs in the same order).
+      const Table& t = tables.at(variant);
+      const bool same_draws = !t.count("relocalization") || !tables.at("none").count("relocalization") ||
+                              t.at("relocalization") == tables.at("none").at("relocalization");
+      if (variant_logs != logs.at("none") || !same_draws) {
         throw std::runtime_error(paths.at(variant) + " holds other missions than " + paths.at("none") + " (" +
                                  std::to_string(variant_logs.size()) + " against " + std::to_string(logs.at("none").size()) +
-                                 " missions, or other logs): same --log list, --seed, --dropout and --missions?");
+                                 " missions, or other logs or dropout draws): same --log list, --seed, --dropout and --missions?");
       }
     }
     const Table& none = tables.at("none");

@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
     Usage();
     return 1;
   }
+  bool created_output = false;
   try {
     const size_t max_scans = static_cast<size_t>(lm::tools::ParseInteger("--max-scans", max_scans_text, 0));
     const double map_resolution = lm::tools::ParseNumber("--map-resolution", map_resolution_text);
@@ -124,7 +125,7 @@ int main(int argc, char** argv) {
     }
     const std::string invalid = lm::local_maps::ValidateOptions(local_maps_options);
     if (!invalid.empty()) throw std::runtime_error("local maps: " + invalid);
-    std::filesystem::create_directories(output);
+    created_output = std::filesystem::create_directories(output);
     // Writable? Found out now, not after the whole run.
     const std::string probe = output + "/.offline_slam_write_test";
     if (!std::ofstream(probe)) throw std::runtime_error("cannot write to " + output);
@@ -246,6 +247,9 @@ int main(int argc, char** argv) {
     if (!summary) throw std::runtime_error("writing " + output + "/summary.txt failed");
   } catch (const std::exception& e) {
     std::cerr << "offline_slam: error: " << e.what() << "\n";
+    // A folder this run made and never wrote into goes too.
+    std::error_code ignored;
+    if (created_output && std::filesystem::is_empty(output, ignored)) std::filesystem::remove(output, ignored);
     return 2;
   }
   return 0;

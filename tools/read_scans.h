@@ -34,8 +34,10 @@ inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t
   if (!std::filesystem::exists(input)) throw std::runtime_error("no such file: " + input);
   std::string name = input;  // extensions in any case: LOG.CLF is a CARMEN log too
   std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
-  const bool carmen = EndsWith(name, ".clf") || EndsWith(name, ".clf.bz2") || EndsWith(name, ".log") ||
-                      EndsWith(name, ".log.bz2") || EndsWith(name, ".gfs") || EndsWith(name, ".txt");
+  bool carmen = false;  // plain or bzip2 (ReadCarmenLog tells them apart by their first bytes)
+  for (const char* suffix : {".clf", ".log", ".gfs", ".txt"}) {
+    carmen = carmen || EndsWith(name, suffix) || EndsWith(name, std::string(suffix) + ".bz2");
+  }
   if (EndsWith(name, ".bag")) {
     ros_conversions::BagScanReaderOptions reader;
     reader.max_scans = max_scans;
@@ -58,8 +60,8 @@ inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t
     scans = std::move(log.scans);
     warnings->insert(warnings->end(), log.warnings.begin(), log.warnings.end());
   } else {
-    throw std::runtime_error(input + ": unknown kind of log; the tools read .bag, CARMEN .clf/.log (plain or .bz2), " +
-                             ".gfs or .txt, MRPT .rawlog and CoreSLAM .dat");
+    throw std::runtime_error(input + ": unknown kind of log; the tools read .bag, CARMEN .clf, .log, .gfs or .txt " +
+                             "(plain or .bz2), MRPT .rawlog and CoreSLAM .dat");
   }
   return scans;
 }

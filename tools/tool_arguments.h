@@ -52,7 +52,8 @@ inline long ParseInteger(const std::string& option, const std::string& text, lon
 // end-of-mission pruning), which an offline tool given that file has no use for.
 inline const std::set<std::string>& LocalMapsNodeParameters() {
   static const std::set<std::string> names = {
-      "graph_topic",   "render_resolution",  "publish_period",     "scan_buffer",         "uncertainty_color_max",
+      "graph_topic",   "render_resolution",  "publish_period",     "scan_buffer",         "max_time_jitter",
+      "uncertainty_color_max",
       "map_frame",     "base_frame",         "tf_wait",            "session",             "store",
       "save_on_shutdown", "store_place_radius", "store_place_heading", "prune_at_end",     "prune_epsilon_q_pct",
       "prune_gain",    "prune_penalty",      "prune_lambda",       "prune_sort_by_cost",  "prune_unreachable_uncertainty",

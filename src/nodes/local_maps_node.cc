@@ -59,10 +59,6 @@ namespace {
 // A stamp matches a graph node's when they differ by less than this (the graph message carries
 // the stamp as ROS time, the core as double seconds).
 constexpr double kStampMatch = 1e-4;
-// A scan stamped more than this before the newest one buffered is taken as a restart of the data
-// (a bag played again); within it, as a log's own step back (sensor::ScanBuffer), which
-// slam_graph_node's max_time_jitter (1 s by default) accepts too.
-constexpr double kRestartJump = 1.0;
 
 // The core's parameters from the private namespace (names of local_maps::OptionNames()).
 lm::local_maps::AdaptiveLocalMapsOptions ReadOptions(conv::NodeParameters* params) {
@@ -103,6 +99,9 @@ class LocalMapsNode {
     render_resolution_ = params.Get("render_resolution", 0.05);
     publish_period_ = params.Get("publish_period", 1.0);
     scan_buffer_ = params.Get("scan_buffer", 2000);
+    // A scan this far before the newest buffered is a log's own step back (sensor::ScanBuffer),
+    // which slam_graph_node's max_time_jitter accepts too; further back, a restart of the data.
+    max_time_jitter_ = params.Get("max_time_jitter", 1.0);
     session_ = params.Get("session", -1);
     store_ = params.Get<std::string>("store", "");
     save_on_shutdown_ = params.Get("save_on_shutdown", true);
@@ -133,8 +132,10 @@ class LocalMapsNode {
     if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1 || !(uncertainty_color_max_ > 0.0)) {
       throw std::invalid_argument("local_maps_node: render_resolution, publish_period, scan_buffer and uncertainty_color_max must be positive");
     }
-    if (!(tf_wait >= 0.0)) throw std::invalid_argument("local_maps_node: tf_wait must be >= 0");
-    scans_ = std::make_unique<lm::sensor::ScanBuffer>(static_cast<size_t>(scan_buffer_), kRestartJump, kStampMatch);
+    if (!(tf_wait >= 0.0) || !(max_time_jitter_ >= 0.0)) {
+      throw std::invalid_argument("local_maps_node: tf_wait and max_time_jitter must be >= 0");
+    }
+    scans_ = std::make_unique<lm::sensor::ScanBuffer>(static_cast<size_t>(scan_buffer_), max_time_jitter_, kStampMatch);
     renderer_ = std::make_unique<lm::local_maps::IncrementalRenderer>(render_resolution_);
     // A mission on a stored map: its local maps, and the keyframe scans and session log to save
     // back with this mission's. A foreign or damaged store stops the node (never overwritten).
@@ -180,7 +181,7 @@ class LocalMapsNode {
     const double stamp = scan.stamp;
     if (!scans_->Add(std::move(scan))) {
       ROS_WARN("local_maps_node: scan at %.3f is more than %.1f s before the newest buffered: the data restarted; "
-               "the scans buffered are dropped", stamp, kRestartJump);
+               "the scans buffered are dropped", stamp, max_time_jitter_);
     }
     try {
       IntegratePending();
@@ -526,6 +527,7 @@ class LocalMapsNode {
   std::string map_frame_, base_frame_;
   double render_resolution_ = 0.05, publish_period_ = 1.0, uncertainty_color_max_ = 0.5;
   int scan_buffer_ = 2000, session_ = 0;
+  double max_time_jitter_ = 1.0;
   std::unique_ptr<conv::ScanInput> scan_input_;
 
   // All below is touched by the callbacks of the single-threaded spinner only.
