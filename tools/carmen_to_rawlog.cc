@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "lifelong_mapping/io/carmen_log.h"
+#include "lifelong_mapping/io/part_file.h"
 
 namespace lifelong_mapping {
 namespace {
@@ -128,17 +129,18 @@ int Main(int argc, char** argv) {
                  log.scans.size(), input.c_str(), sensor::ValidateScan(log.scans.front()).c_str(), output.c_str());
     return 2;
   }
-  // Both files are written under OUTPUT.part / STAMPS.part and renamed once complete: a failure
-  // (or a kill) midway leaves whatever was there before, never a half-written file.
-  const std::string part = output + ".part", stamps_part = stamps_path.empty() ? "" : stamps_path + ".part";
+  // Both files are written as OUTPUT.part / STAMPS.part and renamed once complete: a failure (or
+  // a kill) midway leaves whatever was there before, never a half-written file.
+  io::PartFile part(output);
+  std::unique_ptr<io::PartFile> stamps_part = stamps_path.empty() ? nullptr : std::make_unique<io::PartFile>(stamps_path);
   std::FILE* stamps = nullptr;
   try {
     const bool gz = output.size() > 3 && output.compare(output.size() - 3, 3, ".gz") == 0;
     mrpt::io::CFileGZOutputStream out;
-    if (!out.open(part, gz ? 1 : 0)) throw std::runtime_error("cannot open " + part + " for writing");
+    if (!out.open(part.path(), gz ? 1 : 0)) throw std::runtime_error("cannot open " + part.path() + " for writing");
     auto archive = mrpt::serialization::archiveFrom(out);
-    if (!stamps_part.empty() && !(stamps = std::fopen(stamps_part.c_str(), "w"))) {
-      throw std::runtime_error("cannot open '" + stamps_part + "' for writing");
+    if (stamps_part && !(stamps = std::fopen(stamps_part->path().c_str(), "w"))) {
+      throw std::runtime_error("cannot open '" + stamps_part->path() + "' for writing");
     }
     for (const sensor::LaserScan& scan : log.scans) {
       if (!sensor::ValidateScan(scan).empty()) continue;
@@ -149,15 +151,11 @@ int Main(int argc, char** argv) {
     out.close();
     std::FILE* done = stamps;
     stamps = nullptr;
-    if (done && std::fclose(done) != 0) throw std::runtime_error("cannot write '" + stamps_part + "'");
-    if (std::rename(part.c_str(), output.c_str()) != 0) throw std::runtime_error("cannot rename " + part);
-    if (!stamps_part.empty() && std::rename(stamps_part.c_str(), stamps_path.c_str()) != 0) {
-      throw std::runtime_error("cannot rename " + stamps_part);
-    }
+    if (done && std::fclose(done) != 0) throw std::runtime_error("cannot write '" + stamps_part->path() + "'");
+    part.Commit();
+    if (stamps_part) stamps_part->Commit();
   } catch (const std::exception& e) {
-    if (stamps) std::fclose(stamps);
-    std::remove(part.c_str());  // only the files of this run
-    if (!stamps_part.empty()) std::remove(stamps_part.c_str());
+    if (stamps) std::fclose(stamps);  // the parts go with their PartFiles: only the files of this run
     std::fprintf(stderr, "carmen_to_rawlog: cannot write '%s': %s\n", output.c_str(), e.what());
     return 2;
   }

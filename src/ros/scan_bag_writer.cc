@@ -8,14 +8,12 @@
 
 #include <boost/make_shared.hpp>
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <stdexcept>
 
+#include "lifelong_mapping/io/part_file.h"
 #include "lifelong_mapping_ros/conversions.h"
 
 namespace lifelong_mapping {
@@ -95,16 +93,9 @@ geometry_msgs::TransformStamped MakeTransform(double stamp, const std::string& p
 // leaves no truncated bag under the output's name.
 int WriteScanBag(const std::vector<sensor::LaserScan>& scans, const ConverterArgs& options, const std::string& tool,
                  size_t* skipped_scans) {
-  const std::string part = options.output + ".part";
-  struct RemoveUnlessDone {  // the partial bag goes however this function fails
-    const std::string& path;
-    bool done = false;
-    ~RemoveUnlessDone() {
-      if (!done) std::remove(path.c_str());
-    }
-  } cleanup{part};
+  io::PartFile part(options.output);  // removed however this function fails
   rosbag::Bag bag;
-  bag.open(part, rosbag::bagmode::Write);
+  bag.open(part.path(), rosbag::bagmode::Write);
   bag.setCompression(options.lz4 ? rosbag::compression::LZ4 : rosbag::compression::Uncompressed);
   ros::Time last_record(0, 0);
   const ros::Duration tick(0, 1000);
@@ -153,10 +144,7 @@ int WriteScanBag(const std::vector<sensor::LaserScan>& scans, const ConverterArg
   }
   bag.close();
   if (written == 0) return 0;  // nothing to keep: no bag of only a header
-  if (std::rename(part.c_str(), options.output.c_str()) != 0) {
-    throw std::runtime_error("cannot rename " + part + " to " + options.output + ": " + std::strerror(errno));
-  }
-  cleanup.done = true;
+  part.Commit();
   if (backwards > 0) {
     std::fprintf(stderr, "note: %zu scans have a stamp before the previous scan's; kept in file order "
                          "(record time = max(stamp, previous record time + 1 us))\n", backwards);
