@@ -35,8 +35,11 @@ class PruningNode {
     local_maps_node_ = nh_.resolveName(params.Get<std::string>("local_maps_node", "local_maps_node"));
     const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
     // The render pruning checks is the one local_maps_node publishes: its resolution unless set here.
-    resolution_ = params.Get("render_resolution",
-                             conv::NodeParameters(ros::NodeHandle(local_maps_node_)).Get("render_resolution", 0.05));
+    // Unset, it is looked up now and not written back: a respawned node looks it up again.
+    params.Declare("render_resolution");
+    resolution_ = private_nh_.hasParam("render_resolution")
+                      ? params.Get("render_resolution", 0.0)
+                      : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("render_resolution", 0.05);
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
     service_wait_ = params.Get("service_wait", 5.0);
     params.RejectUnknown();

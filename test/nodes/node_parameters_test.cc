@@ -1,7 +1,7 @@
 // rostest of NodeParameters, the strict reader of a node's private parameters, on a real
 // parameter server: a value of the wrong type and a name the node never asks for (a misspelt
 // one) and a number that is not finite are errors naming the parameter; an integer passes for a number; a name declared for a
-// later read is not taken for a misspelt one.
+// later read is not taken for a misspelt one; an unset name is written back with the value taken.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
 
@@ -43,6 +43,28 @@ TEST(NodeParameters, ReadsSetValuesAndKeepsDefaultsOfUnsetOnes) {
   EXPECT_FALSE(params.Get("enabled", true));
   EXPECT_EQ(params.Get("queue", 7), 7);
   EXPECT_EQ(ErrorOf([&] { params.RejectUnknown(); }), "");
+}
+
+// An unset name is written back with the value taken, so that `rosparam get` shows it; a set
+// one is left as it is, and a look into another node's namespace writes nothing there.
+TEST(NodeParameters, WritesBackTheValueTakenForAnUnsetName) {
+  ros::NodeHandle nh = Namespace("written");
+  nh.setParam("rate", 5);
+  NodeParameters params(nh);
+  EXPECT_DOUBLE_EQ(params.Get("rate", 1.0), 5.0);
+  EXPECT_EQ(params.Get("queue", 7), 7);
+  EXPECT_EQ(params.Get<std::string>("frame", "map"), "map");
+  EXPECT_TRUE(params.Get("enabled", true));
+  int rate = 0, queue = 0;
+  std::string frame;
+  bool enabled = false;
+  EXPECT_TRUE(nh.getParam("rate", rate) && rate == 5) << "a set value was overwritten";
+  EXPECT_TRUE(nh.getParam("queue", queue) && queue == 7);
+  EXPECT_TRUE(nh.getParam("frame", frame) && frame == "map");
+  EXPECT_TRUE(nh.getParam("enabled", enabled) && enabled);
+  ros::NodeHandle other = Namespace("other_node");
+  EXPECT_DOUBLE_EQ(NodeParameters(other, false).Get("render_resolution", 0.05), 0.05);
+  EXPECT_FALSE(other.hasParam("render_resolution"));
 }
 
 TEST(NodeParameters, AValueOfTheWrongTypeIsAnErrorNamingIt) {

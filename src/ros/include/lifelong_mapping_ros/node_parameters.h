@@ -1,7 +1,10 @@
 // A node's private parameters, read strictly. roscpp's NodeHandle::param keeps the default when a
 // value has the wrong type and never hears of a misspelt name; here a value of the wrong type
 // stops the node with the parameter's name, and so, once the node has read every name it knows,
-// does any other name in its namespace (`sigma_mn` for `sigma_min`).
+// does any other name in its namespace (`sigma_mn` for `sigma_min`). A name that is not set is
+// written back with the value the node takes for it, as dynamic_reconfigure does, so that
+// `rosparam get /slam_graph_node` shows every value of the node's own that it runs with (a core
+// option table's, ReadOptions, come from config/*.yaml and are not written back).
 #ifndef LIFELONG_MAPPING_ROS_NODE_PARAMETERS_H_
 #define LIFELONG_MAPPING_ROS_NODE_PARAMETERS_H_
 
@@ -22,15 +25,20 @@ namespace ros_conversions {
 
 class NodeParameters {
  public:
-  explicit NodeParameters(const ros::NodeHandle& private_nh) : nh_(private_nh) {}
+  // `write_back`: false for a look at another node's namespace, which must stay as that node left it.
+  explicit NodeParameters(const ros::NodeHandle& private_nh, bool write_back = true)
+      : nh_(private_nh), write_back_(write_back) {}
 
-  // The value of ~name, or `fallback` when it is not set. A double accepts an integer value and
+  // The value of ~name, or `fallback` when it is not set (and then ~name is set to it). A double accepts an integer value and
   // must be finite (no parameter of these nodes means anything at .nan or .inf); otherwise the
   // type must match (a string for a std::string, true/false for a bool).
   template <typename T>
   T Get(const std::string& name, const T& fallback) {
     known_.insert(name);
-    if (!nh_.hasParam(name)) return fallback;
+    if (!nh_.hasParam(name)) {
+      if (write_back_) nh_.setParam(name, fallback);
+      return fallback;
+    }
     T value;
     if (nh_.getParam(name, value)) {
       if constexpr (std::is_same_v<T, double>) {
@@ -86,6 +94,7 @@ class NodeParameters {
   }
 
   ros::NodeHandle nh_;
+  bool write_back_;
   std::set<std::string> known_;
 };
 
