@@ -1,7 +1,8 @@
 // rostest of slam_graph_node on a real bag: the graph gets a loop closure, TF map → odom exists,
 // ~relative_covariance and ~save_map answer (and refuse bad requests clearly), and scans with NaN
 // ranges, no ranges, an unknown frame or an old stamp are skipped with a warning while the node
-// keeps mapping.
+// keeps mapping. Once the bag is over, a clock that jumps back (the bag played again) does not
+// silence TF map → odom.
 #include <gtest/gtest.h>
 #include <lifelong_mapping/OptimizeGraph.h>
 #include <lifelong_mapping/PoseGraph.h>
@@ -9,8 +10,10 @@
 #include <lifelong_mapping/SaveMap.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 #include <rosgraph_msgs/Log.h>
 #include <sensor_msgs/LaserScan.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
@@ -32,6 +35,9 @@ struct Observed {
   size_t graphs = 0;
   size_t maps = 0;
   std::vector<std::string> warnings;
+  ros::Time clock;                // the newest /clock
+  ros::WallTime clock_heard;      // when it came
+  ros::Time map_to_odom_stamp;    // of the newest map -> odom on /tf
 };
 
 Observed observed;
@@ -182,7 +188,58 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   EXPECT_GT(observed.maps, 0u) << "no map on ~map";
 }
 
+// After the bag (the clock stands still), a clock 30 s back, as a second `rosbag play` gives:
+// map -> odom follows it (stamped a transform tolerance ahead of the new clock) with a warning,
+// instead of going silent until the clock passes its old newest.
+TEST(SlamGraphNode, MapToOdomFollowsAClockThatJumpsBack) {
+  const auto clock_still = [] {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    return !observed.clock.isZero() && (ros::WallTime::now() - observed.clock_heard).toSec() > 1.0;
+  };
+  ASSERT_TRUE(WaitFor(clock_still, 120.0)) << "the bag's clock did not stop";
+  ros::Time end;
+  size_t warnings_before = 0;
+  {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    end = observed.clock;
+    warnings_before = observed.warnings.size();
+    ASSERT_GE(observed.map_to_odom_stamp, end) << "no map -> odom stamped at the bag's end";
+  }
+  ros::NodeHandle nh;
+  ros::Publisher clock_pub = nh.advertise<rosgraph_msgs::Clock>("/clock", 1);
+  rosgraph_msgs::Clock back;
+  back.clock = end - ros::Duration(30.0);
+  const auto followed = [&] {
+    clock_pub.publish(back);
+    back.clock += ros::Duration(0.05);  // the clock runs on from there
+    std::lock_guard<std::mutex> l(observed.mutex);
+    return observed.map_to_odom_stamp < end - ros::Duration(20.0);
+  };
+  EXPECT_TRUE(WaitFor(followed, 20.0)) << "map -> odom stayed at the old clock after it jumped back 30 s";
+  {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    EXPECT_GE(observed.map_to_odom_stamp, end - ros::Duration(31.0));
+    EXPECT_TRUE(std::any_of(observed.warnings.begin() + static_cast<long>(warnings_before), observed.warnings.end(),
+                            [](const std::string& w) { return w.find("clock jumped back") != std::string::npos; }))
+        << "no warning of the jump";
+  }
+}
+
 }  // namespace
+
+void OnClock(const rosgraph_msgs::Clock::ConstPtr& msg) {
+  std::lock_guard<std::mutex> l(observed.mutex);
+  observed.clock = msg->clock;
+  observed.clock_heard = ros::WallTime::now();
+}
+
+void OnTf(const tf2_msgs::TFMessage::ConstPtr& msg) {
+  for (const auto& t : msg->transforms) {
+    if (t.header.frame_id != "map" || t.child_frame_id != "odom") continue;
+    std::lock_guard<std::mutex> l(observed.mutex);
+    observed.map_to_odom_stamp = t.header.stamp;
+  }
+}
 
 void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
   std::lock_guard<std::mutex> l(observed.mutex);
@@ -206,6 +263,7 @@ int main(int argc, char** argv) {
   return lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "slam_graph_node_test", [](ros::NodeHandle& nh) {
     return std::vector<ros::Subscriber>{nh.subscribe("slam_graph_node/graph", 10, OnGraph),
                                         nh.subscribe("slam_graph_node/map", 1, OnMap),
-                                        nh.subscribe("/rosout", 100, OnLog)};
+                                        nh.subscribe("/rosout", 100, OnLog), nh.subscribe("/clock", 10, OnClock),
+                                        nh.subscribe("/tf", 100, OnTf)};
   });
 }
