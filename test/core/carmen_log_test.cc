@@ -197,13 +197,20 @@ TEST(CarmenLog, EveryTruncationOfAValidLineIsRejectedCleanly) {
       CarmenLog log;
       EXPECT_THROW(ParseCarmenLine(prefix, "cut.clf", 7, &log), ParseError) << prefix.substr(0, 60);
     }
+    // Cut inside a field: after the message name and before the last field too few are left, an
+    // error naming the line; in the last, a shorter one, which may parse (and a cut name is a
+    // message type the reader skips).
+    const size_t name_end = line.find(' '), last_field = line.rfind(' ') + 1;
     for (size_t cut = 0; cut < line.size(); cut += 7) {
       CarmenLog log;
+      bool refused = false;
       try {
         ParseCarmenLine(line.substr(0, cut), "cut.clf", 7, &log);
       } catch (const ParseError& error) {
         EXPECT_EQ(error.line(), 7u);
+        refused = true;
       }
+      if (cut >= name_end && cut < last_field) EXPECT_TRUE(refused) << "a line cut at " << cut << " was taken: " << line.substr(0, cut).substr(0, 60);
     }
   }
 }

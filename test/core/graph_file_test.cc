@@ -163,10 +163,17 @@ TEST(GraphFile, MalformedLinesThrowParseErrorNamingTheLine) {
     if (edge[cut - 1] == ' ' || edge[cut] != ' ') continue;  // cut after complete fields only
     EXPECT_THROW(Parse(ok + edge.substr(0, cut) + "\n"), ParseError) << edge.substr(0, cut);
   }
-  for (size_t cut = 0; cut < edge.size(); ++cut) {
-    try {
-      Parse(ok + edge.substr(0, cut) + "\n");
-    } catch (const ParseError&) {
+  // A cut anywhere after the tag and before the last field leaves too few fields; inside the tag
+  // or the last field, it may parse: either way no crash.
+  const size_t tag_end = edge.find(' '), last_field = edge.rfind(' ') + 1;
+  for (size_t cut = 1; cut < edge.size(); ++cut) {
+    if (cut >= tag_end && cut < last_field) {
+      EXPECT_THROW(Parse(ok + edge.substr(0, cut) + "\n"), ParseError) << edge.substr(0, cut);
+    } else {
+      try {
+        Parse(ok + edge.substr(0, cut) + "\n");
+      } catch (const ParseError&) {
+      }
     }
   }
   EXPECT_THROW(ReadPoseGraph(TempPath("missing.g2o")), ParseError);
@@ -215,6 +222,7 @@ TEST(GraphFile, G2oRoundTrip) {
     EXPECT_EQ(back.edges()[k].from, g.edges()[k].from);
     EXPECT_EQ(back.edges()[k].to, g.edges()[k].to);
     EXPECT_EQ(back.edges()[k].measurement.x, g.edges()[k].measurement.x);
+    EXPECT_EQ(back.edges()[k].measurement.y, g.edges()[k].measurement.y);
     EXPECT_EQ(back.edges()[k].measurement.theta, g.edges()[k].measurement.theta);
     EXPECT_EQ(back.edges()[k].information, g.edges()[k].information);
     EXPECT_EQ(back.edges()[k].type, g.edges()[k].type);

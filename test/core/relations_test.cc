@@ -148,7 +148,11 @@ TEST(RelationsMetric, TrajectoryRoundTrips) {
   ASSERT_EQ(back.size(), 2u);
   EXPECT_NEAR(back[0].stamp, 976052857.337916, 1e-6);
   EXPECT_NEAR(back[0].pose.x, 1.23456789, 1e-8);
+  EXPECT_NEAR(back[0].pose.y, -2.5, 1e-8);
   EXPECT_NEAR(back[0].pose.theta, 0.1234567, 1e-8);
+  EXPECT_NEAR(back[1].stamp, 5.5, 1e-6);
+  EXPECT_NEAR(back[1].pose.x, 0.0, 1e-8);
+  EXPECT_NEAR(back[1].pose.y, 0.0, 1e-8);
   EXPECT_NEAR(back[1].pose.theta, -3.0, 1e-8);
   WriteText(path, "# comment\n1 2 3 4\n\n1 2 3\n");
   try {

@@ -1,6 +1,7 @@
 // The ROS adapters' message conversions that need no ROS master: a laser mount from a TF
 // transform (level, upside down, tilted), and a pose graph through its message and back (the
-// fixed flags as they were, a merged island's released gauge included), and bags written and read
+// fixed flags as they were, a merged island's released gauge included; every edge type, its
+// measurement and information), and bags written and read
 // back, with odometry from /odom or from /tf.
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
@@ -55,24 +56,57 @@ TEST(RosConversions, ALaserMountFromTfIsLevelUpsideDownOrRefused) {
   EXPECT_THROW(LaserMountFromTransform(Rotation(0, 0, 0, 0), "laser"), std::invalid_argument);
 }
 
-TEST(RosConversions, AGraphMessageKeepsTheFixedFlagsAsTheyWere) {
+TEST(RosConversions, AGraphMessageKeepsNodesEdgesAndFixedFlagsAsTheyWere) {
   pose_graph::PoseGraph graph;
   for (int i = 0; i < 3; ++i) {
     pose_graph::Node node;
     node.id = 10 + i;
     node.pose = geometry::Pose2(i, 0.5 * i, 0.1 * i);
+    node.session = 2 * i;
+    node.stamp = 1137834225.71 + 0.25 * i;  // a real log's epoch: the message's ros::Time keeps it
     graph.AddNode(node);
   }
   graph.mutable_node(10).fixed = false;  // released when its island merged into another component
   graph.mutable_node(12).fixed = true;
+  // One edge of each type, each with an information matrix of its own (correlated terms too):
+  // the message carries covariances, so the information comes back through two inversions.
+  const pose_graph::EdgeType types[] = {pose_graph::EdgeType::kOdometry,     pose_graph::EdgeType::kScanMatch,
+                                        pose_graph::EdgeType::kLoopClosure,  pose_graph::EdgeType::kPrior,
+                                        pose_graph::EdgeType::kReducedChain, pose_graph::EdgeType::kReducedLoop};
+  for (int k = 0; k < 6; ++k) {
+    pose_graph::Edge edge;
+    edge.from = 10 + k % 3;
+    edge.to = 10 + (k + 1) % 3;
+    edge.measurement = geometry::Pose2(0.5 + k, -0.25 * k, 0.05 * k - 0.1);
+    Eigen::Matrix3d a;
+    a << 1.0 + k, 0.1, 0.0, 0.2 * k, 2.0, 0.3, 0.0, -0.1, 0.5 + 0.1 * k;
+    edge.information = a * a.transpose() + Eigen::Matrix3d::Identity() * 10.0 * (k + 1);
+    edge.type = types[k];
+    graph.AddEdge(edge);
+  }
   const pose_graph::PoseGraph back = FromPoseGraphMsg(ToPoseGraphMsg(graph, "map", ros::Time(5.0)));
   EXPECT_FALSE(back.node(10).fixed);
   EXPECT_FALSE(back.node(11).fixed);
   EXPECT_TRUE(back.node(12).fixed);
-  EXPECT_NEAR(back.node(12).pose.y, 1.0, 1e-12);
+  for (const auto& [id, node] : graph.nodes()) {
+    EXPECT_NEAR(back.node(id).pose.x, node.pose.x, 1e-12) << id;
+    EXPECT_NEAR(back.node(id).pose.y, node.pose.y, 1e-12) << id;
+    EXPECT_NEAR(back.node(id).pose.theta, node.pose.theta, 1e-12) << id;
+    EXPECT_EQ(back.node(id).session, node.session) << id;
+    EXPECT_NEAR(back.node(id).stamp, node.stamp, 1e-6) << id;
+  }
+  ASSERT_EQ(back.edges().size(), graph.edges().size());
+  for (size_t k = 0; k < graph.edges().size(); ++k) {
+    const pose_graph::Edge &in = graph.edges()[k], &out = back.edges()[k];
+    EXPECT_EQ(out.type, in.type) << "edge " << k;
+    EXPECT_EQ(out.from, in.from) << "edge " << k;
+    EXPECT_EQ(out.to, in.to) << "edge " << k;
+    EXPECT_NEAR((out.measurement.vector() - in.measurement.vector()).norm(), 0.0, 1e-12) << "edge " << k;
+    EXPECT_LT((out.information - in.information).norm(), 1e-9 * in.information.norm()) << "edge " << k;
+  }
 }
 
-// Ten scans along a line, odometry 0.1 m apart.
+// Ten scans along a line, odometry 0.1 m apart, each with ranges of its own.
 std::vector<sensor::LaserScan> LineOfScans() {
   std::vector<sensor::LaserScan> scans(10);
   for (size_t i = 0; i < scans.size(); ++i) {
@@ -80,9 +114,9 @@ std::vector<sensor::LaserScan> LineOfScans() {
     scan.stamp = 100.0 + 0.1 * static_cast<double>(i);
     scan.angle_min = -1.0f, scan.angle_increment = 0.1f;
     scan.range_min = 0.1f, scan.range_max = 30.0f;
-    scan.ranges.assign(21, 3.0f);
+    for (int k = 0; k < 21; ++k) scan.ranges.push_back(3.0f + 0.01f * static_cast<float>(i) + 0.001f * static_cast<float>(k));
     scan.sensor_pose = geometry::Pose2(0.2, 0.0, 0.0);
-    scan.odometry = geometry::Pose2(0.1 * static_cast<double>(i), 0.0, 0.02 * static_cast<double>(i));
+    scan.odometry = geometry::Pose2(0.1 * static_cast<double>(i), 0.03 * static_cast<double>(i), 0.02 * static_cast<double>(i));
     scan.has_odometry = true;
   }
   return scans;
@@ -112,9 +146,14 @@ TEST(RosConversions, BagsAreReadWithOdometryFromOdomOrFromTf) {
     const std::vector<sensor::LaserScan> back = ReadBagScans(dir + name, BagScanReaderOptions{}, &warnings);
     ASSERT_EQ(back.size(), scans.size()) << name << (warnings.empty() ? "" : ": " + warnings.front());
     for (size_t i = 0; i < scans.size(); ++i) {
+      EXPECT_NEAR(back[i].stamp, scans[i].stamp, 1e-6) << name << " scan " << i;
       EXPECT_NEAR(back[i].odometry.x, scans[i].odometry.x, 1e-9) << name << " scan " << i;
+      EXPECT_NEAR(back[i].odometry.y, scans[i].odometry.y, 1e-9) << name << " scan " << i;
       EXPECT_NEAR(back[i].odometry.theta, scans[i].odometry.theta, 1e-9) << name << " scan " << i;
       EXPECT_NEAR(back[i].sensor_pose.x, 0.2, 1e-9) << name;
+      EXPECT_FLOAT_EQ(back[i].angle_min, scans[i].angle_min) << name << " scan " << i;
+      EXPECT_FLOAT_EQ(back[i].angle_increment, scans[i].angle_increment) << name << " scan " << i;
+      EXPECT_EQ(back[i].ranges, scans[i].ranges) << name << " scan " << i;
     }
   }
   // No valid scan (every range NaN): exit status 2, and no bag under either name.
