@@ -305,7 +305,13 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
       {"UPDATE edges SET type = 99 WHERE position = 3;", "unknown type 99"},
       {"UPDATE nodes SET session = 4294967296 WHERE id = 2;", "session of node 2 is 4294967296, beyond a 32-bit"},
       {"UPDATE sessions SET id = -4294967296;", "session id is -4294967296, beyond a 32-bit"},
-      {"UPDATE local_maps SET id = 77 WHERE id = 5;", "the row of local map 77 holds local map 5"}};
+      {"UPDATE local_maps SET id = 77 WHERE id = 5;", "the row of local map 77 holds local map 5"},
+      // Blobs SQLite holds intact but no save wrote: cut short, or their end overwritten.
+      {"UPDATE local_maps SET data = substr(data, 1, length(data) / 2) WHERE id = 5;", "local map 5: corrupt cell data"},
+      {"UPDATE local_maps SET data = substr(data, 1, length(data) - 24) || randomblob(24) WHERE id = 10;",
+       "local map 10: corrupt cell data"},
+      {"UPDATE scans SET data = substr(data, 1, length(data) - 6) WHERE node_id = 7;", "the scan of node 7"},
+      {"UPDATE edges SET information = substr(information, 1, 40) WHERE position = 2;", "information matrix is damaged"}};
   for (size_t i = 0; i < odd_values.size(); ++i) {
     const std::string odd = TempPath("odd_values_" + std::to_string(i) + ".db");
     SaveStore(odd, MakeSnapshot(20, 0));
