@@ -138,9 +138,37 @@ TEST(LocalMapsNode, MapsARealBagAndServesItsLocalMaps) {
   for (size_t i = 0; i < decoded_maps.size(); ++i) {
     placed.push_back({&decoded_maps[i], conv::FromPose2D(all.local_maps[i].anchor_pose)});
   }
-  const auto here = lifelong_mapping::local_maps::Render(placed, map.info.resolution);
+  // At the node's render_resolution (written back by the node): /map's is a float32, 0.05 + 7e-10,
+  // whose cells lie up to a micrometre off the node's lattice here, which flips a resampled cell.
+  double render_resolution = 0.0;
+  ASSERT_TRUE(ros::param::get("local_maps_node/render_resolution", render_resolution));
+  EXPECT_FLOAT_EQ(static_cast<float>(render_resolution), map.info.resolution);
+  const auto here = lifelong_mapping::local_maps::Render(placed, render_resolution);
   EXPECT_EQ(here.CountCells(lifelong_mapping::grid::CellState::kOccupied), OccupiedCells(map))
       << "the local maps as served do not render to /map";
+  // Cell for cell, on the same lattice: /map's raster may be larger (the node's incremental
+  // renderer grows its raster ahead), but every cell it holds is the fitted render's, unknown outside.
+  {
+    const double dc = (map.info.origin.position.x - here.origin.x()) / render_resolution;
+    const double dr = (map.info.origin.position.y - here.origin.y()) / render_resolution;
+    ASSERT_NEAR(dc, std::round(dc), 1e-6) << "/map is not on the render's lattice";
+    ASSERT_NEAR(dr, std::round(dr), 1e-6) << "/map is not on the render's lattice";
+    const int oc = static_cast<int>(std::lround(dc)), orow = static_cast<int>(std::lround(dr));
+    const std::vector<int8_t> expected = here.ToOccupancyData();
+    size_t differ = 0, known_here_seen = 0;
+    for (int r = 0; r < static_cast<int>(map.info.height); ++r) {
+      for (int c = 0; c < static_cast<int>(map.info.width); ++c) {
+        const int hc = c + oc, hr = r + orow;
+        const bool inside = hc >= 0 && hr >= 0 && hc < here.width() && hr < here.height();
+        const int8_t want = inside ? expected[static_cast<size_t>(hr) * here.width() + hc] : int8_t{-1};
+        differ += map.data[static_cast<size_t>(r) * map.info.width + c] != want;
+        known_here_seen += inside && want != -1;
+      }
+    }
+    EXPECT_EQ(differ, 0u) << "cells of /map differ from the render of the maps as served";
+    EXPECT_EQ(known_here_seen, static_cast<size_t>(std::count_if(expected.begin(), expected.end(), [](int8_t v) { return v != -1; })))
+        << "known cells of the render lie outside /map";
+  }
 
   // Pick a map whose removal changes the render (~render of all but it differs from all).
   std::vector<int64_t> ids;
