@@ -4,7 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <deque>
+#include <functional>
+#include <string>
 #include <limits>
 
 #include "lifelong_mapping/pruning/local_map_pruner.h"
@@ -31,6 +34,8 @@ class RoomMaps {
     for (const auto& robot : robots) maps_.back().Integrate(world_.Scan(robot, 361, 2 * M_PI - 0.02, max_range), robot);
     return maps_.back();
   }
+  // For the maps added from now on: how far a beam without a return clears.
+  void set_no_return_free_range(double range) { options_.ray.no_return_free_range = range; }
   std::vector<PlacedLocalMap> All(const geometry::Pose2& at = geometry::Pose2()) const {
     std::vector<PlacedLocalMap> placed;
     for (const auto& m : maps_) placed.push_back({&m, at});
@@ -178,8 +183,41 @@ TEST(Pruning, BuildingsFarApartArePrunedOnRastersOfTheirOwnAsOne) {
   const PruningResult alone_there = PruneLocalMaps(there.All(geometry::Pose2(2000.0, 0.0, 0.5)), {}, PruningOptions());
   EXPECT_EQ(together.q_before, alone_here.q_before + alone_there.q_before);
   EXPECT_EQ(together.q_after, together.q_before);
-  EXPECT_EQ(together.pruned.size(), alone_here.pruned.size() + alone_there.pruned.size());
   EXPECT_EQ(together.pruned.size(), 2u);  // one duplicate in each building
+  std::vector<local_maps::LocalMapId> apart = alone_here.pruned, joint = together.pruned;
+  apart.insert(apart.end(), alone_there.pruned.begin(), alone_there.pruned.end());
+  std::sort(apart.begin(), apart.end());
+  std::sort(joint.begin(), joint.end());
+  EXPECT_EQ(joint, apart) << "other maps pruned together than each building alone";
+}
+
+// q of Eq. 8 as occupied + free cells (the option beside the paper's occupied count): a map that
+// holds no obstacle but the only free space of a place goes under the paper's q, not under this one.
+TEST(Pruning, WithFreeCellsInQAMapHoldingTheOnlyFreeSpaceOfAPlaceIsKept) {
+  RoomMaps room;
+  room.Add({{-3.0, -2.0, 0.0}, {-2.5, 2.0, 1.0}}, 3.0);  // 0: walls and free space on the left
+  room.set_no_return_free_range(0.8);
+  room.Add({{3.0, 0.0, 0.0}}, 0.5);  // 1: no return within 0.5 m: a free disc of 0.8 m, 2 m from any wall
+  const auto all = room.All();
+  ASSERT_EQ(all[1].map->CountCells(grid::CellState::kOccupied), 0u);
+  const auto alone = local_maps::Render(room.Without({0}), 0.05);
+  const auto both = local_maps::Render(all, 0.05), left = local_maps::Render(room.Without({1}), 0.05);
+  ASSERT_GT(alone.CountCells(grid::CellState::kFree), 500u);  // about π · 0.8² m² of 5 cm cells
+  ASSERT_EQ(both.CountCells(grid::CellState::kFree), left.CountCells(grid::CellState::kFree) + alone.CountCells(grid::CellState::kFree))
+      << "map 1's free cells should be its own";
+  const PruningResult occupied = PruneLocalMaps(all, {}, PruningOptions());
+  EXPECT_EQ(occupied.pruned, std::vector<local_maps::LocalMapId>({1}));
+  EXPECT_EQ(occupied.q_after, occupied.q_before);
+  PruningOptions with_free;
+  with_free.quality = Quality::kOccupiedAndFree;
+  const PruningResult free = PruneLocalMaps(all, {}, with_free);
+  EXPECT_TRUE(free.pruned.empty());
+  EXPECT_EQ(free.q_before, static_cast<long>(both.CountCells(grid::CellState::kOccupied) + both.CountCells(grid::CellState::kFree)));
+  // With a budget of all but one of its free cells it still stays; with all of them it goes.
+  with_free.epsilon_q = static_cast<double>(alone.CountCells(grid::CellState::kFree)) - 1.0;
+  EXPECT_TRUE(PruneLocalMaps(all, {}, with_free).pruned.empty());
+  with_free.epsilon_q += 1.0;
+  EXPECT_EQ(PruneLocalMaps(all, {}, with_free).pruned, std::vector<local_maps::LocalMapId>({1}));
 }
 
 TEST(Pruning, RefusesBadInput) {
@@ -188,9 +226,20 @@ TEST(Pruning, RefusesBadInput) {
   auto twice = room.All();
   twice.push_back(twice.front());
   EXPECT_THROW(PruneLocalMaps(twice, {}, PruningOptions()), std::invalid_argument);
-  PruningOptions bad;
-  bad.epsilon_q = -1.0;
-  EXPECT_THROW(PruneLocalMaps(room.All(), {}, bad), std::invalid_argument);
+  const auto refused = [&](const std::function<void(PruningOptions*)>& spoil, const std::string& says) {
+    PruningOptions bad;
+    spoil(&bad);
+    EXPECT_NE(ValidatePruningOptions(bad).find(says), std::string::npos) << says;
+    EXPECT_THROW(PruneLocalMaps(room.All(), {}, bad), std::invalid_argument) << says;
+  };
+  refused([](PruningOptions* o) { o->epsilon_q = -1.0; }, "epsilon_q");
+  refused([](PruningOptions* o) { o->epsilon_q = std::nan(""); }, "epsilon_q");
+  refused([](PruningOptions* o) { o->epsilon_q_fraction = 1.5; }, "epsilon_q_fraction");
+  refused([](PruningOptions* o) { o->resolution = 0.0; }, "resolution");
+  refused([](PruningOptions* o) { o->gain = std::numeric_limits<double>::infinity(); }, "gain");
+  refused([](PruningOptions* o) { o->penalty = std::nan(""); }, "penalty");
+  refused([](PruningOptions* o) { o->lambda = std::nan(""); }, "lambda");
+  EXPECT_EQ(ValidatePruningOptions(PruningOptions()), "");
   const PruningResult none = PruneLocalMaps({}, {}, PruningOptions());
   EXPECT_TRUE(none.pruned.empty());
 }
