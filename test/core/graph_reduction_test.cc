@@ -12,6 +12,7 @@
 #include <set>
 
 #include "lifelong_mapping/pose_graph/graph_reduction.h"
+#include "lifelong_mapping/pose_graph/optimizer.h"
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
@@ -163,6 +164,67 @@ TEST(GraphReduction, NeverMoreCertainThanTheFullGraph) {
     ASSERT_EQ(after.size(), retain.size()) << "the reduced graph is still connected";
     for (const auto& [id, r] : after) {
       EXPECT_GE(r.trace, before.at(id).trace - 1e-12) << source << " → " << id;
+    }
+  }
+}
+
+// Composed edges measure their ends' relative pose at the estimate the reduction ran at, so they
+// hold no residual there: at a full optimum, a reduced graph whose kept nodes share no original
+// edge is at its own optimum too, and re-optimizing it moves nothing. Original edges between kept
+// nodes keep their residuals, but the removed nodes' edges that balanced them are gone: there the
+// kept nodes move (the limit ReduceGraph's header names). A ring walked twice, its odometry and
+// loop closures disagreeing by centimetres.
+TEST(GraphReduction, AtAnOptimumComposedEdgesHoldNoResidualAndOriginalOnesKeepTheirs) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  PoseGraph g;
+  const int n = 80;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2.0 * M_PI * (i % 40) / 40.0;
+    g.AddNode(MakeNode(i, Pose2(5.0 * std::cos(a) + 0.05 * (i / 40), 5.0 * std::sin(a), a + M_PI / 2), i / 40, i == 0));
+    if (i > 0) {
+      Edge e = MakeEdge(g, i - 1, i, EdgeType::kOdometry, {1e-3, 1e-3, 1e-4});
+      e.measurement = e.measurement * Pose2(0.02 * noise(rng), 0.02 * noise(rng), 0.005 * noise(rng));
+      g.AddEdge(e);
+    }
+  }
+  for (int i = 40; i < n; i += 7) {
+    Edge e = MakeEdge(g, i - 40, i, EdgeType::kLoopClosure, {1e-3, 1e-3, 1e-4});
+    e.measurement = e.measurement * Pose2(0.03 * noise(rng), 0.03 * noise(rng), 0.01 * noise(rng));
+    g.AddEdge(e);
+  }
+  OptimizerOptions options;
+  options.loop_closure_huber_scale = 0.0;
+  Optimize(options, &g);
+  const PoseGraph optimum = g;
+  ASSERT_GT(EvaluateCost(CostModel::kMahalanobis, optimum), 1.0) << "the measurements should disagree";
+  const auto largest_move = [&](const PoseGraph& reduced) {
+    double moved = 0.0;
+    for (const auto& [id, node] : reduced.nodes()) {
+      moved = std::max(moved, (node.pose.translation() - optimum.node(id).pose.translation()).norm());
+    }
+    return moved;
+  };
+  // 13 and 57 keep nodes every metre or so, with no original edge between them; 13, 14 and 54
+  // keep odometry 13 → 14 and the loop closure 14 → 54.
+  for (const auto& [required, with_originals] : {std::pair{std::set<NodeId>{13, 57}, false}, std::pair{std::set<NodeId>{13, 14, 54}, true}}) {
+    PoseGraph reduced = optimum;
+    ReduceGraph(NodesToRetain(reduced, required, {}), &reduced);
+    double composed = 0.0, original = 0.0;  // χ² at the optimum of either kind of edge
+    size_t originals = 0;
+    for (const Edge& e : reduced.edges()) {
+      const bool made = e.type == EdgeType::kReducedChain || e.type == EdgeType::kReducedLoop;
+      (made ? composed : original) += EdgeChiSquared(reduced, e);
+      originals += !made;
+    }
+    EXPECT_LT(composed, 1e-12);
+    ASSERT_EQ(originals > 0, with_originals) << originals << " original edges kept";
+    Optimize(options, &reduced);
+    if (originals == 0) {
+      EXPECT_LT(largest_move(reduced), 1e-9) << "kept nodes moved though no edge of the reduced graph held a residual";
+    } else {
+      EXPECT_GT(original, 0.0);
+      EXPECT_GT(largest_move(reduced), 1e-4) << "kept nodes stayed where ReduceGraph's header says they move";
     }
   }
 }
