@@ -14,6 +14,13 @@ void ExpectSameAsFullRender(const IncrementalRenderer& incremental, const std::v
   const RenderedGrid full = RenderInto(maps, g.origin, g.resolution, cv::Size(g.width(), g.height()));
   ASSERT_EQ(cv::countNonZero(full.occupied != g.occupied), 0);
   ASSERT_EQ(cv::countNonZero(full.free != g.free), 0);
+  // And the raster holds every cell the maps give: a raster too small would clip the reference
+  // above alike, not a render fitted to the maps.
+  const RenderedGrid fitted = Render(maps, g.resolution);
+  EXPECT_EQ(g.CountCells(grid::CellState::kOccupied), fitted.CountCells(grid::CellState::kOccupied)) << "cells clipped";
+  EXPECT_EQ(g.CountCells(grid::CellState::kFree), fitted.CountCells(grid::CellState::kFree)) << "cells clipped";
+  EXPECT_EQ(cv::sum(g.occupied)[0] + cv::sum(g.free)[0], cv::sum(fitted.occupied)[0] + cv::sum(fitted.free)[0])
+      << "map contributions clipped";
 }
 
 TEST(IncrementalRenderer, MatchesAFullRenderAfterEveryChange) {
