@@ -142,6 +142,36 @@ TEST(LaserSlam, ClosesTheLoopAndFollowsTheTruth) {
   EXPECT_LT((geometry::Between(estimate.front(), last).translation() - true_last.translation()).norm(), 0.08);
 }
 
+// Loop windows wide enough (3.5 m, 0.3 rad) to hold the office's 3 m pillar period: matches one
+// period off score about as well as the true one. The uniqueness test refuses some
+// (loop_matches_ambiguous); those that pass and disagree with the graph are dropped after
+// optimizing (loop_outlier_chi2). Without that check, the wrong closures bend the map by half a
+// metre (measured: 0.57 m against 0.06 m).
+TEST(LaserSlam, WrongLoopClosuresInARepeatingCorridorAreRefusedOrDropped) {
+  const Simulation sim = Simulate();
+  const auto run = [&](double outlier_chi2, LaserSlamStats* stats) {
+    LaserSlamOptions options;
+    options.loop_min_window_linear = 3.5;
+    options.loop_min_window_angular = 0.3;
+    options.loop_outlier_chi2 = outlier_chi2;
+    LaserSlam slam(options);
+    for (const auto& scan : sim.scans) EXPECT_TRUE(slam.AddScan(scan).accepted);
+    slam.Finish();
+    *stats = slam.stats();
+    std::vector<Pose2> estimate;
+    for (const auto& [stamp, pose] : slam.Trajectory()) estimate.push_back(pose);
+    return MaxError(estimate, sim.truth);
+  };
+  LaserSlamStats checked, unchecked;
+  const double error = run(25.0, &checked);
+  const double error_unchecked = run(0.0, &unchecked);
+  EXPECT_GT(checked.loop_matches_ambiguous, 0u);
+  EXPECT_GT(checked.loop_closures_rejected, 0u);
+  EXPECT_EQ(unchecked.loop_closures_rejected, 0u);
+  EXPECT_LT(error, 0.08);
+  EXPECT_GT(error_unchecked, 3.0 * error) << "the wrong closures should show without the χ² check";
+}
+
 // Releasing the loop-closure matchers mid-run frees them all; the search then builds the ones it
 // needs again, and the run ends exactly as one that kept them (a submap's field is drawn from
 // points fixed when it closed).
@@ -594,6 +624,19 @@ TEST(LaserSlam, RefusesBadInputWithAReason) {
   EXPECT_TRUE(slam.AddScan(partly).accepted);
   EXPECT_EQ(slam.stats().skipped, 4u);
   EXPECT_EQ(slam.Trajectory().size(), 2u);
+  // A log's own step back (the Intel log has 631, up to 0.9 s) is within max_time_jitter (1 s) of
+  // the newest stamp and taken; 1.5 s back is not.
+  ASSERT_DOUBLE_EQ(LaserSlamOptions().max_time_jitter, 1.0);
+  sensor::LaserScan jitter = sim.scans[2];
+  jitter.stamp = partly.stamp - 0.9;
+  EXPECT_TRUE(slam.AddScan(jitter).accepted);
+  sensor::LaserScan too_far = sim.scans[3];
+  too_far.stamp = partly.stamp - 1.5;
+  const AddScanResult far_result = slam.AddScan(too_far);
+  EXPECT_FALSE(far_result.accepted);
+  EXPECT_NE(far_result.reason.find("backwards"), std::string::npos) << far_result.reason;
+  EXPECT_EQ(slam.stats().skipped, 5u);
+  EXPECT_EQ(slam.Trajectory().size(), 3u);
 }
 
 }  // namespace
