@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <cstdio>
 #include <map>
 #include <mutex>
 #include <set>
@@ -148,6 +149,21 @@ TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
   // Relocalized, the second mission maps into the first one's local maps: far fewer than a second set.
   EXPECT_LT(after_second.local_maps.size(), after_first.local_maps.size() + after_first.local_maps.size() / 2 + 1)
       << after_first.local_maps.size() << " local maps after the first mission";
+  // ... by casting its scans into them (their versions went up), with few maps of its own.
+  std::map<int64_t, int64_t> first_versions;
+  for (const auto& m : after_first.local_maps) first_versions[m.id()] = m.version();
+  size_t updated = 0, own = 0;
+  for (const auto& m : after_second.local_maps) {
+    if (m.session() == 1) {
+      ++own;
+    } else if (first_versions.count(m.id()) && m.version() > first_versions[m.id()]) {
+      ++updated;
+    }
+  }
+  EXPECT_GT(updated, 0u) << "the second mission cast no scan into the first one's local maps";
+  EXPECT_LE(own, after_first.local_maps.size() / 2) << own << " local maps of the second mission's own";
+  std::printf("two missions: %zu local maps after the first, %zu after the second: %zu of them updated, %zu new\n",
+              after_first.local_maps.size(), after_second.local_maps.size(), updated, own);
   std::filesystem::remove(path);
 }
 
