@@ -95,6 +95,12 @@ install(DIRECTORY launch config rviz DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINAT
 # ---- tests ------------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  # The node tests play a bag converted from mrpt-common's rawlog, and core tests read real scans
+  # through MRPT: without it they would be left out, not skipped.
+  if(NOT mrpt-obs_FOUND)
+    message(FATAL_ERROR "the tests need MRPT's libmrpt-obs-dev and mrpt-common (make test installs them); "
+                        "configure with -DCATKIN_ENABLE_TESTING=OFF to build without tests")
+  endif()
   file(GLOB CORE_TESTS CONFIGURE_DEPENDS test/core/*_test.cc)
   catkin_add_gtest(core_tests ${CORE_TESTS})
   target_link_libraries(core_tests lifelong_mapping_core yaml-cpp gtest_main)
