@@ -97,7 +97,7 @@ class LocalMapsNode {
     map_frame_ = params.Get<std::string>("map_frame", "map");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");
     render_resolution_ = params.Get("render_resolution", 0.05);
-    publish_period_ = params.Get("publish_period", 1.0);
+    publish_period_ = params.GetSeconds("publish_period", 1.0, 3600.0);
     scan_buffer_ = params.Get("scan_buffer", 2000);
     // A scan this far before the newest buffered is a log's own step back (sensor::ScanBuffer),
     // which slam_graph_node's max_time_jitter accepts too; further back, a restart of the data.
@@ -123,18 +123,15 @@ class LocalMapsNode {
     if (bad_prune.empty() && !(prune_epsilon_pct_ >= 0.0 && prune_epsilon_pct_ <= 100.0)) bad_prune = "prune_epsilon_q_pct must lie in [0, 100]";
     if (!bad_prune.empty()) throw std::invalid_argument("local_maps_node: bad prune_* parameters: " + bad_prune);
     uncertainty_color_max_ = params.Get("uncertainty_color_max", 0.5);
-    const double tf_wait = params.Get("tf_wait", 0.2);
+    const double tf_wait = params.GetSeconds("tf_wait", 0.2, 60.0);
     const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
     optimize_service_ = params.Get<std::string>("optimize_service", "slam_graph_node/optimize");
-    final_graph_wait_ = params.Get("final_graph_wait", 10.0);
-    if (!(final_graph_wait_ >= 0.0)) throw std::invalid_argument("local_maps_node: final_graph_wait must be >= 0");
+    final_graph_wait_ = params.GetSeconds("final_graph_wait", 10.0, 3600.0);
     params.RejectUnknown();
     if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1 || !(uncertainty_color_max_ > 0.0)) {
       throw std::invalid_argument("local_maps_node: render_resolution, publish_period, scan_buffer and uncertainty_color_max must be positive");
     }
-    if (!(tf_wait >= 0.0) || !(max_time_jitter_ >= 0.0)) {
-      throw std::invalid_argument("local_maps_node: tf_wait and max_time_jitter must be >= 0");
-    }
+    if (!(max_time_jitter_ >= 0.0)) throw std::invalid_argument("local_maps_node: max_time_jitter must be >= 0");
     scans_ = std::make_unique<lm::sensor::ScanBuffer>(static_cast<size_t>(scan_buffer_), max_time_jitter_, kStampMatch);
     renderer_ = std::make_unique<lm::local_maps::IncrementalRenderer>(render_resolution_);
     // A mission on a stored map: its local maps, and the keyframe scans and session log to save
@@ -157,7 +154,9 @@ class LocalMapsNode {
 
     map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
     bounds_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("local_map_bounds", 1, true);
-    scan_sub_ = nh_.subscribe("scan", 200, &LocalMapsNode::OnScan, this);
+    // As many as the buffer holds: the node is single-threaded, and a long service call (~save_store
+    // waits for slam_graph_node's ~optimize, then writes the store) must not drop keyframe scans.
+    scan_sub_ = nh_.subscribe("scan", static_cast<uint32_t>(scan_buffer_), &LocalMapsNode::OnScan, this);
     graph_sub_ = nh_.subscribe(graph_topic, 10, &LocalMapsNode::OnGraph, this);
     get_srv_ = private_nh_.advertiseService("get_local_maps", &LocalMapsNode::OnGet, this);
     remove_srv_ = private_nh_.advertiseService("remove_local_maps", &LocalMapsNode::OnRemove, this);

@@ -41,11 +41,9 @@ class PruningNode {
                       ? params.Get("render_resolution", 0.0)
                       : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("render_resolution", 0.05);
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
-    service_wait_ = params.Get("service_wait", 5.0);
+    service_wait_ = params.GetSeconds("service_wait", 5.0, 3600.0);
     params.RejectUnknown();
     if (!(resolution_ > 0.0)) throw std::invalid_argument("pruning_node: render_resolution must be positive");
-    // ros::service::waitForService waits for good on a negative duration.
-    if (!(service_wait_ >= 0.0)) throw std::invalid_argument("pruning_node: service_wait must be >= 0");
     if (const std::string invalid = lm::pruning::ValidateUnreachableUncertainty(unreachable_); !invalid.empty()) {
       throw std::invalid_argument("pruning_node: unreachable_uncertainty: " + invalid);
     }

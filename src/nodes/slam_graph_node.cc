@@ -1,7 +1,9 @@
 // slam_graph_node: the ROS adapter of slam::LaserSlam. Scans arrive on /scan, the odometry pose at
 // each scan's stamp comes from TF (odom → base_link), the laser's mounting from TF too. A worker
 // thread runs the SLAM core (matching, loop closure, Ceres optimization) so the callbacks never
-// block; the node publishes ~graph, ~path, ~markers, ~map and TF map → odom, and serves
+// block, and /scan and the TF timer have callback queues and threads of their own, so that neither
+// waits behind a service or render holding the SLAM core (map -> odom goes on during an
+// optimization, and no scan is dropped while ~optimize runs); the node publishes ~graph, ~path, ~markers, ~map and TF map → odom, and serves
 // ~relative_covariance, ~optimize and ~save_map. Stopped (SIGINT: Ctrl-C, or roslaunch at the end
 // of a mission), it maps the scans it had queued (up to ~drain_seconds), optimizes once more and
 // publishes that final graph (is_final) for local_maps_node to save, then shuts down.
@@ -13,6 +15,7 @@
 #include <lifelong_mapping/SaveMap.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Path.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <sensor_msgs/LaserScan.h>
 #include <tf2_ros/buffer.h>
@@ -43,6 +46,9 @@ namespace conv = lifelong_mapping::ros_conversions;
 
 namespace {
 
+constexpr double kMaxPeriod = 3600.0;  // s: the bound of the node's periods and waits
+constexpr double kMaxTfWait = 60.0;    // s: a scan's transforms are waited for at most this
+
 class SlamGraphNode {
  public:
   SlamGraphNode() : private_nh_("~"), tf_listener_(tf_buffer_) {
@@ -54,12 +60,12 @@ class SlamGraphNode {
     odom_frame_ = params.Get<std::string>("odom_frame", "odom");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");
     map_resolution_ = params.Get("map_resolution", 0.05);
-    map_publish_period_ = params.Get("map_publish_period", 5.0);
-    tf_publish_period_ = params.Get("tf_publish_period", 0.05);
+    map_publish_period_ = params.GetSeconds("map_publish_period", 5.0, kMaxPeriod);
+    tf_publish_period_ = params.GetSeconds("tf_publish_period", 0.05, kMaxPeriod);
     transform_tolerance_ = params.Get("transform_tolerance", 0.1);
-    tf_wait_ = params.Get("tf_wait", 0.2);
+    tf_wait_ = params.GetSeconds("tf_wait", 0.2, kMaxTfWait);
     queue_size_ = params.Get("queue_size", 1000);
-    drain_seconds_ = params.Get("drain_seconds", 5.0);
+    drain_seconds_ = params.GetSeconds("drain_seconds", 5.0, kMaxPeriod);
     session_ = params.Get("session", -1);
     const std::string store = params.Get<std::string>("store", "");
     const lm::geometry::Pose2 start(params.Get("start_x", 0.0), params.Get("start_y", 0.0), params.Get("start_theta", 0.0));
@@ -71,9 +77,7 @@ class SlamGraphNode {
     if (!(map_resolution_ > 0.0) || !(map_publish_period_ > 0.0) || !(tf_publish_period_ > 0.0) || queue_size_ < 1) {
       throw std::invalid_argument("slam_graph_node: map_resolution, map_publish_period, tf_publish_period and queue_size must be positive");
     }
-    if (!(transform_tolerance_ >= 0.0) || !(tf_wait_ >= 0.0) || !(drain_seconds_ >= 0.0)) {
-      throw std::invalid_argument("slam_graph_node: transform_tolerance, tf_wait and drain_seconds must be >= 0");
-    }
+    if (!(transform_tolerance_ >= 0.0)) throw std::invalid_argument("slam_graph_node: transform_tolerance must be >= 0");
     // Stamping TF this far ahead is no tolerance any more (and far enough overflows ros::Time
     // inside the TF timer, which roscpp does not catch).
     if (transform_tolerance_ > 10.0) throw std::invalid_argument("slam_graph_node: transform_tolerance must be at most 10 s");
@@ -97,18 +101,30 @@ class SlamGraphNode {
     path_pub_ = private_nh_.advertise<nav_msgs::Path>("path", 1, true);
     markers_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("markers", 1, true);
     map_pub_ = private_nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
-    scan_sub_ = nh_.subscribe("scan", 200, &SlamGraphNode::OnScan, this);
+    // Scans and TF on queues of their own (see the top of this file), each served by one thread.
+    ros::NodeHandle scan_nh, tf_nh;
+    scan_nh.setCallbackQueue(&scan_queue_);
+    tf_nh.setCallbackQueue(&tf_queue_);
+    scan_sub_ = scan_nh.subscribe("scan", 200, &SlamGraphNode::OnScan, this);
     covariance_srv_ = private_nh_.advertiseService("relative_covariance", &SlamGraphNode::OnRelativeCovariance, this);
     save_srv_ = private_nh_.advertiseService("save_map", &SlamGraphNode::OnSaveMap, this);
     optimize_srv_ = private_nh_.advertiseService("optimize", &SlamGraphNode::OnOptimize, this);
-    tf_timer_ = nh_.createWallTimer(ros::WallDuration(tf_publish_period_), &SlamGraphNode::PublishTf, this);
+    tf_timer_ = tf_nh.createWallTimer(ros::WallDuration(tf_publish_period_), &SlamGraphNode::PublishTf, this);
     map_timer_ = nh_.createWallTimer(ros::WallDuration(map_publish_period_), &SlamGraphNode::OnMapTimer, this);
     worker_ = std::thread(&SlamGraphNode::Work, this);
+    scan_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &scan_queue_);
+    tf_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &tf_queue_);
+    scan_spinner_->start();
+    tf_spinner_->start();
     ROS_INFO("slam_graph_node: frames %s -> %s -> %s, %zu parameters", map_frame_.c_str(), odom_frame_.c_str(),
              base_frame_.c_str(), lm::slam::OptionNames().size());
   }
 
-  ~SlamGraphNode() { StopWorker(ros::WallTime()); }
+  ~SlamGraphNode() {
+    if (scan_spinner_) scan_spinner_->stop();
+    if (tf_spinner_) tf_spinner_->stop();
+    StopWorker(ros::WallTime());
+  }
 
   // The end of the session: the queued scans mapped (for up to drain_seconds), the final
   // optimization (LaserSlam::Finish), and the graph published with is_final, given time to reach
@@ -124,7 +140,7 @@ class SlamGraphNode {
       ROS_ERROR("slam_graph_node: the final optimization failed: %s", e.what());
     }
     // Published even when nothing was mapped, so that local_maps_node does not wait in vain.
-    map_to_odom_ = slam_->MapToOdom();
+    SetMapToOdom(false);
     PublishGraph(true);
     ROS_INFO("slam_graph_node: final graph published (%zu nodes, %zu loop closures, optimized in %.2f s)",
              slam_->graph().nodes().size(), slam_->graph().NumLoopClosures(), (ros::WallTime::now() - start).toSec());
@@ -204,15 +220,23 @@ class SlamGraphNode {
         }
         continue;
       }
-      map_to_odom_ = slam_->MapToOdom();
+      SetMapToOdom(true);
       last_stamp_ = conv::ToRosTime(scan.stamp);
-      have_map_to_odom_ = true;
       if (result.keyframe) PublishGraph();
       if (result.loop_closures > 0) {
         ROS_INFO("slam_graph_node: %d loop closure(s) at node %ld, %zu in all", result.loop_closures,
                  static_cast<long>(slam_->graph().nodes().rbegin()->first), slam_->stats().loop_closures);
       }
     }
+  }
+
+  // Called with slam_mutex_ held: map -> odom from the SLAM core for the TF timer, which reads it
+  // under tf_mutex_ only. `mapped`: a scan was mapped (TF starts with the first one).
+  void SetMapToOdom(bool mapped) {
+    const lm::geometry::Pose2 map_to_odom = slam_->MapToOdom();
+    std::lock_guard<std::mutex> lock(tf_mutex_);
+    map_to_odom_ = map_to_odom;
+    have_map_to_odom_ = have_map_to_odom_ || mapped;
   }
 
   // Called with slam_mutex_ held. Returns the graph message published.
@@ -263,7 +287,7 @@ class SlamGraphNode {
   void PublishTf(const ros::WallTimerEvent&) {
     geometry_msgs::TransformStamped t;
     {
-      std::lock_guard<std::mutex> lock(slam_mutex_);
+      std::lock_guard<std::mutex> lock(tf_mutex_);
       if (!have_map_to_odom_) return;
       t.transform = conv::ToTransform(map_to_odom_);
     }
@@ -396,7 +420,7 @@ class SlamGraphNode {
       res.message = std::string("the optimization failed: ") + e.what();
       return true;
     }
-    map_to_odom_ = slam_->MapToOdom();
+    SetMapToOdom(false);
     res.graph = PublishGraph();
     res.seconds = (ros::WallTime::now() - start).toSec();
     res.success = true;
@@ -434,6 +458,7 @@ class SlamGraphNode {
   }
 
   ros::NodeHandle nh_, private_nh_;
+  ros::CallbackQueue scan_queue_, tf_queue_;  // before the subscriber and timer registered with them
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
@@ -460,10 +485,12 @@ class SlamGraphNode {
 
   std::mutex slam_mutex_;
   std::unique_ptr<lm::slam::LaserSlam> slam_;
-  lm::geometry::Pose2 map_to_odom_;
   ros::Time last_stamp_;
-  ros::Time last_tf_time_;
+  std::mutex tf_mutex_;  // map_to_odom_ and have_map_to_odom_, written under slam_mutex_ too
+  lm::geometry::Pose2 map_to_odom_;
   bool have_map_to_odom_ = false;
+  ros::Time last_tf_time_;  // the TF timer's own
+  std::unique_ptr<ros::AsyncSpinner> scan_spinner_, tf_spinner_;  // stopped first (destructor)
   size_t rendered_keyframes_ = 0, rendered_optimizations_ = 0;
 };
 

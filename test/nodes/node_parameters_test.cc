@@ -97,6 +97,22 @@ TEST(NodeParameters, ANonFiniteNumberIsAnErrorNamingIt) {
   EXPECT_NE(option.find("finite/sigma_min must be a finite number"), std::string::npos) << option;
 }
 
+// A duration beyond roscpp's range (a "wait for ever" of 1e10 s would throw inside a timer or a
+// callback) or below zero is refused by name at start, with the bound.
+TEST(NodeParameters, ASecondsValueOutOfItsRangeIsAnErrorNamingIt) {
+  ros::NodeHandle nh = Namespace("seconds");
+  nh.setParam("final_graph_wait", 1e10);
+  nh.setParam("tf_wait", -0.5);
+  nh.setParam("drain_seconds", 5);
+  NodeParameters params(nh);
+  const std::string huge = ErrorOf([&] { params.GetSeconds("final_graph_wait", 10.0, 3600.0); });
+  EXPECT_NE(huge.find("seconds/final_graph_wait must lie in [0, 3600] s"), std::string::npos) << huge;
+  const std::string negative = ErrorOf([&] { params.GetSeconds("tf_wait", 0.2, 60.0); });
+  EXPECT_NE(negative.find("seconds/tf_wait must lie in [0, 60] s"), std::string::npos) << negative;
+  EXPECT_DOUBLE_EQ(params.GetSeconds("drain_seconds", 1.0, 3600.0), 5.0);
+  EXPECT_DOUBLE_EQ(params.GetSeconds("service_wait", 0.25, 3600.0), 0.25);
+}
+
 TEST(NodeParameters, ANameTheNodeNeverReadsIsAnError) {
   ros::NodeHandle nh = Namespace("misspelt");
   nh.setParam("sigma_mn", 0.1);

@@ -56,6 +56,15 @@ class NodeParameters {
   void Get(const std::string& name, T* value) {
     *value = Get(name, *value);
   }
+  // A duration in seconds, in [0, max]: roscpp's Duration and WallDuration throw beyond about
+  // 2.1e9 s (a "wait for ever" of 1e10), inside a timer or callback where nothing catches it.
+  double GetSeconds(const std::string& name, double fallback, double max) {
+    const double value = Get(name, fallback);
+    if (!(value >= 0.0 && value <= max)) {
+      throw std::invalid_argument("parameter " + nh_.resolveName(name) + " must lie in [0, " + FormatSeconds(max) + "] s");
+    }
+    return value;
+  }
   // A core option table's names (ReadParams).
   template <typename Set>
   void ReadOptions(const std::vector<std::string>& names, Set set) {
@@ -91,6 +100,13 @@ class NodeParameters {
     if constexpr (std::is_same_v<T, int>) return "a whole number";
     if constexpr (std::is_same_v<T, double>) return "a number";
     return "a string";
+  }
+
+  static std::string FormatSeconds(double seconds) {
+    std::string text = std::to_string(seconds);
+    text.erase(text.find_last_not_of('0') + 1);
+    if (!text.empty() && text.back() == '.') text.pop_back();
+    return text;
   }
 
   ros::NodeHandle nh_;
