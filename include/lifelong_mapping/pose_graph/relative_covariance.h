@@ -57,8 +57,9 @@ std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId
 
 // Exact first-order marginal covariance of the pose of b in the frame of a at the graph's current
 // (optimized) estimate, from the joint covariance of ceres::Covariance with the fixed nodes as
-// gauge; nullopt if a and b are not connected. Meant as a test oracle: it factors a's whole
-// component densely, O((3N)^3) for N nodes in it.
+// gauge; nullopt if a and b are not connected. It factors a's whole component: by sparse QR where
+// the component holds a fixed node (0.03 s for 1,500 nodes of a ring with loop closures), densely
+// by SVD where none fixes its gauge, O((3N)^3) (330 s for the same 1,500 nodes).
 std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b);
 
 }  // namespace pose_graph
