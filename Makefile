@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 export PATH := /usr/bin:/bin:/usr/sbin:/sbin:$(PATH)
 
-.PHONY: deps build test demo bench-slam bench-graph bench-maps bench-lifelong clean
+.PHONY: deps build test demo bench-slam bench-graph bench-maps bench-lifelong bench-nodes clean
 deps:
 	scripts/install_deps.sh
 build: deps
@@ -19,5 +19,7 @@ bench-maps: build
 	scripts/bench_maps.sh
 bench-lifelong: build
 	scripts/bench_lifelong.sh
+bench-nodes: build
+	scripts/bench_nodes.sh
 clean:
 	rm -rf ws out
