@@ -19,7 +19,7 @@
     <param name="tf_wait" value="0.2"/>               <!-- s to wait for a scan's odometry and laser transforms -->
     <param name="queue_size" value="1000"/>           <!-- scans queued for the SLAM thread; the oldest go beyond -->
     <param name="drain_seconds" value="5.0"/>         <!-- s (wall time) at SIGINT to map the queued scans before the final graph -->
-    <param name="exact_covariance_max_nodes" value="20000"/>  <!-- ~relative_covariance with exact: true is refused for a larger component (sparse QR, about 0.6 s at 20,000 nodes; densely, hours, where no node fixes the gauge; read at each call) -->
+    <param name="exact_covariance_max_nodes" value="20000"/>  <!-- ~relative_covariance with exact: true is refused for a larger component (sparse QR, about 0.6 s at 20,000 nodes; a component no fixed node holds is factored densely, and refused beyond 1,500 nodes; read at each call) -->
     <!-- With a store: where this session starts in the stored map's frame, before it relocalizes. -->
     <param name="start_x" value="0.0"/>
     <param name="start_y" value="0.0"/>

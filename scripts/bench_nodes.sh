@@ -28,14 +28,19 @@ else
 fi
 bag_s=$(rosbag info -y -k duration "$bag")
 play_s=$(/usr/bin/python3 -c "print(min($DATA_S, $bag_s))")
-export ROS_MASTER_URI="http://localhost:$PORT" ROS_HOME="$OUT/ros_home"
+export ROS_MASTER_URI="http://localhost:$PORT" ROS_HOME="$OUT/ros_home" ROSCONSOLE_STDOUT_LINE_BUFFERED=1
 mkdir -p "$ROS_HOME"
+if rosparam list > /dev/null 2>&1; then
+  echo "bench-nodes: a ROS master already answers on port $PORT (a run left over?); stop it or set BENCH_PORT" >&2
+  exit 1
+fi
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
 trap cleanup EXIT
 echo "bench-nodes: $name, ${play_s} s of data at ${RATE}x, slam_graph_node on core $CORE ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | xargs)), master on port $PORT"
 roscore -p "$PORT" > "$OUT/roscore.log" 2>&1 & pids+=($!)
 for _ in $(seq 100); do rosparam list > /dev/null 2>&1 && break; sleep 0.1; done
+rosparam list > /dev/null 2>&1 || { echo "bench-nodes: roscore did not start (see $OUT/roscore.log)" >&2; exit 1; }
 rosparam set /use_sim_time true
 rosparam load "$LM_ROOT/config/slam.yaml" /slam_graph_node
 start=$(date +%s.%N)
@@ -44,11 +49,15 @@ for _ in $(seq 100); do rosservice list 2>/dev/null | grep -q relative_covarianc
 probe_s=$(/usr/bin/python3 -c "print($play_s / $RATE + 5)")
 "$LM_ROOT/scripts/node_latency_probe.py" "$probe_s" "$PERIOD" 10 > "$OUT/probe.txt" & probe=$!; pids+=($probe)
 rosbag play --clock --quiet -r "$RATE" -u "$play_s" "$bag" > /dev/null 2>&1
-wait "$probe"
-kill -INT "$node"
-for _ in $(seq 300); do grep -q "final graph published" "$OUT/slam_graph_node.log" && break; sleep 0.1; done
+wait "$probe" || true
+if ! kill -INT "$node" 2>/dev/null; then
+  echo "bench-nodes: slam_graph_node died during the bag (see $OUT/slam_graph_node.log)" >&2
+  exit 1
+fi
+for _ in $(seq 600); do grep -q "final graph published" "$OUT/slam_graph_node.log" && break; sleep 0.1; done
 wall=$(/usr/bin/python3 -c "print('%.1f' % ($(date +%s.%N) - $start))")
-final=$(grep "final graph published" "$OUT/slam_graph_node.log" | tail -1)
+final=$(grep "final graph published" "$OUT/slam_graph_node.log" | tail -1 || true)
+[ -n "$final" ] || echo "bench-nodes: no final graph within 60 s of SIGINT (see $OUT/slam_graph_node.log)" >&2
 keyframes=$(echo "$final" | sed -nE 's/.*\(([0-9]+) nodes, ([0-9]+) loop closures.*/\1/p')
 loops=$(echo "$final" | sed -nE 's/.*\(([0-9]+) nodes, ([0-9]+) loop closures.*/\2/p')
 echo "nodes bag=$name data_s=$play_s rate=$RATE keyframes=${keyframes:-0} loop_closures=${loops:-0} $(cat "$OUT/probe.txt") wall_s=$wall"

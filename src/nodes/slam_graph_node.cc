@@ -392,7 +392,9 @@ class SlamGraphNode {
       const auto exact = lm::pose_graph::ExactRelativeCovariance(copy, req.from_id, req.to_id);
       if (!exact) {
         res.success = false;
-        res.message = "the exact marginal could not be computed (graph not connected?)";
+        res.message = "the exact marginal could not be computed: the nodes are not connected, or no fixed node "
+                      "holds the gauge of their component, which is then factored densely, and it holds more than "
+                      "1500 nodes";
         return true;
       }
       covariance = *exact;

@@ -379,6 +379,9 @@ TEST(RelativeCovariance, LoopTakesTheLeastTracePathAndBoundsTheExactMarginal) {
   EXPECT_LT((*with_island - *exact).norm(), 1e-12 * exact->norm());
   EXPECT_FALSE(ExactRelativeCovariance(g, 0, 100).has_value());
   EXPECT_TRUE(ExactRelativeCovariance(g, 99, 100).has_value());
+  // The island has no fixed node: it is factored densely, which is refused beyond a size.
+  EXPECT_FALSE(ExactRelativeCovariance(g, 99, 100, 1).has_value());
+  EXPECT_TRUE(ExactRelativeCovariance(g, 0, 9, 1).has_value()) << "the fixed component is factored sparsely at any size";
 }
 
 // Targets: the search stops once they are settled, with the same labels as a full search, and

@@ -219,10 +219,13 @@ TEST(SlamGraphNode, MapToOdomFollowsAClockThatJumpsBack) {
   {
     std::lock_guard<std::mutex> l(observed.mutex);
     EXPECT_GE(observed.map_to_odom_stamp, end - ros::Duration(31.0));
-    EXPECT_TRUE(std::any_of(observed.warnings.begin() + static_cast<long>(warnings_before), observed.warnings.end(),
-                            [](const std::string& w) { return w.find("clock jumped back") != std::string::npos; }))
-        << "no warning of the jump";
   }
+  // The warning comes on /rosout, another connection than /tf's: waited for too.
+  EXPECT_TRUE(WaitFor([&] {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    return std::any_of(observed.warnings.begin() + static_cast<long>(warnings_before), observed.warnings.end(),
+                       [](const std::string& w) { return w.find("clock jumped back") != std::string::npos; });
+  }, 10.0)) << "no warning of the jump";
 }
 
 }  // namespace

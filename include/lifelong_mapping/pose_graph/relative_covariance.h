@@ -59,8 +59,11 @@ std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId
 // (optimized) estimate, from the joint covariance of ceres::Covariance with the fixed nodes as
 // gauge; nullopt if a and b are not connected. It factors a's whole component: by sparse QR where
 // the component holds a fixed node (0.03 s for 1,500 nodes of a ring with loop closures), densely
-// by SVD where none fixes its gauge, O((3N)^3) (330 s for the same 1,500 nodes).
-std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b);
+// by SVD where none fixes its gauge (or the sparse one fails on a rank-deficient Jacobian),
+// O((3N)^3): 330 s for the same 1,500 nodes, so nullopt too for a larger component than
+// `max_dense_nodes`.
+std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b,
+                                                       size_t max_dense_nodes = 1500);
 
 }  // namespace pose_graph
 }  // namespace lifelong_mapping

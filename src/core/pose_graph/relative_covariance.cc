@@ -140,7 +140,8 @@ std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId
   return it->second;
 }
 
-std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b) {
+std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b,
+                                                       size_t max_dense_nodes) {
   if (!graph.HasNode(a) || !graph.HasNode(b)) return std::nullopt;
   if (!graph.Connected(graph.NumberOf(a), graph.NumberOf(b))) return std::nullopt;
   // Only a's component: the others share no edge with it, so they leave its marginals unchanged.
@@ -178,7 +179,7 @@ std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, N
   ceres::Covariance dense(dense_options);
   ceres::Covariance* computed = &sparse;
   if (!gauge_fixed || !sparse.Compute(blocks, &problem)) {
-    if (!dense.Compute(blocks, &problem)) return std::nullopt;
+    if (values.size() > max_dense_nodes || !dense.Compute(blocks, &problem)) return std::nullopt;
     computed = &dense;
   }
   ceres::Covariance& covariance = *computed;
