@@ -140,19 +140,34 @@ TEST(GraphReduction, RequiredNodesStayAndIslandsWithoutThemGo) {
   EXPECT_EQ(retain, std::set<NodeId>({0, 3, 7, 11, 15, 19, 200, 207, 211, 215, 219}));
 }
 
-TEST(GraphReduction, NeverMoreCertainThanTheFullGraph) {
-  // A random graph: a noisy ring walked twice with loop closures; every kept pair's least-trace
-  // covariance is no smaller in the reduced graph.
-  std::mt19937 rng(3);
-  std::uniform_real_distribution<double> u(0.5, 2.0);
+// A ring of 40 nodes 5 m round walked twice, the second lap 5 cm further out; node 0 fixed, the
+// laps sessions 0 and 1. Odometry edges join consecutive nodes, and a loop closure joins every
+// `loop_every`th node of the second lap to the first; `edge(graph, from, to, type)` makes each.
+template <typename MakeEdgeOf>
+PoseGraph TwoLapRing(MakeEdgeOf edge, int loop_every = 7) {
   PoseGraph g;
   const int n = 80;
   for (int i = 0; i < n; ++i) {
     const double a = 2.0 * M_PI * (i % 40) / 40.0;
     g.AddNode(MakeNode(i, Pose2(5.0 * std::cos(a) + 0.05 * (i / 40), 5.0 * std::sin(a), a + M_PI / 2), i / 40, i == 0));
-    if (i > 0) g.AddEdge(MakeEdge(g, i - 1, i, EdgeType::kOdometry, {1e-3 * u(rng), 1e-3 * u(rng), 1e-4 * u(rng)}));
+    if (i > 0) g.AddEdge(edge(g, i - 1, i, EdgeType::kOdometry));
   }
-  for (int i = 40; i < n; i += 7) g.AddEdge(MakeEdge(g, i - 40, i, EdgeType::kLoopClosure, {1e-3 * u(rng), 1e-3, 1e-4}));
+  for (int i = 40; i < n; i += loop_every) g.AddEdge(edge(g, i - 40, i, EdgeType::kLoopClosure));
+  return g;
+}
+
+TEST(GraphReduction, NeverMoreCertainThanTheFullGraph) {
+  // A random graph: a noisy ring walked twice with loop closures; every kept pair's least-trace
+  // covariance is no smaller in the reduced graph.
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0.5, 2.0);
+  PoseGraph g = TwoLapRing([&](const PoseGraph& graph, NodeId a, NodeId b, EdgeType type) {
+    if (type == EdgeType::kOdometry) {
+      const double vx = 1e-3 * u(rng), vy = 1e-3 * u(rng), vt = 1e-4 * u(rng);
+      return MakeEdge(graph, a, b, type, {vx, vy, vt});
+    }
+    return MakeEdge(graph, a, b, type, {1e-3 * u(rng), 1e-3, 1e-4});
+  });
   const PoseGraph full = g;
   const std::set<NodeId> retain = NodesToRetain(g, {13, 57}, {});
   ASSERT_LT(retain.size(), 60u);
@@ -177,22 +192,13 @@ TEST(GraphReduction, NeverMoreCertainThanTheFullGraph) {
 TEST(GraphReduction, AtAnOptimumComposedEdgesHoldNoResidualAndOriginalOnesKeepTheirs) {
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 1.0);
-  PoseGraph g;
-  const int n = 80;
-  for (int i = 0; i < n; ++i) {
-    const double a = 2.0 * M_PI * (i % 40) / 40.0;
-    g.AddNode(MakeNode(i, Pose2(5.0 * std::cos(a) + 0.05 * (i / 40), 5.0 * std::sin(a), a + M_PI / 2), i / 40, i == 0));
-    if (i > 0) {
-      Edge e = MakeEdge(g, i - 1, i, EdgeType::kOdometry, {1e-3, 1e-3, 1e-4});
-      e.measurement = e.measurement * Pose2(0.02 * noise(rng), 0.02 * noise(rng), 0.005 * noise(rng));
-      g.AddEdge(e);
-    }
-  }
-  for (int i = 40; i < n; i += 7) {
-    Edge e = MakeEdge(g, i - 40, i, EdgeType::kLoopClosure, {1e-3, 1e-3, 1e-4});
-    e.measurement = e.measurement * Pose2(0.03 * noise(rng), 0.03 * noise(rng), 0.01 * noise(rng));
-    g.AddEdge(e);
-  }
+  PoseGraph g = TwoLapRing([&](const PoseGraph& graph, NodeId a, NodeId b, EdgeType type) {
+    Edge e = MakeEdge(graph, a, b, type, {1e-3, 1e-3, 1e-4});
+    const bool odometry = type == EdgeType::kOdometry;
+    const double t = odometry ? 0.02 : 0.03, r = odometry ? 0.005 : 0.01;  // m, rad (1 σ)
+    e.measurement = e.measurement * Pose2(t * noise(rng), t * noise(rng), r * noise(rng));
+    return e;
+  });
   OptimizerOptions options;
   options.loop_closure_huber_scale = 0.0;
   Optimize(options, &g);
@@ -258,17 +264,13 @@ TEST(GraphReduction, MergingTwoEdgesKeepsTheLoopClosureFlagOfEither) {
 }
 
 TEST(GraphReduction, ListsItsEdgesInTheOrderTheyWereMadeThoughDeadSlotsAreReused) {
-  // The ring of the test above: the reduction reuses the slots of the edges it kills for the
-  // composed ones, yet the reduced graph lists the input's surviving edges first, in their input
-  // order, and the composed ones after them (the order the optimizer and the store see).
-  PoseGraph g;
-  const int n = 80;
-  for (int i = 0; i < n; ++i) {
-    const double a = 2.0 * M_PI * (i % 40) / 40.0;
-    g.AddNode(MakeNode(i, Pose2(5.0 * std::cos(a) + 0.05 * (i / 40), 5.0 * std::sin(a), a + M_PI / 2), i / 40, i == 0));
-    if (i > 0) g.AddEdge(MakeEdge(g, i - 1, i, EdgeType::kOdometry, {1e-3, 1e-3, 1e-4}));
-  }
-  for (int i = 40; i < n; i += 3) g.AddEdge(MakeEdge(g, i - 40, i, EdgeType::kLoopClosure, {1e-3, 1e-3, 1e-4}));
+  // The ring of the tests above, a loop closure every 3rd node: the reduction reuses the slots of
+  // the edges it kills for the composed ones, yet the reduced graph lists the input's surviving
+  // edges first, in their input order, and the composed ones after them (the order the optimizer
+  // and the store see).
+  PoseGraph g = TwoLapRing([](const PoseGraph& graph, NodeId a, NodeId b, EdgeType type) {
+    return MakeEdge(graph, a, b, type, {1e-3, 1e-3, 1e-4});
+  }, 3);
   const std::vector<Edge> input = g.edges();
   const std::set<NodeId> retain = NodesToRetain(g, {12, 13, 14, 15, 52}, {});
   const GraphReductionResult r = ReduceGraph(retain, &g);
