@@ -97,7 +97,7 @@ class LocalMapsNode {
     map_frame_ = params.Get<std::string>("map_frame", "map");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");
     render_resolution_ = params.Get("render_resolution", 0.05);
-    publish_period_ = params.GetSeconds("publish_period", 1.0, 3600.0);
+    publish_period_ = params.GetSeconds("publish_period", 1.0, conv::kMaxPeriodSeconds);
     scan_buffer_ = params.Get("scan_buffer", 2000);
     // A scan this far before the newest buffered is a log's own step back (sensor::ScanBuffer),
     // which slam_graph_node's max_time_jitter accepts too; further back, a restart of the data.
@@ -123,10 +123,10 @@ class LocalMapsNode {
     if (bad_prune.empty() && !(prune_epsilon_pct_ >= 0.0 && prune_epsilon_pct_ <= 100.0)) bad_prune = "prune_epsilon_q_pct must lie in [0, 100]";
     if (!bad_prune.empty()) throw std::invalid_argument("local_maps_node: bad prune_* parameters: " + bad_prune);
     uncertainty_color_max_ = params.Get("uncertainty_color_max", 0.5);
-    const double tf_wait = params.GetSeconds("tf_wait", 0.2, 60.0);
+    const double tf_wait = params.GetSeconds("tf_wait", 0.2, conv::kMaxTfWaitSeconds);
     const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
     optimize_service_ = params.Get<std::string>("optimize_service", "slam_graph_node/optimize");
-    final_graph_wait_ = params.GetSeconds("final_graph_wait", 10.0, 3600.0);
+    final_graph_wait_ = params.GetSeconds("final_graph_wait", 10.0, conv::kMaxPeriodSeconds);
     params.RejectUnknown();
     if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1 || !(uncertainty_color_max_ > 0.0)) {
       throw std::invalid_argument("local_maps_node: render_resolution, publish_period, scan_buffer and uncertainty_color_max must be positive");

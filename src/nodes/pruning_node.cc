@@ -41,7 +41,7 @@ class PruningNode {
                       ? params.Get("render_resolution", 0.0)
                       : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("render_resolution", 0.05);
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
-    service_wait_ = params.GetSeconds("service_wait", 5.0, 3600.0);
+    service_wait_ = params.GetSeconds("service_wait", 5.0, conv::kMaxPeriodSeconds);
     params.RejectUnknown();
     if (!(resolution_ > 0.0)) throw std::invalid_argument("pruning_node: render_resolution must be positive");
     if (const std::string invalid = lm::pruning::ValidateUnreachableUncertainty(unreachable_); !invalid.empty()) {

@@ -3,8 +3,8 @@
 // thread runs the SLAM core (matching, loop closure, Ceres optimization) so the callbacks never
 // block, and /scan and the TF timer have callback queues and threads of their own, so that neither
 // waits behind a service or render holding the SLAM core (map -> odom goes on during an
-// optimization, and no scan is dropped while ~optimize runs); the node publishes ~graph, ~path, ~markers, ~map and TF map → odom, and serves
-// ~relative_covariance, ~optimize and ~save_map. Stopped (SIGINT: Ctrl-C, or roslaunch at the end
+// optimization, and no scan is dropped while ~optimize runs); the node publishes ~graph, ~path,
+// ~markers, ~map and TF map → odom, and serves ~relative_covariance, ~optimize and ~save_map. Stopped (SIGINT: Ctrl-C, or roslaunch at the end
 // of a mission), it maps the scans it had queued (up to ~drain_seconds), optimizes once more and
 // publishes that final graph (is_final) for local_maps_node to save, then shuts down.
 // Parameters: config/slam.yaml (core) and launch/slam.launch.
@@ -46,9 +46,6 @@ namespace conv = lifelong_mapping::ros_conversions;
 
 namespace {
 
-constexpr double kMaxPeriod = 3600.0;  // s: the bound of the node's periods and waits
-constexpr double kMaxTfWait = 60.0;    // s: a scan's transforms are waited for at most this
-
 class SlamGraphNode {
  public:
   SlamGraphNode() : private_nh_("~"), tf_listener_(tf_buffer_) {
@@ -60,12 +57,12 @@ class SlamGraphNode {
     odom_frame_ = params.Get<std::string>("odom_frame", "odom");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");
     map_resolution_ = params.Get("map_resolution", 0.05);
-    map_publish_period_ = params.GetSeconds("map_publish_period", 5.0, kMaxPeriod);
-    tf_publish_period_ = params.GetSeconds("tf_publish_period", 0.05, kMaxPeriod);
+    map_publish_period_ = params.GetSeconds("map_publish_period", 5.0, conv::kMaxPeriodSeconds);
+    tf_publish_period_ = params.GetSeconds("tf_publish_period", 0.05, conv::kMaxPeriodSeconds);
     transform_tolerance_ = params.Get("transform_tolerance", 0.1);
-    tf_wait_ = params.GetSeconds("tf_wait", 0.2, kMaxTfWait);
+    tf_wait_ = params.GetSeconds("tf_wait", 0.2, conv::kMaxTfWaitSeconds);
     queue_size_ = params.Get("queue_size", 1000);
-    drain_seconds_ = params.GetSeconds("drain_seconds", 5.0, kMaxPeriod);
+    drain_seconds_ = params.GetSeconds("drain_seconds", 5.0, conv::kMaxPeriodSeconds);
     session_ = params.Get("session", -1);
     const std::string store = params.Get<std::string>("store", "");
     const lm::geometry::Pose2 start(params.Get("start_x", 0.0), params.Get("start_y", 0.0), params.Get("start_theta", 0.0));
@@ -393,8 +390,8 @@ class SlamGraphNode {
       if (!exact) {
         res.success = false;
         res.message = "the exact marginal could not be computed: the nodes are not connected, or no fixed node "
-                      "holds the gauge of their component, which is then factored densely, and it holds more than "
-                      "1500 nodes";
+                      "holds the gauge of their component, which is then factored densely, and it holds more than " +
+                      std::to_string(lm::pose_graph::kMaxDenseCovarianceNodes) + " nodes";
         return true;
       }
       covariance = *exact;

@@ -51,8 +51,9 @@ struct GraphReductionResult {
 // there. Re-optimized, the reduced graph stays at the full graph's optimum where its kept nodes
 // share no original edge; an original edge between kept nodes keeps its residual without the
 // removed edges that balanced it, and the kept nodes move (14 mm in the test's ring with
-// centimetre disagreements; not with freeze_prior, which holds a loaded map fixed). Two edges between the same pair are merged into the less uncertain one
-// (bounded edges, no information summed twice), loop-derived if either was. Every path of the
+// centimetre disagreements; not with freeze_prior, which holds a loaded map fixed). Two edges
+// between the same pair are merged into the less uncertain one (bounded edges, no information
+// summed twice), loop-derived if either was. Every path of the
 // reduced graph composes a path of the full one, so least-trace relative covariances (seed 000
 // Eq. 7, the loop gates) are never smaller than the full graph's; jointly the star is not
 // conservative: its edges share the hub edge's uncertainty, and the optimizer takes them as

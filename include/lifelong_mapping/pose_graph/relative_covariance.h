@@ -62,8 +62,9 @@ std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId
 // by SVD where none fixes its gauge (or the sparse one fails on a rank-deficient Jacobian),
 // O((3N)^3): 330 s for the same 1,500 nodes, so nullopt too for a larger component than
 // `max_dense_nodes`.
+constexpr size_t kMaxDenseCovarianceNodes = 1500;
 std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, NodeId a, NodeId b,
-                                                       size_t max_dense_nodes = 1500);
+                                                       size_t max_dense_nodes = kMaxDenseCovarianceNodes);
 
 }  // namespace pose_graph
 }  // namespace lifelong_mapping

@@ -167,7 +167,7 @@ std::optional<Eigen::Matrix3d> ExactRelativeCovariance(const PoseGraph& graph, N
   double* pb = values[b].data();
   std::vector<std::pair<const double*, const double*>> blocks = {{pa, pa}, {pb, pb}};
   if (a != b) blocks.push_back({pa, pb});
-  // Sparse QR of the Jacobian (SuiteSparse) where a fixed node makes it full rank: O(fill), 0.1 s
+  // Sparse QR of the Jacobian (SuiteSparse) where a fixed node makes it full rank: O(fill), 0.03 s
   // for 1,500 nodes. A component without one (a loose island) has a 3-dimensional gauge
   // freedom, which only the dense SVD's pseudo-inverse handles: O((3N)^3), 330 s for 1,500 nodes.
   ceres::Covariance::Options sparse_options;

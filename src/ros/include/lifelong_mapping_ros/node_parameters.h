@@ -23,6 +23,10 @@
 namespace lifelong_mapping {
 namespace ros_conversions {
 
+// The bounds of the nodes' durations (GetSeconds): a period or a wait, and a scan's TF wait.
+constexpr double kMaxPeriodSeconds = 3600.0;
+constexpr double kMaxTfWaitSeconds = 60.0;
+
 class NodeParameters {
  public:
   // `write_back`: false for a look at another node's namespace, which must stay as that node left it.
