@@ -4,7 +4,7 @@
 # --- scans ---
 max_range: 20.0            # returns farther than this are ignored for matching and mapping
 min_points: 20             # scans with fewer valid returns are skipped with a warning
-max_time_jitter: 1.0       # a scan stamped more than this before the latest one is refused (bag loop, clock jump)
+max_time_jitter: 1.0       # a scan stamped more than this before the latest one is refused (bag played again), unless its odometry went on within local_recovery_window_* (a clock step: taken)
 
 # --- keyframes: one pose-graph node every ... ---
 keyframe_distance: 0.25    # ... metres travelled

@@ -166,6 +166,10 @@ int main(int argc, char** argv) {
     for (const auto& [reason, count] : skip_reasons) {
       std::cerr << "offline_slam: skipped " << count << " scans: " << reason << "\n";
     }
+    if (slam.stats().clock_steps_back > 0) {
+      std::cerr << "offline_slam: the stamps stepped back beyond max_time_jitter " << slam.stats().clock_steps_back
+                << " time(s) while odometry went on; those scans were taken\n";
+    }
     // Nothing mapped (every scan refused, for the reasons above): no empty graph or map is written.
     if (slam.keyframes().empty()) throw std::runtime_error("none of the " + std::to_string(scans.size()) + " scans of " + input + " was mapped");
     slam.Finish();

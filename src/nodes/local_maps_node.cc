@@ -179,8 +179,8 @@ class LocalMapsNode {
     }
     const double stamp = scan.stamp;
     if (!scans_->Add(std::move(scan))) {
-      ROS_WARN("local_maps_node: scan at %.3f is more than %.1f s before the newest buffered: the data restarted; "
-               "the scans buffered are dropped", stamp, max_time_jitter_);
+      ROS_WARN("local_maps_node: scan at %.3f is more than %.1f s before the newest buffered: the data restarted (a bag played "
+               "again, a clock step); the scans buffered are dropped", stamp, max_time_jitter_);
     }
     try {
       IntegratePending();

@@ -217,6 +217,10 @@ class SlamGraphNode {
         }
         continue;
       }
+      if (result.clock_stepped_back > 0.0) {
+        ROS_WARN("slam_graph_node: the clock stepped back by %.1f s at scan %.3f; odometry went on, so mapping goes on "
+                 "from this stamp", result.clock_stepped_back, scan.stamp);
+      }
       SetMapToOdom(true);
       last_stamp_ = conv::ToRosTime(scan.stamp);
       if (result.keyframe) PublishGraph();

@@ -612,11 +612,14 @@ TEST(LaserSlam, RefusesBadInputWithAReason) {
   sensor::LaserScan no_odometry = sim.scans[1];
   no_odometry.has_odometry = false;
   EXPECT_FALSE(slam.AddScan(no_odometry).accepted);
+  // 5 s back, and odometry 2 m from the last scan's (a bag played again from its start).
   sensor::LaserScan backwards = sim.scans[1];
   backwards.stamp = sim.scans[0].stamp - 5.0;
+  backwards.odometry = geometry::Compose(sim.scans[0].odometry, Pose2(2.0, 0.0, 0.0));
   const AddScanResult back_result = slam.AddScan(backwards);
   EXPECT_FALSE(back_result.accepted);
   EXPECT_NE(back_result.reason.find("backwards"), std::string::npos);
+  EXPECT_NE(back_result.reason.find("odometry moved 2.0"), std::string::npos) << back_result.reason;
   // Some ranges NaN or Inf among good ones: accepted, the bad beams ignored.
   sensor::LaserScan partly = sim.scans[1];
   for (size_t i = 0; i < partly.ranges.size(); i += 3) partly.ranges[i] = std::numeric_limits<float>::quiet_NaN();
@@ -632,11 +635,52 @@ TEST(LaserSlam, RefusesBadInputWithAReason) {
   EXPECT_TRUE(slam.AddScan(jitter).accepted);
   sensor::LaserScan too_far = sim.scans[3];
   too_far.stamp = partly.stamp - 1.5;
+  too_far.odometry = geometry::Compose(sim.scans[2].odometry, Pose2(0.0, 0.0, 0.5));  // beyond 0.35 rad
   const AddScanResult far_result = slam.AddScan(too_far);
   EXPECT_FALSE(far_result.accepted);
   EXPECT_NE(far_result.reason.find("backwards"), std::string::npos) << far_result.reason;
   EXPECT_EQ(slam.stats().skipped, 5u);
   EXPECT_EQ(slam.Trajectory().size(), 3u);
+}
+
+// The clock steps back 100 s mid-run (an NTP step on a robot) while odometry goes on: every scan
+// is taken and the run is the one without the step, pose for pose; the step is reported once. A
+// stamp further back than max_time_jitter from the new clock is then judged from it.
+TEST(LaserSlam, AClockThatStepsBackWhileOdometryGoesOnLeavesTheRunAsItWas) {
+  const Simulation sim = Simulate();
+  const size_t step = 120, end = 250;
+  LaserSlam plain(LaserSlamOptions{}), stepped(LaserSlamOptions{});
+  size_t reported = 0;
+  for (size_t i = 0; i < end; ++i) {
+    ASSERT_TRUE(plain.AddScan(sim.scans[i]).accepted) << "scan " << i;
+    sensor::LaserScan scan = sim.scans[i];
+    if (i >= step) scan.stamp -= 100.0;
+    const AddScanResult result = stepped.AddScan(scan);
+    ASSERT_TRUE(result.accepted) << "scan " << i << ": " << result.reason;
+    if (result.clock_stepped_back > 0.0) {
+      ++reported;
+      EXPECT_EQ(i, step);
+      EXPECT_NEAR(result.clock_stepped_back, 100.0 - 0.1, 1e-6);
+    }
+  }
+  EXPECT_EQ(reported, 1u);
+  EXPECT_EQ(stepped.stats().clock_steps_back, 1u);
+  ASSERT_EQ(stepped.graph().nodes().size(), plain.graph().nodes().size());
+  ASSERT_GT(plain.graph().nodes().size(), 20u);
+  for (const auto& [id, node] : plain.graph().nodes()) {
+    const Pose2& other = stepped.graph().node(id).pose;
+    EXPECT_NEAR(other.x, node.pose.x, 1e-9) << "node " << id;
+    EXPECT_NEAR(other.y, node.pose.y, 1e-9) << "node " << id;
+    EXPECT_NEAR(other.theta, node.pose.theta, 1e-9) << "node " << id;
+  }
+  // The old clock is now 100 s ahead: a scan stamped there and then one 1.5 s before it, with a
+  // jump in odometry, is refused against the newest stamp, the old clock's.
+  sensor::LaserScan ahead = sim.scans[end];
+  ASSERT_TRUE(stepped.AddScan(ahead).accepted);
+  sensor::LaserScan behind = sim.scans[end + 1];
+  behind.stamp = ahead.stamp - 1.5;
+  behind.odometry = geometry::Compose(ahead.odometry, Pose2(1.0, 0.0, 0.0));
+  EXPECT_FALSE(stepped.AddScan(behind).accepted);
 }
 
 }  // namespace

@@ -2,7 +2,7 @@
 // ~relative_covariance and ~save_map answer (and refuse bad requests clearly), and scans with NaN
 // ranges, no ranges, an unknown frame or an old stamp are skipped with a warning while the node
 // keeps mapping. Once the bag is over, a clock that jumps back (the bag played again) does not
-// silence TF map → odom.
+// silence TF map → odom, and scans on it whose odometry goes on (a clock step) are taken.
 #include <gtest/gtest.h>
 #include <lifelong_mapping/OptimizeGraph.h>
 #include <lifelong_mapping/PoseGraph.h>
@@ -38,6 +38,8 @@ struct Observed {
   ros::Time clock;                // the newest /clock
   ros::WallTime clock_heard;      // when it came
   ros::Time map_to_odom_stamp;    // of the newest map -> odom on /tf
+  sensor_msgs::LaserScan last_bag_scan;             // the bag's newest /scan
+  geometry_msgs::TransformStamped last_odom_to_base;  // and odom -> base_link
 };
 
 Observed observed;
@@ -190,8 +192,9 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
 
 // After the bag (the clock stands still), a clock 30 s back, as a second `rosbag play` gives:
 // map -> odom follows it (stamped a transform tolerance ahead of the new clock) with a warning,
-// instead of going silent until the clock passes its old newest.
-TEST(SlamGraphNode, MapToOdomFollowsAClockThatJumpsBack) {
+// instead of going silent until the clock passes its old newest. Scans then stamped on that clock,
+// with odometry where the bag left it, are taken as after a clock step.
+TEST(SlamGraphNode, MapToOdomAndScansFollowAClockThatJumpsBack) {
   const auto clock_still = [] {
     std::lock_guard<std::mutex> l(observed.mutex);
     return !observed.clock.isZero() && (ros::WallTime::now() - observed.clock_heard).toSec() > 1.0;
@@ -226,6 +229,38 @@ TEST(SlamGraphNode, MapToOdomFollowsAClockThatJumpsBack) {
     return std::any_of(observed.warnings.begin() + static_cast<long>(warnings_before), observed.warnings.end(),
                        [](const std::string& w) { return w.find("clock jumped back") != std::string::npos; });
   }, 10.0)) << "no warning of the jump";
+
+  // Scans on the new clock, odometry where the bag left it (a clock step on a robot that stood
+  // still): taken, with a warning, not refused as a bag played again.
+  sensor_msgs::LaserScan scan;
+  geometry_msgs::TransformStamped odom;
+  {
+    std::lock_guard<std::mutex> l(observed.mutex);
+    scan = observed.last_bag_scan;
+    odom = observed.last_odom_to_base;
+  }
+  ASSERT_FALSE(scan.ranges.empty()) << "no scan from the bag seen";
+  ASSERT_EQ(odom.child_frame_id, "base_link") << "no odom -> base_link from the bag seen";
+  ros::Publisher scan_pub = nh.advertise<sensor_msgs::LaserScan>("scan", 10);
+  ros::Publisher tf_pub = nh.advertise<tf2_msgs::TFMessage>("/tf", 10);
+  const auto stepped = [&] {
+    clock_pub.publish(back);
+    odom.header.stamp = back.clock;
+    tf2_msgs::TFMessage tf;
+    tf.transforms.push_back(odom);
+    tf_pub.publish(tf);
+    scan.header.stamp = back.clock - ros::Duration(0.02);
+    scan_pub.publish(scan);
+    back.clock += ros::Duration(0.05);
+    std::lock_guard<std::mutex> l(observed.mutex);
+    return std::any_of(observed.warnings.begin() + static_cast<long>(warnings_before), observed.warnings.end(),
+                       [](const std::string& w) { return w.find("clock stepped back") != std::string::npos; });
+  };
+  EXPECT_TRUE(WaitFor(stepped, 20.0)) << "scans on a clock stepped back were not taken";
+  std::lock_guard<std::mutex> l(observed.mutex);
+  for (size_t i = warnings_before; i < observed.warnings.size(); ++i) {
+    EXPECT_EQ(observed.warnings[i].find("refused"), std::string::npos) << observed.warnings[i];
+  }
 }
 
 }  // namespace
@@ -238,10 +273,17 @@ void OnClock(const rosgraph_msgs::Clock::ConstPtr& msg) {
 
 void OnTf(const tf2_msgs::TFMessage::ConstPtr& msg) {
   for (const auto& t : msg->transforms) {
-    if (t.header.frame_id != "map" || t.child_frame_id != "odom") continue;
     std::lock_guard<std::mutex> l(observed.mutex);
+    if (t.header.frame_id == "odom" && t.child_frame_id == "base_link") observed.last_odom_to_base = t;
+    if (t.header.frame_id != "map" || t.child_frame_id != "odom") continue;
     observed.map_to_odom_stamp = t.header.stamp;
   }
+}
+
+void OnScan(const ros::MessageEvent<sensor_msgs::LaserScan const>& event) {
+  if (event.getPublisherName() != "/player") return;  // not the bad scans the tests send
+  std::lock_guard<std::mutex> l(observed.mutex);
+  observed.last_bag_scan = *event.getMessage();
 }
 
 void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
@@ -267,6 +309,7 @@ int main(int argc, char** argv) {
     return std::vector<ros::Subscriber>{nh.subscribe("slam_graph_node/graph", 10, OnGraph),
                                         nh.subscribe("slam_graph_node/map", 1, OnMap),
                                         nh.subscribe("/rosout", 100, OnLog), nh.subscribe("/clock", 10, OnClock),
-                                        nh.subscribe("/tf", 100, OnTf)};
+                                        nh.subscribe("/tf", 100, OnTf),
+                                        nh.subscribe("scan", 10, OnScan)};
   });
 }

@@ -31,6 +31,9 @@ struct AddScanResult {
   bool matched = false;       // local scan matching succeeded
   int loop_closures = 0;      // loop closures found for this scan
   geometry::Pose2 pose;       // map-frame pose of the robot at the scan
+  // Accepted although stamped this many seconds (> max_time_jitter) before the latest scan:
+  // odometry went on, so the clock stepped and the run goes on from this stamp (0: no step).
+  double clock_stepped_back = 0.0;
 };
 
 struct LaserSlamStats {
@@ -44,6 +47,7 @@ struct LaserSlamStats {
   // first was (-1: never).
   size_t relocalizations = 0;
   long first_relocalization_keyframe = -1;
+  size_t clock_steps_back = 0;  // scans taken although the clock stepped back (AddScanResult)
 };
 
 struct Keyframe {

@@ -16,7 +16,9 @@ struct LaserSlamOptions {
   // Scans.
   double max_range = 20.0;     // m, returns beyond are ignored for matching
   int min_points = 20;         // scans with fewer valid returns are skipped
-  double max_time_jitter = 1.0;  // s, a stamp this far before the previous one is refused
+  // s: a stamp further back than this before the latest is refused, unless odometry went on from
+  // the last scan within local_(recovery_)window_* (a clock step: taken, the run goes on).
+  double max_time_jitter = 1.0;
 
   // Keyframes (pose-graph nodes).
   double keyframe_distance = 0.25;  // m travelled since the last keyframe

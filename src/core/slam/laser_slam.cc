@@ -69,9 +69,24 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
     return result;
   }
   if (initialized_ && scan.stamp < last_stamp_ - options_.max_time_jitter) {
-    result.reason = "time went backwards by " + std::to_string(last_stamp_ - scan.stamp) + " s";
-    ++stats_.skipped;
-    return result;
+    // Further back than a log's own jitter. Where odometry went on from the last scan by no more
+    // than local matching recovers, the clock stepped (an NTP step, a clock reset) and the robot
+    // did not: the run goes on and later stamps count from this one. Otherwise a bag played again
+    // from elsewhere or an odometry reset: refused, since nothing ties the scan to the last pose.
+    const Pose2 step = geometry::Between(last_odometry_, scan.odometry);
+    const double linear = std::max(options_.local_window_linear, options_.local_recovery_window_linear);
+    const double angular = std::max(options_.local_window_angular, options_.local_recovery_window_angular);
+    const double back = last_stamp_ - scan.stamp;
+    if (step.translation().norm() > linear || std::abs(step.theta) > angular) {
+      result.reason = "time went backwards by " + std::to_string(back) + " s and odometry moved " +
+                      std::to_string(step.translation().norm()) + " m, " + std::to_string(step.theta) +
+                      " rad from the last scan's (a bag played again or odometry reset?)";
+      ++stats_.skipped;
+      return result;
+    }
+    result.clock_stepped_back = back;
+    ++stats_.clock_steps_back;
+    last_stamp_ = scan.stamp;
   }
   std::vector<Eigen::Vector2d> points = sensor::ScanToRobotFramePoints(scan, options_.max_range);
   if (static_cast<int>(points.size()) < options_.min_points) {
