@@ -71,6 +71,33 @@ TEST(Options, BadSlamParametersAreRefusedByName) {
   EXPECT_NO_THROW(LaserSlam{LaserSlamOptions()});
 }
 
+// A value its field cannot hold is refused, naming the parameter, instead of being cut to fit
+// (0.5 became true, 2.5 became 2, 3e9 wrapped round an int).
+TEST(Options, AValueItsFieldCannotHoldIsRefusedByName) {
+  const std::vector<std::pair<std::string, double>> bad = {
+      {"loop_closure", 0.5},      {"loop_closure", -3.0},         {"submap_keyframes", 2.5},
+      {"min_points", 3e9},        {"ceres_max_iterations", 1e12}, {"min_points", -3e9},
+      {"submap_keyframes", std::nan("")}, {"loop_closure", std::numeric_limits<double>::infinity()}};
+  for (const auto& [name, value] : bad) {
+    LaserSlamOptions options;
+    const LaserSlamOptions before = options;
+    try {
+      SetOption(name, value, &options);
+      ADD_FAILURE() << name << " = " << value << " was taken";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(name + " is ", 0), 0u) << e.what();
+    }
+    EXPECT_DOUBLE_EQ(GetOption(name, options), GetOption(name, before)) << name << " changed";
+  }
+  LaserSlamOptions options;
+  EXPECT_TRUE(SetOption("loop_closure", 1.0, &options));
+  EXPECT_TRUE(options.loop_closure);
+  EXPECT_TRUE(SetOption("min_points", -5.0, &options));  // held exactly; ValidateOptions refuses it
+  EXPECT_NE(ValidateOptions(options).find("min_points"), std::string::npos);
+  EXPECT_TRUE(SetOption("submap_keyframes", 12.0, &options));
+  EXPECT_EQ(options.submap_keyframes, 12);
+}
+
 TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   const YAML::Node root = YAML::LoadFile(std::string(LM_SOURCE_DIR) + "/config/local_maps.yaml");
   // The node's own parameters, next to the core's: the offline tools skip these names.
