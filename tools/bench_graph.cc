@@ -7,9 +7,11 @@
 //   --max-iterations N    Levenberg-Marquardt iteration budget (default 200)
 //   --dogleg              Powell's dog leg instead of Levenberg-Marquardt
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -51,7 +53,10 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     if (arg == "--init" && i + 1 < argc) {
       init = argv[++i];
-      if (init != "file" && init != "chordal") return Usage();
+      if (init != "file" && init != "chordal") {
+        std::fprintf(stderr, "bench_graph: --init must be file or chordal, not '%s'\n", init.c_str());
+        return Usage();
+      }
     } else if (arg == "--max-iterations" && i + 1 < argc) {
       try {
         max_iterations = static_cast<int>(lifelong_mapping::tools::ParseInteger(arg, argv[++i], 1));
@@ -62,6 +67,8 @@ int main(int argc, char** argv) {
     } else if (arg == "--dogleg") {
       dogleg = true;
     } else if (!arg.empty() && arg[0] == '-') {
+      std::fprintf(stderr, "bench_graph: unknown option '%s'%s\n", arg.c_str(),
+                   arg == "--init" || arg == "--max-iterations" ? " without its value" : "");
       return Usage();
     } else {
       files.push_back(arg);
@@ -94,6 +101,11 @@ int main(int argc, char** argv) {
       options.use_dogleg = dogleg;
       const pose_graph::OptimizerSummary summary = pose_graph::Optimize(options, &graph);
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      // Ceres' failure (a non-finite or overflowing term, nothing left to optimize) comes back as
+      // iterations -1 or a negative or non-finite cost: no figure to print.
+      if (summary.iterations < 0 || !std::isfinite(summary.final_cost) || summary.final_cost < 0.0) {
+        throw std::runtime_error(file + ": the optimization failed (" + summary.report + ")");
+      }
       std::printf("graph=%s cost=%.4f iterations=%d wall_s=%.3f\n", Stem(file).c_str(), summary.final_cost,
                   summary.iterations, wall);
       std::fflush(stdout);

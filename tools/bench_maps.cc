@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
       plot_path = argv[++i];
     } else if (!arg.empty() && arg[0] != '-') {
       try {
-        sizes.push_back(static_cast<int>(lm::tools::ParseInteger("a number of local maps", arg, 1)));
+        // 200 x 200 cells each: 20,000 maps are some 3 GB.
+        sizes.push_back(static_cast<int>(lm::tools::ParseInteger("a number of local maps", arg, 1, 20000)));
       } catch (const std::invalid_argument& e) {
         std::fprintf(stderr, "bench_maps: %s\nusage: bench_maps [--plot FILE.png] [L ...]\n", e.what());
         return 1;
@@ -54,8 +55,13 @@ int main(int argc, char** argv) {
     }
   }
   if (sizes.empty()) sizes = {10, 100, 1000, 5000};
-  // The plot's folder is checked now, not after the benchmarks have run.
+  // The plot's name and folder are checked now, not after the benchmarks have run.
   if (!plot_path.empty()) {
+    if (plot_path.size() < 5 || plot_path.compare(plot_path.size() - 4, 4, ".png") != 0 ||
+        std::filesystem::is_directory(plot_path)) {
+      std::fprintf(stderr, "bench_maps: --plot %s: not a FILE.png\n", plot_path.c_str());
+      return 1;
+    }
     const std::filesystem::path folder = std::filesystem::absolute(plot_path).parent_path();
     if (!std::filesystem::is_directory(folder)) {
       std::fprintf(stderr, "bench_maps: --plot %s: no folder %s\n", plot_path.c_str(), folder.c_str());
@@ -128,7 +134,12 @@ int main(int argc, char** argv) {
     plot.series = {full_series, incremental_series};
     plot.references = {{"target: full render of 1000 maps 100 ms", 100.0, cv::Scalar(0, 0, 200)},
                        {"target: re-render 5 ms", 5.0, cv::Scalar(0, 120, 220)}};
-    plot.WritePng(plot_path);
+    try {
+      plot.WritePng(plot_path);
+    } catch (const std::exception& e) {  // OpenCV's or the plot's own: the figures above stand
+      std::fprintf(stderr, "bench_maps: cannot write the plot %s: %s\n", plot_path.c_str(), e.what());
+      return 2;
+    }
     std::printf("plot %s\n", plot_path.c_str());
   }
   return 0;

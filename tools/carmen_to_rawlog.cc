@@ -25,6 +25,7 @@
 
 #include "lifelong_mapping/io/carmen_log.h"
 #include "lifelong_mapping/io/part_file.h"
+#include "tool_arguments.h"
 
 namespace lifelong_mapping {
 namespace {
@@ -83,7 +84,7 @@ int Main(int argc, char** argv) {
     } else if (arg == "--max-scans") {
       char* end = nullptr;
       const long long n = std::strtoll(argv[++i], &end, 10);
-      if (*end != '\0' || n < 0) {
+      if (end == argv[i] || *end != '\0' || n < 0) {
         std::fprintf(stderr, "carmen_to_rawlog: --max-scans needs a non-negative integer\n%s", kUsage);
         return 1;
       }
@@ -103,8 +104,13 @@ int Main(int argc, char** argv) {
   }
   const std::string& input = positional[0];
   const std::string& output = positional[1];
-  if (std::error_code error; std::filesystem::equivalent(input, output, error)) {
+  if (tools::SameFile(input, output)) {
     std::fprintf(stderr, "carmen_to_rawlog: the output %s is the input: refused, it would be overwritten\n", output.c_str());
+    return 1;
+  }
+  if (!stamps_path.empty() && (tools::SameFile(stamps_path, input) || tools::SameFile(stamps_path, output))) {
+    std::fprintf(stderr, "carmen_to_rawlog: --stamps %s is the %s: refused, it would be overwritten\n", stamps_path.c_str(),
+                 tools::SameFile(stamps_path, input) ? "input" : "output");
     return 1;
   }
 

@@ -33,6 +33,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iostream>
@@ -87,9 +88,9 @@ double Number(const std::string& option, const std::string& text) {
   }
 }
 
-long Integer(const std::string& option, const std::string& text, long min) {
+long Integer(const std::string& option, const std::string& text, long min, long max = 1000000000L) {
   try {
-    return lm::tools::ParseInteger(option, text, min);
+    return lm::tools::ParseInteger(option, text, min, max);
   } catch (const std::invalid_argument& e) {
     Usage(e.what());
   }
@@ -110,7 +111,7 @@ Arguments Parse(int argc, char** argv) {
     else if (arg == "--csv") a.csv = value;
     else if (arg == "--variant") a.variant = value;
     else if (arg == "--log") a.logs.push_back(value);
-    else if (arg == "--missions") a.missions = static_cast<int>(Integer(arg, value, 1));
+    else if (arg == "--missions") a.missions = static_cast<int>(Integer(arg, value, 1, 100000));
     else if (arg == "--dropout") a.dropout = Number(arg, value);
     else if (arg == "--seed") a.seed = static_cast<unsigned>(Integer(arg, value, 0));
     else if (arg == "--epsilon-q") a.epsilon_q = Number(arg, value), epsilon_given += 1;
@@ -360,6 +361,30 @@ int main(int argc, char** argv) {
   }
   lm::ros_conversions::UseHugePageMalloc(argv);  // re-executes once (lifelong_mapping_ros/huge_page_malloc.h)
   const Arguments args = Parse(argc, argv);
+  // Checked before anything is read or written (the CSV is truncated for a new run): the CSV and
+  // the store must be none of the logs, and the logs and the store's folder must be there, not
+  // found by mission 1's child after its mapping.
+  for (const std::string& log : args.logs) {
+    const bool csv_is_log = lm::tools::SameFile(args.csv, log);
+    if (csv_is_log || lm::tools::SameFile(args.store, log)) {
+      std::cerr << "lifelong_missions: " << (csv_is_log ? "--csv " + args.csv : "--store " + args.store) << " is the log "
+                << log << ": refused, it would be overwritten\n";
+      return 1;
+    }
+    if (!std::filesystem::is_regular_file(log)) {
+      std::cerr << "lifelong_missions: --log " << log << " is not a readable file\n";
+      return 1;
+    }
+  }
+  if (lm::tools::SameFile(args.csv, args.store)) {
+    std::cerr << "lifelong_missions: --csv and --store name one file (" << args.csv << "): refused\n";
+    return 1;
+  }
+  if (const std::filesystem::path folder = std::filesystem::absolute(args.store).parent_path();
+      !std::filesystem::is_directory(folder)) {
+    std::cerr << "lifelong_missions: the store's folder " << folder.string() << " does not exist\n";
+    return 1;
+  }
   lm::slam::LaserSlamOptions slam_options;
   lm::local_maps::AdaptiveLocalMapsOptions map_options;
   lm::pose_graph::GraphReductionOptions reduction;

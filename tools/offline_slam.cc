@@ -35,8 +35,8 @@ void Usage(std::ostream& out = std::cerr) {
                "                    [--set name=value]... [--max-scans N] [--map-resolution M] [--no-map]\n"
                "                    [--local-maps-config config/local_maps.yaml] [--lm-set name=value]...\n"
                "  FILE: a rosbag (.bag: /scan, odometry from /odom or else /tf odom->base_link, the laser's mount\n"
-               "  from /tf_static), a CARMEN log (.clf, .log, .gfs, .txt; plain or .bz2), an MRPT .rawlog or a\n"
-               "  CoreSLAM .dat.\n";
+               "  from /tf_static), a CARMEN log (.clf, .log, .gfs, .txt; plain or .bz2), an MRPT .rawlog (or\n"
+               "  .rawlog.gz) or a CoreSLAM .dat.\n";
 }
 
 
@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
     const std::string arg = argv[i];
     auto next = [&]() -> std::string {
       if (i + 1 >= argc) {
+        std::fprintf(stderr, "offline_slam: %s needs a value\n", arg.c_str());
         Usage();
         std::exit(1);
       }
@@ -81,11 +82,13 @@ int main(int argc, char** argv) {
     else if (arg == "--map-resolution") map_resolution_text = next();
     else if (arg == "--no-map") write_map = false;
     else {
+      std::fprintf(stderr, "offline_slam: unknown argument '%s'\n", arg.c_str());
       Usage();
       return 1;
     }
   }
   if (input.empty() || output.empty()) {
+    std::fprintf(stderr, "offline_slam: --input and --output are needed\n");
     Usage();
     return 1;
   }

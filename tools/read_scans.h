@@ -45,7 +45,7 @@ inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t
   } else if (EndsWith(name, ".dat")) {
     scans = io::ReadCoreSlamLog(input);
     if (max_scans && scans.size() > max_scans) scans.resize(max_scans);
-  } else if (EndsWith(name, ".rawlog")) {
+  } else if (EndsWith(name, ".rawlog") || EndsWith(name, ".rawlog.gz")) {  // MRPT reads gzip itself
 #ifdef LM_HAVE_MRPT
     io::RawlogData log = io::ReadRawlog(input, max_scans);
     scans = std::move(log.scans);
@@ -61,7 +61,7 @@ inline std::vector<sensor::LaserScan> ReadScans(const std::string& input, size_t
     warnings->insert(warnings->end(), log.warnings.begin(), log.warnings.end());
   } else {
     throw std::runtime_error(input + ": unknown kind of log; the tools read .bag, CARMEN .clf, .log, .gfs or .txt " +
-                             "(plain or .bz2), MRPT .rawlog and CoreSLAM .dat");
+                             "(plain or .bz2), MRPT .rawlog (or .rawlog.gz) and CoreSLAM .dat");
   }
   return scans;
 }

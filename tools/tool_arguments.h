@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <set>
 #include <stdexcept>
@@ -46,6 +47,18 @@ inline long ParseInteger(const std::string& option, const std::string& text, lon
                                 std::to_string(max) + ", got '" + text + "'");
   }
   return static_cast<long>(value);
+}
+
+// Whether paths `a` and `b` name one file (through links, `..` or a relative path), whether or
+// not it exists yet: a tool refuses an output that is one of its inputs or another output.
+inline bool SameFile(const std::string& a, const std::string& b) {
+  std::error_code error;
+  if (std::filesystem::equivalent(a, b, error)) return true;
+  // Absolute first: weakly_canonical leaves a relative path whose first part does not exist as is.
+  const std::filesystem::path ca = std::filesystem::weakly_canonical(std::filesystem::absolute(a), error);
+  if (error) return a == b;
+  const std::filesystem::path cb = std::filesystem::weakly_canonical(std::filesystem::absolute(b), error);
+  return error ? a == b : ca == cb;
 }
 
 // local_maps_node's own parameters in config/local_maps.yaml (its topic, frames, rates, store and

@@ -32,7 +32,7 @@ bool ParseConverterArgs(int argc, char** argv, const char* tool, const char* usa
       if (i + 1 >= argc) return false;
       char* end = nullptr;
       const long long n = std::strtoll(argv[++i], &end, 10);
-      if (*end != '\0' || n < 0) {
+      if (end == argv[i] || *end != '\0' || n < 0) {
         std::fprintf(stderr, "%s: --max-scans needs a non-negative integer, got '%s'\n", tool, argv[i]);
         return false;
       }

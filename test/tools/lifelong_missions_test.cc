@@ -11,6 +11,8 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "../core/test_data.h"
@@ -109,6 +111,40 @@ TEST_F(LifelongMissions, ResumesWhereItStoppedAndRefusesAnotherPlan) {
   refused(plan + "--missions 4", "already holds 3 session(s)");
   fs::remove(csv());
   refused(plan + "--missions 4 --resume", "already holds 3 session(s)");
+}
+
+// A --csv or --store that names one of the logs, or each other, is refused before anything is
+// written (the CSV was opened, and truncated, first). The log is a copy in the test's folder.
+TEST_F(LifelongMissions, RefusesToWriteOverItsOwnInputs) {
+  const fs::path log = dir_ / "sena.rawlog";
+  fs::copy_file(lifelong_mapping::testing_data::SenaRawlogPath(), log);
+  const auto size = fs::file_size(log);
+  const auto run = [&](const std::string& store, const std::string& csv) {
+    const std::string command = std::string("'") + LM_LIFELONG_MISSIONS + "' --store '" + store + "' --csv '" + csv +
+                                "' --missions 1 --log '" + log.string() + "' > /dev/null 2> '" +
+                                (dir_ / "stderr.txt").string() + "'";
+    const int status = std::system(command.c_str());
+    std::ifstream in(dir_ / "stderr.txt");
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1,
+                          std::string(std::istreambuf_iterator<char>(in), {}));
+  };
+  // The log under another spelling of its path.
+  const std::string same_log = (dir_ / "." / "sena.rawlog").string();
+  auto [code, errors] = run((dir_ / "s.db").string(), same_log);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(errors.find("is the log"), std::string::npos) << errors;
+  std::tie(code, errors) = run(same_log, (dir_ / "s.csv").string());
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(errors.find("is the log"), std::string::npos) << errors;
+  EXPECT_EQ(fs::file_size(log), size) << "the log was written to";
+  std::tie(code, errors) = run((dir_ / "x.db").string(), (dir_ / "sub" / ".." / "x.db").string());
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(errors.find("name one file"), std::string::npos) << errors;
+  std::tie(code, errors) = run((dir_ / "no_such_folder" / "s.db").string(), (dir_ / "s.csv").string());
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(errors.find("does not exist"), std::string::npos) << errors;
+  EXPECT_FALSE(fs::exists(dir_ / "s.csv")) << "a CSV was started for a run that cannot be";
+  EXPECT_FALSE(fs::exists(dir_ / "s.db"));
 }
 
 }  // namespace
