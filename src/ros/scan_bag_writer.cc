@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 
 #include "lifelong_mapping/io/part_file.h"
 #include "lifelong_mapping_ros/conversions.h"
@@ -85,6 +86,17 @@ geometry_msgs::TransformStamped MakeTransform(double stamp, const std::string& p
   return t;
 }
 
+// Empty for a scan the bag can hold as it is.
+std::string WhyNotWritten(const sensor::LaserScan& scan) {
+  const std::string invalid = sensor::ValidateScan(scan);
+  if (!invalid.empty()) return invalid;
+  // ros::Time holds (0, 2^32) s: a stamp beyond would be clamped there, silently changed.
+  if (!(scan.stamp > 0.0 && scan.stamp < static_cast<double>(std::numeric_limits<uint32_t>::max()))) {
+    return "the stamp lies outside ROS time (0 to 4294967295 s)";
+  }
+  return "";
+}
+
 }  // namespace
 
 // Writes the scans in the given order. Record times never go backwards (max(stamp, previous + 1 us),
@@ -112,7 +124,7 @@ int WriteScanBag(const std::vector<sensor::LaserScan>& scans, const ConverterArg
   geometry::Pose2 static_pose;
   for (size_t i = 0; i < scans.size(); ++i) {
     const sensor::LaserScan& scan = scans[i];
-    const std::string why = sensor::ValidateScan(scan);
+    const std::string why = WhyNotWritten(scan);
     if (!why.empty()) {
       ++*skipped_scans;
       if (*skipped_scans <= 5) std::fprintf(stderr, "skipping scan %zu (stamp %.6f): %s\n", i, scan.stamp, why.c_str());
@@ -175,8 +187,9 @@ int WriteScanBagAndReport(const std::vector<sensor::LaserScan>& scans, const Con
                  scans.size(), what_scans.c_str(), options.input.c_str(), options.output.c_str());
     return 2;
   }
-  double first = scans.front().stamp, last = first;
+  double first = std::numeric_limits<double>::infinity(), last = -first;
   for (const auto& s : scans) {
+    if (!WhyNotWritten(s).empty()) continue;  // the span of what was written
     first = std::min(first, s.stamp);
     last = std::max(last, s.stamp);
   }

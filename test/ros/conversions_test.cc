@@ -163,6 +163,21 @@ TEST(RosConversions, BagsAreReadWithOdometryFromOdomOrFromTf) {
   EXPECT_EQ(WriteScanBagAndReport(invalid, args, "test", "scans", ""), 2);
   EXPECT_FALSE(std::filesystem::exists(args.output));
   EXPECT_FALSE(std::filesystem::exists(args.output + ".part"));
+  // Stamps ROS time cannot hold (before 0, after 2^32 s) are skipped, not clamped to its ends.
+  std::vector<sensor::LaserScan> out_of_time = scans;
+  out_of_time[2].stamp = -5.0;
+  out_of_time[5].stamp = 1e12;
+  args.output = dir + "/out_of_time.bag";
+  skipped = 0;
+  ASSERT_EQ(WriteScanBag(out_of_time, args, "test", &skipped), 8);
+  EXPECT_EQ(skipped, 2u);
+  std::vector<std::string> warnings;
+  const std::vector<sensor::LaserScan> kept = ReadBagScans(args.output, BagScanReaderOptions{}, &warnings);
+  ASSERT_EQ(kept.size(), 8u);
+  for (const sensor::LaserScan& scan : kept) {
+    EXPECT_GE(scan.stamp, 100.0);
+    EXPECT_LT(scan.stamp, 101.0);
+  }
   std::filesystem::remove_all(dir);
 }
 
