@@ -331,6 +331,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   for (const auto& [id, m] : maps.maps()) out.local_maps.push_back(m);
   out.sessions = snapshot.sessions;
   out.sessions.push_back({session, scans.front().stamp, scans.back().stamp, args.logs[plan.log]});
+  out.generation = snapshot.generation;  // refused if another process saved the store meanwhile
   lm::store::ReduceSnapshot(reduction, &out);
   PrintMemoryPhase(args, plan.mission, "reducing the graph", start);
   lm::store::SaveStore(args.store, out);
@@ -380,9 +381,10 @@ int main(int argc, char** argv) {
     std::cerr << "lifelong_missions: --csv and --store name one file (" << args.csv << "): refused\n";
     return 1;
   }
-  if (const std::filesystem::path folder = std::filesystem::absolute(args.store).parent_path();
-      !std::filesystem::is_directory(folder)) {
-    std::cerr << "lifelong_missions: the store's folder " << folder.string() << " does not exist\n";
+  try {
+    lm::store::RequireWritable(args.store);
+  } catch (const std::exception& e) {
+    std::cerr << "lifelong_missions: " << e.what() << "\n";
     return 1;
   }
   lm::slam::LaserSlamOptions slam_options;

@@ -137,7 +137,9 @@ class LocalMapsNode {
     // A mission on a stored map: its local maps, and the keyframe scans and session log to save
     // back with this mission's. A foreign or damaged store stops the node (never overwritten).
     lm::store::MapSnapshot prior;
+    if (!store_.empty()) lm::store::RequireWritable(store_);  // now, not when the mission is over
     if (!store_.empty() && lm::store::StoreExists(store_)) prior = lm::store::LoadStore(store_, maps_->options().map);
+    store_generation_ = prior.generation;
     if (session_ < 0) session_ = lm::store::NextSession(prior);
     lm::store::RequireNewSession(prior, session_, store_);
     for (auto& map : prior.local_maps) maps_->Insert(std::move(map));
@@ -439,7 +441,11 @@ class LocalMapsNode {
     if (first_stamp_ >= 0.0) snapshot.sessions.push_back({session_, first_stamp_, last_stamp_, "local_maps_node"});
     const size_t nodes = snapshot.graph.nodes().size();
     lm::store::ReduceSnapshot(reduction_, &snapshot);
-    lm::store::SaveStore(path, snapshot);
+    // Over the node's own store, the saves it loaded or made (another process's save since is
+    // refused); a store elsewhere (~save_store with a path) must be new.
+    snapshot.generation = path == store_ ? store_generation_ : 0;
+    const int64_t generation = lm::store::SaveStore(path, snapshot);
+    if (path == store_) store_generation_ = generation;
     return "saved " + std::to_string(snapshot.graph.nodes().size()) + " of " + std::to_string(nodes) +
            " graph nodes (one per place), " + std::to_string(snapshot.scans.size()) +
            " keyframe scans, " + std::to_string(snapshot.local_maps.size()) + " local maps, " +
@@ -489,8 +495,9 @@ class LocalMapsNode {
   }
 
   // The end of a mission: pruning (seed 000 Algorithm 1, "at the end of a mapping run") when
-  // prune_at_end, then, with a store and save_on_shutdown, the store.
-  void SaveOnShutdown() {
+  // prune_at_end, then, with a store and save_on_shutdown, the store. false: the save failed (the
+  // node then exits with status 1, so that a script running missions in a row stops).
+  bool SaveOnShutdown() {
     if (prune_at_end_ && !maps_->maps().empty()) try {
       RebuildMovedMaps();
       maps_->UnpackAll();  // pruning reads every map three times; a packed one would be decoded each time
@@ -507,12 +514,14 @@ class LocalMapsNode {
     } catch (const std::exception& e) {  // the mission is still saved, unpruned
       std::fprintf(stderr, "local_maps_node: pruning at the end of the mission failed: %s\n", e.what());
     }
-    if (store_.empty() || !save_on_shutdown_ || graph_.nodes().empty()) return;
+    if (store_.empty() || !save_on_shutdown_ || graph_.nodes().empty()) return true;
     try {
       std::fprintf(stderr, "local_maps_node: %s\n", SaveStore(store_).c_str());
     } catch (const std::exception& e) {
       std::fprintf(stderr, "local_maps_node: saving the store on shutdown failed: %s\n", e.what());
+      return false;
     }
+    return true;
   }
 
  private:
@@ -526,6 +535,7 @@ class LocalMapsNode {
   std::string map_frame_, base_frame_;
   double render_resolution_ = 0.05, publish_period_ = 1.0, uncertainty_color_max_ = 0.5;
   int scan_buffer_ = 2000, session_ = 0;
+  int64_t store_generation_ = 0;  // of store_ as loaded or last saved here (store::SaveStore)
   double max_time_jitter_ = 1.0;
   std::unique_ptr<conv::ScanInput> scan_input_;
 
@@ -569,8 +579,9 @@ int main(int argc, char** argv) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
     }
     if (ros::ok()) node.AwaitFinalGraph();
-    node.SaveOnShutdown();
+    const bool saved = node.SaveOnShutdown();
     ros::shutdown();
+    if (!saved) return 1;
   } catch (const std::exception& e) {
     ROS_FATAL("%s", e.what());
     return 1;

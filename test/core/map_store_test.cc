@@ -136,12 +136,15 @@ TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
   const std::string path = TempPath("round_trip.db");
   EXPECT_FALSE(StoreExists(path));
   const MapSnapshot saved = MakeSnapshot(40, 3);
-  SaveStore(path, saved);
+  EXPECT_EQ(SaveStore(path, saved), 1);
   EXPECT_TRUE(StoreExists(path));
+  EXPECT_EQ(LoadStore(path, {}).generation, 1);
   MapSnapshot with_empty = saved;  // and a map never written, which has nothing to pack
   with_empty.local_maps.emplace_back(1000, 3, 3, 0.0, with_empty.local_maps.front().options());
-  SaveStore(path, with_empty);
+  with_empty.generation = 1;  // each save below is of the map the one before it left
+  EXPECT_EQ(SaveStore(path, with_empty), 2);
   const MapSnapshot back = LoadStore(path, {});
+  EXPECT_EQ(back.generation, 2);
   ExpectSame(with_empty, back);
   EXPECT_FALSE(back.local_maps.back().packed());
   // The maps come back packed (until a scan is cast into one), with the bytes they were saved as.
@@ -154,13 +157,15 @@ TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
   MapSnapshot merged = MakeSnapshot(20, 3);
   merged.graph.mutable_node(0).fixed = false;
   merged.graph.mutable_node(7).fixed = true;
+  merged.generation = 2;
   SaveStore(path, merged);
   const MapSnapshot loaded = LoadStore(path, {});
   EXPECT_FALSE(loaded.graph.node(0).fixed);
   EXPECT_TRUE(loaded.graph.node(7).fixed);
   ExpectSame(merged, loaded);
   // A second save replaces the content (it does not append).
-  const MapSnapshot smaller = MakeSnapshot(12, 4);
+  MapSnapshot smaller = MakeSnapshot(12, 4);
+  smaller.generation = 3;
   SaveStore(path, smaller);
   ExpectSame(smaller, LoadStore(path, {}));
   EXPECT_GT(StoreBytes(path), 0u);
@@ -189,7 +194,13 @@ TEST(MapStore, ASaveKilledAtAnyMomentLeavesThePreviousOrTheNewMap) {
     const pid_t child = fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
-      for (int i = 0;; ++i) SaveStore(path, i % 2 == 0 ? b : a);  // until killed
+      // Until killed, each save of the map the one before left (the kill may have left either).
+      int64_t generation = LoadStore(path, {}).generation;
+      for (int i = 0;; ++i) {
+        MapSnapshot next = i % 2 == 0 ? b : a;
+        next.generation = generation;
+        generation = SaveStore(path, next);
+      }
     }
     std::this_thread::sleep_for(std::chrono::microseconds(20000 + delay_us(rng)));
     kill(child, SIGKILL);
@@ -326,8 +337,9 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
     ASSERT_EQ(sqlite3_exec(handle, "CREATE INDEX by_session ON nodes(session); ANALYZE;", nullptr, nullptr, nullptr), SQLITE_OK);
     sqlite3_close(handle);
   }
-  ExpectSame(snapshot, LoadStore(analyzed, {}));
-  EXPECT_NO_THROW(SaveStore(analyzed, snapshot));
+  const MapSnapshot analyzed_back = LoadStore(analyzed, {});
+  ExpectSame(snapshot, analyzed_back);
+  EXPECT_NO_THROW(SaveStore(analyzed, analyzed_back));
   // A table altered or dropped by hand: refused before anything is read, saying which.
   const std::string altered = TempPath("altered.db");
   SaveStore(altered, snapshot);
@@ -338,6 +350,104 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   const std::string dropped_before = Bytes(dropped);
   EXPECT_THROW(SaveStore(dropped, snapshot), StoreError) << "saved over a store of another layout";
   EXPECT_EQ(Bytes(dropped), dropped_before);
+}
+
+// Two missions loaded from one store: the first to save wins, the second is refused (not saved
+// over the first's mission), and saves once it has loaded the store again. A map that was not
+// loaded from the store is refused too.
+TEST(MapStore, TwoMissionsOnOneStoreDoNotSaveOverEachOther) {
+  const std::string path = TempPath("two_missions.db");
+  SaveStore(path, MakeSnapshot(30, 0));
+  MapSnapshot a = LoadStore(path, {}), b = LoadStore(path, {});
+  a.sessions.push_back({1, 10.0, 20.0, "mission a"});
+  b.sessions.push_back({1, 10.0, 20.0, "mission b"});
+  EXPECT_EQ(SaveStore(path, a), 2);
+  const std::string after_a = Bytes(path);
+  try {
+    SaveStore(path, b);
+    ADD_FAILURE() << "b saved over a's mission";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("by another process since this map was loaded"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Bytes(path), after_a);
+  EXPECT_EQ(LoadStore(path, {}).sessions.back().note, "mission a");
+  try {
+    SaveStore(path, MakeSnapshot(5, 0));
+    ADD_FAILURE() << "a map not loaded from the store saved over it";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("was not loaded from"), std::string::npos) << e.what();
+  }
+  MapSnapshot b_again = LoadStore(path, {});
+  b_again.sessions.push_back({2, 30.0, 40.0, "mission b"});
+  EXPECT_EQ(SaveStore(path, b_again), 3);
+  const MapSnapshot both = LoadStore(path, {});
+  ASSERT_EQ(both.sessions.size(), a.sessions.size() + 1);
+  EXPECT_EQ(both.sessions[both.sessions.size() - 2].note, "mission a");
+  EXPECT_EQ(both.sessions.back().note, "mission b");
+}
+
+// A store of schema 1 (before the save count) loads, as generation 0, and its next save makes
+// it schema 2. An SQLite file without tables but with a user_version of its own is foreign.
+TEST(MapStore, ASchemaOneStoreLoadsAndIsUpgradedAtItsNextSave) {
+  const std::string path = TempPath("schema1.db");
+  const MapSnapshot snapshot = MakeSnapshot(25, 1);
+  SaveStore(path, snapshot);
+  const auto exec = [](const std::string& file, const std::string& sql) {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+    sqlite3_close(db);
+  };
+  exec(path, "DROP TABLE meta; PRAGMA user_version=1;");  // what a schema 1 save left
+  MapSnapshot old = LoadStore(path, {});
+  EXPECT_EQ(old.generation, 0);
+  ExpectSame(snapshot, old);
+  EXPECT_EQ(SaveStore(path, old), 1);
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* version = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &version, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(version), SQLITE_ROW);
+  EXPECT_EQ(sqlite3_column_int(version, 0), kSchemaVersion);
+  sqlite3_finalize(version);
+  sqlite3_close(db);
+  ExpectSame(snapshot, LoadStore(path, {}));
+
+  const std::string foreign = TempPath("user_version_only.db");
+  exec(foreign, "PRAGMA user_version=7;");
+  const std::string before = Bytes(foreign);
+  EXPECT_THROW(SaveStore(foreign, snapshot), StoreError);
+  EXPECT_THROW(StoreExists(foreign), StoreError);
+  EXPECT_EQ(Bytes(foreign), before);
+}
+
+// A store another process holds locked is refused as locked, not as damaged; a store's folder
+// that does not exist is found before a mission, by RequireWritable.
+TEST(MapStore, ALockedStoreIsNotCalledDamagedAndAMissingFolderIsFoundFirst) {
+  const std::string path = TempPath("locked.db");
+  MapSnapshot snapshot = MakeSnapshot(10, 0);
+  snapshot.generation = SaveStore(path, snapshot);
+  sqlite3* holder = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &holder), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(holder, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  try {
+    SaveStore(path, snapshot);  // waits out the 5 s busy timeout
+    ADD_FAILURE() << "saved while another connection held the store";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("another process holds the store"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()).find("damaged"), std::string::npos) << e.what();
+  }
+  sqlite3_exec(holder, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(holder);
+  EXPECT_NO_THROW(SaveStore(path, snapshot));
+  EXPECT_NO_THROW(RequireWritable(path));
+  EXPECT_NO_THROW(RequireWritable(TempPath("not_yet.db")));
+  try {
+    RequireWritable(TempPath("no_such_folder/map.db"));
+    ADD_FAILURE() << "a store in a missing folder passed";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -5,10 +5,13 @@
 // (rollback journal, synchronous=FULL), so a kill -9 at any moment leaves either the previous or
 // the new map; the next open rolls an interrupted save back. A file that is not a lifelong_mapping
 // store (another SQLite database, not SQLite at all, a newer schema) or that fails SQLite's
-// integrity check is refused with a message saying which, and is never written to.
+// integrity check is refused with a message saying which, and is never written to. The store
+// counts its saves, so that of two processes that loaded it, the second to save is refused
+// rather than erasing the first one's mission.
 #ifndef LIFELONG_MAPPING_STORE_MAP_STORE_H_
 #define LIFELONG_MAPPING_STORE_MAP_STORE_H_
 
+#include <cstdint>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -21,7 +24,9 @@
 namespace lifelong_mapping {
 namespace store {
 
-constexpr int kSchemaVersion = 1;
+// 2 added the count of saves (MapSnapshot::generation); a store of schema 1 is read, and becomes
+// schema 2 at its next save.
+constexpr int kSchemaVersion = 2;
 
 class StoreError : public std::runtime_error {
  public:
@@ -41,6 +46,9 @@ struct MapSnapshot {
   std::map<pose_graph::NodeId, sensor::LaserScan> scans;  // keyframe scans by node id
   std::vector<local_maps::LocalMap> local_maps;
   std::vector<SessionRecord> sessions;
+  // How many times the store had been saved when this was loaded (0: a new store, or one of
+  // schema 1). SaveStore refuses a store saved since, by another process.
+  int64_t generation = 0;
 };
 
 // Whether `path` holds a saved map: false for no file, an empty one or an SQLite file without
@@ -54,9 +62,16 @@ bool StoreExists(const std::string& path);
 // here all the same. Throws StoreError for a missing, foreign, damaged or newer-schema file.
 MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions& options);
 
-// Replaces the store's content with `snapshot` in one transaction (creates the file if missing).
-// Throws StoreError, writing nothing, if the file is foreign or damaged.
-void SaveStore(const std::string& path, const MapSnapshot& snapshot);
+// Replaces the store's content with `snapshot` in one transaction (creates the file if missing)
+// and returns the store's new generation, which a later save of the same map must carry in
+// `snapshot.generation`. Throws StoreError, writing nothing, if the file is foreign or damaged,
+// or if it has been saved since `snapshot` was loaded (its generation is not snapshot.generation:
+// two missions on one store; the later save would lose the other's).
+int64_t SaveStore(const std::string& path, const MapSnapshot& snapshot);
+
+// Throws StoreError unless a store can be saved at `path`: its folder exists and can be written,
+// and so can the file if it exists. For a process to check at its start, not after a mission.
+void RequireWritable(const std::string& path);
 
 // The session number after every one in `snapshot` (its session log and its nodes); 0 if empty.
 int32_t NextSession(const MapSnapshot& snapshot);

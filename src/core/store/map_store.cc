@@ -1,8 +1,10 @@
 #include "lifelong_mapping/store/map_store.h"
 
 #include <sqlite3.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -13,6 +15,17 @@ namespace store {
 namespace {
 
 constexpr int32_t kApplicationId = 0x4C4D4150;  // "LMAP"
+
+// An SQLite call that failed, with SQLite's (primary) result code: what the refusal then says
+// depends on it (a locked store is not a damaged one).
+class SqliteError : public StoreError {
+ public:
+  SqliteError(const std::string& what, int code) : StoreError(what), code_(code & 0xff) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
+};
 
 // An open database; closes on destruction.
 class Database {
@@ -36,7 +49,7 @@ class Database {
     if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &error) != SQLITE_OK) {
       const std::string why = error ? error : sqlite3_errmsg(db_);
       sqlite3_free(error);
-      throw StoreError("map store " + path_ + ": " + why);
+      throw SqliteError("map store " + path_ + ": " + why, sqlite3_errcode(db_));
     }
   }
   sqlite3* get() { return db_; }
@@ -51,8 +64,8 @@ class Database {
 class Statement {
  public:
   Statement(Database& db, const std::string& sql) : db_(db) {
-    if (sqlite3_prepare_v2(db.get(), sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) {
-      throw StoreError("map store " + db.path() + ": " + sqlite3_errmsg(db.get()));
+    if (const int rc = sqlite3_prepare_v2(db.get(), sql.c_str(), -1, &stmt_, nullptr); rc != SQLITE_OK) {
+      throw SqliteError("map store " + db.path() + ": " + sqlite3_errmsg(db.get()), rc);
     }
   }
   ~Statement() { sqlite3_finalize(stmt_); }
@@ -69,7 +82,9 @@ class Statement {
   }
   // Runs an insert / update to completion and resets for the next bindings.
   void Run() {
-    if (sqlite3_step(stmt_) != SQLITE_DONE) throw StoreError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()));
+    if (const int rc = sqlite3_step(stmt_); rc != SQLITE_DONE) {
+      throw SqliteError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()), rc);
+    }
     sqlite3_reset(stmt_);
     sqlite3_clear_bindings(stmt_);
   }
@@ -78,7 +93,7 @@ class Statement {
     const int rc = sqlite3_step(stmt_);
     if (rc == SQLITE_ROW) return true;
     if (rc == SQLITE_DONE) return false;
-    throw StoreError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()));
+    throw SqliteError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()), rc);
   }
   int64_t Int(int c) { return sqlite3_column_int64(stmt_, c); }
   double Real(int c) { return sqlite3_column_double(stmt_, c); }
@@ -93,7 +108,7 @@ class Statement {
 
  private:
   Statement& Check(int rc) {
-    if (rc != SQLITE_OK) throw StoreError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()));
+    if (rc != SQLITE_OK) throw SqliteError("map store " + db_.path() + ": " + sqlite3_errmsg(db_.get()), rc);
     return *this;
   }
   Database& db_;
@@ -114,7 +129,36 @@ CREATE TABLE IF NOT EXISTS edges (position INTEGER PRIMARY KEY, from_id INTEGER,
 CREATE TABLE IF NOT EXISTS scans (node_id INTEGER PRIMARY KEY, data BLOB);
 CREATE TABLE IF NOT EXISTS local_maps (id INTEGER PRIMARY KEY, anchor INTEGER, session INTEGER, version INTEGER,
                                        data BLOB);
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value INTEGER);
 )sql";
+// Schema 2 added `meta`, whose row 'generation' counts the saves; a schema 1 store (no `meta`) is
+// read as generation 0 and becomes schema 2 at its next save.
+constexpr const char* kMetaLayout = "meta(key TEXT, value INTEGER)";
+
+// What a failed SQLite call on an existing file says about it, for the refusal's message.
+std::string Diagnosis(int code, const std::string& path) {
+  switch (code) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return " (another process holds the store: a save in progress, or a stuck one; try again; left untouched)";
+    case SQLITE_IOERR:
+    case SQLITE_CANTOPEN:
+    case SQLITE_READONLY:
+    case SQLITE_PERM:
+    case SQLITE_FULL:
+      return " (the file or its folder cannot be read or written; left as it is)";
+    case SQLITE_NOTADB:
+    case SQLITE_CORRUPT: {
+      std::error_code error;
+      const bool journal = std::filesystem::exists(path + "-journal", error);
+      return std::string(" (not a lifelong_mapping map store, or damaged; left untouched") +
+             (journal ? "; a journal " + path + "-journal lies beside it: of a save that was interrupted, or of another "
+                        "file copied over this one since" : "") + ")";
+    }
+    default:
+      return " (left untouched)";
+  }
+}
 
 // "table(column type, ...)" for every table of `db`, sorted by table: what a store's layout is
 // compared by.
@@ -136,18 +180,19 @@ std::vector<std::string> TableLayouts(Database& db) {
 // Refuses (throws) unless the open file is an intact store of our schema; `empty_ok` accepts a
 // file without any table yet (a new store). Reading the first page is also where SQLite reports
 // "file is not a database" and rolls back a save that was interrupted.
-void Validate(Database& db, bool empty_ok) {
+// Returns the file's schema version (0 for an empty file).
+int64_t Validate(Database& db, bool empty_ok) {
   int64_t application_id = 0, schema = 0, tables = 0;
   try {
     application_id = PragmaInt(db, "application_id");
     schema = PragmaInt(db, "user_version");
     Statement count(db, "SELECT count(*) FROM sqlite_master");
     tables = count.Next() ? count.Int(0) : 0;
-  } catch (const StoreError& e) {
-    throw StoreError(std::string(e.what()) + " (not a lifelong_mapping map store, or damaged; left untouched)");
+  } catch (const SqliteError& e) {
+    throw StoreError(std::string(e.what()) + Diagnosis(e.code(), db.path()));
   }
-  if (tables == 0 && application_id == 0) {
-    if (empty_ok) return;
+  if (tables == 0 && application_id == 0 && schema == 0) {
+    if (empty_ok) return 0;
     throw StoreError("map store " + db.path() + ": the file is empty (no map saved yet)");
   }
   if (application_id != kApplicationId) {
@@ -161,11 +206,17 @@ void Validate(Database& db, bool empty_ok) {
   if (schema < 1) throw StoreError("map store " + db.path() + ": no schema version; refused, left untouched");
   // The tables and columns this build reads and writes, exactly (a table dropped or altered by
   // hand would otherwise fail later, in the middle of a load, as "no such column").
-  static const std::vector<std::string> expected = [] {
+  static const std::vector<std::string> expected_v2 = [] {
     Database reference(":memory:", true);
     reference.Exec(kSchema);
     return TableLayouts(reference);
   }();
+  static const std::vector<std::string> expected_v1 = [] {
+    std::vector<std::string> layouts = expected_v2;
+    layouts.erase(std::remove(layouts.begin(), layouts.end(), kMetaLayout), layouts.end());
+    return layouts;
+  }();
+  const std::vector<std::string>& expected = schema == 1 ? expected_v1 : expected_v2;
   const std::vector<std::string> layouts = TableLayouts(db);
   if (layouts != expected) {
     const auto absent = [](const std::vector<std::string>& from, const std::vector<std::string>& in) {
@@ -185,6 +236,14 @@ void Validate(Database& db, bool empty_ok) {
   if (verdict != "ok") {
     throw StoreError("map store " + db.path() + ": damaged (SQLite integrity check: " + verdict + "); refused, left untouched");
   }
+  return schema;
+}
+
+// The saves counted in a validated store of schema `schema` (0 before schema 2, or empty).
+int64_t Generation(Database& db, int64_t schema) {
+  if (schema < 2) return 0;
+  Statement s(db, "SELECT value FROM meta WHERE key = 'generation'");
+  return s.Next() ? s.Int(0) : 0;
 }
 
 template <typename T>
@@ -268,6 +327,25 @@ int32_t Int32(const std::string& path, const What& what, int64_t value) {
 
 }  // namespace
 
+void RequireWritable(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  const fs::path folder = fs::absolute(path, error).parent_path();
+  if (error || !fs::is_directory(folder, error)) {
+    throw StoreError("map store " + path + ": its folder " + folder.string() + " does not exist");
+  }
+  // SQLite writes its journal beside the file, so the folder must be writable too (access(2)
+  // also sees a read-only file system, which root's permissions do not lift).
+  if (::access(folder.c_str(), W_OK | X_OK) != 0) {
+    throw StoreError("map store " + path + ": the folder " + folder.string() + " cannot be written (" +
+                     std::strerror(errno) + "); the mission could not be saved");
+  }
+  if (fs::exists(path, error) && ::access(path.c_str(), R_OK | W_OK) != 0) {
+    throw StoreError("map store " + path + ": the file cannot be written (" + std::strerror(errno) +
+                     "); the mission could not be saved");
+  }
+}
+
 bool StoreExists(const std::string& path) {
   if (!std::filesystem::exists(path)) return false;
   // A file of no bytes (`touch map.db`) is a new store, as SQLite itself treats it.
@@ -284,9 +362,10 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
   if (!std::filesystem::exists(path)) throw StoreError("map store " + path + ": no such file");
   // Read-write so that SQLite can roll back a save that was interrupted (a hot journal).
   Database db(path, true);
-  Validate(db, false);
+  const int64_t schema = Validate(db, false);
   MapSnapshot out;
   db.Exec("BEGIN");
+  out.generation = Generation(db, schema);
   {
     Statement s(db, "SELECT id, started, ended, note FROM sessions ORDER BY id");
     while (s.Next()) out.sessions.push_back({Int32(path, [] { return std::string("session id"); }, s.Int(0)), s.Real(1), s.Real(2), s.Text(3)});
@@ -362,16 +441,38 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
   return out;
 }
 
-void SaveStore(const std::string& path, const MapSnapshot& snapshot) {
+int64_t SaveStore(const std::string& path, const MapSnapshot& snapshot) {
   Database db(path, true);
-  Validate(db, true);
+  Validate(db, true);  // before the pragmas below, which would write to a foreign file
   db.Exec("PRAGMA journal_mode=DELETE; PRAGMA synchronous=FULL;");
-  db.Exec("BEGIN IMMEDIATE");
   try {
+    db.Exec("BEGIN IMMEDIATE");
+  } catch (const SqliteError& e) {
+    throw StoreError(std::string(e.what()) + Diagnosis(e.code(), path));
+  }
+  int64_t generation = 0;
+  try {
+    // Again under the write lock, and the saves since `snapshot` was loaded: another process
+    // (a second mission on this store) may have saved in between.
+    const int64_t schema = Validate(db, true);
+    const int64_t current = Generation(db, schema);
+    if (current != snapshot.generation && snapshot.generation == 0) {
+      throw StoreError("map store " + path + ": already holds a map (saved " + std::to_string(current) +
+                       " time(s)) that this one was not loaded from; refused, it would be overwritten (left untouched)");
+    }
+    if (current != snapshot.generation) {
+      throw StoreError("map store " + path + ": saved " + std::to_string(current - snapshot.generation) +
+                       " time(s) by another process since this map was loaded (generation " +
+                       std::to_string(snapshot.generation) + ", the file's " + std::to_string(current) +
+                       "); refused, so as not to overwrite that save (left untouched)");
+    }
+    generation = current + 1;
     db.Exec("PRAGMA application_id=" + std::to_string(kApplicationId) + "; PRAGMA user_version=" +
             std::to_string(kSchemaVersion) + ";");
     db.Exec(kSchema);
-    db.Exec("DELETE FROM sessions; DELETE FROM nodes; DELETE FROM edges; DELETE FROM scans; DELETE FROM local_maps;");
+    db.Exec("DELETE FROM sessions; DELETE FROM nodes; DELETE FROM edges; DELETE FROM scans; DELETE FROM local_maps; "
+            "DELETE FROM meta;");
+    Statement(db, "INSERT INTO meta VALUES ('generation', ?)").Bind(1, generation).Run();
     {
       Statement s(db, "INSERT INTO sessions VALUES (?, ?, ?, ?)");
       for (const SessionRecord& r : snapshot.sessions) {
@@ -410,6 +511,7 @@ void SaveStore(const std::string& path, const MapSnapshot& snapshot) {
     sqlite3_exec(db.get(), "ROLLBACK", nullptr, nullptr, nullptr);
     throw;
   }
+  return generation;
 }
 
 int32_t NextSession(const MapSnapshot& snapshot) {
