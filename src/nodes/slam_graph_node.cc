@@ -336,6 +336,10 @@ class SlamGraphNode {
   }
 
   void PublishMap(const ros::WallTimerEvent&) {
+    // Every keyframe cast again, O(K) each period (some 6 s at 8,000 keyframes): only for someone
+    // listening (the map of the local maps is local_maps_node's /map). A subscriber that comes
+    // later gets a render at the next period, the keyframes since counted as unrendered.
+    if (map_pub_.getNumSubscribers() == 0) return;
     KeyframeScans scans;
     ros::Time stamp;
     {

@@ -111,11 +111,12 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
   }
   std::map<NodeId, RelativeUncertainty> settled;
   auto emit = [&](Label& l) {
-    if (options.record_paths) {
+    if (options.record_paths) {  // walked back to the source, then turned round: O(path length)
       for (int32_t n = slot[l.number];; n = labels[n].parent) {
-        l.value.path.insert(l.value.path.begin(), graph.IdOf(labels[n].number));
+        l.value.path.push_back(graph.IdOf(labels[n].number));
         if (labels[n].parent < 0) break;  // a source
       }
+      std::reverse(l.value.path.begin(), l.value.path.end());
     }
     settled.emplace(l.value.to, std::move(l.value));
   };
@@ -134,6 +135,7 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
 std::optional<RelativeUncertainty> PathCovariance(const PoseGraph& graph, NodeId a, NodeId b) {
   PathCovarianceOptions options;
   options.record_paths = true;
+  options.targets = {b};  // the search stops once b is settled, and only b's path is built
   auto all = PathCovariances(graph, a, options);
   auto it = all.find(b);
   if (it == all.end()) return std::nullopt;
