@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       // Ceres' failure (a non-finite or overflowing term, nothing left to optimize) comes back as
       // iterations -1 or a negative or non-finite cost: no figure to print.
-      if (summary.iterations < 0 || !std::isfinite(summary.final_cost) || summary.final_cost < 0.0) {
+      if (!summary.usable || summary.iterations < 0 || !std::isfinite(summary.final_cost) || summary.final_cost < 0.0) {
         throw std::runtime_error(file + ": the optimization failed (" + summary.report + ")");
       }
       std::printf("graph=%s cost=%.4f iterations=%d wall_s=%.3f\n", Stem(file).c_str(), summary.final_cost,

@@ -137,9 +137,9 @@ class LocalMapsNode {
     // A mission on a stored map: its local maps, and the keyframe scans and session log to save
     // back with this mission's. A foreign or damaged store stops the node (never overwritten).
     lm::store::MapSnapshot prior;
-    if (!store_.empty()) lm::store::RequireWritable(store_);  // now, not when the mission is over
+    if (!store_.empty() && save_on_shutdown_) lm::store::RequireWritable(store_);  // now, not when the mission is over
     if (!store_.empty() && lm::store::StoreExists(store_)) prior = lm::store::LoadStore(store_, maps_->options().map);
-    store_generation_ = prior.generation;
+    if (!store_.empty()) saved_generations_[CanonicalPath(store_)] = prior.generation;
     if (session_ < 0) session_ = lm::store::NextSession(prior);
     lm::store::RequireNewSession(prior, session_, store_);
     for (auto& map : prior.local_maps) maps_->Insert(std::move(map));
@@ -181,8 +181,21 @@ class LocalMapsNode {
     }
     const double stamp = scan.stamp;
     if (!scans_->Add(std::move(scan))) {
+      // The nodes still waiting for a scan stamped ahead of the new clock waited for scans that
+      // went with the buffer, and would hold up every later node until the clock caught up.
+      size_t dropped = 0;
+      for (auto it = pending_.begin(); it != pending_.end();) {
+        if (graph_.HasNode(*it) && graph_.node(*it).stamp > stamp + max_time_jitter_) {
+          it = pending_.erase(it);
+          ++dropped;
+        } else {
+          ++it;
+        }
+      }
+      lost_ += dropped;
       ROS_WARN("local_maps_node: scan at %.3f is more than %.1f s before the newest buffered: the data restarted (a bag played "
-               "again, a clock step); the scans buffered are dropped", stamp, max_time_jitter_);
+               "again, a clock step); the scans buffered are dropped, and %zu graph node(s) waiting for them not mapped",
+               stamp, max_time_jitter_, dropped);
     }
     try {
       IntegratePending();
@@ -441,15 +454,22 @@ class LocalMapsNode {
     if (first_stamp_ >= 0.0) snapshot.sessions.push_back({session_, first_stamp_, last_stamp_, "local_maps_node"});
     const size_t nodes = snapshot.graph.nodes().size();
     lm::store::ReduceSnapshot(reduction_, &snapshot);
-    // Over the node's own store, the saves it loaded or made (another process's save since is
-    // refused); a store elsewhere (~save_store with a path) must be new.
-    snapshot.generation = path == store_ ? store_generation_ : 0;
-    const int64_t generation = lm::store::SaveStore(path, snapshot);
-    if (path == store_) store_generation_ = generation;
+    // Over a store this node loaded or saved, the generation it left (another process's save
+    // since is refused); any other file must hold no map yet.
+    const std::string key = CanonicalPath(path);
+    const auto known = saved_generations_.find(key);
+    snapshot.generation = known != saved_generations_.end() ? known->second : lm::store::MapSnapshot::kNotLoaded;
+    saved_generations_[key] = lm::store::SaveStore(path, snapshot);
     return "saved " + std::to_string(snapshot.graph.nodes().size()) + " of " + std::to_string(nodes) +
            " graph nodes (one per place), " + std::to_string(snapshot.scans.size()) +
            " keyframe scans, " + std::to_string(snapshot.local_maps.size()) + " local maps, " +
            std::to_string(snapshot.sessions.size()) + " session(s) to " + path;
+  }
+
+  static std::string CanonicalPath(const std::string& path) {
+    std::error_code error;
+    const std::filesystem::path canonical = std::filesystem::weakly_canonical(std::filesystem::absolute(path), error);
+    return error ? path : canonical.string();
   }
 
   bool OnSaveStore(lifelong_mapping::SaveStore::Request& req, lifelong_mapping::SaveStore::Response& res) {
@@ -496,7 +516,7 @@ class LocalMapsNode {
 
   // The end of a mission: pruning (seed 000 Algorithm 1, "at the end of a mapping run") when
   // prune_at_end, then, with a store and save_on_shutdown, the store. false: the save failed (the
-  // node then exits with status 1, so that a script running missions in a row stops).
+  // node then exits with status 1, for rosrun or a supervisor; roslaunch does not pass it on).
   bool SaveOnShutdown() {
     if (prune_at_end_ && !maps_->maps().empty()) try {
       RebuildMovedMaps();
@@ -535,7 +555,8 @@ class LocalMapsNode {
   std::string map_frame_, base_frame_;
   double render_resolution_ = 0.05, publish_period_ = 1.0, uncertainty_color_max_ = 0.5;
   int scan_buffer_ = 2000, session_ = 0;
-  int64_t store_generation_ = 0;  // of store_ as loaded or last saved here (store::SaveStore)
+  // By absolute path: the generation of each store this node loaded or saved (store::SaveStore).
+  std::map<std::string, int64_t> saved_generations_;
   double max_time_jitter_ = 1.0;
   std::unique_ptr<conv::ScanInput> scan_input_;
 

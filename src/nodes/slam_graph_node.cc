@@ -78,6 +78,9 @@ class SlamGraphNode {
     // Stamping TF this far ahead is no tolerance any more (and far enough overflows ros::Time
     // inside the TF timer, which roscpp does not catch).
     if (transform_tolerance_ > 10.0) throw std::invalid_argument("slam_graph_node: transform_tolerance must be at most 10 s");
+    // Under simulated time, time goes back only when a bag is played again: then a scan stamped
+    // far back is refused even if the bag ends where it starts (its odometry then goes on).
+    options.take_clock_steps = !ros::Time::isSimTime();
     ray_.max_range = options.max_range;
     scan_input_ = std::make_unique<conv::ScanInput>(tf_buffer_, base_frame_, tf_wait_);
     // A mission on a stored map (~store): the earlier sessions' graph and keyframe scans, and this

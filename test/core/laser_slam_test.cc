@@ -681,6 +681,34 @@ TEST(LaserSlam, AClockThatStepsBackWhileOdometryGoesOnLeavesTheRunAsItWas) {
   behind.stamp = ahead.stamp - 1.5;
   behind.odometry = geometry::Compose(ahead.odometry, Pose2(1.0, 0.0, 0.0));
   EXPECT_FALSE(stepped.AddScan(behind).accepted);
+  // Under simulated time (slam_graph_node with /use_sim_time) the same step is a bag played
+  // again: refused, and the time reference stays.
+  LaserSlamOptions simulated;
+  simulated.take_clock_steps = false;
+  LaserSlam replay(simulated);
+  for (size_t i = 0; i < step; ++i) ASSERT_TRUE(replay.AddScan(sim.scans[i]).accepted);
+  sensor::LaserScan again = sim.scans[step];
+  again.stamp -= 100.0;
+  const AddScanResult refused = replay.AddScan(again);
+  EXPECT_FALSE(refused.accepted);
+  EXPECT_NE(refused.reason.find("a bag played again"), std::string::npos) << refused.reason;
+  EXPECT_EQ(replay.stats().clock_steps_back, 0u);
+  EXPECT_TRUE(replay.AddScan(sim.scans[step]).accepted);
+  // A step-back scan with too few returns is skipped and moves no time reference.
+  LaserSlam sparse(LaserSlamOptions{});
+  for (size_t i = 0; i < step; ++i) ASSERT_TRUE(sparse.AddScan(sim.scans[i]).accepted);
+  sensor::LaserScan few = sim.scans[step];
+  few.stamp -= 100.0;
+  few.ranges.assign(few.ranges.size(), std::numeric_limits<float>::quiet_NaN());
+  few.ranges[0] = 2.0f;
+  const AddScanResult skipped = sparse.AddScan(few);
+  EXPECT_FALSE(skipped.accepted);
+  EXPECT_NE(skipped.reason.find("valid returns"), std::string::npos) << skipped.reason;
+  EXPECT_EQ(skipped.clock_stepped_back, 0.0);
+  EXPECT_EQ(sparse.stats().clock_steps_back, 0u);
+  sensor::LaserScan on_old_clock = sim.scans[step + 1];
+  on_old_clock.stamp = sim.scans[step - 1].stamp - 0.5;  // within the jitter of the old clock
+  EXPECT_TRUE(sparse.AddScan(on_old_clock).accepted);
 }
 
 }  // namespace

@@ -377,6 +377,16 @@ TEST(MapStore, TwoMissionsOnOneStoreDoNotSaveOverEachOther) {
   } catch (const StoreError& e) {
     EXPECT_NE(std::string(e.what()).find("was not loaded from"), std::string::npos) << e.what();
   }
+  // A map loaded from a later generation than the file holds (the file restored from a backup
+  // meanwhile) is refused too.
+  MapSnapshot ahead = LoadStore(path, {});
+  ahead.generation += 5;
+  try {
+    SaveStore(path, ahead);
+    ADD_FAILURE() << "saved over a store older than the one loaded";
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds an older map"), std::string::npos) << e.what();
+  }
   MapSnapshot b_again = LoadStore(path, {});
   b_again.sessions.push_back({2, 30.0, 40.0, "mission b"});
   EXPECT_EQ(SaveStore(path, b_again), 3);
@@ -399,6 +409,9 @@ TEST(MapStore, ASchemaOneStoreLoadsAndIsUpgradedAtItsNextSave) {
     sqlite3_close(db);
   };
   exec(path, "DROP TABLE meta; PRAGMA user_version=1;");  // what a schema 1 save left
+  const std::string v1 = Bytes(path);
+  EXPECT_THROW(SaveStore(path, MakeSnapshot(5, 0)), StoreError) << "a map not loaded from it saved over a schema 1 store";
+  EXPECT_EQ(Bytes(path), v1);
   MapSnapshot old = LoadStore(path, {});
   EXPECT_EQ(old.generation, 0);
   ExpectSame(snapshot, old);

@@ -2,7 +2,8 @@
 // ~relative_covariance and ~save_map answer (and refuse bad requests clearly), and scans with NaN
 // ranges, no ranges, an unknown frame or an old stamp are skipped with a warning while the node
 // keeps mapping. Once the bag is over, a clock that jumps back (the bag played again) does not
-// silence TF map → odom, and scans on it whose odometry goes on (a clock step) are taken.
+// silence TF map → odom, and scans on it are refused as a bag played again, even with odometry
+// that goes on from the bag's end.
 #include <gtest/gtest.h>
 #include <lifelong_mapping/OptimizeGraph.h>
 #include <lifelong_mapping/PoseGraph.h>
@@ -193,7 +194,7 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
 // After the bag (the clock stands still), a clock 30 s back, as a second `rosbag play` gives:
 // map -> odom follows it (stamped a transform tolerance ahead of the new clock) with a warning,
 // instead of going silent until the clock passes its old newest. Scans then stamped on that clock,
-// with odometry where the bag left it, are taken as after a clock step.
+// with odometry where the bag left it, are refused with a warning naming a bag played again.
 TEST(SlamGraphNode, MapToOdomAndScansFollowAClockThatJumpsBack) {
   const auto clock_still = [] {
     std::lock_guard<std::mutex> l(observed.mutex);
@@ -230,8 +231,9 @@ TEST(SlamGraphNode, MapToOdomAndScansFollowAClockThatJumpsBack) {
                        [](const std::string& w) { return w.find("clock jumped back") != std::string::npos; });
   }, 10.0)) << "no warning of the jump";
 
-  // Scans on the new clock, odometry where the bag left it (a clock step on a robot that stood
-  // still): taken, with a warning, not refused as a bag played again.
+  // Scans on the new clock, odometry where the bag left it: under simulated time that is a bag
+  // played again whose end lies at its start, not a clock step (LaserSlamOptions::take_clock_steps,
+  // tested in the core): refused with a warning that says so, and the node goes on.
   sensor_msgs::LaserScan scan;
   geometry_msgs::TransformStamped odom;
   {
@@ -254,12 +256,12 @@ TEST(SlamGraphNode, MapToOdomAndScansFollowAClockThatJumpsBack) {
     back.clock += ros::Duration(0.05);
     std::lock_guard<std::mutex> l(observed.mutex);
     return std::any_of(observed.warnings.begin() + static_cast<long>(warnings_before), observed.warnings.end(),
-                       [](const std::string& w) { return w.find("clock stepped back") != std::string::npos; });
+                       [](const std::string& w) { return w.find("simulated time: a bag played again") != std::string::npos; });
   };
-  EXPECT_TRUE(WaitFor(stepped, 20.0)) << "scans on a clock stepped back were not taken";
+  EXPECT_TRUE(WaitFor(stepped, 20.0)) << "no warning that scans on the clock gone back were refused";
   std::lock_guard<std::mutex> l(observed.mutex);
   for (size_t i = warnings_before; i < observed.warnings.size(); ++i) {
-    EXPECT_EQ(observed.warnings[i].find("refused"), std::string::npos) << observed.warnings[i];
+    EXPECT_EQ(observed.warnings[i].find("clock stepped back"), std::string::npos) << observed.warnings[i];
   }
 }
 

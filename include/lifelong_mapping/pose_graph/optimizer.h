@@ -34,6 +34,7 @@ struct OptimizerSummary {
   int iterations = 0;
   double seconds = 0.0;
   bool converged = false;
+  bool usable = true;  // false: Ceres failed (ceres::Solver::Summary::IsSolutionUsable)
   std::string report;
 };
 

@@ -19,6 +19,10 @@ struct LaserSlamOptions {
   // s: a stamp further back than this before the latest is refused, unless odometry went on from
   // the last scan within local_(recovery_)window_* (a clock step: taken, the run goes on).
   double max_time_jitter = 1.0;
+  // Whether such a clock step is taken at all. Not a parameter: slam_graph_node turns it off under
+  // simulated time, where time goes back only when a bag is played again, however near its end
+  // lies to its start.
+  bool take_clock_steps = true;
 
   // Keyframes (pose-graph nodes).
   double keyframe_distance = 0.25;  // m travelled since the last keyframe

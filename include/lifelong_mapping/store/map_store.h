@@ -46,9 +46,11 @@ struct MapSnapshot {
   std::map<pose_graph::NodeId, sensor::LaserScan> scans;  // keyframe scans by node id
   std::vector<local_maps::LocalMap> local_maps;
   std::vector<SessionRecord> sessions;
-  // How many times the store had been saved when this was loaded (0: a new store, or one of
-  // schema 1). SaveStore refuses a store saved since, by another process.
-  int64_t generation = 0;
+  // How many times the store had been saved when this was loaded (0 for one of schema 1), or
+  // kNotLoaded. SaveStore refuses a store saved since, by another process, and saves a map not
+  // loaded from a store only where no map is saved yet.
+  int64_t generation = kNotLoaded;
+  static constexpr int64_t kNotLoaded = -1;
 };
 
 // Whether `path` holds a saved map: false for no file, an empty one or an SQLite file without
@@ -65,8 +67,8 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
 // Replaces the store's content with `snapshot` in one transaction (creates the file if missing)
 // and returns the store's new generation, which a later save of the same map must carry in
 // `snapshot.generation`. Throws StoreError, writing nothing, if the file is foreign or damaged,
-// or if it has been saved since `snapshot` was loaded (its generation is not snapshot.generation:
-// two missions on one store; the later save would lose the other's).
+// if it holds a map and `snapshot` was not loaded from it (kNotLoaded), or if it has been saved
+// since `snapshot` was loaded (two missions on one store: the later save would lose the other's).
 int64_t SaveStore(const std::string& path, const MapSnapshot& snapshot);
 
 // Throws StoreError unless a store can be saved at `path`: its folder exists and can be written,

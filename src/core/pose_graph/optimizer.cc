@@ -89,6 +89,7 @@ OptimizerSummary Optimize(const OptimizerOptions& options, PoseGraph* graph, con
   summary.final_cost = ToModelUnits(ceres_summary.final_cost);
   summary.iterations = static_cast<int>(ceres_summary.iterations.size()) - 1;
   summary.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
+  summary.usable = ceres_summary.IsSolutionUsable();
   summary.report = ceres_summary.BriefReport();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return summary;

@@ -77,6 +77,11 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
     const double linear = std::max(options_.local_window_linear, options_.local_recovery_window_linear);
     const double angular = std::max(options_.local_window_angular, options_.local_recovery_window_angular);
     const double back = last_stamp_ - scan.stamp;
+    if (!options_.take_clock_steps) {
+      result.reason = "time went backwards by " + std::to_string(back) + " s (simulated time: a bag played again?)";
+      ++stats_.skipped;
+      return result;
+    }
     if (step.translation().norm() > linear || std::abs(step.theta) > angular) {
       result.reason = "time went backwards by " + std::to_string(back) + " s and odometry moved " +
                       std::to_string(step.translation().norm()) + " m, " + std::to_string(step.theta) +
@@ -84,15 +89,18 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
       ++stats_.skipped;
       return result;
     }
-    result.clock_stepped_back = back;
-    ++stats_.clock_steps_back;
-    last_stamp_ = scan.stamp;
+    result.clock_stepped_back = back;  // taken into account once the scan is (below)
   }
   std::vector<Eigen::Vector2d> points = sensor::ScanToRobotFramePoints(scan, options_.max_range);
   if (static_cast<int>(points.size()) < options_.min_points) {
     result.reason = "only " + std::to_string(points.size()) + " valid returns";
+    result.clock_stepped_back = 0.0;  // a skipped scan moves no time reference
     ++stats_.skipped;
     return result;
+  }
+  if (result.clock_stepped_back > 0.0) {
+    ++stats_.clock_steps_back;
+    last_stamp_ = scan.stamp;
   }
   const auto start = std::chrono::steady_clock::now();
   Pose2 pose;

@@ -456,11 +456,16 @@ int64_t SaveStore(const std::string& path, const MapSnapshot& snapshot) {
     // (a second mission on this store) may have saved in between.
     const int64_t schema = Validate(db, true);
     const int64_t current = Generation(db, schema);
-    if (current != snapshot.generation && snapshot.generation == 0) {
-      throw StoreError("map store " + path + ": already holds a map (saved " + std::to_string(current) +
-                       " time(s)) that this one was not loaded from; refused, it would be overwritten (left untouched)");
+    if (snapshot.generation == MapSnapshot::kNotLoaded && schema > 0) {
+      throw StoreError("map store " + path + ": already holds a map that this one was not loaded from; refused, it "
+                       "would be overwritten (left untouched)");
     }
-    if (current != snapshot.generation) {
+    if (snapshot.generation != MapSnapshot::kNotLoaded && current < snapshot.generation) {
+      throw StoreError("map store " + path + ": holds an older map (generation " + std::to_string(current) +
+                       ") than the one this map was loaded from (" + std::to_string(snapshot.generation) +
+                       "): replaced or restored meanwhile; refused (left untouched)");
+    }
+    if (snapshot.generation != MapSnapshot::kNotLoaded && current != snapshot.generation) {
       throw StoreError("map store " + path + ": saved " + std::to_string(current - snapshot.generation) +
                        " time(s) by another process since this map was loaded (generation " +
                        std::to_string(snapshot.generation) + ", the file's " + std::to_string(current) +
