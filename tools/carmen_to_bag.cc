@@ -44,7 +44,10 @@ int Main(int argc, char** argv) {
   for (size_t i = 0; i < data.warnings.size() && i < 10; ++i) {
     std::fprintf(stderr, "warning: %s\n", data.warnings[i].c_str());
   }
-  if (data.warnings.size() > 10) std::fprintf(stderr, "... and %zu more warnings\n", data.warnings.size() - 10);
+  if (data.warnings.size() > 10) {  // the reader keeps the first 100 warnings; skipped_lines counts them all
+    std::fprintf(stderr, "... and %s%zu more warnings; %zu malformed lines in all\n", data.warnings.size() >= 100 ? "at least " : "",
+                 data.warnings.size() - 10, data.skipped_lines);
+  }
   return ros_conversions::WriteScanBagAndReport(data.scans, options, "carmen_to_bag", "FLASER/ROBOTLASER1 scans",
                                                 std::to_string(data.skipped_lines) + " malformed lines skipped, " + std::to_string(data.odometry.size()) + " ODOM lines in the log");
 }

@@ -3,6 +3,7 @@
 // Freiburg SLAM benchmark (Kümmerle et al. 2009) and prints one line:
 //   dataset=NAME trans_mean_m=X trans_std_m=X rot_mean_deg=X rot_std_deg=X relations=N data_s=X wall_s=X
 // Errors go to stderr with exit status 2.
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -78,6 +79,12 @@ int main(int argc, char** argv) {
     }
     if (m.relations_used == 0) {
       std::fprintf(stderr, "eval_relations: no relation matches the trajectory's stamps\n");
+      return 2;
+    }
+    if (!std::isfinite(m.trans_mean) || !std::isfinite(m.trans_std) || !std::isfinite(m.rot_mean_deg) ||
+        !std::isfinite(m.rot_std_deg)) {
+      std::fprintf(stderr, "eval_relations: the errors are not finite (poses in %s too far out to compose?)\n",
+                   trajectory_path.c_str());
       return 2;
     }
     std::printf("dataset=%s trans_mean_m=%.4f trans_std_m=%.4f rot_mean_deg=%.3f rot_std_deg=%.3f relations=%zu "

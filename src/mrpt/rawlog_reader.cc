@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -94,6 +95,8 @@ class Reader {
 
   RawlogData Read() {
     {
+      std::error_code error;
+      if (std::filesystem::is_directory(path_, error)) throw std::runtime_error("ReadRawlog: '" + path_ + "' is a directory, not a file");
       std::ifstream probe(path_, std::ios::binary);
       if (!probe) throw std::runtime_error("ReadRawlog: cannot open '" + path_ + "' (missing or unreadable)");
       char c;

@@ -210,7 +210,9 @@ TEST(CarmenLog, EveryTruncationOfAValidLineIsRejectedCleanly) {
         EXPECT_EQ(error.line(), 7u);
         refused = true;
       }
-      if (cut >= name_end && cut < last_field) EXPECT_TRUE(refused) << "a line cut at " << cut << " was taken: " << line.substr(0, cut).substr(0, 60);
+      if (cut >= name_end && cut < last_field) {
+        EXPECT_TRUE(refused) << "a line cut at " << cut << " was taken: " << line.substr(0, cut).substr(0, 60);
+      }
     }
   }
 }

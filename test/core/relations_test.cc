@@ -65,6 +65,20 @@ TEST(Relations, MalformedLinesNameTheLine) {
   }
   EXPECT_THROW(io::ReadRelations(TempPath("missing.relations")), io::ParseError);
   std::remove(path.c_str());
+  // A directory opens as a stream that reads nothing: each reader says what it is instead of
+  // "no relation" or "no scans".
+  const std::string dir = ::testing::TempDir();
+  const auto refused = [&](const auto& read, const char* reader) {
+    try {
+      read();
+      ADD_FAILURE() << reader << " read a directory";
+    } catch (const io::ParseError& e) {
+      EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << reader << ": " << e.what();
+    }
+  };
+  refused([&] { io::ReadRelations(dir); }, "ReadRelations");
+  refused([&] { io::ReadCarmenLog(dir); }, "ReadCarmenLog");
+  refused([&] { evaluation::ReadTrajectory(dir); }, "ReadTrajectory");
 }
 
 TEST(RelationsMetric, SyntheticTrajectoryGivesTheExactErrors) {

@@ -40,6 +40,10 @@ std::vector<std::string_view> SplitFields(std::string_view line);
 double ParseDouble(std::string_view field, const std::string& file, size_t line, const std::string& what);
 int64_t ParseInt(std::string_view field, const std::string& file, size_t line, const std::string& what);
 
+// Throws ParseError(path, 0, ...) when `path` is a directory: it opens as a stream that reads
+// nothing, so a reader would report "no scans" or "no relation" instead of what is wrong.
+void RequireNotDirectory(const std::string& path);
+
 }  // namespace io
 }  // namespace lifelong_mapping
 

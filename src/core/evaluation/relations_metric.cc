@@ -105,6 +105,7 @@ void WriteTrajectory(const std::string& path, const Trajectory& trajectory) {
 }
 
 Trajectory ReadTrajectory(const std::string& path) {
+  io::RequireNotDirectory(path);
   std::ifstream in(path);
   if (!in) throw io::ParseError(path, 0, std::string("cannot open: ") + std::strerror(errno));
   Trajectory trajectory;

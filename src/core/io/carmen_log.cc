@@ -19,6 +19,7 @@ constexpr size_t kMaxWarnings = 100;
 class LineReader {
  public:
   explicit LineReader(const std::string& path) : path_(path), buffer_(1 << 16) {
+    RequireNotDirectory(path);
     file_ = std::fopen(path.c_str(), "rb");
     if (file_ == nullptr) throw ParseError(path, 0, std::string("cannot open: ") + std::strerror(errno));
     unsigned char magic[3] = {0, 0, 0};

@@ -16,6 +16,7 @@ constexpr double kFieldOfView = 240.0 * M_PI / 180.0;
 }  // namespace
 
 std::vector<sensor::LaserScan> ReadCoreSlamLog(const std::string& path, const CoreSlamRobot& robot) {
+  RequireNotDirectory(path);
   std::ifstream in(path);
   if (!in) throw ParseError(path, 0, "cannot open the file");
   std::vector<sensor::LaserScan> scans;

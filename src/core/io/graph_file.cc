@@ -201,6 +201,7 @@ pose_graph::PoseGraph ReadPoseGraph(std::istream& in, const std::string& name, G
 }
 
 pose_graph::PoseGraph ReadPoseGraph(const std::string& path, GraphFileInfo* info) {
+  RequireNotDirectory(path);
   std::ifstream in(path);
   if (!in) throw ParseError(path, 0, std::string("cannot open: ") + std::strerror(errno));
   return ReadPoseGraph(in, path, info);

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <system_error>
 
 namespace lifelong_mapping {
@@ -64,6 +65,11 @@ int64_t ParseInt(std::string_view field, const std::string& file, size_t line, c
     throw ParseError(file, line, what + ": " + Quote(field) + " is not an integer");
   }
   return value;
+}
+
+void RequireNotDirectory(const std::string& path) {
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw ParseError(path, 0, "is a directory, not a file");
 }
 
 }  // namespace io

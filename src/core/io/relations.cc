@@ -8,6 +8,7 @@ namespace lifelong_mapping {
 namespace io {
 
 std::vector<Relation> ReadRelations(const std::string& path) {
+  RequireNotDirectory(path);
   std::ifstream in(path);
   if (!in) throw ParseError(path, 0, std::string("cannot open: ") + std::strerror(errno));
   std::vector<Relation> relations;
