@@ -41,7 +41,7 @@ IFS=, read -r -a cores <<< "${BENCH_CORES:-$CORE}"
 run_variant() {  # variant core
   local store="$OUT/$1.db"
   local resume=()
-  if [ -n "${RESUME:-}" ]; then resume=(--resume); else rm -f "$store" "$store-journal"; fi
+  if [ -n "${RESUME:-}" ]; then resume=(--resume); else rm -f "$store" "$store-journal" "$store.next"; fi
   taskset -c "$2" "$BIN/lifelong_missions" --store "$store" --csv "$OUT/$1.csv" --variant "$1" \
     --missions "$MISSIONS" --dropout "$DROPOUT" --seed "$SEED" --epsilon-q-pct "$EPSILON_Q_PCT" \
     --config "${SLAM_CONFIG:-$LM_ROOT/config/slam.yaml}" --local-maps-config "${MAPS_CONFIG:-$LM_ROOT/config/local_maps.yaml}" \

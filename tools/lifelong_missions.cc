@@ -16,12 +16,15 @@
 //                     [--memory-phases]
 //
 // --resume continues an interrupted experiment: the missions the CSV already holds (which must
-// follow the same plan, and the store must hold exactly their sessions) are skipped.
+// follow the same plan, and the store must hold exactly their sessions) are skipped. A mission
+// saves STORE.next, renamed over the store once its row is in the CSV, so a kill at any moment
+// leaves a state --resume continues from.
 // --memory-phases prints each mission's resident and peak memory and its elapsed time after each
 // of its phases (loading, mapping, ..., saving): where a mission's peak and time come from.
 //
 // Each log gets its own region of the map frame (2 km apart), so that logs of different buildings
 // share one store without overlapping; a mission starts at its log's first start pose (the dock).
+#include <fcntl.h>
 #include <malloc.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -169,9 +172,46 @@ std::vector<double> RowValues(const std::string& row) {
 
 // Throws unless the store holds exactly `missions` sessions: those of the CSV's rows (--resume),
 // or none for a new run (a run's leftover store would be built on, its figures wrong).
+// fsync of a file or a folder (the folder: so that a rename in it survives a power loss).
+bool SyncFile(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) return false;
+  const bool ok = ::fsync(fd) == 0;
+  ::close(fd);
+  return ok;
+}
+
+size_t StoreSessions(const std::string& store) {
+  return lm::store::StoreExists(store) ? lm::store::LoadStore(store, lm::local_maps::LocalMapOptions()).sessions.size() : 0;
+}
+
+// A mission saves the store it leaves as STORE.next; the parent appends the mission's CSV row,
+// then renames STORE.next over STORE. So the store and the CSV always agree, or differ by a
+// STORE.next that --resume completes (its row written) or drops (not written: the mission runs
+// again).
+std::string NextStorePath(const std::string& store) { return store + ".next"; }
+
+// --resume after a kill between a mission's save and its rename: finishes or drops STORE.next.
+void SettleNextStore(const std::string& store, size_t rows) {
+  const std::string next = NextStorePath(store);
+  if (!std::filesystem::exists(next)) return;
+  const size_t sessions = StoreSessions(next);
+  if (sessions == rows) {
+    std::filesystem::rename(next, store);
+    std::fprintf(stderr, "lifelong_missions: %s held mission %zu, whose row is in the CSV: renamed over the store\n",
+                 next.c_str(), rows);
+  } else if (sessions == rows + 1) {
+    std::filesystem::remove(next);
+    std::fprintf(stderr, "lifelong_missions: %s held mission %zu, whose row is not in the CSV: removed, the mission runs again\n",
+                 next.c_str(), rows + 1);
+  } else {
+    throw std::runtime_error(next + " holds " + std::to_string(sessions) + " sessions, the CSV " + std::to_string(rows) +
+                             " missions: not this run's; remove it to resume");
+  }
+}
+
 void RequireStoreSessions(const std::string& store, size_t missions) {
-  const size_t sessions =
-      lm::store::StoreExists(store) ? lm::store::LoadStore(store, lm::local_maps::LocalMapOptions()).sessions.size() : 0;
+  const size_t sessions = StoreSessions(store);
   if (sessions == missions) return;
   if (missions == 0) {
     throw std::runtime_error("the store " + store + " already holds " + std::to_string(sessions) +
@@ -183,14 +223,15 @@ void RequireStoreSessions(const std::string& store, size_t missions) {
 
 // The values of the missions an interrupted run left in its CSV (--resume), checked against the
 // plan and the store: the rows must be missions 1, 2, ... of this plan with their logs and
-// dropout draws, and the store must hold one session per row (a mission whose store was saved
-// but whose row was not written cannot be resumed: its figures are lost).
+// dropout draws, and the store must hold one session per row, once a STORE.next left by a kill
+// between a mission's save and its rename is settled (SettleNextStore).
 std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const std::string& header,
                                                   const std::vector<MissionPlan>& plan,
                                                   const std::function<std::string(const MissionPlan&)>& log_name) {
   std::vector<std::vector<double>> rows;
   std::ifstream in(args.csv);
   if (!in) {  // nothing done yet: nor in the store
+    SettleNextStore(args.store, 0);
     RequireStoreSessions(args.store, 0);
     return rows;
   }
@@ -231,6 +272,7 @@ std::vector<std::vector<double>> ReadDoneMissions(const Arguments& args, const s
     }
     rows.push_back(values);
   }
+  SettleNextStore(args.store, rows.size());
   RequireStoreSessions(args.store, rows.size());
   return rows;
 }
@@ -331,17 +373,19 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   for (const auto& [id, m] : maps.maps()) out.local_maps.push_back(m);
   out.sessions = snapshot.sessions;
   out.sessions.push_back({session, scans.front().stamp, scans.back().stamp, args.logs[plan.log]});
-  out.generation = snapshot.generation;  // refused if another process saved the store meanwhile
   lm::store::ReduceSnapshot(reduction, &out);
   PrintMemoryPhase(args, plan.mission, "reducing the graph", start);
-  lm::store::SaveStore(args.store, out);
+  // A new file, which the parent renames over the store once this mission's row is in the CSV.
+  const std::string next = NextStorePath(args.store);
+  std::filesystem::remove(next);
+  lm::store::SaveStore(next, out);
 
   PrintMemoryPhase(args, plan.mission, "saving", start);
   std::ostringstream row;
   row << (plan.relocalize ? 1 : 0) << "," << (slam.ConnectedToPrior() ? 1 : 0) << "," << slam.stats().keyframes << ","
       << slam.graph().nodes().size() << "," << maps.maps().size() << "," << created << "," << pruned << ","
       << occupied << "," << free << ","
-      << render_ms << "," << lm::store::StoreBytes(args.store) / 1e6 << "," << PeakRssMb() << "," << prune_seconds << ","
+      << render_ms << "," << lm::store::StoreBytes(next) / 1e6 << "," << PeakRssMb() << "," << prune_seconds << ","
       << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << ","
       << out.graph.nodes().size() << "," << out.graph.edges().size();
   return row.str();
@@ -506,6 +550,18 @@ int main(int argc, char** argv) {
       return 2;
     }
     csv << p.mission << "," << log_name(p) << "," << row << "\n" << std::flush;
+    if (!csv || !SyncFile(args.csv)) {
+      std::cerr << "lifelong_missions: cannot write mission " << p.mission << "'s row to " << args.csv
+                << "; the store stays at mission " << p.mission - 1 << "\n";
+      return 2;
+    }
+    try {  // the row is on disk: the store may now hold the mission (rename is atomic)
+      std::filesystem::rename(NextStorePath(args.store), args.store);
+      SyncFile(std::filesystem::absolute(args.store).parent_path().string());
+    } catch (const std::exception& e) {
+      std::cerr << "lifelong_missions: mission " << p.mission << ": " << e.what() << " (--resume completes it)\n";
+      return 2;
+    }
     const std::vector<double> values = RowValues(row);
     rows.push_back(values);
     std::fprintf(stderr,

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "../core/test_data.h"
+#include "lifelong_mapping/store/map_store.h"
 
 namespace {
 
@@ -111,6 +112,44 @@ TEST_F(LifelongMissions, ResumesWhereItStoppedAndRefusesAnotherPlan) {
   refused(plan + "--missions 4", "already holds 3 session(s)");
   fs::remove(csv());
   refused(plan + "--missions 4 --resume", "already holds 3 session(s)");
+}
+
+// A kill between a mission's save (STORE.next) and its rename over the store: --resume renames
+// it when the mission's row reached the CSV, and otherwise drops it and runs the mission again.
+// Both states are made by hand from a real run (a kill cannot be timed to land between them).
+TEST_F(LifelongMissions, AResumeSettlesAMissionSavedButNotRenamed) {
+  const std::string plan = "--seed 3 --dropout 0.5 ";
+  ASSERT_EQ(Run(plan + "--missions 2"), 0);
+  const fs::path store = dir_ / "s.db", next = dir_ / "s.db.next", two = dir_ / "two.db";
+  fs::copy_file(store, two);
+  ASSERT_EQ(Run(plan + "--missions 3 --resume"), 0);
+  ASSERT_FALSE(fs::exists(next)) << "the mission's store was not renamed over the store";
+  const std::vector<std::string> three = Lines();
+  ASSERT_EQ(three.size(), 4u);
+  const auto sessions = [](const fs::path& path) {
+    return lifelong_mapping::store::LoadStore(path.string(), {}).sessions.size();
+  };
+  ASSERT_EQ(sessions(store), 3u);
+  // Row written, rename not done.
+  fs::rename(store, next);
+  fs::copy_file(two, store);
+  ASSERT_EQ(Run(plan + "--missions 3 --resume"), 0);
+  EXPECT_FALSE(fs::exists(next));
+  EXPECT_EQ(sessions(store), 3u);
+  EXPECT_EQ(Lines(), three) << "a row was added or rewritten";
+  // Row not written, rename not done: mission 3 runs again.
+  fs::rename(store, next);
+  fs::copy_file(two, store);
+  {
+    std::ofstream out(csv(), std::ios::trunc);
+    for (size_t i = 0; i < 3; ++i) out << three[i] << "\n";
+  }
+  ASSERT_EQ(Run(plan + "--missions 3 --resume"), 0);
+  EXPECT_FALSE(fs::exists(next));
+  EXPECT_EQ(sessions(store), 3u);
+  const std::vector<std::string> again = Lines();
+  ASSERT_EQ(again.size(), 4u);
+  EXPECT_EQ(again[3].substr(0, again[3].find(',', 2)), three[3].substr(0, three[3].find(',', 2)));
 }
 
 // A --csv or --store that names one of the logs, or each other, is refused before anything is
