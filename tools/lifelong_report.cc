@@ -168,10 +168,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    std::filesystem::create_directories(out);
     std::map<std::string, Table> tables;
     std::map<std::string, std::vector<std::string>> logs;
     for (const auto& [variant, path] : paths) tables[variant] = ReadCsv(path, &logs[variant]);
+    std::filesystem::create_directories(out);  // once the CSVs are read: a failure leaves no empty folder
     // The deviations compare mission by mission: every variant must have run the missions of the
     // unpruned run, log for log (the same --log list, --seed, --dropout, --missions).
     for (const auto& [variant, variant_logs] : logs) {

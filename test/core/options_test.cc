@@ -57,7 +57,7 @@ TEST(Options, BadSlamParametersAreRefusedByName) {
       {"max_range", -1.0},          {"branch_and_bound_depth", 40}, {"branch_and_bound_depth", 0},
       {"optimizer_max_iterations", -1}, {"loop_query_every", 0},  {"submap_keyframes", 1},
       {"loop_min_score", 1.5},      {"odom_min_trans_stddev", 0.0}, {"ceres_max_iterations", 0},
-      {"resolution", std::nan("")}};
+      {"resolution", std::nan("")},  {"resolution", 1e-6}};
   for (const auto& [name, value] : bad) {
     LaserSlamOptions options;
     ASSERT_TRUE(SetOption(name, value, &options)) << name;

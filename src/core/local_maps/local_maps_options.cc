@@ -46,6 +46,8 @@ std::string ValidateOptions(const AdaptiveLocalMapsOptions& o) {
   if (!(o.rebuild_min_shift >= 0.0)) return "rebuild_min_shift must not be negative";
   if (!(o.map.size > 0.0) || !(o.map.resolution > 0.0)) return "local_map_size and local_map_resolution must be positive";
   if (o.map.resolution > o.map.size) return "local_map_resolution must be smaller than local_map_size";
+  // A map is (size / resolution)² cells: 40 m at 1 cm is 16 million, the most taken.
+  if (o.map.size / o.map.resolution > 4000.0) return "local_map_size / local_map_resolution must be at most 4000 cells a side";
   if (!(o.map.ray.max_range > 0.0) || !std::isfinite(o.map.ray.max_range)) return "max_range must be positive and finite";
   // A beam without a return clears up to here: cells past max_range would lie outside what
   // CastBounds and the renderer reckon with.

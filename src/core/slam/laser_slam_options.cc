@@ -113,7 +113,8 @@ std::string ValidateOptions(const LaserSlamOptions& o) {
   c.Require(o.min_points >= 1, "min_points must be at least 1");
   c.Require(o.max_time_jitter >= 0.0, "max_time_jitter must not be negative");
   c.Require(o.keyframe_distance >= 0.0 && o.keyframe_angle >= 0.0, "keyframe_distance and keyframe_angle must not be negative");
-  c.Require(o.resolution > 0.0 && o.resolution <= 1.0, "resolution must lie in (0, 1] m");
+  // Below a millimetre the likelihood fields of a 20 m range hold 10^10 cells and more.
+  c.Require(o.resolution >= 0.001 && o.resolution <= 1.0, "resolution must lie in [0.001, 1] m");
   c.Require(o.field_sigma > 0.0, "field_sigma must be positive");
   c.Require(o.local_keyframes >= 1, "local_keyframes must be at least 1");
   c.Require(o.local_window_linear >= 0.0 && o.local_window_angular >= 0.0 && o.local_recovery_window_linear >= 0.0 &&
