@@ -41,7 +41,7 @@
 #include "lifelong_mapping/pose_graph/relative_covariance.h"
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
-#include "lifelong_mapping/sensor/scan_buffer.h"
+#include "lifelong_mapping/sensor/node_scan_pairing.h"
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
 #include "lifelong_mapping_ros/conversions.h"
@@ -132,7 +132,7 @@ class LocalMapsNode {
       throw std::invalid_argument("local_maps_node: render_resolution, publish_period, scan_buffer and uncertainty_color_max must be positive");
     }
     if (!(max_time_jitter_ >= 0.0)) throw std::invalid_argument("local_maps_node: max_time_jitter must be >= 0");
-    scans_ = std::make_unique<lm::sensor::ScanBuffer>(static_cast<size_t>(scan_buffer_), max_time_jitter_, kStampMatch);
+    pairing_ = std::make_unique<lm::sensor::NodeScanPairing>(static_cast<size_t>(scan_buffer_), max_time_jitter_, kStampMatch);
     renderer_ = std::make_unique<lm::local_maps::IncrementalRenderer>(render_resolution_);
     // A mission on a stored map: its local maps, and the keyframe scans and session log to save
     // back with this mission's. A foreign or damaged store stops the node (never overwritten).
@@ -180,22 +180,11 @@ class LocalMapsNode {
       return;
     }
     const double stamp = scan.stamp;
-    if (!scans_->Add(std::move(scan))) {
-      // The nodes still waiting for a scan stamped ahead of the new clock waited for scans that
-      // went with the buffer, and would hold up every later node until the clock caught up.
-      size_t dropped = 0;
-      for (auto it = pending_.begin(); it != pending_.end();) {
-        if (graph_.HasNode(*it) && graph_.node(*it).stamp > stamp + max_time_jitter_) {
-          it = pending_.erase(it);
-          ++dropped;
-        } else {
-          ++it;
-        }
-      }
-      lost_ += dropped;
+    const lm::sensor::NodeScanPairing::ScanAdded added = pairing_->AddScan(std::move(scan));
+    if (added.restarted) {
       ROS_WARN("local_maps_node: scan at %.3f is more than %.1f s before the newest buffered: the data restarted (a bag played "
                "again, a clock step); the scans buffered are dropped, and %zu graph node(s) waiting for them not mapped",
-               stamp, max_time_jitter_, dropped);
+               stamp, max_time_jitter_, added.nodes_dropped);
     }
     try {
       IntegratePending();
@@ -214,7 +203,7 @@ class LocalMapsNode {
     }
     for (const auto& [id, node] : graph_.nodes()) {
       if (node.session == session_ && (seen_.empty() || id > *seen_.rbegin()) && seen_.insert(id).second) {
-        pending_.push_back(id);
+        pairing_->AddNode(id, node.stamp);
       }
     }
     try {
@@ -225,32 +214,29 @@ class LocalMapsNode {
     dirty_ = true;
   }
 
-  // Integrates the scan of every pending node whose scan is buffered; drops the nodes whose scan
-  // is older than the buffer (warned), keeps the others for the next scan.
+  // Integrates the scan of every waiting node whose scan is buffered (sensor::NodeScanPairing);
+  // warns of the nodes whose scan can no longer come.
   void IntegratePending() {
-    while (!pending_.empty()) {
-      const lm::pose_graph::NodeId id = pending_.front();
-      if (!graph_.HasNode(id)) {
-        pending_.pop_front();
-        continue;
-      }
+    lm::sensor::NodeScanPairing::Ready ready = pairing_->TakeReady();
+    for (const auto& [id, stamp] : ready.lost) {
+      ROS_WARN_THROTTLE(2.0, "local_maps_node: the scan of graph node %ld (stamp %.3f) is not buffered; node not mapped",
+                        static_cast<long>(id), stamp);
+    }
+    for (auto& [id, scan] : ready.paired) {
+      if (!graph_.HasNode(id)) continue;
       const double stamp = graph_.node(id).stamp;
-      std::optional<lm::sensor::LaserScan> scan = scans_->Take(stamp);
-      if (!scan) {
-        if (scans_->Pending(stamp)) return;  // the scan has not arrived yet
-        ROS_WARN_THROTTLE(2.0, "local_maps_node: the scan of graph node %ld (stamp %.3f) is not buffered; node not mapped",
-                          static_cast<long>(id), stamp);
-        pending_.pop_front();
-        ++lost_;
+      lm::local_maps::IntegrationResult result;
+      try {  // one node's failure, not the others' taken with it
+        result = maps_->Integrate(graph_, id, lm::geometry::Pose2(), scan, stamp, session_);
+      } catch (const std::exception& e) {
+        ROS_ERROR_THROTTLE(5.0, "local_maps_node: integrating the scan of graph node %ld failed: %s", static_cast<long>(id), e.what());
         continue;
       }
-      const auto result = maps_->Integrate(graph_, id, lm::geometry::Pose2(), *scan, stamp, session_);
-      keyframe_scans_[id] = std::move(*scan);
+      keyframe_scans_[id] = std::move(scan);
       if (first_stamp_ < 0.0) first_stamp_ = stamp;
       last_stamp_ = stamp;
       ++integrated_;
       if (result.created) ROS_DEBUG("local_maps_node: local map %ld anchored to node %ld", static_cast<long>(result.map), static_cast<long>(id));
-      pending_.pop_front();
       dirty_ = true;
     }
   }
@@ -427,7 +413,7 @@ class LocalMapsNode {
       res.files = lm::grid::WriteMapFiles(req.directory + "/local_maps", grid.ToImage(), grid.origin, grid.resolution);
       res.success = true;
       res.message = "rendered " + std::to_string(maps_->maps().size()) + " local maps from " +
-                    std::to_string(integrated_) + " keyframe scans (" + std::to_string(lost_) + " not buffered): " +
+                    std::to_string(integrated_) + " keyframe scans (" + std::to_string(pairing_->lost()) + " not buffered): " +
                     std::to_string(grid.CountCells(lm::grid::CellState::kOccupied)) + " occupied, " +
                     std::to_string(grid.CountCells(lm::grid::CellState::kFree)) + " free cells";
     } catch (const std::exception& e) {
@@ -564,10 +550,9 @@ class LocalMapsNode {
   std::unique_ptr<lm::local_maps::AdaptiveLocalMaps> maps_;
   std::unique_ptr<lm::local_maps::IncrementalRenderer> renderer_;
   lm::pose_graph::PoseGraph graph_;
-  std::unique_ptr<lm::sensor::ScanBuffer> scans_;  // keyframe scans waiting for their graph node
+  std::unique_ptr<lm::sensor::NodeScanPairing> pairing_;  // graph nodes and the scans they wait for
   std::set<lm::pose_graph::NodeId> seen_;
-  std::deque<lm::pose_graph::NodeId> pending_;
-  size_t integrated_ = 0, lost_ = 0;
+  size_t integrated_ = 0;
   bool dirty_ = false;
   std::string store_;
   lm::pose_graph::GraphReductionOptions reduction_;
