@@ -120,6 +120,11 @@ class Reader {
         }
         break;
       } catch (const std::exception& e) {
+        // MRPT reports the end of the stream inside an object so, not as CExceptionEOF.
+        if (std::string(e.what()).find("Cannot read requested number of bytes") != std::string::npos) {
+          Fail("truncated: the file ends inside object #" + std::to_string(objects + 1) + " (at byte " +
+               std::to_string(before) + " of the uncompressed stream)");
+        }
         Fail("corrupt or not an MRPT rawlog: cannot read object #" + std::to_string(objects + 1) + " at byte " +
              std::to_string(before) + " of the uncompressed stream: " + Brief(e.what()));
       }

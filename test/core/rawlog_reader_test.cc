@@ -106,6 +106,27 @@ TEST(RawlogReaderTest, TextFileThrowsWithItsName) {
   std::remove(path.c_str());
 }
 
+// A rawlog cut short (a copy interrupted) names the object it ends in, as truncated.
+TEST(RawlogReaderTest, ATruncatedLogIsCalledTruncated) {
+  if (!Exists(kSenaLog)) GTEST_SKIP() << "mrpt-common's SENA log is not installed";
+  const std::string path = TempPath("cut.rawlog");
+  {
+    std::ifstream in(kSenaLog, std::ios::binary);
+    std::ofstream out(path, std::ios::binary);
+    std::string head(100000, '\0');
+    in.read(head.data(), static_cast<std::streamsize>(head.size()));
+    out.write(head.data(), in.gcount());
+  }
+  try {
+    ReadRawlog(path);
+    ADD_FAILURE() << "read a rawlog cut at 100,000 bytes";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("truncated: the file ends inside object #"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace io
 }  // namespace lifelong_mapping
