@@ -132,6 +132,20 @@ void ExpectSame(const MapSnapshot& a, const MapSnapshot& b) {
   }
 }
 
+// `call` must throw StoreError, its message holding `expected` (`if_taken` says what went wrong
+// otherwise); returns the message.
+template <typename Call>
+std::string ExpectStoreError(Call call, const std::string& if_taken, const std::string& expected) {
+  try {
+    call();
+  } catch (const StoreError& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << if_taken;
+  return "";
+}
+
 TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
   const std::string path = TempPath("round_trip.db");
   EXPECT_FALSE(StoreExists(path));
@@ -236,12 +250,7 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   std::ofstream(text) << "shopping list: milk, eggs, a laser scanner\n";
   const std::string text_before = Bytes(text);
   EXPECT_THROW(LoadStore(text, {}), StoreError);
-  try {
-    SaveStore(text, snapshot);
-    ADD_FAILURE() << "saved over a text file";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("not a"), std::string::npos) << e.what();
-  }
+  ExpectStoreError([&] { SaveStore(text, snapshot); }, "saved over a text file", "not a");
   EXPECT_EQ(Bytes(text), text_before);
   // Another application's SQLite database.
   const std::string other = TempPath("other.db");
@@ -250,12 +259,8 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   sqlite3_exec(db, "CREATE TABLE contacts (name TEXT); INSERT INTO contacts VALUES ('Ada');", nullptr, nullptr, nullptr);
   sqlite3_close(db);
   const std::string other_before = Bytes(other);
-  try {
-    SaveStore(other, snapshot);
-    ADD_FAILURE() << "saved over another application's database";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("another application"), std::string::npos) << e.what();
-  }
+  ExpectStoreError([&] { SaveStore(other, snapshot); }, "saved over another application's database",
+                   "another application");
   EXPECT_EQ(Bytes(other), other_before);
   // A store with a newer schema.
   const std::string newer = TempPath("newer.db");
@@ -263,12 +268,7 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   ASSERT_EQ(sqlite3_open(newer.c_str(), &db), SQLITE_OK);
   sqlite3_exec(db, ("PRAGMA user_version=" + std::to_string(kSchemaVersion + 1)).c_str(), nullptr, nullptr, nullptr);
   sqlite3_close(db);
-  try {
-    LoadStore(newer, {});
-    ADD_FAILURE() << "loaded a newer schema";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("newer"), std::string::npos) << e.what();
-  }
+  ExpectStoreError([&] { LoadStore(newer, {}); }, "loaded a newer schema", "newer");
   // A damaged store: bytes overwritten in the middle.
   const std::string damaged = TempPath("damaged.db");
   SaveStore(damaged, MakeSnapshot(80, 0));
@@ -298,12 +298,7 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
     ASSERT_EQ(sqlite3_exec(handle, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(handle);
     sqlite3_close(handle);
     const std::string before = Bytes(store);
-    try {
-      LoadStore(store, {});
-      ADD_FAILURE() << "loaded a store after: " << sql;
-    } catch (const StoreError& e) {
-      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
-    }
+    ExpectStoreError([&] { LoadStore(store, {}); }, std::string("loaded a store after: ") + sql, message);
     EXPECT_EQ(Bytes(store), before);
   };
   const std::string lost = TempPath("lost_node.db");
@@ -363,30 +358,18 @@ TEST(MapStore, TwoMissionsOnOneStoreDoNotSaveOverEachOther) {
   b.sessions.push_back({1, 10.0, 20.0, "mission b"});
   EXPECT_EQ(SaveStore(path, a), 2);
   const std::string after_a = Bytes(path);
-  try {
-    SaveStore(path, b);
-    ADD_FAILURE() << "b saved over a's mission";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("by another process since this map was loaded"), std::string::npos) << e.what();
-  }
+  ExpectStoreError([&] { SaveStore(path, b); }, "b saved over a's mission",
+                   "by another process since this map was loaded");
   EXPECT_EQ(Bytes(path), after_a);
   EXPECT_EQ(LoadStore(path, {}).sessions.back().note, "mission a");
-  try {
-    SaveStore(path, MakeSnapshot(5, 0));
-    ADD_FAILURE() << "a map not loaded from the store saved over it";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("was not loaded from"), std::string::npos) << e.what();
-  }
+  ExpectStoreError([&] { SaveStore(path, MakeSnapshot(5, 0)); }, "a map not loaded from the store saved over it",
+                   "was not loaded from");
   // A map loaded from a later generation than the file holds (the file restored from a backup
   // meanwhile) is refused too.
   MapSnapshot ahead = LoadStore(path, {});
   ahead.generation += 5;
-  try {
-    SaveStore(path, ahead);
-    ADD_FAILURE() << "saved over a store older than the one loaded";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("holds an older map"), std::string::npos) << e.what();
-  }
+  ExpectStoreError([&] { SaveStore(path, ahead); }, "saved over a store older than the one loaded",
+                   "holds an older map");
   MapSnapshot b_again = LoadStore(path, {});
   b_again.sessions.push_back({2, 30.0, 40.0, "mission b"});
   EXPECT_EQ(SaveStore(path, b_again), 3);
@@ -443,24 +426,18 @@ TEST(MapStore, ALockedStoreIsNotCalledDamagedAndAMissingFolderIsFoundFirst) {
   sqlite3* holder = nullptr;
   ASSERT_EQ(sqlite3_open(path.c_str(), &holder), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(holder, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
-  try {
-    SaveStore(path, snapshot);  // waits out the 5 s busy timeout
-    ADD_FAILURE() << "saved while another connection held the store";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("another process holds the store"), std::string::npos) << e.what();
-    EXPECT_EQ(std::string(e.what()).find("damaged"), std::string::npos) << e.what();
-  }
+  // SaveStore waits out the 5 s busy timeout.
+  const std::string locked = ExpectStoreError([&] { SaveStore(path, snapshot); },
+                                              "saved while another connection held the store",
+                                              "another process holds the store");
+  EXPECT_EQ(locked.find("damaged"), std::string::npos) << locked;
   sqlite3_exec(holder, "ROLLBACK", nullptr, nullptr, nullptr);
   sqlite3_close(holder);
   EXPECT_NO_THROW(SaveStore(path, snapshot));
   EXPECT_NO_THROW(RequireWritable(path));
   EXPECT_NO_THROW(RequireWritable(TempPath("not_yet.db")));
-  try {
-    RequireWritable(TempPath("no_such_folder/map.db"));
-    ADD_FAILURE() << "a store in a missing folder passed";
-  } catch (const StoreError& e) {
-    EXPECT_NE(std::string(e.what()).find("does not exist"), std::string::npos) << e.what();
-  }
+  ExpectStoreError([&] { RequireWritable(TempPath("no_such_folder/map.db")); }, "a store in a missing folder passed",
+                   "does not exist");
 }
 
 }  // namespace
