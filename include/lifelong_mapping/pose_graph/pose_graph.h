@@ -98,6 +98,10 @@ class PoseGraph {
   // Removes the edges for which `remove(edge)` is true; returns how many. O(E).
   size_t RemoveEdges(const std::function<bool(const Edge&)>& remove);
   void Clear();
+  // A number that changes whenever edges are removed (RemoveEdges) or the graph is cleared, and
+  // that differs between graphs built apart (a copy has its original's): a consumer that copied
+  // nodes and edges by position (graph_delta.h) knows from it whether appending is still enough.
+  uint64_t removal_epoch() const { return removal_epoch_; }
 
  private:
   std::map<NodeId, Node> nodes_;
@@ -108,6 +112,8 @@ class PoseGraph {
   std::vector<std::vector<Link>> links_;   // by number
   std::vector<uint32_t> parent_;           // union-find over numbers: parent, or itself at a root
   std::vector<uint32_t> component_size_;   // of the component a root stands for
+  uint64_t removal_epoch_ = NewEpoch();
+  static uint64_t NewEpoch();              // unique in the process
   void IndexEdge(size_t edge_index);       // adds the edge to links_ and joins its ends
   void Join(uint32_t a, uint32_t b);
 };

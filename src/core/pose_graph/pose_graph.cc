@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <atomic>
 #include <stdexcept>
 #include <unordered_map>
 #include <utility>
@@ -135,7 +136,13 @@ size_t PoseGraph::RemoveEdges(const std::function<bool(const Edge&)>& remove) {
     component_size_[n] = 1;
   }
   for (size_t i = 0; i < edges_.size(); ++i) IndexEdge(i);
+  removal_epoch_ = NewEpoch();
   return removed;
+}
+
+uint64_t PoseGraph::NewEpoch() {
+  static std::atomic<uint64_t> next{1};
+  return next++;
 }
 
 void PoseGraph::Clear() {
@@ -147,6 +154,7 @@ void PoseGraph::Clear() {
   links_.clear();
   parent_.clear();
   component_size_.clear();
+  removal_epoch_ = NewEpoch();
 }
 
 std::map<NodeId, NodeId> ConnectedComponents(const PoseGraph& graph) {
