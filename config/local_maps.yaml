@@ -19,7 +19,7 @@ occupied_threshold: 0.5    # log-odds above: occupied
 free_threshold: -0.3       # log-odds below: free (one miss, as OctoMap's defaults: p_miss 0.4 against 0.5)
 
 # --- the node ---
-graph_topic: slam_graph_node/graph  # the SLAM graph (lifelong_mapping/PoseGraph)
+graph_node: slam_graph_node  # the SLAM node whose graph is followed (its ~graph_updates; ~get_graph after a gap)
 optimize_service: slam_graph_node/optimize  # asked to optimize before ~save_store saves the graph; "": never
 final_graph_wait: 10.0     # s (wall time) to wait at SIGINT for slam_graph_node's final graph before saving (roslaunch escalates at 15)
 render_resolution: 0.05    # cell size of /map

@@ -1,4 +1,6 @@
-# The SLAM pose graph (as optimized so far), published by slam_graph_node at every keyframe.
+# The SLAM pose graph (as optimized so far), published whole by slam_graph_node at every keyframe
+# while something subscribes to ~graph, and at shutdown. Followers of a long session take
+# ~graph_updates instead (PoseGraphUpdate.msg), whose size does not grow with the graph.
 std_msgs/Header header
 PoseGraphNode[] nodes
 PoseGraphEdge[] edges

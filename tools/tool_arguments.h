@@ -65,7 +65,7 @@ inline bool SameFile(const std::string& a, const std::string& b) {
 // end-of-mission pruning), which an offline tool given that file has no use for.
 inline const std::set<std::string>& LocalMapsNodeParameters() {
   static const std::set<std::string> names = {
-      "graph_topic",   "render_resolution",  "publish_period",     "scan_buffer",         "max_time_jitter",
+      "graph_node",    "render_resolution",  "publish_period",     "scan_buffer",         "max_time_jitter",
       "uncertainty_color_max",
       "map_frame",     "base_frame",         "tf_wait",            "session",             "store",
       "save_on_shutdown", "store_place_radius", "store_place_heading", "prune_at_end",     "prune_epsilon_q_pct",

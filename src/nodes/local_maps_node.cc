@@ -1,12 +1,12 @@
 // local_maps_node: the ROS adapter of local_maps::AdaptiveLocalMaps (seed 000 Sec. III-B). Scans
-// arrive on /scan and wait in a short buffer; when the SLAM graph (~graph of slam_graph_node) gains
-// a node, the scan the node was made from (same stamp) is integrated into the nearby local map of
+// arrive on /scan and wait in a short buffer; when the SLAM graph (followed through slam_graph_node's
+// ~graph_updates, ros_conversions::GraphFollower) gains a node, the scan the node was made from (same stamp) is integrated into the nearby local map of
 // that node — or a new one anchored to it — so every cell is tied to an optimized graph pose.
 // The node renders the global grid incrementally (IncrementalRenderer) and publishes it on /map
 // (latched, at most every ~publish_period) with ~local_map_bounds, and serves ~get_local_maps,
 // ~remove_local_maps, ~render and ~save_map. With ~store it continues a stored map: it loads the
 // local maps, keyframe scans and session log at start and saves the whole store (with the graph
-// slam_graph_node publishes) on ~save_store (after asking it to optimize) and on shutdown (SIGINT:
+// slam_graph_node holds) on ~save_store (after asking it to optimize) and on shutdown (SIGINT:
 // after its final graph arrived, or final_graph_wait passed). Parameters: config/local_maps.yaml.
 //
 // Only the keyframe scans are integrated: their pose is exactly the graph node's, so a loop
@@ -14,7 +14,6 @@
 // by odometry alone.
 #include <lifelong_mapping/GetLocalMaps.h>
 #include <lifelong_mapping/OptimizeGraph.h>
-#include <lifelong_mapping/PoseGraph.h>
 #include <lifelong_mapping/RemoveLocalMaps.h>
 #include <lifelong_mapping/RenderLocalMaps.h>
 #include <lifelong_mapping/SaveMap.h>
@@ -45,6 +44,7 @@
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/graph_follower.h"
 #include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "lifelong_mapping_ros/node_parameters.h"
 #include "lifelong_mapping_ros/scan_input.h"
@@ -124,7 +124,7 @@ class LocalMapsNode {
     if (!bad_prune.empty()) throw std::invalid_argument("local_maps_node: bad prune_* parameters: " + bad_prune);
     uncertainty_color_max_ = params.Get("uncertainty_color_max", 0.5);
     const double tf_wait = params.GetSeconds("tf_wait", 0.2, conv::kMaxTfWaitSeconds);
-    const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
+    const std::string graph_node = params.Get<std::string>("graph_node", "slam_graph_node");
     optimize_service_ = params.Get<std::string>("optimize_service", "slam_graph_node/optimize");
     final_graph_wait_ = params.GetSeconds("final_graph_wait", 10.0, conv::kMaxPeriodSeconds);
     params.RejectUnknown();
@@ -145,8 +145,8 @@ class LocalMapsNode {
     for (auto& map : prior.local_maps) maps_->Insert(std::move(map));
     keyframe_scans_ = std::move(prior.scans);
     sessions_ = std::move(prior.sessions);
-    graph_ = std::move(prior.graph);
-    for (const auto& [id, node] : graph_.nodes()) seen_.insert(id);
+    prior_graph_ = std::move(prior.graph);
+    for (const auto& [id, node] : prior_graph_.nodes()) seen_.insert(id);
     if (!store_.empty()) {
       ROS_INFO("local_maps_node: store %s: %zu local maps, %zu keyframes of %zu session(s); this is session %d",
                store_.c_str(), maps_->maps().size(), keyframe_scans_.size(), sessions_.size(), session_);
@@ -159,7 +159,7 @@ class LocalMapsNode {
     // As many as the buffer holds: the node is single-threaded, and a long service call (~save_store
     // waits for slam_graph_node's ~optimize, then writes the store) must not drop keyframe scans.
     scan_sub_ = nh_.subscribe("scan", static_cast<uint32_t>(scan_buffer_), &LocalMapsNode::OnScan, this);
-    graph_sub_ = nh_.subscribe(graph_topic, 10, &LocalMapsNode::OnGraph, this);
+    follower_ = std::make_unique<conv::GraphFollower>(nh_, graph_node, [this](bool is_final) { OnGraph(is_final); });
     get_srv_ = private_nh_.advertiseService("get_local_maps", &LocalMapsNode::OnGet, this);
     remove_srv_ = private_nh_.advertiseService("remove_local_maps", &LocalMapsNode::OnRemove, this);
     render_srv_ = private_nh_.advertiseService("render", &LocalMapsNode::OnRender, this);
@@ -168,7 +168,7 @@ class LocalMapsNode {
     timer_ = nh_.createWallTimer(ros::WallDuration(publish_period_), &LocalMapsNode::OnTimer, this);
     const auto& o = maps_->options();
     ROS_INFO("local_maps_node: sigma_min %.3f, local maps %.1f m at %.3f m, graph from %s", o.sigma_min, o.map.size,
-             o.map.resolution, graph_sub_.getTopic().c_str());
+             o.map.resolution, follower_->updates_topic().c_str());
   }
 
  private:
@@ -193,18 +193,21 @@ class LocalMapsNode {
     }
   }
 
-  void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
-    if (msg->is_final) final_graph_ = true;
-    try {
-      graph_ = conv::FromPoseGraphMsg(*msg);
-    } catch (const std::exception& e) {
-      ROS_WARN_THROTTLE(2.0, "local_maps_node: ignoring a malformed graph: %s", e.what());
-      return;
+  // The graph the SLAM node holds, once one arrived; the stored graph before that.
+  const lm::pose_graph::PoseGraph& Graph() const { return follower_ && follower_->has_graph() ? follower_->graph() : prior_graph_; }
+
+  // The graph changed (a keyframe, an optimization): this session's new nodes wait for their scans.
+  void OnGraph(bool is_final) {
+    if (is_final) final_graph_ = true;
+    // Newer than any node seen: a walk back from the newest, O(new nodes) (ids grow with time).
+    std::vector<std::pair<lm::pose_graph::NodeId, double>> added;
+    const auto& nodes = Graph().nodes();
+    for (auto it = nodes.rbegin(); it != nodes.rend() && (seen_.empty() || it->first > *seen_.rbegin()); ++it) {
+      if (it->second.session == session_) added.emplace_back(it->first, it->second.stamp);
     }
-    for (const auto& [id, node] : graph_.nodes()) {
-      if (node.session == session_ && (seen_.empty() || id > *seen_.rbegin()) && seen_.insert(id).second) {
-        pairing_->AddNode(id, node.stamp);
-      }
+    for (auto it = added.rbegin(); it != added.rend(); ++it) {
+      seen_.insert(it->first);
+      pairing_->AddNode(it->first, it->second);
     }
     try {
       IntegratePending();
@@ -223,11 +226,11 @@ class LocalMapsNode {
                         static_cast<long>(id), stamp);
     }
     for (auto& [id, scan] : ready.paired) {
-      if (!graph_.HasNode(id)) continue;
-      const double stamp = graph_.node(id).stamp;
+      if (!Graph().HasNode(id)) continue;
+      const double stamp = Graph().node(id).stamp;
       lm::local_maps::IntegrationResult result;
       try {  // one node's failure, not the others' taken with it
-        result = maps_->Integrate(graph_, id, lm::geometry::Pose2(), scan, stamp, session_);
+        result = maps_->Integrate(Graph(), id, lm::geometry::Pose2(), scan, stamp, session_);
       } catch (const std::exception& e) {
         ROS_ERROR_THROTTLE(5.0, "local_maps_node: integrating the scan of graph node %ld failed: %s", static_cast<long>(id), e.what());
         continue;
@@ -244,8 +247,8 @@ class LocalMapsNode {
   // tr(Σ) from the newest node to every anchor (seed 000 Eq. 7); -1 where there is no path.
   std::map<lm::pose_graph::NodeId, double> AnchorUncertainty() const {
     std::map<lm::pose_graph::NodeId, double> traces;
-    if (graph_.nodes().empty()) return traces;
-    for (const auto& [id, u] : lm::pose_graph::PathCovariances(graph_, graph_.nodes().rbegin()->first)) traces[id] = u.trace;
+    if (Graph().nodes().empty()) return traces;
+    for (const auto& [id, u] : lm::pose_graph::PathCovariances(Graph(), Graph().nodes().rbegin()->first)) traces[id] = u.trace;
     return traces;
   }
 
@@ -261,7 +264,7 @@ class LocalMapsNode {
   // The maps this run cast into whose scans the loop closures moved, cast again at the current
   // poses, a loaded map on its cells as loaded (AdaptiveLocalMaps::RebuildMoved; rebuild_min_shift).
   void RebuildMovedMaps() {
-    const auto rebuilt = maps_->RebuildMoved(graph_, [this](lm::pose_graph::NodeId id) -> const lm::sensor::LaserScan* {
+    const auto rebuilt = maps_->RebuildMoved(Graph(), [this](lm::pose_graph::NodeId id) -> const lm::sensor::LaserScan* {
       auto it = keyframe_scans_.find(id);
       return it == keyframe_scans_.end() ? nullptr : &it->second;
     });
@@ -273,8 +276,8 @@ class LocalMapsNode {
   // Re-renders and publishes /map (and the bounds); dirty_ stays set if it throws, so the timer tries again.
   void Publish() {
     RebuildMovedMaps();
-    const auto stats = renderer_->Update(maps_->Placed(graph_));
-    const ros::Time stamp = graph_.nodes().empty() ? ros::Time::now() : conv::ToRosTime(graph_.nodes().rbegin()->second.stamp);
+    const auto stats = renderer_->Update(maps_->Placed(Graph()));
+    const ros::Time stamp = Graph().nodes().empty() ? ros::Time::now() : conv::ToRosTime(Graph().nodes().rbegin()->second.stamp);
     map_pub_.publish(conv::ToOccupancyGridMsg(renderer_->grid(), map_frame_, stamp));
     ROS_DEBUG("local_maps_node: /map from %zu local maps (%zu re-rasterized%s)", maps_->maps().size(), stats.rasterized,
               stats.full ? ", full" : "");
@@ -288,7 +291,7 @@ class LocalMapsNode {
     clear.action = visualization_msgs::Marker::DELETEALL;
     markers.markers.push_back(clear);
     const auto traces = AnchorUncertainty();
-    for (const auto& placed : maps_->Placed(graph_)) {
+    for (const auto& placed : maps_->Placed(Graph())) {
       const lm::local_maps::LocalMap& map = *placed.map;
       visualization_msgs::Marker m;
       m.header.frame_id = map_frame_;
@@ -337,9 +340,9 @@ class LocalMapsNode {
     const auto traces = AnchorUncertainty();
     for (int64_t id : ids) {
       const auto& map = maps_->maps().at(id);
-      const bool placed = graph_.HasNode(map.anchor());
+      const bool placed = Graph().HasNode(map.anchor());
       const auto trace = traces.find(map.anchor());
-      res.local_maps.push_back(conv::ToLocalMapMsg(map, placed ? graph_.node(map.anchor()).pose : lm::geometry::Pose2(),
+      res.local_maps.push_back(conv::ToLocalMapMsg(map, placed ? Graph().node(map.anchor()).pose : lm::geometry::Pose2(),
                                                    trace == traces.end() ? -1.0 : trace->second, req.with_cells));
       res.local_maps.back().anchor_in_graph = placed;
     }
@@ -388,13 +391,13 @@ class LocalMapsNode {
     std::vector<lm::local_maps::PlacedLocalMap> subset;
     for (int64_t id : req.ids) {
       const auto& map = maps_->maps().at(id);
-      if (!graph_.HasNode(map.anchor())) {
+      if (!Graph().HasNode(map.anchor())) {
         res.success = false;
         res.message = "local map " + std::to_string(id) + ": its anchor node " + std::to_string(map.anchor()) +
                       " is not in the graph";
         return true;
       }
-      subset.push_back({&map, graph_.node(map.anchor()).pose});
+      subset.push_back({&map, Graph().node(map.anchor()).pose});
     }
     const auto grid = lm::local_maps::Render(subset, render_resolution_);
     res.grid = conv::ToOccupancyGridMsg(grid, map_frame_, ros::Time::now());
@@ -409,7 +412,7 @@ class LocalMapsNode {
       if (req.directory.empty()) throw std::runtime_error("directory is empty");
       if (maps_->maps().empty()) throw std::runtime_error("there are no local maps yet");
       std::filesystem::create_directories(req.directory);
-      const auto grid = lm::local_maps::Render(maps_->Placed(graph_), render_resolution_);
+      const auto grid = lm::local_maps::Render(maps_->Placed(Graph()), render_resolution_);
       res.files = lm::grid::WriteMapFiles(req.directory + "/local_maps", grid.ToImage(), grid.origin, grid.resolution);
       res.success = true;
       res.message = "rendered " + std::to_string(maps_->maps().size()) + " local maps from " +
@@ -428,12 +431,12 @@ class LocalMapsNode {
   // nodes it keeps, the local maps and the session log with this session.
   std::string SaveStore(const std::string& path) {
     if (path.empty()) throw std::runtime_error("no store: give a path or set ~store");
-    if (graph_.nodes().empty()) throw std::runtime_error("no graph received yet; nothing to save");
+    if (Graph().nodes().empty()) throw std::runtime_error("no graph received yet; nothing to save");
     RebuildMovedMaps();
     lm::store::MapSnapshot snapshot;
-    snapshot.graph = graph_;
+    snapshot.graph = Graph();
     for (const auto& [id, scan] : keyframe_scans_) {
-      if (graph_.HasNode(id)) snapshot.scans.emplace(id, scan);
+      if (Graph().HasNode(id)) snapshot.scans.emplace(id, scan);
     }
     for (const auto& [id, map] : maps_->maps()) snapshot.local_maps.push_back(map);
     snapshot.sessions = sessions_;
@@ -465,7 +468,12 @@ class LocalMapsNode {
       lifelong_mapping::OptimizeGraph optimize;
       if (ros::service::waitForService(optimize_service_, ros::Duration(1.0)) && ros::service::call(optimize_service_, optimize) &&
           optimize.response.success) {
-        OnGraph(boost::make_shared<const lifelong_mapping::PoseGraph>(optimize.response.graph));
+        std::string why;  // the optimized graph, whole (its update may still be on its way)
+        if (follower_->Fetch(2.0, &why)) {
+          OnGraph(false);
+        } else {
+          ROS_WARN("local_maps_node: saving the graph as last received: %s", why.c_str());
+        }
       } else {
         ROS_WARN("local_maps_node: %s did not optimize the graph (%s); saving the graph as last received",
                  optimize_service_.c_str(), optimize.response.message.c_str());
@@ -489,14 +497,14 @@ class LocalMapsNode {
   void AwaitFinalGraph() {
     const bool saves = !store_.empty() && save_on_shutdown_;
     if (!saves && !prune_at_end_) return;              // nothing at shutdown needs the final graph
-    if (graph_sub_.getNumPublishers() == 0) return;  // no SLAM node: nothing to wait for
+    if (!follower_->HasPublisher()) return;  // no SLAM node: nothing to wait for
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(final_graph_wait_);
     while (!final_graph_ && ros::ok() && ros::WallTime::now() < until) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
     }
     if (!final_graph_) {
       std::fprintf(stderr, "local_maps_node: no final graph from %s within %.1f s; saving the graph as last received\n",
-                   graph_sub_.getTopic().c_str(), final_graph_wait_);
+                   follower_->updates_topic().c_str(), final_graph_wait_);
     }
   }
 
@@ -508,19 +516,19 @@ class LocalMapsNode {
       RebuildMovedMaps();
       maps_->UnpackAll();  // pruning reads every map three times; a packed one would be decoded each time
       lm::pruning::PruningOptions options = prune_;
-      const auto placed = maps_->Placed(graph_);
+      const auto placed = maps_->Placed(Graph());
       options.epsilon_q_fraction = prune_epsilon_pct_ / 100.0;
       std::vector<const lm::local_maps::LocalMap*> pointers;
       for (const auto& [id, map] : maps_->maps()) pointers.push_back(&map);
       const auto result =
-          lm::pruning::PruneLocalMaps(placed, lm::pruning::LocalMapUncertainties(graph_, pointers, prune_unreachable_), options);
+          lm::pruning::PruneLocalMaps(placed, lm::pruning::LocalMapUncertainties(Graph(), pointers, prune_unreachable_), options);
       for (auto id : result.pruned) maps_->Remove(id);
       std::fprintf(stderr, "local_maps_node: pruned %zu of %zu local maps at the end of the mission, q %ld -> %ld\n",
                    result.pruned.size(), result.maps_before, result.q_before, result.q_after);
     } catch (const std::exception& e) {  // the mission is still saved, unpruned
       std::fprintf(stderr, "local_maps_node: pruning at the end of the mission failed: %s\n", e.what());
     }
-    if (store_.empty() || !save_on_shutdown_ || graph_.nodes().empty()) return true;
+    if (store_.empty() || !save_on_shutdown_ || Graph().nodes().empty()) return true;
     try {
       std::fprintf(stderr, "local_maps_node: %s\n", SaveStore(store_).c_str());
     } catch (const std::exception& e) {
@@ -535,7 +543,7 @@ class LocalMapsNode {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Publisher map_pub_, bounds_pub_;
-  ros::Subscriber scan_sub_, graph_sub_;
+  ros::Subscriber scan_sub_;
   ros::ServiceServer get_srv_, remove_srv_, render_srv_, save_srv_, save_store_srv_;
   ros::WallTimer timer_;
   std::string map_frame_, base_frame_;
@@ -549,7 +557,8 @@ class LocalMapsNode {
   // All below is touched by the callbacks of the single-threaded spinner only.
   std::unique_ptr<lm::local_maps::AdaptiveLocalMaps> maps_;
   std::unique_ptr<lm::local_maps::IncrementalRenderer> renderer_;
-  lm::pose_graph::PoseGraph graph_;
+  std::unique_ptr<conv::GraphFollower> follower_;  // the SLAM node's graph (~graph_updates)
+  lm::pose_graph::PoseGraph prior_graph_;          // the store's, until the SLAM node's arrives
   std::unique_ptr<lm::sensor::NodeScanPairing> pairing_;  // graph nodes and the scans they wait for
   std::set<lm::pose_graph::NodeId> seen_;
   size_t integrated_ = 0;

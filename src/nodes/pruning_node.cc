@@ -1,10 +1,12 @@
 // pruning_node: the ROS adapter of pruning::PruneLocalMaps (seed 000 Sec. III-D). ~prune fetches
 // every local map with its cells from local_maps_node (~get_local_maps), computes u(ℓ) (Eq. 7)
-// on the SLAM graph it follows (~graph of slam_graph_node), runs Algorithm 1 and, unless it is a
-// dry run, removes the pruned maps there (~remove_local_maps), which republishes /map.
-// Parameters: local_maps_node (its name), graph_topic, render_resolution, unreachable_uncertainty, service_wait (launch/pruning.launch says what each is).
+// on the SLAM graph, fetched whole from slam_graph_node's ~get_graph at each call (O(graph) per
+// call, none between calls), runs Algorithm 1 and, unless it is a dry run, removes the pruned maps
+// there (~remove_local_maps), which republishes /map. Parameters: local_maps_node and graph_node
+// (their names), render_resolution, unreachable_uncertainty, service_wait (launch/pruning.launch
+// says what each is).
 #include <lifelong_mapping/GetLocalMaps.h>
-#include <lifelong_mapping/PoseGraph.h>
+#include <lifelong_mapping/GetPoseGraph.h>
 #include <lifelong_mapping/PruneLocalMaps.h>
 #include <lifelong_mapping/RemoveLocalMaps.h>
 #include <ros/ros.h>
@@ -13,7 +15,6 @@
 #include <cmath>
 #include <deque>
 #include <map>
-#include <mutex>
 
 #include "lifelong_mapping/local_maps/local_maps_options.h"
 #include "lifelong_mapping/pruning/local_map_pruner.h"
@@ -33,7 +34,7 @@ class PruningNode {
     conv::NodeParameters params(private_nh_);
     // Resolved in this node's namespace, as its topics are (a launch under <group ns="robot1">).
     local_maps_node_ = nh_.resolveName(params.Get<std::string>("local_maps_node", "local_maps_node"));
-    const std::string graph_topic = params.Get<std::string>("graph_topic", "slam_graph_node/graph");
+    graph_node_ = nh_.resolveName(params.Get<std::string>("graph_node", "slam_graph_node"));
     // The render pruning checks is the one local_maps_node publishes: its resolution unless set here.
     // Unset, it is looked up now and not written back: a respawned node looks it up again.
     params.Declare("render_resolution");
@@ -47,10 +48,9 @@ class PruningNode {
     if (const std::string invalid = lm::pruning::ValidateUnreachableUncertainty(unreachable_); !invalid.empty()) {
       throw std::invalid_argument("pruning_node: unreachable_uncertainty: " + invalid);
     }
-    graph_sub_ = nh_.subscribe(graph_topic, 2, &PruningNode::OnGraph, this);
     prune_srv_ = private_nh_.advertiseService("prune", &PruningNode::OnPrune, this);
-    ROS_INFO("pruning_node: prunes the local maps of %s, graph from %s", local_maps_node_.c_str(),
-             graph_sub_.getTopic().c_str());
+    ROS_INFO("pruning_node: prunes the local maps of %s, graph from %s/get_graph", local_maps_node_.c_str(),
+             graph_node_.c_str());
   }
 
  private:
@@ -61,11 +61,6 @@ class PruningNode {
     conv::ReadParams(ros::NodeHandle(local_maps_node_), lm::local_maps::OptionNames(),
                      [&](const std::string& name, double value) { lm::local_maps::SetOption(name, value, &options); });
     return options.map;
-  }
-
-  void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    graph_ = msg;
   }
 
   bool OnPrune(lifelong_mapping::PruneLocalMaps::Request& req, lifelong_mapping::PruneLocalMaps::Response& res) {
@@ -115,15 +110,17 @@ class PruningNode {
       return true;
     }
     std::map<lm::local_maps::LocalMapId, double> uncertainty;
-    lifelong_mapping::PoseGraph::ConstPtr graph;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      graph = graph_;
-    }
-    if (graph) {
-      uncertainty = lm::pruning::LocalMapUncertainties(conv::FromPoseGraphMsg(*graph), pointers, unreachable_);
+    const std::string graph_name = graph_node_ + "/get_graph";
+    lifelong_mapping::GetPoseGraph graph;
+    if (ros::service::waitForService(graph_name, ros::Duration(service_wait_)) && ros::service::call(graph_name, graph)) {
+      try {
+        uncertainty = lm::pruning::LocalMapUncertainties(conv::FromPoseGraphMsg(graph.response.graph), pointers, unreachable_);
+      } catch (const std::exception& e) {
+        res.message = "the graph of " + graph_name + " is malformed: " + e.what();
+        return true;
+      }
     } else if (req.lambda != 0.0) {
-      ROS_WARN("pruning_node: no SLAM graph received yet; u = 0 for every local map");
+      ROS_WARN("pruning_node: %s did not answer; u = 0 for every local map", graph_name.c_str());
     }
     const lm::pruning::PruningResult result = lm::pruning::PruneLocalMaps(placed, uncertainty, options);
     res.pruned_ids.assign(result.pruned.begin(), result.pruned.end());
@@ -155,12 +152,9 @@ class PruningNode {
   }
 
   ros::NodeHandle nh_, private_nh_;
-  ros::Subscriber graph_sub_;
   ros::ServiceServer prune_srv_;
-  std::string local_maps_node_;
+  std::string local_maps_node_, graph_node_;
   double resolution_ = 0.05, unreachable_ = 100.0, service_wait_ = 5.0;
-  std::mutex mutex_;
-  lifelong_mapping::PoseGraph::ConstPtr graph_;
 };
 
 }  // namespace
@@ -173,10 +167,7 @@ int main(int argc, char** argv) {
   ros::NodeHandle keep_ros_up;
   try {
     PruningNode node;
-    // Two threads: ~prune calls local_maps_node while graph messages keep arriving.
-    ros::AsyncSpinner spinner(2);
-    spinner.start();
-    ros::waitForShutdown();
+    ros::spin();  // one thread: a second ~prune waits for the first to finish
   } catch (const std::exception& e) {
     ROS_FATAL("%s", e.what());
     return 1;

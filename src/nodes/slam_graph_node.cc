@@ -3,14 +3,18 @@
 // thread runs the SLAM core (matching, loop closure, Ceres optimization) so the callbacks never
 // block, and /scan and the TF timer have callback queues and threads of their own, so that neither
 // waits behind a service or render holding the SLAM core (map -> odom goes on during an
-// optimization, and no scan is dropped while ~optimize runs); the node publishes ~graph, ~path,
-// ~markers, ~map and TF map → odom, and serves ~relative_covariance, ~optimize and ~save_map. Stopped (SIGINT: Ctrl-C, or roslaunch at the end
+// optimization, and no scan is dropped while ~optimize runs); the node publishes ~graph_updates
+// (the graph's changes, pose_graph/graph_delta.h), ~graph, ~path and ~markers (whole, only while
+// subscribed), ~map and TF map → odom, and serves ~get_graph, ~relative_covariance, ~optimize and
+// ~save_map. Stopped (SIGINT: Ctrl-C, or roslaunch at the end
 // of a mission), it maps the scans it had queued (up to ~drain_seconds), optimizes once more and
 // publishes that final graph (is_final) for local_maps_node to save, then shuts down.
 // Parameters: config/slam.yaml (core) and launch/slam.launch.
 #include <geometry_msgs/TransformStamped.h>
+#include <lifelong_mapping/GetPoseGraph.h>
 #include <lifelong_mapping/OptimizeGraph.h>
 #include <lifelong_mapping/PoseGraph.h>
+#include <lifelong_mapping/PoseGraphUpdate.h>
 #include <lifelong_mapping/RelativeCovariance.h>
 #include <lifelong_mapping/SaveMap.h>
 #include <nav_msgs/OccupancyGrid.h>
@@ -97,6 +101,8 @@ class SlamGraphNode {
                prior.sessions.size(), store.c_str(), session_);
     }
 
+    // Latched: a follower that starts late gets the last update, finds the gap and fetches.
+    updates_pub_ = private_nh_.advertise<lifelong_mapping::PoseGraphUpdate>("graph_updates", 100, true);
     graph_pub_ = private_nh_.advertise<lifelong_mapping::PoseGraph>("graph", 1, true);
     path_pub_ = private_nh_.advertise<nav_msgs::Path>("path", 1, true);
     markers_pub_ = private_nh_.advertise<visualization_msgs::MarkerArray>("markers", 1, true);
@@ -109,6 +115,7 @@ class SlamGraphNode {
     covariance_srv_ = private_nh_.advertiseService("relative_covariance", &SlamGraphNode::OnRelativeCovariance, this);
     save_srv_ = private_nh_.advertiseService("save_map", &SlamGraphNode::OnSaveMap, this);
     optimize_srv_ = private_nh_.advertiseService("optimize", &SlamGraphNode::OnOptimize, this);
+    get_graph_srv_ = private_nh_.advertiseService("get_graph", &SlamGraphNode::OnGetGraph, this);
     tf_timer_ = tf_nh.createWallTimer(ros::WallDuration(tf_publish_period_), &SlamGraphNode::PublishTf, this);
     map_timer_ = nh_.createWallTimer(ros::WallDuration(map_publish_period_), &SlamGraphNode::OnMapTimer, this);
     worker_ = std::thread(&SlamGraphNode::Work, this);
@@ -243,12 +250,18 @@ class SlamGraphNode {
     have_map_to_odom_ = have_map_to_odom_ || mapped;
   }
 
-  // Called with slam_mutex_ held. Returns the graph message published.
-  lifelong_mapping::PoseGraph PublishGraph(bool is_final = false) {
+  // Called with slam_mutex_ held: the graph's change on ~graph_updates, O(change) (the comparison
+  // with what was sent is O(nodes), nanoseconds a node); the whole graph on ~graph, and ~path and
+  // ~markers, O(graph) each, only while something subscribes to them (and ~graph at the end).
+  void PublishGraph(bool is_final = false) {
     const ros::Time stamp = last_stamp_;
-    lifelong_mapping::PoseGraph graph = conv::ToPoseGraphMsg(slam_->graph(), map_frame_, stamp);
-    graph.is_final = is_final;
-    graph_pub_.publish(graph);
+    updates_pub_.publish(conv::ToPoseGraphUpdateMsg(delta_writer_.Next(slam_->graph()), map_frame_, stamp, is_final));
+    if (is_final || graph_pub_.getNumSubscribers() > 0) {
+      lifelong_mapping::PoseGraph graph = conv::ToPoseGraphMsg(slam_->graph(), map_frame_, stamp);
+      graph.is_final = is_final;
+      graph_pub_.publish(graph);
+    }
+    if (path_pub_.getNumSubscribers() == 0 && markers_pub_.getNumSubscribers() == 0) return;
     nav_msgs::Path path;
     path.header.frame_id = map_frame_;
     path.header.stamp = stamp;
@@ -285,7 +298,6 @@ class SlamGraphNode {
     markers.markers = {nodes, odometry, loops};
     path_pub_.publish(path);
     markers_pub_.publish(markers);
-    return graph;
   }
 
   void PublishTf(const ros::WallTimerEvent&) {
@@ -424,6 +436,17 @@ class SlamGraphNode {
     return true;
   }
 
+  // The whole graph for a follower that found a gap in ~graph_updates: the change since the last
+  // update is published first, so that the graph answered is exactly that update's revision.
+  bool OnGetGraph(lifelong_mapping::GetPoseGraph::Request&, lifelong_mapping::GetPoseGraph::Response& res) {
+    std::lock_guard<std::mutex> lock(slam_mutex_);
+    PublishGraph();
+    res.graph = conv::ToPoseGraphMsg(slam_->graph(), map_frame_, last_stamp_);
+    res.origin = delta_writer_.origin();
+    res.revision = delta_writer_.revision();
+    return true;
+  }
+
   bool OnOptimize(lifelong_mapping::OptimizeGraph::Request&, lifelong_mapping::OptimizeGraph::Response& res) {
     std::lock_guard<std::mutex> lock(slam_mutex_);
     const ros::WallTime start = ros::WallTime::now();
@@ -435,7 +458,8 @@ class SlamGraphNode {
       return true;
     }
     SetMapToOdom(false);
-    res.graph = PublishGraph();
+    PublishGraph();
+    res.graph = conv::ToPoseGraphMsg(slam_->graph(), map_frame_, last_stamp_);
     res.seconds = (ros::WallTime::now() - start).toSec();
     res.success = true;
     res.message = "optimized " + std::to_string(slam_->graph().nodes().size()) + " nodes, " +
@@ -476,9 +500,11 @@ class SlamGraphNode {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;
-  ros::Publisher graph_pub_, path_pub_, markers_pub_, map_pub_;
+  ros::Publisher updates_pub_, graph_pub_, path_pub_, markers_pub_, map_pub_;
   ros::Subscriber scan_sub_;
-  ros::ServiceServer covariance_srv_, save_srv_, optimize_srv_;
+  ros::ServiceServer covariance_srv_, save_srv_, optimize_srv_, get_graph_srv_;
+  // Numbers ~graph_updates; its origin tells this run's from a restarted node's (under slam_mutex_).
+  lm::pose_graph::GraphDeltaWriter delta_writer_{static_cast<uint64_t>(ros::WallTime::now().toNSec())};
   ros::WallTimer tf_timer_, map_timer_;
   std::string map_frame_, odom_frame_, base_frame_;
   double map_resolution_ = 0.05, map_publish_period_ = 5.0, tf_publish_period_ = 0.05, transform_tolerance_ = 0.1;

@@ -105,61 +105,119 @@ nav_msgs::Odometry ToOdometryMsg(double stamp, const geometry::Pose2& pose, doub
   return msg;
 }
 
+namespace {
+
+lifelong_mapping::PoseGraphNode ToNodeMsg(const pose_graph::Node& node) {
+  lifelong_mapping::PoseGraphNode n;
+  n.id = node.id;
+  n.session = node.session;
+  n.stamp = ToRosTime(node.stamp);
+  n.pose = ToPose2D(node.pose);
+  n.fixed = node.fixed;
+  return n;
+}
+
+pose_graph::Node FromNodeMsg(const lifelong_mapping::PoseGraphNode& n) {
+  pose_graph::Node node;
+  node.id = n.id;
+  node.session = n.session;
+  node.stamp = n.stamp.toSec();
+  node.pose = FromPose2D(n.pose);
+  node.fixed = n.fixed;
+  return node;
+}
+
+lifelong_mapping::PoseGraphEdge ToEdgeMsg(const pose_graph::Edge& edge) {
+  lifelong_mapping::PoseGraphEdge e;
+  e.from_id = edge.from;
+  e.to_id = edge.to;
+  e.relative_pose = ToPose2D(edge.measurement);
+  const Eigen::Matrix3d cov = edge.Covariance();
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) e.covariance[3 * r + c] = cov(r, c);
+  e.type = static_cast<uint8_t>(edge.type);
+  return e;
+}
+
+pose_graph::Edge FromEdgeMsg(const lifelong_mapping::PoseGraphEdge& e) {
+  pose_graph::Edge edge;
+  edge.from = e.from_id;
+  edge.to = e.to_id;
+  edge.measurement = FromPose2D(e.relative_pose);
+  Eigen::Matrix3d cov;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) cov(r, c) = e.covariance[3 * r + c];
+  edge.information = cov.inverse();
+  edge.information = 0.5 * (edge.information + edge.information.transpose());
+  edge.type = static_cast<pose_graph::EdgeType>(e.type);
+  return edge;
+}
+
+}  // namespace
+
 lifelong_mapping::PoseGraph ToPoseGraphMsg(const pose_graph::PoseGraph& graph, const std::string& frame_id,
                                            const ros::Time& stamp) {
   lifelong_mapping::PoseGraph msg;
   msg.header.frame_id = frame_id;
   msg.header.stamp = stamp;
-  msg.nodes.reserve(graph.nodes().size());
-  for (const auto& [id, node] : graph.nodes()) {
-    lifelong_mapping::PoseGraphNode n;
-    n.id = id;
-    n.session = node.session;
-    n.stamp = ToRosTime(node.stamp);
-    n.pose = ToPose2D(node.pose);
-    n.fixed = node.fixed;
-    msg.nodes.push_back(n);
-  }
+  // In the order the graph added them, so that the graph rebuilt from the message numbers its
+  // nodes as this one does (a replica reset from ~get_graph then applies later deltas as they are).
+  msg.nodes.reserve(graph.NumNodes());
+  for (uint32_t n = 0; n < graph.NumNodes(); ++n) msg.nodes.push_back(ToNodeMsg(graph.node(graph.IdOf(n))));
   msg.edges.reserve(graph.edges().size());
-  for (const auto& edge : graph.edges()) {
-    lifelong_mapping::PoseGraphEdge e;
-    e.from_id = edge.from;
-    e.to_id = edge.to;
-    e.relative_pose = ToPose2D(edge.measurement);
-    const Eigen::Matrix3d cov = edge.Covariance();
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) e.covariance[3 * r + c] = cov(r, c);
-    e.type = static_cast<uint8_t>(edge.type);
-    msg.edges.push_back(e);
-  }
+  for (const auto& edge : graph.edges()) msg.edges.push_back(ToEdgeMsg(edge));
   return msg;
 }
 
 pose_graph::PoseGraph FromPoseGraphMsg(const lifelong_mapping::PoseGraph& msg) {
   pose_graph::PoseGraph graph;
-  for (const auto& n : msg.nodes) {
-    pose_graph::Node node;
-    node.id = n.id;
-    node.session = n.session;
-    node.stamp = n.stamp.toSec();
-    node.pose = FromPose2D(n.pose);
-    node.fixed = n.fixed;
-    graph.RestoreNode(node);
-  }
-  for (const auto& e : msg.edges) {
-    pose_graph::Edge edge;
-    edge.from = e.from_id;
-    edge.to = e.to_id;
-    edge.measurement = FromPose2D(e.relative_pose);
-    Eigen::Matrix3d cov;
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) cov(r, c) = e.covariance[3 * r + c];
-    edge.information = cov.inverse();
-    edge.information = 0.5 * (edge.information + edge.information.transpose());
-    edge.type = static_cast<pose_graph::EdgeType>(e.type);
-    graph.AddEdge(edge);
-  }
+  for (const auto& n : msg.nodes) graph.RestoreNode(FromNodeMsg(n));
+  for (const auto& e : msg.edges) graph.AddEdge(FromEdgeMsg(e));
   return graph;
+}
+
+lifelong_mapping::PoseGraphUpdate ToPoseGraphUpdateMsg(const pose_graph::GraphDelta& delta, const std::string& frame_id,
+                                                       const ros::Time& stamp, bool is_final) {
+  lifelong_mapping::PoseGraphUpdate msg;
+  msg.header.frame_id = frame_id;
+  msg.header.stamp = stamp;
+  msg.origin = delta.origin;
+  msg.revision = delta.revision;
+  msg.full = delta.full;
+  msg.is_final = is_final;
+  msg.nodes.reserve(delta.nodes.size());
+  for (const auto& node : delta.nodes) msg.nodes.push_back(ToNodeMsg(node));
+  msg.edges.reserve(delta.edges.size());
+  for (const auto& edge : delta.edges) msg.edges.push_back(ToEdgeMsg(edge));
+  msg.moved.reserve(delta.moved.size());
+  for (const auto& node : delta.moved) msg.moved.push_back(ToNodeMsg(node));
+  return msg;
+}
+
+pose_graph::GraphDelta FromPoseGraphUpdateMsg(const lifelong_mapping::PoseGraphUpdate& msg) {
+  pose_graph::GraphDelta delta;
+  delta.origin = msg.origin;
+  delta.revision = msg.revision;
+  delta.full = msg.full;
+  delta.nodes.reserve(msg.nodes.size());
+  for (const auto& n : msg.nodes) delta.nodes.push_back(FromNodeMsg(n));
+  delta.edges.reserve(msg.edges.size());
+  for (const auto& e : msg.edges) delta.edges.push_back(FromEdgeMsg(e));
+  delta.moved.reserve(msg.moved.size());
+  for (const auto& n : msg.moved) delta.moved.push_back(FromNodeMsg(n));
+  return delta;
+}
+
+pose_graph::GraphDelta WholeGraphDelta(const lifelong_mapping::PoseGraph& graph, uint64_t origin, uint64_t revision) {
+  pose_graph::GraphDelta delta;
+  delta.origin = origin;
+  delta.revision = revision;
+  delta.full = true;
+  delta.nodes.reserve(graph.nodes.size());
+  for (const auto& n : graph.nodes) delta.nodes.push_back(FromNodeMsg(n));
+  delta.edges.reserve(graph.edges.size());
+  for (const auto& e : graph.edges) delta.edges.push_back(FromEdgeMsg(e));
+  return delta;
 }
 
 lifelong_mapping::LocalMap ToLocalMapMsg(const local_maps::LocalMap& map, const geometry::Pose2& anchor_pose,

@@ -162,7 +162,7 @@ TEST(Options, AnOfflineToolRefusesAMisspeltNameInTheLocalMapsYaml) {
                       tools::LocalMapsNodeParameters());
     return options;
   };
-  EXPECT_NEAR(load("sigma_min: 0.07\nmap_frame: world\ngraph_topic: g\nprune_gain: 2\n").sigma_min, 0.07, 1e-12);
+  EXPECT_NEAR(load("sigma_min: 0.07\nmap_frame: world\ngraph_node: g\nprune_gain: 2\n").sigma_min, 0.07, 1e-12);
   try {
     load("sigma_mn: 0.07\n");
     ADD_FAILURE() << "a misspelt name was accepted";

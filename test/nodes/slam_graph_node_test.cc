@@ -3,8 +3,10 @@
 // ranges, no ranges, an unknown frame or an old stamp are skipped with a warning while the node
 // keeps mapping. Once the bag is over, a clock that jumps back (the bag played again) does not
 // silence TF map → odom, and scans on it are refused as a bag played again, even with odometry
-// that goes on from the bag's end.
+// that goes on from the bag's end. A replica of the graph that follows ~graph_updates (the
+// GraphFollower local_maps_node uses) equals the node's graph from ~get_graph at the end.
 #include <gtest/gtest.h>
+#include <lifelong_mapping/GetPoseGraph.h>
 #include <lifelong_mapping/OptimizeGraph.h>
 #include <lifelong_mapping/PoseGraph.h>
 #include <lifelong_mapping/RelativeCovariance.h>
@@ -22,8 +24,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <memory>
 #include <mutex>
+#include <ros/callback_queue.h>
 
+#include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/graph_follower.h"
 #include "node_test.h"
 
 namespace {
@@ -44,6 +50,11 @@ struct Observed {
 };
 
 Observed observed;
+
+// Driven by the test thread only (follower_queue.callAvailable), so never read while it changes.
+ros::CallbackQueue follower_queue;
+std::unique_ptr<lifelong_mapping::ros_conversions::GraphFollower> follower;
+size_t follower_changes = 0;
 
 size_t LoopClosures(const lifelong_mapping::PoseGraph& g) {
   size_t n = 0;
@@ -201,6 +212,36 @@ TEST(SlamGraphNode, MapToOdomAndScansFollowAClockThatJumpsBack) {
     return !observed.clock.isZero() && (ros::WallTime::now() - observed.clock_heard).toSec() > 1.0;
   };
   ASSERT_TRUE(WaitFor(clock_still, 120.0)) << "the bag's clock did not stop";
+  // The graph followed through ~graph_updates since the test started is the node's, node for node
+  // and edge for edge, and it was followed by its changes: the whole graph was fetched at most
+  // at the start (the latched update of a run already going is a gap).
+  follower_queue.callAvailable(ros::WallDuration(0.5));
+  lifelong_mapping::GetPoseGraph get;
+  ASSERT_TRUE(ros::service::call("slam_graph_node/get_graph", get));
+  EXPECT_TRUE(WaitFor([&] {
+    follower_queue.callAvailable(ros::WallDuration(0.1));
+    return follower->has_graph() && follower->graph().NumNodes() >= get.response.graph.nodes.size();
+  }, 10.0));
+  follower_queue.callAvailable(ros::WallDuration(0.5));  // the update ~get_graph published
+  {
+    const lifelong_mapping::pose_graph::PoseGraph want = lifelong_mapping::ros_conversions::FromPoseGraphMsg(get.response.graph);
+    const lifelong_mapping::pose_graph::PoseGraph& got = follower->graph();
+    ASSERT_GT(want.NumNodes(), 20u);
+    ASSERT_EQ(got.NumNodes(), want.NumNodes());
+    for (uint32_t n = 0; n < want.NumNodes(); ++n) {
+      ASSERT_EQ(got.IdOf(n), want.IdOf(n));
+      EXPECT_EQ(got.node(got.IdOf(n)).pose.vector(), want.node(want.IdOf(n)).pose.vector()) << "node " << want.IdOf(n);
+    }
+    ASSERT_EQ(got.edges().size(), want.edges().size());
+    for (size_t i = 0; i < want.edges().size(); ++i) {
+      EXPECT_EQ(got.edges()[i].from, want.edges()[i].from);
+      EXPECT_EQ(got.edges()[i].to, want.edges()[i].to);
+    }
+    EXPECT_GT(got.NumLoopClosures(), 0u);
+  }
+  EXPECT_EQ(follower->graph().NumNodes(), get.response.graph.nodes.size());
+  EXPECT_GT(follower_changes, 20u) << "the graph was not followed update by update";
+  EXPECT_LE(follower->fetches(), 1u) << "the whole graph fetched again and again: updates were lost";
   ros::Time end;
   size_t warnings_before = 0;
   {
@@ -307,11 +348,17 @@ void OnLog(const rosgraph_msgs::Log::ConstPtr& msg) {
 }
 
 int main(int argc, char** argv) {
-  return lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "slam_graph_node_test", [](ros::NodeHandle& nh) {
+  const int result = lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "slam_graph_node_test", [](ros::NodeHandle& nh) {
+    ros::NodeHandle follower_nh;
+    follower_nh.setCallbackQueue(&follower_queue);
+    follower = std::make_unique<lifelong_mapping::ros_conversions::GraphFollower>(
+        follower_nh, "slam_graph_node", [](bool) { ++follower_changes; });
     return std::vector<ros::Subscriber>{nh.subscribe("slam_graph_node/graph", 10, OnGraph),
                                         nh.subscribe("slam_graph_node/map", 1, OnMap),
                                         nh.subscribe("/rosout", 100, OnLog), nh.subscribe("/clock", 10, OnClock),
                                         nh.subscribe("/tf", 100, OnTf),
                                         nh.subscribe("scan", 10, OnScan)};
   });
+  follower.reset();  // its subscription goes before ROS does, not at static destruction
+  return result;
 }

@@ -7,6 +7,7 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <lifelong_mapping/LocalMap.h>
 #include <lifelong_mapping/PoseGraph.h>
+#include <lifelong_mapping/PoseGraphUpdate.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/time.h>
@@ -15,6 +16,7 @@
 #include "lifelong_mapping/geometry/pose2.h"
 #include "lifelong_mapping/local_maps/local_map.h"
 #include "lifelong_mapping/local_maps/renderer.h"
+#include "lifelong_mapping/pose_graph/graph_delta.h"
 #include "lifelong_mapping/pose_graph/pose_graph.h"
 #include "lifelong_mapping/sensor/laser_mount.h"
 #include "lifelong_mapping/sensor/laser_scan.h"
@@ -46,6 +48,12 @@ nav_msgs::Odometry ToOdometryMsg(double stamp, const geometry::Pose2& pose, doub
 lifelong_mapping::PoseGraph ToPoseGraphMsg(const pose_graph::PoseGraph& graph, const std::string& frame_id,
                                            const ros::Time& stamp);
 pose_graph::PoseGraph FromPoseGraphMsg(const lifelong_mapping::PoseGraph& msg);
+// A graph delta (pose_graph/graph_delta.h) as ~graph_updates sends it, and back; a whole graph
+// from ~get_graph as the full delta a replica is reset to.
+lifelong_mapping::PoseGraphUpdate ToPoseGraphUpdateMsg(const pose_graph::GraphDelta& delta, const std::string& frame_id,
+                                                       const ros::Time& stamp, bool is_final);
+pose_graph::GraphDelta FromPoseGraphUpdateMsg(const lifelong_mapping::PoseGraphUpdate& msg);
+pose_graph::GraphDelta WholeGraphDelta(const lifelong_mapping::PoseGraph& graph, uint64_t origin, uint64_t revision);
 
 // A local map with its anchor's current pose and uncertainty; the cells (lossless, compressed)
 // only when `with_cells`.
