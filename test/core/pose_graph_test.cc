@@ -431,6 +431,64 @@ TEST(RelativeCovariance, ATargetOnAnIslandDoesNotProlongTheSearch) {
   EXPECT_EQ(PathCovariances(g, 1001, options).count(1000), 1u);
 }
 
+// tr Σ can shrink along a path: a turn (σθ 0.06 rad), 4 m out, then turned round and back to the
+// start. Σ(0, 3) is again about the turn's own 0.06², though Σ(0, 2) is 17 times more, so a gate
+// that cut paths at tr Σ > max_trace never reached node 3 (found by a review, 2026-12-18).
+TEST(RelativeCovariance, TheGateReachesANodeBeyondAMoreUncertainOne) {
+  PoseGraph g;
+  AddNodeAt(&g, 0, Pose2(0, 0, 0));
+  AddNodeAt(&g, 1, Pose2(0, 0, 0));
+  AddNodeAt(&g, 2, Pose2(4, 0, 0));
+  AddNodeAt(&g, 3, Pose2(0, 0, M_PI));
+  g.AddEdge(MakeEdge(0, 1, Pose2(0, 0, 0), {1e-3, 1e-3, 0.06}));
+  g.AddEdge(MakeEdge(1, 2, Pose2(4, 0, 0), {1e-3, 1e-3, 1e-3}));
+  g.AddEdge(MakeEdge(2, 3, Pose2(-4, 0, M_PI), {1e-3, 1e-3, 1e-3}));
+  const auto all = PathCovariances(g, 0);
+  ASSERT_EQ(all.size(), 4u);
+  // By hand: the turn's 0.06² = 0.0036 rad², at node 2 its 4 m lever, 16 · 0.0036 m² more.
+  EXPECT_NEAR(all.at(2).trace, 17 * 0.0036, 1e-3);
+  EXPECT_NEAR(all.at(3).trace, 0.0036, 1e-4);
+  PathCovarianceOptions gate;
+  gate.max_trace = 0.05;
+  const auto gated = PathCovariances(g, 0, gate);
+  EXPECT_EQ(gated.count(3), 1u) << "node 3 lies inside the gate, behind node 2 outside it";
+  EXPECT_EQ(gated.count(2), 0u) << "node 2 is outside the gate: settled, not reported";
+  ASSERT_EQ(gated.size(), 3u);
+  EXPECT_EQ(gated.at(3).relative.covariance, all.at(3).relative.covariance);
+}
+
+// On a tree (one path to each node) the gated search reports exactly the nodes of the ungated one
+// with tr Σ ≤ max_trace, with the same labels: the cut loses nothing, whatever the turns.
+TEST(RelativeCovariance, OnATreeTheGateLosesNoNodeUnderIt) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int tree = 0; tree < 30; ++tree) {
+    PoseGraph g;
+    AddNodeAt(&g, 0, Pose2());
+    for (NodeId id = 1; id < 60; ++id) {
+      const NodeId parent = std::uniform_int_distribution<NodeId>(std::max<NodeId>(0, id - 4), id - 1)(rng);
+      // Long arms with turns of up to ±π: traces rise and fall again along the branches.
+      const Pose2 z(2.0 * u(rng), 2.0 * u(rng), M_PI * u(rng));
+      AddNodeAt(&g, id, geometry::Compose(g.node(parent).pose, z));
+      g.AddEdge(MakeEdge(parent, id, z, {0.01, 0.01, 0.02 + 0.01 * u(rng)}));
+    }
+    const auto all = PathCovariances(g, 0);
+    for (double max_trace : {0.02, 0.1, 0.5}) {
+      PathCovarianceOptions gate;
+      gate.max_trace = max_trace;
+      const auto gated = PathCovariances(g, 0, gate);
+      size_t under = 0;
+      for (const auto& [id, r] : all) {
+        if (r.trace > max_trace) continue;
+        ++under;
+        ASSERT_EQ(gated.count(id), 1u) << "tree " << tree << " node " << id << " trace " << r.trace;
+        EXPECT_EQ(gated.at(id).relative.covariance, r.relative.covariance);
+      }
+      EXPECT_EQ(gated.size(), under) << "nothing over the gate is reported";
+    }
+  }
+}
+
 }  // namespace
 }  // namespace pose_graph
 }  // namespace lifelong_mapping

@@ -1,6 +1,7 @@
 // Adaptive local maps (seed 000 Sec. III-B, Eq. 4 and the text after Eq. 5): for every scan, the
 // local maps whose anchor is "nearby" — tr(Σ(p_t, p_g)) < σ_min for the relative covariance
-// between the scan's graph node and the anchor (seed 000 Eq. 7, least-trace path) — and whose
+// between the scan's graph node and the anchor (the text of Sec. III-B; Σ compounded along the
+// least-trace path as for Eq. 7, pose_graph/relative_covariance.h) — and whose
 // extent covers the scan are candidates; the least uncertain takes the scan. When none is nearby
 // a new local map is anchored to the scan's node. The scan is then ray-cast in the anchor's frame.
 //

@@ -27,11 +27,15 @@ struct RelativeUncertainty {
 };
 
 struct PathCovarianceOptions {
-  // Stop expanding labels whose trace exceeds this (the search is bounded by the gate).
+  // The gate: only nodes with tr(Σ) ≤ max_trace are reported. The search stops following a path
+  // once no extension of it can come back under the gate — tr Σ can shrink along a path (errors
+  // in heading and position that cancel as it turns back), so it is cut on a lower bound of
+  // tr Σ that never shrinks (the translational variance of the best-placed point attached to
+  // the node's frame, plus Σθθ), not on tr Σ.
   double max_trace = std::numeric_limits<double>::infinity();
   bool record_paths = false;
   // When not empty, the search stops once every one of these nodes is settled (or out of reach:
-  // beyond max_trace, or in no source's component, which PoseGraph::Connected tells at once),
+  // past the gate's cut, or in no source's component, which PoseGraph::Connected tells at once),
   // and the result holds only them (those reached), with the same labels as without targets.
   std::vector<NodeId> targets;
   // When set, receives how many nodes the search settled: what it cost.

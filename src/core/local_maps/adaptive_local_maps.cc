@@ -51,6 +51,7 @@ IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& grap
     }
   }
   if (best.map < 0) {
+    // No anchor nearby (seed 000 Sec. III-B): a new local map anchored to the scan's node.
     // The grid's frame: axis-aligned with the map frame, its origin on the render lattice, as
     // the anchor stands now (see LocalMap).
     const geometry::Pose2& anchor_pose = graph.node(node).pose;

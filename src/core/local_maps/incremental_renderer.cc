@@ -13,6 +13,7 @@ bool SamePose(const geometry::Pose2& a, const geometry::Pose2& b) {
 }
 }  // namespace
 
+// Seed 000 Eq. 6 kept current: only the maps whose (id, version, anchor pose) changed are re-counted.
 IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<PlacedLocalMap>& maps) {
   UpdateStats stats;
   Eigen::Vector2d lo, hi;

@@ -166,6 +166,7 @@ cv::Mat LocalMap::FullCells() const {
   return full;
 }
 
+// Seed 000 Eq. 4: the scan's log-odds added into the map's cells (clamped), in the anchor's frame.
 void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor) {
   Unpack();
   encoded_.reset();
@@ -209,6 +210,7 @@ grid::CellState StateOfUnits(int units, const grid::RayCastOptions& ray) {
 }
 }  // namespace
 
+// Seed 000 Eq. 1.
 grid::CellState LocalMap::State(int col, int row) const { return StateOfUnits(Units(col, row), options_.ray); }
 
 LocalMap::StateCounts LocalMap::CountStates() const {

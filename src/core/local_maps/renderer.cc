@@ -264,6 +264,7 @@ void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid) {
   }
 }
 
+// The combination function c of seed 000 Eq. 5 (our choice, renderer.h: any occupied wins).
 grid::CellState RenderedGrid::StateOf(int occupied_maps, int free_maps) {
   if (occupied_maps > 0) return grid::CellState::kOccupied;
   if (free_maps > 0) return grid::CellState::kFree;
@@ -316,6 +317,7 @@ RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) 
   return RenderInto(maps, lo, resolution, size);
 }
 
+// The global grid G of seed 000 Eq. 5-6: every map's cells at its anchor, combined per cell.
 RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Vector2d& origin, double resolution,
                         const cv::Size& size) {
   RenderedGrid out;

@@ -13,11 +13,30 @@ namespace pose_graph {
 
 using geometry::UncertainPose2;
 
+namespace {
+
+// The part of Σ = Σ(source, node) that no later step of a path can shrink: the translational
+// variance of the best-placed point rigidly attached to the node's frame (the Schur complement
+// of Σθθ, tr(Σ_tt − Σ_tθ Σ_tθᵀ / Σθθ)) plus Σθθ. Composing a step (geometry::Compose) moves every
+// attached point rigidly and adds the step's own PSD covariance, so this never decreases along a
+// path, while tr Σ itself can (heading and position errors that cancel as a path turns back: a
+// turn, 4 m out, back again, tr 0.004 → 0.061 → 0.004 m²). It is at most tr Σ: a search that
+// stops at it > max_trace loses no node with tr Σ ≤ max_trace beyond (the gate of Sec. III-B).
+double NonShrinkingUncertainty(const Eigen::Matrix3d& s) {
+  const double theta = s(2, 2);
+  const double translation = s(0, 0) + s(1, 1);
+  if (!(theta > 0.0)) return translation;
+  return translation - (s(0, 2) * s(0, 2) + s(1, 2) * s(1, 2)) / theta + theta;
+}
+
+}  // namespace
+
 std::map<NodeId, RelativeUncertainty> PathCovariances(const PoseGraph& graph, NodeId source,
                                                       const PathCovarianceOptions& options) {
   return PathCovariancesFromAny(graph, {source}, options);
 }
 
+// Seed 000 Eq. 7 (Σ compounded along the least-trace path; from several sources, min over them).
 std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& graph, const std::vector<NodeId>& sources,
                                                              const PathCovarianceOptions& options) {
   // Labels of the nodes reached, in the order reached; slot[number] is a node's, or -1. Nodes
@@ -90,7 +109,9 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
       if (link.backwards) step = geometry::Inverse(step);
       const UncertainPose2 compounded = geometry::Compose(relative, step);
       const double next_trace = compounded.covariance.trace();
-      if (next_trace > options.max_trace) continue;
+      // Paths are cut where no extension can come back under the gate; the nodes beyond it that
+      // are reached are settled (their labels lead on) but not reported.
+      if (next_trace > options.max_trace && NonShrinkingUncertainty(compounded.covariance) > options.max_trace) continue;
       if (next >= 0 && labels[next].value.trace <= next_trace) continue;
       if (next < 0) {
         next = slot[link.other] = static_cast<int32_t>(labels.size());
@@ -111,6 +132,7 @@ std::map<NodeId, RelativeUncertainty> PathCovariancesFromAny(const PoseGraph& gr
   }
   std::map<NodeId, RelativeUncertainty> settled;
   auto emit = [&](Label& l) {
+    if (l.value.trace > options.max_trace) return;
     if (options.record_paths) {  // walked back to the source, then turned round: O(path length)
       for (int32_t n = slot[l.number];; n = labels[n].parent) {
         l.value.path.push_back(graph.IdOf(labels[n].number));
