@@ -110,16 +110,18 @@ class PruningNode {
       return true;
     }
     std::map<lm::local_maps::LocalMapId, double> uncertainty;
+    // u(ℓ) counts only through λ (Eq. 10): with λ = 0 the graph is not fetched at all.
     const std::string graph_name = graph_node_ + "/get_graph";
     lifelong_mapping::GetPoseGraph graph;
-    if (ros::service::waitForService(graph_name, ros::Duration(service_wait_)) && ros::service::call(graph_name, graph)) {
+    if (req.lambda == 0.0) {
+    } else if (ros::service::waitForService(graph_name, ros::Duration(service_wait_)) && ros::service::call(graph_name, graph)) {
       try {
         uncertainty = lm::pruning::LocalMapUncertainties(conv::FromPoseGraphMsg(graph.response.graph), pointers, unreachable_);
       } catch (const std::exception& e) {
         res.message = "the graph of " + graph_name + " is malformed: " + e.what();
         return true;
       }
-    } else if (req.lambda != 0.0) {
+    } else {
       ROS_WARN("pruning_node: %s did not answer; u = 0 for every local map", graph_name.c_str());
     }
     const lm::pruning::PruningResult result = lm::pruning::PruneLocalMaps(placed, uncertainty, options);

@@ -346,8 +346,14 @@ TEST(LaserSlam, MissionsOnAReducedMapRelocalizeAndTheGraphStaysBounded) {
     mission.LoadPrior(snapshot.graph, snapshot.scans, session == 0 ? Pose2() : Pose2(0.3, -0.2, 0.05));
     for (const auto& scan : run.scans) ASSERT_TRUE(mission.AddScan(scan).accepted);
     mission.Finish();
-    EXPECT_TRUE(mission.ConnectedToPrior()) << "session " << session;
     if (session > 0) {
+      // (Session 0 has no prior: ConnectedToPrior() is true by definition there.)
+      EXPECT_TRUE(mission.ConnectedToPrior()) << "session " << session;
+      const auto& edges = mission.graph().edges();
+      EXPECT_TRUE(std::any_of(edges.begin(), edges.end(), [&](const pose_graph::Edge& e) {
+        return e.type == pose_graph::EdgeType::kLoopClosure &&
+               (mission.graph().node(e.from).session != session) != (mission.graph().node(e.to).session != session);
+      })) << "no loop closure between session " << session << " and the earlier ones";
       double worst = 0.0;
       const auto trajectory = mission.Trajectory();
       for (size_t i = 0; i < trajectory.size(); ++i) {
@@ -603,7 +609,9 @@ TEST(LaserSlam, RefusesBadInputWithAReason) {
   ASSERT_TRUE(slam.AddScan(sim.scans[0]).accepted);
   sensor::LaserScan empty = sim.scans[1];
   empty.ranges.clear();
-  EXPECT_FALSE(slam.AddScan(empty).accepted);
+  const AddScanResult empty_result = slam.AddScan(empty);
+  EXPECT_FALSE(empty_result.accepted);
+  EXPECT_NE(empty_result.reason.find("empty"), std::string::npos) << empty_result.reason;
   sensor::LaserScan nan = sim.scans[1];
   for (float& r : nan.ranges) r = std::numeric_limits<float>::quiet_NaN();
   const AddScanResult nan_result = slam.AddScan(nan);
@@ -611,7 +619,9 @@ TEST(LaserSlam, RefusesBadInputWithAReason) {
   EXPECT_FALSE(nan_result.reason.empty());
   sensor::LaserScan no_odometry = sim.scans[1];
   no_odometry.has_odometry = false;
-  EXPECT_FALSE(slam.AddScan(no_odometry).accepted);
+  const AddScanResult no_odometry_result = slam.AddScan(no_odometry);
+  EXPECT_FALSE(no_odometry_result.accepted);
+  EXPECT_NE(no_odometry_result.reason.find("odometry"), std::string::npos) << no_odometry_result.reason;
   // 5 s back, and odometry 2 m from the last scan's (a bag played again from its start).
   sensor::LaserScan backwards = sim.scans[1];
   backwards.stamp = sim.scans[0].stamp - 5.0;

@@ -334,7 +334,12 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   }
   const MapSnapshot analyzed_back = LoadStore(analyzed, {});
   ExpectSame(snapshot, analyzed_back);
-  EXPECT_NO_THROW(SaveStore(analyzed, analyzed_back));
+  // Saved over again with the index there: the same content back, one generation on.
+  const int64_t generation = SaveStore(analyzed, analyzed_back);
+  EXPECT_EQ(generation, analyzed_back.generation + 1);
+  const MapSnapshot saved_again = LoadStore(analyzed, {});
+  ExpectSame(snapshot, saved_again);
+  EXPECT_EQ(saved_again.generation, generation);
   // A table altered or dropped by hand: refused before anything is read, saying which.
   const std::string altered = TempPath("altered.db");
   SaveStore(altered, snapshot);

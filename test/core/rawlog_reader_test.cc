@@ -20,8 +20,6 @@ namespace {
 
 const char kSenaLog[] = "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog";
 
-bool Exists(const std::string& path) { return std::ifstream(path).good(); }
-
 std::string UalLog() {
   return testing_data::DatasetPath("ual-almeria-2d-laser-odometry/ual_dataset_2014_05_23_2dlaser_odo.rawlog");
 }
@@ -48,7 +46,7 @@ void ExpectThrowsNaming(const std::string& path) {
 }
 
 TEST(RawlogReaderTest, ReadsSensoryFrameLogWithIntegratedActions) {
-  if (!Exists(kSenaLog)) GTEST_SKIP() << "mrpt-common dataset not installed";
+  LM_REQUIRE_INSTALLED(kSenaLog);
   const RawlogData data = ReadRawlog(kSenaLog);
   // 449 objects: a first sensory frame without an action, then 224 action/sensory-frame pairs.
   // `rawlog-edit --info` reports 224 scans because MRPT's pair reader drops that first frame; we keep it.
@@ -70,7 +68,7 @@ TEST(RawlogReaderTest, ReadsSensoryFrameLogWithIntegratedActions) {
 }
 
 TEST(RawlogReaderTest, MaxScansStopsEarly) {
-  if (!Exists(kSenaLog)) GTEST_SKIP() << "mrpt-common dataset not installed";
+  LM_REQUIRE_INSTALLED(kSenaLog);
   EXPECT_EQ(ReadRawlog(kSenaLog, 10).scans.size(), 10u);
 }
 
@@ -108,7 +106,7 @@ TEST(RawlogReaderTest, TextFileThrowsWithItsName) {
 
 // A rawlog cut short (a copy interrupted) names the object it ends in, as truncated.
 TEST(RawlogReaderTest, ATruncatedLogIsCalledTruncated) {
-  if (!Exists(kSenaLog)) GTEST_SKIP() << "mrpt-common's SENA log is not installed";
+  LM_REQUIRE_INSTALLED(kSenaLog);
   const std::string path = TempPath("cut.rawlog");
   {
     std::ifstream in(kSenaLog, std::ios::binary);

@@ -197,10 +197,12 @@ TEST(RelationsMetric, RawIntelOdometryAgainstIntelRelations) {
               m.rot_mean_deg, m.rot_std_deg, m.relations_used);
   EXPECT_EQ(m.relations_used, 2984u);
   EXPECT_EQ(m.relations_missing, 0u);
-  EXPECT_NEAR(m.trans_mean, 7.37, 0.03 * 7.37);
-  EXPECT_NEAR(m.trans_std, 14.35, 0.03 * 14.35);
-  EXPECT_NEAR(m.rot_mean_deg, 39.2, 0.03 * 39.2);
-  EXPECT_NEAR(m.rot_std_deg, 53.8, 0.03 * 53.8);
+  // The figures issue 2 gives for raw odometry (measured outside this code), to their rounding;
+  // a review's own script over the same files got 7.3702 / 14.3491 m, 39.166 / 53.791 deg.
+  EXPECT_NEAR(m.trans_mean, 7.37, 0.005);
+  EXPECT_NEAR(m.trans_std, 14.35, 0.005);
+  EXPECT_NEAR(m.rot_mean_deg, 39.2, 0.05);
+  EXPECT_NEAR(m.rot_std_deg, 53.8, 0.05);
 }
 
 }  // namespace

@@ -118,7 +118,9 @@ TEST(ScanMatching, TheFieldHoldsTheLeastDistanceOfEveryCoveredCell) {
   CeresScanMatcherOptions distance;
   distance.distance_residuals = true;
   EXPECT_THROW(CeresRefine(likelihoods_only, points, Pose2(), distance), std::invalid_argument);
-  EXPECT_NO_THROW(CeresRefine(likelihoods_only, points, Pose2(), CeresScanMatcherOptions()));
+  // Without distance residuals only the likelihoods count: the same refinement as the full field's.
+  EXPECT_EQ(CeresRefine(likelihoods_only, points, Pose2(), CeresScanMatcherOptions()).pose.vector(),
+            CeresRefine(field, points, Pose2(), CeresScanMatcherOptions()).pose.vector());
 }
 
 TEST(ScanMatching, BranchAndBoundFindsTheExhaustiveOptimum) {
@@ -358,7 +360,7 @@ std::vector<Eigen::Vector2d> SenaScan50Points() {
 // A real scan on the field's cells: every shift scores the plain mean over the points, also where
 // the scan leaves the field, and the same on a padded raster.
 TEST(ScanMatching, ADiscreteScanScoresTheMeanOverItsPoints) {
-  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  LM_REQUIRE_INSTALLED(testing_data::SenaRawlogPath());
   const std::vector<Eigen::Vector2d> points = SenaScan50Points();
   ASSERT_GT(points.size(), 100u);
   const LikelihoodField field(points, 0.05, 0.05, 0.5);
@@ -391,7 +393,7 @@ TEST(ScanMatching, ADiscreteScanScoresTheMeanOverItsPoints) {
 // below the floor wherever it does not; over a range of shifts and floors of a real scan on its own
 // field it gives some scores up early (it is what lets branch and bound skip points).
 TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
-  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  LM_REQUIRE_INSTALLED(testing_data::SenaRawlogPath());
   const std::vector<Eigen::Vector2d> points = SenaScan50Points();
   ASSERT_GT(points.size(), 100u);
   const LikelihoodField field(points, 0.05, 0.05, 1.0);
@@ -448,7 +450,7 @@ TEST(ScanMatching, AScoreAboveAFloorIsExactAboveItAndGivenUpBelowIt) {
 // shift of it, and scores every shift of the window exactly as the whole scan does, bit for bit:
 // with and without padding, with the scan partly off the field, in and across the raster's border.
 TEST(ScanMatching, AScanForAWindowScoresItsShiftsLikeTheWholeScan) {
-  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  LM_REQUIRE_INSTALLED(testing_data::SenaRawlogPath());
   const std::vector<Eigen::Vector2d> points = SenaScan50Points();
   ASSERT_GT(points.size(), 100u);
   // The field of a third of the scan: the rest of it lies off the field, some of it far off.
@@ -500,7 +502,7 @@ TEST(ScanMatching, AScanForAWindowScoresItsShiftsLikeTheWholeScan) {
 }
 
 TEST(ScanMatching, RealScanRecoversAKnownOffset) {
-  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  LM_REQUIRE_INSTALLED(testing_data::SenaRawlogPath());
   const std::vector<Eigen::Vector2d> points = SenaScan50Points();
   ASSERT_GT(points.size(), 150u);
   auto field = std::make_shared<LikelihoodField>(points, 0.05, 0.05, 1.0);
@@ -520,7 +522,7 @@ TEST(ScanMatching, RealScanRecoversAKnownOffset) {
 // for bit, a border of zeros, and the same results from all three matchers as the plain field,
 // whose matcher copies it into a padded raster — on a real scan, from several displaced guesses.
 TEST(ScanMatching, APaddedFieldServesTheMatchersInPlaceWithTheSameResults) {
-  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  LM_REQUIRE_INSTALLED(testing_data::SenaRawlogPath());
   const std::vector<Eigen::Vector2d> points = SenaScan50Points();
   ASSERT_GT(points.size(), 150u);
   const int depth = 6, pad = BranchAndBoundMatcher::Padding(depth);
@@ -561,7 +563,7 @@ TEST(ScanMatching, APaddedFieldServesTheMatchersInPlaceWithTheSameResults) {
 }
 
 TEST(ScanMatching, ConsecutiveRealScansConvergeToOnePoseFromPerturbedGuesses) {
-  LM_REQUIRE_FILE(testing_data::SenaRawlogPath());
+  LM_REQUIRE_INSTALLED(testing_data::SenaRawlogPath());
   const io::RawlogData log = io::ReadRawlog(testing_data::SenaRawlogPath(), 40);
   ASSERT_GE(log.scans.size(), 31u);
   const auto& a = log.scans[30 - 1];

@@ -31,4 +31,11 @@ inline std::string SenaRawlogPath() {
     if (!::lifelong_mapping::testing_data::Exists(path)) GTEST_SKIP() << "no " << (path) << " here"; \
   } while (0)
 
+// Fails the test when a file a Debian package provides is absent: `make test` installs the
+// package (mrpt-common's SENA log, scripts/install_deps.sh), so a missing file is a broken
+// environment, reported as a failure, not hidden as a skip.
+#define LM_REQUIRE_INSTALLED(path)                                                   \
+  ASSERT_TRUE(::lifelong_mapping::testing_data::Exists(path))                        \
+      << (path) << " is missing: `make deps` (scripts/install_deps.sh) installs it"
+
 #endif  // LIFELONG_MAPPING_TEST_CORE_TEST_DATA_H_

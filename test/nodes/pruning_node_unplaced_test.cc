@@ -88,7 +88,14 @@ TEST(PruningNodeUnplaced, MapsWithoutAnAnchorInTheGraphAreNeitherCountedNorPrune
   ASSERT_EQ(dry.pruned_ids.size(), 1u);
   EXPECT_TRUE(dry.pruned_ids[0] == kPlacedA || dry.pruned_ids[0] == kPlacedB) << dry.pruned_ids[0];
   EXPECT_EQ(dry.q_after, dry.q_before);
-  EXPECT_GT(dry.q_before, 0);
+  {  // q is that of one placed map alone (both are the same): the unplaced maps' cells, 13's
+     // among them, are not counted
+    const lm::local_maps::LocalMap one = lm::ros_conversions::FromLocalMapMsg(stand_in.maps[0], {});
+    const double resolution = ros::param::param("local_maps_node/render_resolution", 0.05);
+    EXPECT_EQ(dry.q_before, static_cast<int64_t>(lm::local_maps::Render({{&one, lm::geometry::Pose2()}}, resolution)
+                                                   .CountCells(lm::grid::CellState::kOccupied)));
+    EXPECT_GT(dry.q_before, 0);
+  }
 
   // Any loss allowed: every placed map may go, the unplaced ones still not.
   const auto all = Prune(1e9, false);

@@ -21,6 +21,8 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <algorithm>
+#include <cmath>
+#include <deque>
 #include <cstdio>
 #include <filesystem>
 #include <limits>
@@ -28,6 +30,9 @@
 #include <mutex>
 #include <ros/callback_queue.h>
 
+#include "lifelong_mapping/evaluation/relations_metric.h"
+#include "lifelong_mapping/io/graph_file.h"
+#include "lifelong_mapping/pose_graph/optimizer.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/graph_follower.h"
 #include "node_test.h"
@@ -39,6 +44,7 @@ using lifelong_mapping::testing_nodes::WaitFor;
 struct Observed {
   std::mutex mutex;
   lifelong_mapping::PoseGraph graph;
+  std::deque<lifelong_mapping::PoseGraph> recent_graphs;  // the last few on ~graph
   size_t graphs = 0;
   size_t maps = 0;
   std::vector<std::string> warnings;
@@ -128,9 +134,20 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   ASSERT_TRUE(WaitFor([&] { std::lock_guard<std::mutex> l(observed.mutex); return observed.graph.nodes.size() > nodes_after_bad_input + 20; }, 60.0))
       << "the node stopped mapping after the bad scans: " << seen();
 
-  // TF map → odom.
+  // TF map → odom, and through it map → base_link near the newest node's pose (the robot has
+  // moved on from it by less than a keyframe step, 0.5 m / 0.5 rad in config/slam.yaml).
   EXPECT_TRUE(tf_buffer.canTransform("map", "odom", ros::Time(0), ros::Duration(5.0)));
-  EXPECT_TRUE(tf_buffer.canTransform("map", "base_link", ros::Time(0), ros::Duration(5.0)));
+  ASSERT_TRUE(tf_buffer.canTransform("map", "base_link", ros::Time(0), ros::Duration(5.0)));
+  {
+    const geometry_msgs::TransformStamped robot = tf_buffer.lookupTransform("map", "base_link", ros::Time(0));
+    lifelong_mapping::PoseGraphNode newest;
+    {
+      std::lock_guard<std::mutex> l(observed.mutex);
+      newest = observed.graph.nodes.back();
+    }
+    const double dx = robot.transform.translation.x - newest.pose.x, dy = robot.transform.translation.y - newest.pose.y;
+    EXPECT_LT(std::hypot(dx, dy), 1.0) << "map -> base_link is " << std::hypot(dx, dy) << " m from the newest node";
+  }
 
   lifelong_mapping::PoseGraph graph;
   {
@@ -173,8 +190,8 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   EXPECT_FALSE(srv.response.success);
   EXPECT_NE(srv.response.message.find("unknown node"), std::string::npos);
 
-  // ~optimize answers with the whole graph, which it also publishes (not the final one: the node
-  // goes on mapping). That a graph so optimized is at the optimum, two_missions checks.
+  // ~optimize answers with the whole graph at its optimum (solved again, no node moves by 2 mm),
+  // and publishes that graph, pose for pose (not as the final one: the node goes on mapping).
   ros::ServiceClient optimize = nh.serviceClient<lifelong_mapping::OptimizeGraph>("slam_graph_node/optimize");
   lifelong_mapping::OptimizeGraph optimized;
   ASSERT_TRUE(optimize.call(optimized));
@@ -182,10 +199,29 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   EXPECT_GE(optimized.response.graph.nodes.size(), graph.nodes.size());
   EXPECT_GT(LoopClosures(optimized.response.graph), 0u);
   EXPECT_FALSE(optimized.response.graph.is_final);
+  {
+    lifelong_mapping::pose_graph::PoseGraph again = lifelong_mapping::ros_conversions::FromPoseGraphMsg(optimized.response.graph);
+    const auto before = again.nodes();
+    lifelong_mapping::pose_graph::Optimize({}, &again);
+    double moved = 0.0;
+    for (const auto& [id, node] : again.nodes()) moved = std::max(moved, (node.pose.translation() - before.at(id).pose.translation()).norm());
+    EXPECT_LT(moved, 0.002) << "solving ~optimize's graph again moved a node by " << moved << " m";
+  }
+  const auto same_poses = [&](const lifelong_mapping::PoseGraph& g) {
+    const auto& want = optimized.response.graph.nodes;
+    if (g.nodes.size() != want.size()) return false;
+    for (size_t i = 0; i < want.size(); ++i) {
+      if (g.nodes[i].id != want[i].id || g.nodes[i].pose.x != want[i].pose.x || g.nodes[i].pose.y != want[i].pose.y ||
+          g.nodes[i].pose.theta != want[i].pose.theta) {
+        return false;
+      }
+    }
+    return true;
+  };
   EXPECT_TRUE(WaitFor([&] {
     std::lock_guard<std::mutex> l(observed.mutex);
-    return observed.graph.nodes.size() >= optimized.response.graph.nodes.size();
-  }, 5.0)) << "the optimized graph was not published";
+    return std::any_of(observed.recent_graphs.begin(), observed.recent_graphs.end(), same_poses);
+  }, 5.0)) << "the optimized graph was not published on ~graph";
 
   // ~save_map writes the graph, the trajectory and the map; a bad directory is refused.
   ros::ServiceClient save = nh.serviceClient<lifelong_mapping::SaveMap>("slam_graph_node/save_map");
@@ -194,7 +230,14 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   ASSERT_TRUE(save.call(save_srv));
   EXPECT_TRUE(save_srv.response.success) << save_srv.response.message;
   for (const auto& f : save_srv.response.files) EXPECT_TRUE(std::filesystem::exists(f)) << f;
-  EXPECT_EQ(save_srv.response.files.size(), 5u);
+  ASSERT_EQ(save_srv.response.files.size(), 5u);
+  {  // what they hold: the graph as mapped so far, a pose per node, a map with obstacles
+    const auto saved = lifelong_mapping::io::ReadPoseGraph(save_srv.request.directory + "/graph.g2o");
+    EXPECT_GE(saved.NumNodes(), optimized.response.graph.nodes.size());
+    EXPECT_GE(saved.edges().size(), optimized.response.graph.edges.size());  // (g2o keeps no edge types)
+    const auto trajectory = lifelong_mapping::evaluation::ReadTrajectory(save_srv.request.directory + "/trajectory.txt");
+    EXPECT_GE(trajectory.size(), optimized.response.graph.nodes.size());
+  }
   save_srv.request.directory = "";
   ASSERT_TRUE(save.call(save_srv));
   EXPECT_FALSE(save_srv.response.success);
@@ -332,6 +375,8 @@ void OnScan(const ros::MessageEvent<sensor_msgs::LaserScan const>& event) {
 void OnGraph(const lifelong_mapping::PoseGraph::ConstPtr& msg) {
   std::lock_guard<std::mutex> l(observed.mutex);
   observed.graph = *msg;
+  observed.recent_graphs.push_back(*msg);
+  if (observed.recent_graphs.size() > 5) observed.recent_graphs.pop_front();
   ++observed.graphs;
 }
 

@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 class LifelongMissions : public ::testing::Test {
  protected:
   void SetUp() override {
-    LM_REQUIRE_FILE(lifelong_mapping::testing_data::SenaRawlogPath());
+    LM_REQUIRE_INSTALLED(lifelong_mapping::testing_data::SenaRawlogPath());
     dir_ = fs::temp_directory_path() / ("lm_missions_test_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
