@@ -489,6 +489,36 @@ TEST(RelativeCovariance, OnATreeTheGateLosesNoNodeUnderIt) {
   }
 }
 
+// From several sources at once (Eq. 7's min over landmarks): on a straight chain, where tr Σ grows
+// monotonically away from every source, each node's label is exactly that of the least uncertain
+// single-source search, from that source, with its path.
+TEST(RelativeCovariance, FromAnyIsTheLeastOfTheSingleSourceSearches) {
+  PoseGraph g;
+  for (NodeId id = 0; id < 50; ++id) {
+    AddNodeAt(&g, id, Pose2(0.5 * static_cast<double>(id), 0, 0));
+    if (id > 0) g.AddEdge(MakeEdge(id - 1, id, Pose2(0.5, 0, 0), {0.02 + 0.001 * static_cast<double>(id % 7), 0.03, 0.01}));
+  }
+  const std::vector<NodeId> sources = {5, 30, 44};
+  std::map<NodeId, std::map<NodeId, RelativeUncertainty>> single;
+  for (NodeId source : sources) single[source] = PathCovariances(g, source);
+  PathCovarianceOptions options;
+  options.record_paths = true;
+  const auto any = PathCovariancesFromAny(g, sources, options);
+  ASSERT_EQ(any.size(), 50u);
+  for (const auto& [id, label] : any) {
+    NodeId best = sources[0];
+    for (NodeId source : sources) {
+      if (single[source].at(id).trace < single[best].at(id).trace) best = source;
+    }
+    EXPECT_EQ(label.from, best) << "node " << id;
+    EXPECT_EQ(label.relative.covariance, single[best].at(id).relative.covariance) << "node " << id;
+    ASSERT_FALSE(label.path.empty());
+    EXPECT_EQ(label.path.front(), best);
+    EXPECT_EQ(label.path.back(), id);
+    EXPECT_EQ(label.path.size(), static_cast<size_t>(std::abs(id - best)) + 1) << "node " << id;
+  }
+}
+
 }  // namespace
 }  // namespace pose_graph
 }  // namespace lifelong_mapping
