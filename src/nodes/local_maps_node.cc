@@ -199,6 +199,12 @@ class LocalMapsNode {
   // The graph changed (a keyframe, an optimization): this session's new nodes wait for their scans.
   void OnGraph(bool is_final) {
     if (is_final) final_graph_ = true;
+    if (followed_origin_ != 0 && follower_->origin() != followed_origin_) {
+      ROS_ERROR("local_maps_node: %s restarted (a new run of the SLAM node): its node ids start again, and this "
+                "session's local maps are anchored to the old run's nodes; restart local_maps_node as well",
+                follower_->updates_topic().c_str());
+    }
+    followed_origin_ = follower_->origin();
     // Newer than any node seen: a walk back from the newest, O(new nodes) (ids grow with time).
     std::vector<std::pair<lm::pose_graph::NodeId, double>> added;
     const auto& nodes = Graph().nodes();
@@ -497,7 +503,8 @@ class LocalMapsNode {
   void AwaitFinalGraph() {
     const bool saves = !store_.empty() && save_on_shutdown_;
     if (!saves && !prune_at_end_) return;              // nothing at shutdown needs the final graph
-    if (!follower_->HasPublisher()) return;  // no SLAM node: nothing to wait for
+    ros::getGlobalCallbackQueue()->callAvailable();  // a final update that came with the SIGINT
+    if (final_graph_ || !follower_->HasPublisher()) return;  // no SLAM node: nothing to wait for
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(final_graph_wait_);
     while (!final_graph_ && ros::ok() && ros::WallTime::now() < until) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
@@ -559,6 +566,7 @@ class LocalMapsNode {
   std::unique_ptr<lm::local_maps::IncrementalRenderer> renderer_;
   std::unique_ptr<conv::GraphFollower> follower_;  // the SLAM node's graph (~graph_updates)
   lm::pose_graph::PoseGraph prior_graph_;          // the store's, until the SLAM node's arrives
+  uint64_t followed_origin_ = 0;                   // the SLAM node's run (GraphFollower::origin)
   std::unique_ptr<lm::sensor::NodeScanPairing> pairing_;  // graph nodes and the scans they wait for
   std::set<lm::pose_graph::NodeId> seen_;
   size_t integrated_ = 0;

@@ -1,7 +1,7 @@
 // pruning_node: the ROS adapter of pruning::PruneLocalMaps (seed 000 Sec. III-D). ~prune fetches
 // every local map with its cells from local_maps_node (~get_local_maps), computes u(ℓ) (Eq. 7)
-// on the SLAM graph, fetched whole from slam_graph_node's ~get_graph at each call (O(graph) per
-// call, none between calls), runs Algorithm 1 and, unless it is a dry run, removes the pruned maps
+// on the SLAM graph, fetched whole from slam_graph_node's ~get_graph at each call with λ ≠ 0
+// (O(graph) per call, none between calls; waiting up to service_wait for it, then u = 0), runs Algorithm 1 and, unless it is a dry run, removes the pruned maps
 // there (~remove_local_maps), which republishes /map. Parameters: local_maps_node and graph_node
 // (their names), render_resolution, unreachable_uncertainty, service_wait (launch/pruning.launch
 // says what each is).

@@ -139,19 +139,22 @@ class SlamGraphNode {
   void Finish() {
     const size_t queued = StopWorker(ros::WallTime::now() + ros::WallDuration(drain_seconds_));
     if (queued > 0) ROS_WARN("slam_graph_node: %zu queued scans left unmapped at shutdown (drain_seconds)", queued);
-    std::lock_guard<std::mutex> lock(slam_mutex_);
-    const ros::WallTime start = ros::WallTime::now();
-    try {
-      if (!slam_->keyframes().empty()) slam_->Finish();
-    } catch (const std::exception& e) {
-      ROS_ERROR("slam_graph_node: the final optimization failed: %s", e.what());
+    {
+      std::lock_guard<std::mutex> lock(slam_mutex_);
+      const ros::WallTime start = ros::WallTime::now();
+      try {
+        if (!slam_->keyframes().empty()) slam_->Finish();
+      } catch (const std::exception& e) {
+        ROS_ERROR("slam_graph_node: the final optimization failed: %s", e.what());
+      }
+      // Published even when nothing was mapped, so that local_maps_node does not wait in vain.
+      SetMapToOdom(false);
+      PublishGraph(true);
+      ROS_INFO("slam_graph_node: final graph published (%zu nodes, %zu loop closures, optimized in %.2f s)",
+               slam_->graph().nodes().size(), slam_->graph().NumLoopClosures(), (ros::WallTime::now() - start).toSec());
     }
-    // Published even when nothing was mapped, so that local_maps_node does not wait in vain.
-    SetMapToOdom(false);
-    PublishGraph(true);
-    ROS_INFO("slam_graph_node: final graph published (%zu nodes, %zu loop closures, optimized in %.2f s)",
-             slam_->graph().nodes().size(), slam_->graph().NumLoopClosures(), (ros::WallTime::now() - start).toSec());
-    ros::WallDuration(1.0).sleep();  // the message is written to the subscribers' sockets meanwhile
+    // Unlocked: the message is written to the subscribers' sockets meanwhile, and ~get_graph answers.
+    ros::WallDuration(1.0).sleep();
   }
 
  private:
@@ -255,7 +258,10 @@ class SlamGraphNode {
   // ~markers, O(graph) each, only while something subscribes to them (and ~graph at the end).
   void PublishGraph(bool is_final = false) {
     const ros::Time stamp = last_stamp_;
-    updates_pub_.publish(conv::ToPoseGraphUpdateMsg(delta_writer_.Next(slam_->graph()), map_frame_, stamp, is_final));
+    // The final update is whole: a follower that missed updates need not fetch while ROS goes
+    // down. An empty change is not sent (nor numbered), so nothing replaces the latched final.
+    const lm::pose_graph::GraphDelta delta = delta_writer_.Next(slam_->graph(), is_final);
+    if (!delta.empty()) updates_pub_.publish(conv::ToPoseGraphUpdateMsg(delta, map_frame_, stamp, is_final));
     if (is_final || graph_pub_.getNumSubscribers() > 0) {
       lifelong_mapping::PoseGraph graph = conv::ToPoseGraphMsg(slam_->graph(), map_frame_, stamp);
       graph.is_final = is_final;

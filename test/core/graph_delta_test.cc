@@ -87,12 +87,20 @@ TEST(GraphDelta, TheFirstDeltaIsTheWholeGraphAndAKeyframeAfterItOnlyItself) {
   ASSERT_EQ(replica.Apply(keyframe), GraphReplica::Result::kApplied);
   ExpectSameGraph(g, replica.graph());
 
-  // Nothing changed: an empty delta, still numbered (the replica follows the count).
+  // Nothing changed: an empty delta, not numbered (nothing to send; applied, it is stale).
   const GraphDelta none = writer.Next(g);
-  EXPECT_FALSE(none.full);
-  EXPECT_TRUE(none.nodes.empty() && none.edges.empty() && none.moved.empty());
-  EXPECT_EQ(replica.Apply(none), GraphReplica::Result::kApplied);
-  EXPECT_EQ(replica.revision(), 3u);
+  EXPECT_TRUE(none.empty());
+  EXPECT_EQ(none.revision, 2u);
+  EXPECT_EQ(writer.revision(), 2u);
+  EXPECT_EQ(replica.Apply(none), GraphReplica::Result::kStale);
+  EXPECT_EQ(replica.revision(), 2u);
+  // Asked for whole (slam_graph_node's final update): the whole graph, numbered.
+  const GraphDelta whole = writer.Next(g, true);
+  EXPECT_TRUE(whole.full);
+  EXPECT_EQ(whole.revision, 3u);
+  EXPECT_EQ(whole.nodes.size(), 1001u);
+  ASSERT_EQ(replica.Apply(whole), GraphReplica::Result::kApplied);
+  ExpectSameGraph(g, replica.graph());
 }
 
 TEST(GraphDelta, AnOptimizationSendsTheNodesItMovedAndARejectedLoopClosureTheWholeGraph) {
@@ -162,7 +170,7 @@ TEST(GraphDelta, AReplicaFollowsRandomHistoriesExactly) {
       }
       full += delta.full;
       ++deltas;
-      ASSERT_EQ(replica.Apply(delta), GraphReplica::Result::kApplied);
+      ASSERT_EQ(replica.Apply(delta), delta.empty() ? GraphReplica::Result::kStale : GraphReplica::Result::kApplied);
       ExpectSameGraph(g, replica.graph());
       if (HasFailure()) return;
     }
@@ -209,45 +217,54 @@ TEST(GraphDelta, GapsStaleDeltasAndAnotherRunAreToldApart) {
   ExpectSameGraph(h, replica.graph());
 }
 
-TEST(GraphDelta, ADeltaThatDoesNotFitEmptiesTheReplicaUntilTheWholeGraphComes) {
+TEST(GraphDelta, ADeltaThatDoesNotFitLeavesTheLastGoodGraph) {
   PoseGraph g;
   for (NodeId id = 1; id <= 5; ++id) AddKeyframe(&g, id);
   GraphDeltaWriter writer(2);
   GraphReplica replica;
   ASSERT_EQ(replica.Apply(writer.Next(g)), GraphReplica::Result::kApplied);
+  const auto expect_refused = [&](const GraphDelta& bad, const std::string& why) {
+    try {
+      replica.Apply(bad);
+      ADD_FAILURE() << "applied a delta that " << why;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(replica.has_graph());
+    EXPECT_EQ(replica.revision(), 1u);
+    ExpectSameGraph(g, replica.graph());  // nothing of it applied
+  };
   GraphDelta bad;
   bad.origin = 2;
   bad.revision = 2;
+  Node fresh;
+  fresh.id = 50;
+  bad.nodes.push_back(fresh);  // a node that would fit, then an edge that does not
   bad.edges.push_back(MakeEdge(1, 99, EdgeType::kLoopClosure, 0.0));
-  try {
-    replica.Apply(bad);
-    ADD_FAILURE() << "an edge to an unknown node was applied";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("unknown node"), std::string::npos) << e.what();
-  }
-  EXPECT_FALSE(replica.has_graph());
-  EXPECT_EQ(replica.graph().NumNodes(), 0u);
-  AddKeyframe(&g, 6);
-  EXPECT_EQ(replica.Apply(writer.Next(g)), GraphReplica::Result::kGap);
-  ASSERT_EQ(replica.Apply(writer.Whole(g)), GraphReplica::Result::kApplied);
-  ExpectSameGraph(g, replica.graph());
-
+  expect_refused(bad, "unknown node 99");
+  bad.edges = {MakeEdge(1, 50, EdgeType::kLoopClosure, 0.0)};
+  bad.edges[0].information(0, 0) = -1.0;
+  expect_refused(bad, "not symmetric positive definite");
   GraphDelta moves_unknown;
   moves_unknown.origin = 2;
-  moves_unknown.revision = replica.revision() + 1;
+  moves_unknown.revision = 2;
   Node ghost;
   ghost.id = 1234;
   moves_unknown.moved.push_back(ghost);
-  EXPECT_THROW(replica.Apply(moves_unknown), std::invalid_argument);
-  EXPECT_FALSE(replica.has_graph());
-
-  ASSERT_EQ(replica.Apply(writer.Whole(g)), GraphReplica::Result::kApplied);
+  expect_refused(moves_unknown, "never added");
   GraphDelta adds_twice;
   adds_twice.origin = 2;
-  adds_twice.revision = replica.revision() + 1;
+  adds_twice.revision = 2;
   adds_twice.nodes.push_back(g.node(3));
-  EXPECT_THROW(replica.Apply(adds_twice), std::invalid_argument);
-  EXPECT_FALSE(replica.has_graph());
+  expect_refused(adds_twice, "twice");
+  GraphDelta whole_bad = writer.Whole(g);
+  whole_bad.revision = 7;
+  whole_bad.edges.push_back(MakeEdge(1, 99, EdgeType::kLoopClosure, 0.0));
+  expect_refused(whole_bad, "unknown node");
+  // The writer's own next delta still applies on top of the graph kept.
+  AddKeyframe(&g, 6);
+  ASSERT_EQ(replica.Apply(writer.Next(g)), GraphReplica::Result::kApplied);
+  ExpectSameGraph(g, replica.graph());
 }
 
 }  // namespace

@@ -28,6 +28,9 @@ struct GraphDelta {
   std::vector<Node> nodes;   // added, in the order the graph added them
   std::vector<Edge> edges;   // added, in order
   std::vector<Node> moved;   // nodes already sent whose pose, fixed flag, session or stamp changed
+
+  // Nothing changed: such a delta keeps the revision before it and need not be sent.
+  bool empty() const { return !full && nodes.empty() && edges.empty() && moved.empty(); }
 };
 
 // The sending side. Keeps a copy of what it sent (40 B per node): Next() compares every node with
@@ -36,9 +39,10 @@ class GraphDeltaWriter {
  public:
   // `origin` tells this writer's deltas from an earlier run's (e.g. its start time in ns).
   explicit GraphDeltaWriter(uint64_t origin) : origin_(origin) {}
-  // The change from the graph last passed to Next() to `graph` (the whole graph the first time),
-  // numbered with the next revision.
-  GraphDelta Next(const PoseGraph& graph);
+  // The change from the graph last passed to Next() to `graph` (the whole graph the first time,
+  // or when `whole`), numbered with the next revision; empty, with the revision unchanged, when
+  // nothing changed.
+  GraphDelta Next(const PoseGraph& graph, bool whole = false);
   // The whole graph, numbered with the revision last returned by Next() (0 before any): what a
   // replica that found a gap is reset to; later deltas apply on top of it.
   GraphDelta Whole(const PoseGraph& graph) const;
@@ -62,9 +66,10 @@ class GraphReplica {
     kStale,    // a delta the replica holds already (revision <= its own): ignored
     kGap       // neither the next revision nor full: ignored; fetch Whole() and Apply it
   };
-  // Applies a delta or a whole graph; throws std::invalid_argument if a delta that should apply
-  // does not fit (an edge to an unknown node, a moved node that does not exist, a node added
-  // twice), and then leaves the replica empty, waiting for a whole graph.
+  // Applies a delta or a whole graph; throws std::invalid_argument if one that should apply does
+  // not fit (an edge to an unknown node or with an information matrix PoseGraph refuses, a moved
+  // node that does not exist, a node added twice), and then leaves the replica as it was: the
+  // last good graph stays, and the next delta is a gap (a whole graph mends it).
   Result Apply(const GraphDelta& delta);
   const PoseGraph& graph() const { return graph_; }
   bool has_graph() const { return has_graph_; }

@@ -62,6 +62,8 @@ class PoseGraph {
   // Adds an edge between existing nodes; throws std::invalid_argument otherwise or if the
   // information matrix is not symmetric positive definite.
   void AddEdge(const Edge& edge);
+  // What AddEdge requires of an information matrix: finite, symmetric, positive definite.
+  static bool IsValidInformation(const Eigen::Matrix3d& information);
 
   bool HasNode(NodeId id) const { return nodes_.count(id) > 0; }
   const Node& node(NodeId id) const;

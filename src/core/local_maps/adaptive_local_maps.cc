@@ -23,9 +23,20 @@ IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& grap
   if (!graph.HasNode(node)) throw std::invalid_argument("local maps: node " + std::to_string(node) + " is not in the graph");
   const std::vector<Eigen::Vector2d> returns = sensor::ScanToRobotFramePoints(scan, options_.map.ray.max_range);
   // The nearby test (seed 000 Sec. III-B): one bounded search gives Σ to every anchor inside σ_min.
+  // Only the anchors of maps whose grid holds the robot can take the scan (the Covers test
+  // below), so those are the search's targets: it ends once they are settled, with the labels it
+  // would give them anyway, instead of settling all the graph inside σ_min, which is the whole
+  // graph once loop closures make it certain. O(maps) to find them.
   pose_graph::PathCovarianceOptions gate;
   gate.max_trace = options_.sigma_min;
-  const auto nearby = pose_graph::PathCovariances(graph, node, gate);
+  for (const auto& [id, map] : maps_) {  // (the same robot_in_anchor as below, to the last bit)
+    if (!graph.HasNode(map.anchor())) continue;
+    const geometry::Pose2 robot_in_anchor =
+        geometry::Compose(geometry::Between(graph.node(map.anchor()).pose, graph.node(node).pose), robot_in_node);
+    if (map.Covers(robot_in_anchor.translation())) gate.targets.push_back(map.anchor());
+  }
+  const auto nearby = gate.targets.empty() ? std::map<pose_graph::NodeId, pose_graph::RelativeUncertainty>()
+                                           : pose_graph::PathCovariances(graph, node, gate);
   IntegrationResult best;
   geometry::Pose2 best_robot_in_anchor;
   double best_trace = std::numeric_limits<double>::infinity();

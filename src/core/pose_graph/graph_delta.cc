@@ -1,6 +1,7 @@
 #include "lifelong_mapping/pose_graph/graph_delta.h"
 
 #include <stdexcept>
+#include <unordered_set>
 #include <string>
 #include <utility>
 
@@ -28,13 +29,13 @@ std::vector<Node> NodesByNumber(const PoseGraph& graph) {
 
 }  // namespace
 
-GraphDelta GraphDeltaWriter::Next(const PoseGraph& graph) {
+GraphDelta GraphDeltaWriter::Next(const PoseGraph& graph, bool whole) {
   GraphDelta delta;
   delta.origin = origin_;
   delta.revision = ++revision_;
   // Appending is enough only if the graph still starts with what was sent: no edge removed, no
   // node gone, the same nodes under the same numbers, the last edge sent where it was.
-  bool append = revision_ > 1 && graph.removal_epoch() == sent_epoch_ && graph.NumNodes() >= sent_.size() &&
+  bool append = !whole && revision_ > 1 && graph.removal_epoch() == sent_epoch_ && graph.NumNodes() >= sent_.size() &&
                 graph.edges().size() >= sent_edges_ &&
                 (sent_edges_ == 0 || SameEdge(graph.edges()[sent_edges_ - 1], last_sent_edge_));
   if (append) {
@@ -66,6 +67,7 @@ GraphDelta GraphDeltaWriter::Next(const PoseGraph& graph) {
   sent_edges_ = graph.edges().size();
   if (sent_edges_ > 0) last_sent_edge_ = graph.edges().back();
   sent_epoch_ = graph.removal_epoch();
+  if (delta.empty()) delta.revision = --revision_;  // nothing to number
   return delta;
 }
 
@@ -88,25 +90,42 @@ GraphReplica::Result GraphReplica::Apply(const GraphDelta& delta) {
     if (delta.revision <= revision_) return Result::kStale;
     if (delta.revision != revision_ + 1) return Result::kGap;
   }
-  try {
-    if (delta.full) {
-      PoseGraph graph;
+  const auto refuse = [&](const std::string& why) {
+    return std::invalid_argument("graph " + std::string(delta.full ? "" : "delta ") + std::to_string(delta.revision) +
+                                 " does not fit (" + why + "); the graph of revision " + std::to_string(revision_) +
+                                 " is kept until a whole graph fits");
+  };
+  if (delta.full) {  // built apart and swapped in: a failure leaves the graph held
+    PoseGraph graph;
+    try {
       for (const Node& node : delta.nodes) graph.RestoreNode(node);
       for (const Edge& edge : delta.edges) graph.AddEdge(edge);
-      graph_ = std::move(graph);
-    } else {
-      for (const Node& node : delta.moved) {
-        if (!graph_.HasNode(node.id)) throw std::invalid_argument("moves node " + std::to_string(node.id) + ", which it never added");
-        graph_.mutable_node(node.id) = node;
-      }
-      for (const Node& node : delta.nodes) graph_.RestoreNode(node);
-      for (const Edge& edge : delta.edges) graph_.AddEdge(edge);
+    } catch (const std::exception& e) {
+      throw refuse(e.what());
     }
-  } catch (const std::exception& e) {
-    graph_.Clear();
-    has_graph_ = false;
-    throw std::invalid_argument("graph delta " + std::to_string(delta.revision) + " does not fit the replica (" + e.what() +
-                                "); waiting for the whole graph");
+    graph_ = std::move(graph);
+  } else {
+    // Checked before anything changes (a copy per delta would cost what deltas save).
+    std::unordered_set<NodeId> added;
+    for (const Node& node : delta.moved) {
+      if (!graph_.HasNode(node.id)) throw refuse("it moves node " + std::to_string(node.id) + ", which was never added");
+    }
+    for (const Node& node : delta.nodes) {
+      if (graph_.HasNode(node.id) || !added.insert(node.id).second) throw refuse("it adds node " + std::to_string(node.id) + " twice");
+    }
+    for (const Edge& edge : delta.edges) {
+      for (NodeId end : {edge.from, edge.to}) {
+        if (!graph_.HasNode(end) && added.count(end) == 0) throw refuse("an edge names unknown node " + std::to_string(end));
+      }
+      if (edge.from == edge.to) throw refuse("a self edge on node " + std::to_string(edge.from));
+      if (!PoseGraph::IsValidInformation(edge.information)) {
+        throw refuse("edge " + std::to_string(edge.from) + "->" + std::to_string(edge.to) +
+                     " has an information matrix that is not symmetric positive definite");
+      }
+    }
+    for (const Node& node : delta.moved) graph_.mutable_node(node.id) = node;
+    for (const Node& node : delta.nodes) graph_.RestoreNode(node);
+    for (const Edge& edge : delta.edges) graph_.AddEdge(edge);
   }
   has_graph_ = true;
   origin_ = delta.origin;

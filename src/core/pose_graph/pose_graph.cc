@@ -86,9 +86,7 @@ void PoseGraph::AddEdge(const Edge& edge) {
   if (edge.from == edge.to) {
     throw std::invalid_argument("pose graph: self edge on node " + std::to_string(edge.from));
   }
-  const Eigen::Matrix3d& info = edge.information;
-  if (!info.allFinite() || (info - info.transpose()).cwiseAbs().maxCoeff() > 1e-6 * (1.0 + info.cwiseAbs().maxCoeff()) ||
-      Eigen::LLT<Eigen::Matrix3d>(info).info() != Eigen::Success) {
+  if (!IsValidInformation(edge.information)) {
     throw std::invalid_argument("pose graph: edge " + std::to_string(edge.from) + "->" +
                                 std::to_string(edge.to) +
                                 " has an information matrix that is not symmetric positive definite");
@@ -96,6 +94,11 @@ void PoseGraph::AddEdge(const Edge& edge) {
   edges_.push_back(edge);
   covariances_.push_back(edge.Covariance());
   IndexEdge(edges_.size() - 1);
+}
+
+bool PoseGraph::IsValidInformation(const Eigen::Matrix3d& info) {
+  return info.allFinite() && (info - info.transpose()).cwiseAbs().maxCoeff() <= 1e-6 * (1.0 + info.cwiseAbs().maxCoeff()) &&
+         Eigen::LLT<Eigen::Matrix3d>(info).info() == Eigen::Success;
 }
 
 const Node& PoseGraph::node(NodeId id) const {

@@ -1,7 +1,9 @@
 // A replica of slam_graph_node's pose graph in another node (local_maps_node, pruning_node): it
 // applies ~graph_updates (PoseGraphUpdate.msg, pose_graph::GraphReplica), O(change) per keyframe,
 // and fetches the whole graph from ~get_graph when it finds a gap (it started late, a message was
-// dropped, the SLAM node restarted).
+// dropped). A SLAM node that restarted is followed too (its updates carry another origin), but
+// its graph is a new run's: origin() tells the caller, whose own state (maps anchored to the old
+// run's nodes) it cannot mend.
 #ifndef LIFELONG_MAPPING_ROS_GRAPH_FOLLOWER_H_
 #define LIFELONG_MAPPING_ROS_GRAPH_FOLLOWER_H_
 
@@ -32,6 +34,8 @@ class GraphFollower {
   // Whether a SLAM node publishes ~graph_updates.
   bool HasPublisher() const { return sub_.getNumPublishers() > 0; }
   const std::string& updates_topic() const { return updates_topic_; }
+  // The run of the SLAM node whose graph is held (0 before any).
+  uint64_t origin() const { return replica_.origin(); }
   size_t fetches() const { return fetches_; }
 
  private:
