@@ -159,7 +159,8 @@ class LocalMapsNode {
     // As many as the buffer holds: the node is single-threaded, and a long service call (~save_store
     // waits for slam_graph_node's ~optimize, then writes the store) must not drop keyframe scans.
     scan_sub_ = nh_.subscribe("scan", static_cast<uint32_t>(scan_buffer_), &LocalMapsNode::OnScan, this);
-    follower_ = std::make_unique<conv::GraphFollower>(nh_, graph_node, [this](bool is_final) { OnGraph(is_final); });
+    follower_ = std::make_unique<conv::GraphFollower>(
+        nh_, graph_node, [this](bool is_final) { OnGraph(is_final); }, [this] { OnSlamRestart(); });
     get_srv_ = private_nh_.advertiseService("get_local_maps", &LocalMapsNode::OnGet, this);
     remove_srv_ = private_nh_.advertiseService("remove_local_maps", &LocalMapsNode::OnRemove, this);
     render_srv_ = private_nh_.advertiseService("render", &LocalMapsNode::OnRender, this);
@@ -199,12 +200,6 @@ class LocalMapsNode {
   // The graph changed (a keyframe, an optimization): this session's new nodes wait for their scans.
   void OnGraph(bool is_final) {
     if (is_final) final_graph_ = true;
-    if (followed_origin_ != 0 && follower_->origin() != followed_origin_) {
-      ROS_ERROR("local_maps_node: %s restarted (a new run of the SLAM node): its node ids start again, and this "
-                "session's local maps are anchored to the old run's nodes; restart local_maps_node as well",
-                follower_->updates_topic().c_str());
-    }
-    followed_origin_ = follower_->origin();
     // Newer than any node seen: a walk back from the newest, O(new nodes) (ids grow with time).
     std::vector<std::pair<lm::pose_graph::NodeId, double>> added;
     const auto& nodes = Graph().nodes();
@@ -221,6 +216,18 @@ class LocalMapsNode {
       ROS_ERROR_THROTTLE(5.0, "local_maps_node: integrating a scan failed: %s", e.what());
     }
     dirty_ = true;
+  }
+
+  // The SLAM node restarted: its new run's node ids start again and name other nodes, so this
+  // session cannot go on (its local maps are anchored to the old run's nodes). The main loop ends;
+  // the store is saved from the old run's last graph, which the follower keeps, and the node exits 1.
+  void OnSlamRestart() {
+    slam_restarted_ = true;
+    ROS_ERROR("local_maps_node: %s restarted (a new run of the SLAM node, whose node ids start again and name other "
+              "nodes); this session's local maps are anchored to the old run's nodes, so local_maps_node stops%s and "
+              "exits with status 1: restart it together with slam_graph_node (the whole launch)",
+              follower_->updates_topic().c_str(),
+              store_.empty() || !save_on_shutdown_ ? "" : ", saves the store from the old run's last graph (not optimized again)");
   }
 
   // Integrates the scan of every waiting node whose scan is buffered (sensor::NodeScanPairing);
@@ -500,6 +507,8 @@ class LocalMapsNode {
   // At SIGINT, with ROS still up: the final graph of slam_graph_node (is_final, after it mapped its
   // queued scans and optimized once more), waited for up to final_graph_wait while the callbacks
   // run, so that the store holds the mission's optimized poses and its last keyframes.
+  bool slam_restarted() const { return slam_restarted_; }
+
   void AwaitFinalGraph() {
     const bool saves = !store_.empty() && save_on_shutdown_;
     if (!saves && !prune_at_end_) return;              // nothing at shutdown needs the final graph
@@ -566,7 +575,7 @@ class LocalMapsNode {
   std::unique_ptr<lm::local_maps::IncrementalRenderer> renderer_;
   std::unique_ptr<conv::GraphFollower> follower_;  // the SLAM node's graph (~graph_updates)
   lm::pose_graph::PoseGraph prior_graph_;          // the store's, until the SLAM node's arrives
-  uint64_t followed_origin_ = 0;                   // the SLAM node's run (GraphFollower::origin)
+  bool slam_restarted_ = false;                    // the follower saw another run of the SLAM node
   std::unique_ptr<lm::sensor::NodeScanPairing> pairing_;  // graph nodes and the scans they wait for
   std::set<lm::pose_graph::NodeId> seen_;
   size_t integrated_ = 0;
@@ -596,15 +605,16 @@ int main(int argc, char** argv) {
   ros::NodeHandle keep_ros_up;
   try {
     LocalMapsNode node;
-    // ros::spin(), until SIGINT (then the final graph is awaited with ROS still up) or until ROS
-    // shuts down by itself (rosnode kill: the store is saved with the graph as last received).
-    while (ros::ok() && !lm::ros_conversions::ShutdownRequested()) {
+    // ros::spin(), until SIGINT (then the final graph is awaited with ROS still up), until ROS
+    // shuts down by itself (rosnode kill: the store is saved with the graph as last received) or
+    // until the SLAM node restarts (saved with the old run's last graph; exit status 1).
+    while (ros::ok() && !lm::ros_conversions::ShutdownRequested() && !node.slam_restarted()) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
     }
-    if (ros::ok()) node.AwaitFinalGraph();
+    if (ros::ok() && !node.slam_restarted()) node.AwaitFinalGraph();
     const bool saved = node.SaveOnShutdown();
     ros::shutdown();
-    if (!saved) return 1;
+    if (!saved || node.slam_restarted()) return 1;
   } catch (const std::exception& e) {
     ROS_FATAL("%s", e.what());
     return 1;

@@ -10,8 +10,8 @@
 namespace lifelong_mapping {
 namespace ros_conversions {
 
-GraphFollower::GraphFollower(ros::NodeHandle nh, const std::string& graph_node, OnChange on_change)
-    : on_change_(std::move(on_change)) {
+GraphFollower::GraphFollower(ros::NodeHandle nh, const std::string& graph_node, OnChange on_change, OnRestart on_restart)
+    : on_change_(std::move(on_change)), on_restart_(std::move(on_restart)) {
   const std::string node = nh.resolveName(graph_node);
   updates_topic_ = node + "/graph_updates";
   get_service_ = node + "/get_graph";
@@ -29,6 +29,10 @@ bool GraphFollower::Fetch(double wait, std::string* why) {
     *why = "the call of " + get_service_ + " failed";
     return false;
   }
+  if (OfAnotherRun(get.response.origin)) {
+    *why = get_service_ + " answered with the graph of another run (the SLAM node restarted)";
+    return false;
+  }
   try {
     replica_.Apply(WholeGraphDelta(get.response.graph, get.response.origin, get.response.revision));
   } catch (const std::exception& e) {
@@ -39,7 +43,17 @@ bool GraphFollower::Fetch(double wait, std::string* why) {
   return true;
 }
 
+bool GraphFollower::OfAnotherRun(uint64_t origin) {
+  if (!replica_.has_graph() || origin == replica_.origin()) return false;
+  if (!restarted_) {
+    restarted_ = true;
+    if (on_restart_) on_restart_();
+  }
+  return true;
+}
+
 void GraphFollower::OnUpdate(const lifelong_mapping::PoseGraphUpdate::ConstPtr& msg) {
+  if (OfAnotherRun(msg->origin)) return;
   pose_graph::GraphReplica::Result result;
   try {
     result = replica_.Apply(FromPoseGraphUpdateMsg(*msg));

@@ -1,0 +1,188 @@
+// rostest of local_maps_node when slam_graph_node restarts in mid-mission. The test stands in for
+// the SLAM node (~graph_updates, ~get_graph, /scan and TF base_link -> laser over a synthetic
+// room) and runs local_maps_node itself (rosrun, on a new store), so it sees its exit status.
+// Run 1 of the stand-in maps five keyframes; then a run 2 (another origin) publishes a graph whose
+// node ids start again at other poses. local_maps_node must not take that graph (its local maps
+// are anchored to run 1's nodes): it saves the store from run 1's graph and exits with status 1.
+#include <gtest/gtest.h>
+#include <lifelong_mapping/GetLocalMaps.h>
+#include <lifelong_mapping/GetPoseGraph.h>
+#include <lifelong_mapping/PoseGraphUpdate.h>
+#include <ros/ros.h>
+#include <sensor_msgs/LaserScan.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "../core/synthetic_world.h"
+#include "lifelong_mapping/local_maps/local_map.h"
+#include "lifelong_mapping/store/map_store.h"
+#include "lifelong_mapping_ros/conversions.h"
+#include "node_test.h"
+
+namespace {
+
+namespace lm = lifelong_mapping;
+namespace conv = lifelong_mapping::ros_conversions;
+using lm::testing_nodes::WaitFor;
+
+constexpr uint64_t kRun1 = 1111, kRun2 = 2222;
+
+// The stand-in's graph, as ~get_graph answers it.
+struct StandIn {
+  std::mutex mutex;
+  lm::pose_graph::PoseGraph graph;
+  uint64_t origin = 0, revision = 0;
+};
+StandIn stand_in;
+
+bool OnGetGraph(lifelong_mapping::GetPoseGraph::Request&, lifelong_mapping::GetPoseGraph::Response& res) {
+  std::lock_guard<std::mutex> l(stand_in.mutex);
+  res.graph = conv::ToPoseGraphMsg(stand_in.graph, "map", ros::Time::now());
+  res.origin = stand_in.origin;
+  res.revision = stand_in.revision;
+  return true;
+}
+
+// A chain of keyframes at `poses`, session 0, stamps from `first_stamp` a second apart.
+lm::pose_graph::PoseGraph Chain(const std::vector<lm::geometry::Pose2>& poses, double first_stamp) {
+  lm::pose_graph::PoseGraph graph;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    graph.AddNode({static_cast<lm::pose_graph::NodeId>(i), 0, first_stamp + static_cast<double>(i), poses[i], false});
+    if (i > 0) {
+      lm::pose_graph::Edge edge;
+      edge.from = static_cast<lm::pose_graph::NodeId>(i - 1);
+      edge.to = static_cast<lm::pose_graph::NodeId>(i);
+      edge.measurement = lm::geometry::Between(poses[i - 1], poses[i]);
+      edge.information = Eigen::Matrix3d::Identity() * 100.0;
+      graph.AddEdge(edge);
+    }
+  }
+  return graph;
+}
+
+// The stand-in becomes run `origin` holding `graph`, and publishes it whole.
+void PublishRun(ros::Publisher& updates, uint64_t origin, const lm::pose_graph::PoseGraph& graph) {
+  lm::pose_graph::GraphDelta delta;
+  {
+    std::lock_guard<std::mutex> l(stand_in.mutex);
+    stand_in.graph = graph;
+    stand_in.origin = origin;
+    stand_in.revision = 1;
+    delta = conv::WholeGraphDelta(conv::ToPoseGraphMsg(graph, "map", ros::Time::now()), origin, 1);
+  }
+  updates.publish(conv::ToPoseGraphUpdateMsg(delta, "map", ros::Time::now(), false));
+}
+
+size_t LocalMapsServed() {
+  lifelong_mapping::GetLocalMaps get;
+  if (!ros::service::call("local_maps_node/get_local_maps", get) || !get.response.success) return 0;
+  return get.response.local_maps.size();
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(SlamRestart, LocalMapsNodeSavesTheOldRunsMapAndExits) {
+  ros::NodeHandle nh;
+  ros::Publisher updates = nh.advertise<lifelong_mapping::PoseGraphUpdate>("slam_graph_node/graph_updates", 10, true);
+  ros::Publisher scans = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
+  ros::ServiceServer get_graph = nh.advertiseService("slam_graph_node/get_graph", OnGetGraph);
+  tf2_ros::StaticTransformBroadcaster static_tf;
+  geometry_msgs::TransformStamped laser;
+  laser.header.stamp = ros::Time::now();
+  laser.header.frame_id = "base_link";
+  laser.child_frame_id = "laser";
+  laser.transform = conv::ToTransform(lm::geometry::Pose2());
+  static_tf.sendTransform(laser);
+
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("lm_slam_restart_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string store_path = (dir / "map.db").string(), log_path = (dir / "local_maps_node.log").string();
+  const pid_t child = fork();
+  if (child == 0) {
+    if (std::freopen(log_path.c_str(), "w", stderr) == nullptr) _exit(126);
+    const std::string store = "_store:=" + store_path;
+    execlp("rosrun", "rosrun", "lifelong_mapping", "local_maps_node", store.c_str(), "_publish_period:=0.2",
+           static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ASSERT_GT(child, 0);
+  ASSERT_TRUE(WaitFor([&] { return scans.getNumSubscribers() > 0 && updates.getNumSubscribers() > 0; }, 60.0))
+      << "local_maps_node did not subscribe to /scan and the graph updates";
+  ASSERT_TRUE(ros::service::waitForService("local_maps_node/get_local_maps", ros::Duration(30.0)));
+  ros::WallDuration(1.0).sleep();  // the static transform reaches its TF listener
+
+  // Run 1: five keyframes across a room, each with its scan (same stamp).
+  lm::testing_data::SyntheticWorld world;
+  world.AddBox(-3.0, -2.5, 9.0, 2.5);
+  world.AddBox(2.0, 0.8, 2.6, 1.4);
+  std::vector<lm::geometry::Pose2> run1_poses;
+  for (int i = 0; i < 5; ++i) run1_poses.emplace_back(1.5 * i, 0.1 * i, 0.05 * i);
+  const lm::pose_graph::PoseGraph run1 = Chain(run1_poses, 100.0);
+  for (const auto& [id, node] : run1.nodes()) {
+    lm::sensor::LaserScan scan = world.Scan(node.pose, 361, 2 * M_PI - 0.02, 10.0);
+    scan.stamp = node.stamp;
+    scans.publish(conv::ToLaserScanMsg(scan, "laser"));
+  }
+  PublishRun(updates, kRun1, run1);
+  size_t maps_before = 0;
+  ASSERT_TRUE(WaitFor([&] { return (maps_before = LocalMapsServed()) > 0; }, 30.0)) << "run 1's keyframes were not mapped";
+  ros::WallDuration(1.0).sleep();  // every keyframe integrated (the scans came first)
+  maps_before = LocalMapsServed();
+
+  // Run 2: the SLAM node restarted; its node ids start again, at other poses and stamps.
+  const lm::pose_graph::PoseGraph run2 = Chain({{20.0, 5.0, 1.0}, {21.0, 5.0, 1.0}, {22.0, 5.0, 1.0}}, 500.0);
+  PublishRun(updates, kRun2, run2);
+
+  int status = 0;
+  const bool exited = WaitFor([&] { return waitpid(child, &status, WNOHANG) == child; }, 30.0);
+  if (!exited) {
+    kill(child, SIGINT);
+    waitpid(child, &status, 0);
+  }
+  const std::string log = ReadFile(log_path);
+  ASSERT_TRUE(exited) << "local_maps_node went on after the SLAM node restarted; its output:\n" << log;
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << log;
+  EXPECT_NE(log.find("restarted"), std::string::npos) << "no word of the restart; output:\n" << log;
+
+  // The store holds run 1: its graph pose for pose, and the local maps anchored to its nodes.
+  const lm::store::MapSnapshot stored = lm::store::LoadStore(store_path, lm::local_maps::LocalMapOptions());
+  ASSERT_EQ(stored.graph.nodes().size(), run1.nodes().size()) << "run 1's nodes are 1.5 m apart: one place each";
+  for (const auto& [id, node] : run1.nodes()) {
+    ASSERT_TRUE(stored.graph.HasNode(id));
+    const auto& saved = stored.graph.node(id);
+    EXPECT_NEAR(saved.pose.x, node.pose.x, 1e-9) << id;
+    EXPECT_NEAR(saved.pose.y, node.pose.y, 1e-9) << id;
+    EXPECT_NEAR(saved.pose.theta, node.pose.theta, 1e-9) << id;
+    EXPECT_DOUBLE_EQ(saved.stamp, node.stamp) << id;
+    EXPECT_EQ(stored.scans.count(id), 1u) << "the keyframe scan of node " << id;
+  }
+  EXPECT_EQ(stored.local_maps.size(), maps_before);
+  for (const auto& map : stored.local_maps) {
+    EXPECT_TRUE(run1.HasNode(map.anchor())) << "local map " << map.id();
+    EXPECT_GT(map.CountCells(lm::grid::CellState::kOccupied), 0u) << "local map " << map.id();
+  }
+  ASSERT_EQ(stored.sessions.size(), 1u);
+  EXPECT_EQ(stored.sessions[0].id, 0);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return lm::testing_nodes::RunNodeTests(argc, argv, "slam_restart_test", [](ros::NodeHandle&) { return std::vector<ros::Subscriber>{}; });
+}
