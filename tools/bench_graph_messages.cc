@@ -6,7 +6,7 @@
 // rebuild the graph (whole) or apply the change to a replica (delta). Prints per N:
 //   graph_messages nodes=N whole_bytes=X whole_ms=X keyframe_bytes=X keyframe_ms=X
 //                  optimized_bytes=X optimized_ms=X
-// keyframe: one node and its odometry edge added; optimized: every pose moved (after an
+// keyframe: one node and its odometry edge added (the mean of 100 in a row); optimized: every pose moved (after an
 // optimization), which the delta sends as poses only.
 #include <ros/serialization.h>
 
@@ -93,13 +93,19 @@ int main(int argc, char** argv) {
     pose_graph::GraphReplica replica;
     size_t bytes = 0;
     replica.Apply(conv::FromPoseGraphUpdateMsg(RoundTrip(conv::ToPoseGraphUpdateMsg(writer.Next(graph), "map", ros::Time(1), false), &bytes)));
-    // One keyframe.
-    AddNode(&graph, n);
+    // Keyframes, one message each: the mean of kKeyframes (one alone would time a reallocation of
+    // the graph's arrays now and then, not the message).
+    constexpr int kKeyframes = 100;
     size_t keyframe_bytes = 0;
-    start = Clock::now();
-    const auto applied = replica.Apply(conv::FromPoseGraphUpdateMsg(
-        RoundTrip(conv::ToPoseGraphUpdateMsg(writer.Next(graph), "map", ros::Time(1), false), &keyframe_bytes)));
-    const double keyframe_ms = MsSince(start);
+    auto applied = pose_graph::GraphReplica::Result::kApplied;
+    double keyframe_ms = 0.0;
+    for (int k = 0; k < kKeyframes && applied == pose_graph::GraphReplica::Result::kApplied; ++k) {
+      AddNode(&graph, n + k);
+      start = Clock::now();
+      applied = replica.Apply(conv::FromPoseGraphUpdateMsg(
+          RoundTrip(conv::ToPoseGraphUpdateMsg(writer.Next(graph), "map", ros::Time(1), false), &keyframe_bytes)));
+      keyframe_ms += MsSince(start) / kKeyframes;
+    }
     // An optimization that moved every pose.
     for (const auto& entry : graph.nodes()) graph.mutable_node(entry.first).pose.y += 0.001;
     size_t optimized_bytes = 0;
@@ -109,7 +115,7 @@ int main(int argc, char** argv) {
     const double optimized_ms = MsSince(start);
     if (applied != pose_graph::GraphReplica::Result::kApplied || moved != pose_graph::GraphReplica::Result::kApplied ||
         replica.graph().NumNodes() != graph.NumNodes() ||
-        replica.graph().node(n).pose.y != graph.node(n).pose.y) {
+        replica.graph().node(n + kKeyframes - 1).pose.y != graph.node(n + kKeyframes - 1).pose.y) {
       std::fprintf(stderr, "bench_graph_messages: the replica does not follow the graph\n");
       return 1;
     }

@@ -133,6 +133,39 @@ TEST(GraphDelta, AnOptimizationSendsTheNodesItMovedAndARejectedLoopClosureTheWho
   EXPECT_EQ(replica.graph().NumLoopClosures(), 0u);
 }
 
+// The writer compares the nodes it sent only when PoseGraph::node_changes() moved: adding nodes
+// and edges does not count, mutable_node() does, so a node changed after many keyframes that
+// changed none is still sent.
+TEST(GraphDelta, NodeChangesCountWhatCanChangeANodeSent) {
+  PoseGraph g;
+  for (NodeId id = 0; id < 20; ++id) AddKeyframe(&g, id);
+  const uint64_t changes = g.node_changes();
+  g.AddEdge(MakeEdge(2, 19, EdgeType::kLoopClosure, 0.2));
+  AddKeyframe(&g, 20);
+  (void)g.node(5);
+  EXPECT_EQ(g.node_changes(), changes) << "adding and reading change no node";
+  g.mutable_node(5);
+  EXPECT_EQ(g.node_changes(), changes + 1);
+
+  GraphDeltaWriter writer(1);
+  GraphReplica replica;
+  ASSERT_EQ(replica.Apply(writer.Next(g)), GraphReplica::Result::kApplied);
+  for (NodeId id = 21; id < 60; ++id) {
+    AddKeyframe(&g, id);
+    const GraphDelta keyframe = writer.Next(g);
+    EXPECT_TRUE(keyframe.moved.empty());
+    ASSERT_EQ(replica.Apply(keyframe), GraphReplica::Result::kApplied);
+  }
+  g.mutable_node(7).pose.x += 0.5;
+  AddKeyframe(&g, 60);
+  const GraphDelta moved = writer.Next(g);
+  ASSERT_EQ(moved.moved.size(), 1u);
+  EXPECT_EQ(moved.moved[0].id, 7);
+  EXPECT_EQ(moved.nodes.size(), 1u);
+  ASSERT_EQ(replica.Apply(moved), GraphReplica::Result::kApplied);
+  ExpectSameGraph(g, replica.graph());
+}
+
 TEST(GraphDelta, AReplicaFollowsRandomHistoriesExactly) {
   std::mt19937 rng(11);
   for (int history = 0; history < 20; ++history) {
