@@ -16,6 +16,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(BZip2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)  # the map store's row checksums (crc32)
 find_package(mrpt-obs QUIET)
 
 add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg PoseGraphUpdate.msg LocalMap.msg)
@@ -36,7 +37,7 @@ get_filename_component(LM_SHARED_DIR "${LM_REAL_SOURCE_DIR}/../shared" ABSOLUTE)
 file(GLOB_RECURSE CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cc)
 add_library(lifelong_mapping_core ${CORE_SOURCES})
 target_include_directories(lifelong_mapping_core PUBLIC include ${EIGEN3_INCLUDE_DIR})
-target_link_libraries(lifelong_mapping_core PUBLIC Ceres::ceres ${OpenCV_LIBS} BZip2::BZip2 SQLite::SQLite3)
+target_link_libraries(lifelong_mapping_core PUBLIC Ceres::ceres ${OpenCV_LIBS} BZip2::BZip2 SQLite::SQLite3 ZLIB::ZLIB)
 target_compile_definitions(lifelong_mapping_core PUBLIC LM_DEFAULT_SHARED_DIR="${LM_SHARED_DIR}")
 
 # MRPT rawlog reading (Debian's libmrpt-obs-dev) in its own small library.

@@ -29,6 +29,7 @@
   <depend>ceres-solver</depend>
   <depend>libopencv-dev</depend>
   <depend>sqlite3</depend>
+  <depend>zlib</depend>
   <depend>mrpt2</depend>
 
   <exec_depend>rviz</exec_depend>

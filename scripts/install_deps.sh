@@ -11,7 +11,7 @@ PACKAGES=(
   librosbag-dev python3-rosbag python3-rostest librostest-dev python3-roslaunch rosbash
   python3-rosnode python3-rostopic python3-rosservice python3-rosmsg
   python3-std-msgs python3-geometry-msgs python3-nav-msgs
-  libgtest-dev googletest libeigen3-dev libceres-dev libopencv-dev libsqlite3-dev liboctomap-dev
+  libgtest-dev googletest libeigen3-dev libceres-dev libopencv-dev libsqlite3-dev zlib1g-dev liboctomap-dev
   mrpt-common mrpt-apps libmrpt-obs-dev
   libyaml-cpp-dev
   python3-numpy python3-matplotlib python3-yaml

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <random>
 #include <thread>
 
@@ -144,6 +145,51 @@ std::string ExpectStoreError(Call call, const std::string& if_taken, const std::
   }
   ADD_FAILURE() << if_taken;
   return "";
+}
+
+void Exec(const std::string& file, const std::string& sql) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+  sqlite3_close(db);
+}
+
+// What a save of schema 2 left: the tables without their crc columns.
+constexpr const char* kToSchemaTwo =
+    "ALTER TABLE sessions DROP COLUMN crc; ALTER TABLE nodes DROP COLUMN crc; ALTER TABLE edges DROP COLUMN crc; "
+    "ALTER TABLE scans DROP COLUMN crc; ALTER TABLE local_maps DROP COLUMN crc; PRAGMA user_version=2;";
+
+int UserVersion(const std::string& path) {
+  sqlite3* db = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* version = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &version, nullptr), SQLITE_OK);
+  const int value = sqlite3_step(version) == SQLITE_ROW ? sqlite3_column_int(version, 0) : -1;
+  sqlite3_finalize(version);
+  sqlite3_close(db);
+  return value;
+}
+
+// Flips bit 0 of byte `offset` of the blob in `column` of the row `where` selects, as a fault of
+// the disk would (the row's other values and the file's structure stay intact).
+void FlipBlobBit(const std::string& path, const std::string& table, const std::string& column, const std::string& where,
+                 size_t offset) {
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  sqlite3_stmt* read = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, ("SELECT " + column + " FROM " + table + " WHERE " + where).c_str(), -1, &read, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_step(read), SQLITE_ROW);
+  const auto* p = static_cast<const uint8_t*>(sqlite3_column_blob(read, 0));
+  std::vector<uint8_t> blob(p, p + sqlite3_column_bytes(read, 0));
+  sqlite3_finalize(read);
+  ASSERT_LT(offset, blob.size());
+  blob[offset] ^= 1;
+  sqlite3_stmt* write = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, ("UPDATE " + table + " SET " + column + " = ? WHERE " + where).c_str(), -1, &write, nullptr), SQLITE_OK);
+  sqlite3_bind_blob(write, 1, blob.data(), static_cast<int>(blob.size()), SQLITE_TRANSIENT);
+  ASSERT_EQ(sqlite3_step(write), SQLITE_DONE);
+  sqlite3_finalize(write);
+  sqlite3_close(db);
 }
 
 TEST(MapStore, RoundTripKeepsEveryCellAndEveryEdge) {
@@ -318,10 +364,16 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
        "local map 10: corrupt cell data"},
       {"UPDATE scans SET data = substr(data, 1, length(data) - 6) WHERE node_id = 7;", "the scan of node 7"},
       {"UPDATE edges SET information = substr(information, 1, 40) WHERE position = 2;", "information matrix is damaged"}};
+  // Schema 3 finds each by the row's checksum; a store of schema 2, which has none, by the check
+  // of the value itself.
   for (size_t i = 0; i < odd_values.size(); ++i) {
     const std::string odd = TempPath("odd_values_" + std::to_string(i) + ".db");
     SaveStore(odd, MakeSnapshot(20, 0));
-    expect_refused(odd, odd_values[i].first, odd_values[i].second);
+    expect_refused(odd, odd_values[i].first, "does not match its checksum");
+    const std::string odd_v2 = TempPath("odd_values_v2_" + std::to_string(i) + ".db");
+    SaveStore(odd_v2, MakeSnapshot(20, 0));
+    Exec(odd_v2, kToSchemaTwo);
+    expect_refused(odd_v2, odd_values[i].first, odd_values[i].second);
   }
   // SQLite's own tables (ANALYZE writes sqlite_stat1) are not a foreign layout.
   const std::string analyzed = TempPath("analyzed.db");
@@ -346,7 +398,7 @@ TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
   expect_refused(altered, "ALTER TABLE local_maps RENAME COLUMN session TO mission;", "missing or altered: local_maps(");
   const std::string dropped = TempPath("dropped.db");
   SaveStore(dropped, snapshot);
-  expect_refused(dropped, "DROP TABLE scans;", "missing or altered: scans(node_id INTEGER, data BLOB)");
+  expect_refused(dropped, "DROP TABLE scans;", "missing or altered: scans(node_id INTEGER, data BLOB, crc INTEGER)");
   const std::string dropped_before = Bytes(dropped);
   EXPECT_THROW(SaveStore(dropped, snapshot), StoreError) << "saved over a store of another layout";
   EXPECT_EQ(Bytes(dropped), dropped_before);
@@ -384,18 +436,64 @@ TEST(MapStore, TwoMissionsOnOneStoreDoNotSaveOverEachOther) {
   EXPECT_EQ(both.sessions.back().note, "mission b");
 }
 
+// A value changed inside a row — which SQLite's integrity check does not see — is found by the
+// row's checksum (schema 3): the load is refused, naming the row, and the file is left as it is.
+// Every table but meta, reals, whole numbers, text and blobs; a change of the last bit of a real.
+TEST(MapStore, AValueChangedOnDiskIsRefusedNamingItsRow) {
+  const std::string saved = TempPath("checksums.db");
+  const MapSnapshot snapshot = MakeSnapshot(20, 2);
+  SaveStore(saved, snapshot);
+  ExpectSame(snapshot, LoadStore(saved, {}));
+  struct Fault {
+    std::function<void(const std::string&)> inflict;
+    std::string named;
+  };
+  const std::vector<Fault> faults = {
+      {[](const std::string& f) { Exec(f, "UPDATE nodes SET x = x + 1e-12 WHERE id = 7"); }, "the row of node 7 "},
+      {[](const std::string& f) { Exec(f, "UPDATE nodes SET fixed = 1 WHERE id = 3"); }, "the row of node 3 "},
+      {[](const std::string& f) { Exec(f, "UPDATE edges SET theta = -theta WHERE position = 4"); }, "the row of edge 4 -> 5 "},
+      {[](const std::string& f) { FlipBlobBit(f, "edges", "information", "position = 9", 17); }, "the row of edge 9 -> 10 "},
+      {[](const std::string& f) { FlipBlobBit(f, "scans", "data", "node_id = 11", 200); }, "the scan of node 11 "},
+      {[](const std::string& f) { Exec(f, "UPDATE sessions SET note = 'mission 3' WHERE id = 2"); }, "the row of session 2 "},
+      {[](const std::string& f) { Exec(f, "UPDATE local_maps SET anchor = 6 WHERE id = 5"); }, "the row of local map 5 "},
+  };
+  for (const Fault& fault : faults) {
+    const std::string path = TempPath("checksums_fault.db");
+    std::filesystem::copy_file(saved, path, std::filesystem::copy_options::overwrite_existing);
+    fault.inflict(path);
+    const std::string damaged = Bytes(path);
+    const std::string message =
+        ExpectStoreError([&] { LoadStore(path, {}); }, "loaded a store whose " + fault.named + "was changed", fault.named);
+    EXPECT_NE(message.find("checksum"), std::string::npos) << message;
+    EXPECT_EQ(Bytes(path), damaged) << "the damaged store was written to";
+  }
+}
+
+// A store of schema 2 (before the checksums) loads unchecked and its next save makes it schema 3.
+TEST(MapStore, ASchemaTwoStoreLoadsAndIsUpgradedAtItsNextSave) {
+  const std::string path = TempPath("schema2.db");
+  const MapSnapshot snapshot = MakeSnapshot(15, 1);
+  SaveStore(path, snapshot);
+  Exec(path, kToSchemaTwo);
+  ASSERT_EQ(UserVersion(path), 2);
+  MapSnapshot old = LoadStore(path, {});
+  ExpectSame(snapshot, old);
+  EXPECT_EQ(old.generation, 1);
+  EXPECT_EQ(SaveStore(path, old), 2);
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
+  ExpectSame(snapshot, LoadStore(path, {}));
+  Exec(path, "UPDATE nodes SET y = y + 1e-12 WHERE id = 2");  // checked again once upgraded
+  ExpectStoreError([&] { LoadStore(path, {}); }, "an upgraded store is not checked", "the row of node 2 ");
+}
+
 // A store of schema 1 (before the save count) loads, as generation 0, and its next save makes
-// it schema 2. An SQLite file without tables but with a user_version of its own is foreign.
+// it schema 3. An SQLite file without tables but with a user_version of its own is foreign.
 TEST(MapStore, ASchemaOneStoreLoadsAndIsUpgradedAtItsNextSave) {
   const std::string path = TempPath("schema1.db");
   const MapSnapshot snapshot = MakeSnapshot(25, 1);
   SaveStore(path, snapshot);
-  const auto exec = [](const std::string& file, const std::string& sql) {
-    sqlite3* db = nullptr;
-    ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
-    sqlite3_close(db);
-  };
+  const auto exec = Exec;
+  exec(path, kToSchemaTwo);
   exec(path, "DROP TABLE meta; PRAGMA user_version=1;");  // what a schema 1 save left
   const std::string v1 = Bytes(path);
   EXPECT_THROW(SaveStore(path, MakeSnapshot(5, 0)), StoreError) << "a map not loaded from it saved over a schema 1 store";
@@ -404,14 +502,7 @@ TEST(MapStore, ASchemaOneStoreLoadsAndIsUpgradedAtItsNextSave) {
   EXPECT_EQ(old.generation, 0);
   ExpectSame(snapshot, old);
   EXPECT_EQ(SaveStore(path, old), 1);
-  sqlite3* db = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
-  sqlite3_stmt* version = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &version, nullptr), SQLITE_OK);
-  ASSERT_EQ(sqlite3_step(version), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(version, 0), kSchemaVersion);
-  sqlite3_finalize(version);
-  sqlite3_close(db);
+  EXPECT_EQ(UserVersion(path), kSchemaVersion);
   ExpectSame(snapshot, LoadStore(path, {}));
 
   const std::string foreign = TempPath("user_version_only.db");

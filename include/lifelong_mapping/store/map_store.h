@@ -5,7 +5,9 @@
 // (rollback journal, synchronous=FULL), so a kill -9 at any moment leaves either the previous or
 // the new map; the next open rolls an interrupted save back. A file that is not a lifelong_mapping
 // store (another SQLite database, not SQLite at all, a newer schema) or that fails SQLite's
-// integrity check is refused with a message saying which, and is never written to. The store
+// integrity check is refused with a message saying which, and is never written to; so is one
+// with a row whose values no longer match the checksum saved with them (SQLite checks its pages'
+// structure, not the values inside them: a flipped bit in a pose would load as a wrong pose). The store
 // counts its saves, so that of two processes that loaded it, the second to save is refused
 // rather than erasing the first one's mission.
 #ifndef LIFELONG_MAPPING_STORE_MAP_STORE_H_
@@ -24,9 +26,10 @@
 namespace lifelong_mapping {
 namespace store {
 
-// 2 added the count of saves (MapSnapshot::generation); a store of schema 1 is read, and becomes
-// schema 2 at its next save.
-constexpr int kSchemaVersion = 2;
+// 2 added the count of saves (MapSnapshot::generation), 3 a checksum in every row (a value
+// changed on disk is refused, naming its row); a store of schema 1 or 2 is read, and becomes
+// schema 3 at its next save.
+constexpr int kSchemaVersion = 3;
 
 class StoreError : public std::runtime_error {
  public:

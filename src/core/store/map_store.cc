@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -121,19 +122,51 @@ int64_t PragmaInt(Database& db, const std::string& pragma) {
 }
 
 const char* kSchema = R"sql(
-CREATE TABLE IF NOT EXISTS sessions (id INTEGER PRIMARY KEY, started REAL, ended REAL, note TEXT);
+CREATE TABLE IF NOT EXISTS sessions (id INTEGER PRIMARY KEY, started REAL, ended REAL, note TEXT, crc INTEGER);
 CREATE TABLE IF NOT EXISTS nodes (id INTEGER PRIMARY KEY, session INTEGER, stamp REAL, x REAL, y REAL, theta REAL,
-                                  fixed INTEGER);
+                                  fixed INTEGER, crc INTEGER);
 CREATE TABLE IF NOT EXISTS edges (position INTEGER PRIMARY KEY, from_id INTEGER, to_id INTEGER, x REAL, y REAL,
-                                  theta REAL, information BLOB, type INTEGER);
-CREATE TABLE IF NOT EXISTS scans (node_id INTEGER PRIMARY KEY, data BLOB);
+                                  theta REAL, information BLOB, type INTEGER, crc INTEGER);
+CREATE TABLE IF NOT EXISTS scans (node_id INTEGER PRIMARY KEY, data BLOB, crc INTEGER);
 CREATE TABLE IF NOT EXISTS local_maps (id INTEGER PRIMARY KEY, anchor INTEGER, session INTEGER, version INTEGER,
-                                       data BLOB);
+                                       data BLOB, crc INTEGER);
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value INTEGER);
 )sql";
 // Schema 2 added `meta`, whose row 'generation' counts the saves; a schema 1 store (no `meta`) is
-// read as generation 0 and becomes schema 2 at its next save.
+// read as generation 0. Schema 3 added the `crc` column of every table but meta (RowCrc). An
+// older store is read without checksums and becomes schema 3 at its next save.
 constexpr const char* kMetaLayout = "meta(key TEXT, value INTEGER)";
+constexpr const char* kCrcColumn = ", crc INTEGER";
+constexpr const char* kDropDataTables =
+    "DROP TABLE IF EXISTS sessions; DROP TABLE IF EXISTS nodes; DROP TABLE IF EXISTS edges; "
+    "DROP TABLE IF EXISTS scans; DROP TABLE IF EXISTS local_maps;";
+
+// The CRC-32 (zlib) of a row's values in the order of its columns, each as it is stored: whole
+// numbers and reals as their 8 bytes, text and blobs as their length and bytes. Schema 3 keeps it
+// in the row's `crc` column and a load computes it again, so that a value changed on disk — a
+// flipped bit inside a real or a blob, which SQLite's integrity check does not look at — is found
+// and its row named, instead of loading as a wrong pose or scan.
+class RowCrc {
+ public:
+  RowCrc& Add(int64_t v) { return Bytes(&v, sizeof v); }
+  RowCrc& Add(double v) { return Bytes(&v, sizeof v); }
+  RowCrc& Add(const std::string& v) {
+    Add(static_cast<int64_t>(v.size()));
+    return Bytes(v.data(), v.size());
+  }
+  RowCrc& Add(const std::vector<uint8_t>& v) {
+    Add(static_cast<int64_t>(v.size()));
+    return Bytes(v.data(), v.size());
+  }
+  int64_t value() const { return static_cast<int64_t>(crc_); }
+
+ private:
+  RowCrc& Bytes(const void* p, size_t n) {
+    crc_ = crc32_z(crc_, static_cast<const Bytef*>(p), n);
+    return *this;
+  }
+  uLong crc_ = crc32_z(0L, Z_NULL, 0);
+};
 
 // What a failed SQLite call on an existing file says about it, for the refusal's message.
 std::string Diagnosis(int code, const std::string& path) {
@@ -206,17 +239,25 @@ int64_t Validate(Database& db, bool empty_ok) {
   if (schema < 1) throw StoreError("map store " + db.path() + ": no schema version; refused, left untouched");
   // The tables and columns this build reads and writes, exactly (a table dropped or altered by
   // hand would otherwise fail later, in the middle of a load, as "no such column").
-  static const std::vector<std::string> expected_v2 = [] {
+  static const std::vector<std::string> expected_v3 = [] {
     Database reference(":memory:", true);
     reference.Exec(kSchema);
     return TableLayouts(reference);
+  }();
+  static const std::vector<std::string> expected_v2 = [] {  // without the crc columns
+    std::vector<std::string> layouts = expected_v3;
+    for (std::string& layout : layouts) {
+      const size_t at = layout.find(kCrcColumn);
+      if (at != std::string::npos) layout.erase(at, std::strlen(kCrcColumn));
+    }
+    return layouts;
   }();
   static const std::vector<std::string> expected_v1 = [] {
     std::vector<std::string> layouts = expected_v2;
     layouts.erase(std::remove(layouts.begin(), layouts.end(), kMetaLayout), layouts.end());
     return layouts;
   }();
-  const std::vector<std::string>& expected = schema == 1 ? expected_v1 : expected_v2;
+  const std::vector<std::string>& expected = schema == 1 ? expected_v1 : schema == 2 ? expected_v2 : expected_v3;
   const std::vector<std::string> layouts = TableLayouts(db);
   if (layouts != expected) {
     const auto absent = [](const std::vector<std::string>& from, const std::vector<std::string>& in) {
@@ -366,13 +407,28 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
   MapSnapshot out;
   db.Exec("BEGIN");
   out.generation = Generation(db, schema);
+  // Schema 3's rows carry their checksum (RowCrc) as the last column read.
+  const bool checked = schema >= 3;
+  const std::string crc = checked ? ", crc" : "";
+  const auto check = [&](Statement& s, int column, const RowCrc& row, const std::string& what) {
+    if (checked && s.Int(column) != row.value()) {
+      throw StoreError("map store " + path + ": " + what + " does not match its checksum (a value changed on disk; "
+                       "damaged, left untouched)");
+    }
+  };
   {
-    Statement s(db, "SELECT id, started, ended, note FROM sessions ORDER BY id");
-    while (s.Next()) out.sessions.push_back({Int32(path, [] { return std::string("session id"); }, s.Int(0)), s.Real(1), s.Real(2), s.Text(3)});
+    Statement s(db, "SELECT id, started, ended, note" + crc + " FROM sessions ORDER BY id");
+    while (s.Next()) {
+      check(s, 4, RowCrc().Add(s.Int(0)).Add(s.Real(1)).Add(s.Real(2)).Add(s.Text(3)),
+            "the row of session " + std::to_string(s.Int(0)));
+      out.sessions.push_back({Int32(path, [] { return std::string("session id"); }, s.Int(0)), s.Real(1), s.Real(2), s.Text(3)});
+    }
   }
   {
-    Statement s(db, "SELECT id, session, stamp, x, y, theta, fixed FROM nodes ORDER BY id");
+    Statement s(db, "SELECT id, session, stamp, x, y, theta, fixed" + crc + " FROM nodes ORDER BY id");
     while (s.Next()) {
+      check(s, 7, RowCrc().Add(s.Int(0)).Add(s.Int(1)).Add(s.Real(2)).Add(s.Real(3)).Add(s.Real(4)).Add(s.Real(5)).Add(s.Int(6)),
+            "the row of node " + std::to_string(s.Int(0)));
       pose_graph::Node node;
       node.id = s.Int(0);
       node.session = Int32(path, [&] { return "session of node " + std::to_string(node.id); }, s.Int(1));
@@ -383,8 +439,12 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
     }
   }
   {
-    Statement s(db, "SELECT from_id, to_id, x, y, theta, information, type FROM edges ORDER BY position");
+    Statement s(db, "SELECT from_id, to_id, x, y, theta, information, type" + crc + ", position FROM edges ORDER BY position");
     while (s.Next()) {
+      const int p = checked ? 8 : 7;  // the position column
+      check(s, 7, RowCrc().Add(s.Int(p)).Add(s.Int(0)).Add(s.Int(1)).Add(s.Real(2)).Add(s.Real(3)).Add(s.Real(4))
+                      .Add(s.Blob(5)).Add(s.Int(6)),
+            "the row of edge " + std::to_string(s.Int(0)) + " -> " + std::to_string(s.Int(1)));
       pose_graph::Edge edge;
       edge.from = s.Int(0);
       edge.to = s.Int(1);
@@ -404,9 +464,10 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
     }
   }
   {
-    Statement s(db, "SELECT node_id, data FROM scans ORDER BY node_id");
+    Statement s(db, "SELECT node_id, data" + crc + " FROM scans ORDER BY node_id");
     while (s.Next()) {
       const pose_graph::NodeId id = s.Int(0);
+      check(s, 2, RowCrc().Add(s.Int(0)).Add(s.Blob(1)), "the scan of node " + std::to_string(id));
       if (!out.graph.HasNode(id)) {
         throw StoreError("map store " + path + ": the scan of node " + std::to_string(id) +
                          " has no node in the graph (damaged; left untouched)");
@@ -419,8 +480,11 @@ MapSnapshot LoadStore(const std::string& path, const local_maps::LocalMapOptions
     }
   }
   {
-    Statement s(db, "SELECT id, data FROM local_maps ORDER BY id");
+    Statement s(db, "SELECT id, data" + crc + ", anchor, session, version FROM local_maps ORDER BY id");
     while (s.Next()) {
+      const int a = checked ? 3 : 2;  // the anchor, session and version columns
+      check(s, 2, RowCrc().Add(s.Int(0)).Add(s.Int(a)).Add(s.Int(a + 1)).Add(s.Int(a + 2)).Add(s.Blob(1)),
+            "the row of local map " + std::to_string(s.Int(0)));
       try {
         out.local_maps.push_back(local_maps::LocalMap::Deserialize(s.Blob(1), options, true));  // packed
       } catch (const std::exception& e) {
@@ -474,41 +538,57 @@ int64_t SaveStore(const std::string& path, const MapSnapshot& snapshot) {
     generation = current + 1;
     db.Exec("PRAGMA application_id=" + std::to_string(kApplicationId) + "; PRAGMA user_version=" +
             std::to_string(kSchemaVersion) + ";");
+    if (schema > 0 && schema < 3) db.Exec(kDropDataTables);  // upgraded: the tables gain their crc columns
     db.Exec(kSchema);
     db.Exec("DELETE FROM sessions; DELETE FROM nodes; DELETE FROM edges; DELETE FROM scans; DELETE FROM local_maps; "
             "DELETE FROM meta;");
     Statement(db, "INSERT INTO meta VALUES ('generation', ?)").Bind(1, generation).Run();
     {
-      Statement s(db, "INSERT INTO sessions VALUES (?, ?, ?, ?)");
+      Statement s(db, "INSERT INTO sessions VALUES (?, ?, ?, ?, ?)");
       for (const SessionRecord& r : snapshot.sessions) {
-        s.Bind(1, static_cast<int64_t>(r.id)).Bind(2, r.started).Bind(3, r.ended).Bind(4, r.note).Run();
+        const RowCrc row = RowCrc().Add(static_cast<int64_t>(r.id)).Add(r.started).Add(r.ended).Add(r.note);
+        s.Bind(1, static_cast<int64_t>(r.id)).Bind(2, r.started).Bind(3, r.ended).Bind(4, r.note).Bind(5, row.value()).Run();
       }
     }
     {
-      Statement s(db, "INSERT INTO nodes VALUES (?, ?, ?, ?, ?, ?, ?)");
+      Statement s(db, "INSERT INTO nodes VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
       for (const auto& [id, n] : snapshot.graph.nodes()) {
+        const RowCrc row = RowCrc().Add(static_cast<int64_t>(id)).Add(static_cast<int64_t>(n.session)).Add(n.stamp)
+                               .Add(n.pose.x).Add(n.pose.y).Add(n.pose.theta).Add(static_cast<int64_t>(n.fixed));
         s.Bind(1, static_cast<int64_t>(id)).Bind(2, static_cast<int64_t>(n.session)).Bind(3, n.stamp);
-        s.Bind(4, n.pose.x).Bind(5, n.pose.y).Bind(6, n.pose.theta).Bind(7, static_cast<int64_t>(n.fixed)).Run();
+        s.Bind(4, n.pose.x).Bind(5, n.pose.y).Bind(6, n.pose.theta).Bind(7, static_cast<int64_t>(n.fixed));
+        s.Bind(8, row.value()).Run();
       }
     }
     {
-      Statement s(db, "INSERT INTO edges VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+      Statement s(db, "INSERT INTO edges VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
       int64_t position = 0;
       for (const pose_graph::Edge& e : snapshot.graph.edges()) {
+        const std::vector<uint8_t> information = EncodeMatrix(e.information);
+        const RowCrc row = RowCrc().Add(position).Add(static_cast<int64_t>(e.from)).Add(static_cast<int64_t>(e.to))
+                               .Add(e.measurement.x).Add(e.measurement.y).Add(e.measurement.theta).Add(information)
+                               .Add(static_cast<int64_t>(e.type));
         s.Bind(1, position++).Bind(2, static_cast<int64_t>(e.from)).Bind(3, static_cast<int64_t>(e.to));
         s.Bind(4, e.measurement.x).Bind(5, e.measurement.y).Bind(6, e.measurement.theta);
-        s.Bind(7, EncodeMatrix(e.information)).Bind(8, static_cast<int64_t>(e.type)).Run();
+        s.Bind(7, information).Bind(8, static_cast<int64_t>(e.type)).Bind(9, row.value()).Run();
       }
     }
     {
-      Statement s(db, "INSERT INTO scans VALUES (?, ?)");
-      for (const auto& [id, scan] : snapshot.scans) s.Bind(1, static_cast<int64_t>(id)).Bind(2, EncodeScan(scan)).Run();
+      Statement s(db, "INSERT INTO scans VALUES (?, ?, ?)");
+      for (const auto& [id, scan] : snapshot.scans) {
+        const std::vector<uint8_t> data = EncodeScan(scan);
+        s.Bind(1, static_cast<int64_t>(id)).Bind(2, data).Bind(3, RowCrc().Add(static_cast<int64_t>(id)).Add(data).value()).Run();
+      }
     }
     {
-      Statement s(db, "INSERT INTO local_maps VALUES (?, ?, ?, ?, ?)");
+      Statement s(db, "INSERT INTO local_maps VALUES (?, ?, ?, ?, ?, ?)");
       for (const local_maps::LocalMap& m : snapshot.local_maps) {
+        const std::vector<uint8_t> data = m.Serialize();
+        const RowCrc row = RowCrc().Add(static_cast<int64_t>(m.id())).Add(static_cast<int64_t>(m.anchor()))
+                               .Add(static_cast<int64_t>(m.session())).Add(static_cast<int64_t>(m.version())).Add(data);
         s.Bind(1, static_cast<int64_t>(m.id())).Bind(2, static_cast<int64_t>(m.anchor()));
-        s.Bind(3, static_cast<int64_t>(m.session())).Bind(4, static_cast<int64_t>(m.version())).Bind(5, m.Serialize()).Run();
+        s.Bind(3, static_cast<int64_t>(m.session())).Bind(4, static_cast<int64_t>(m.version())).Bind(5, data);
+        s.Bind(6, row.value()).Run();
       }
     }
     db.Exec("COMMIT");
