@@ -107,6 +107,15 @@ nav_msgs::Odometry ToOdometryMsg(double stamp, const geometry::Pose2& pose, doub
 
 namespace {
 
+// Every element of `from` converted by `convert`, in order.
+template <typename From, typename Convert>
+auto ConvertAll(const std::vector<From>& from, Convert convert) {
+  std::vector<decltype(convert(from.front()))> to;
+  to.reserve(from.size());
+  for (const From& element : from) to.push_back(convert(element));
+  return to;
+}
+
 lifelong_mapping::PoseGraphNode ToNodeMsg(const pose_graph::Node& node) {
   lifelong_mapping::PoseGraphNode n;
   n.id = node.id;
@@ -164,8 +173,7 @@ lifelong_mapping::PoseGraph ToPoseGraphMsg(const pose_graph::PoseGraph& graph, c
   // nodes as this one does (a replica reset from ~get_graph then applies later deltas as they are).
   msg.nodes.reserve(graph.NumNodes());
   for (uint32_t n = 0; n < graph.NumNodes(); ++n) msg.nodes.push_back(ToNodeMsg(graph.node(graph.IdOf(n))));
-  msg.edges.reserve(graph.edges().size());
-  for (const auto& edge : graph.edges()) msg.edges.push_back(ToEdgeMsg(edge));
+  msg.edges = ConvertAll(graph.edges(), ToEdgeMsg);
   return msg;
 }
 
@@ -185,12 +193,9 @@ lifelong_mapping::PoseGraphUpdate ToPoseGraphUpdateMsg(const pose_graph::GraphDe
   msg.revision = delta.revision;
   msg.full = delta.full;
   msg.is_final = is_final;
-  msg.nodes.reserve(delta.nodes.size());
-  for (const auto& node : delta.nodes) msg.nodes.push_back(ToNodeMsg(node));
-  msg.edges.reserve(delta.edges.size());
-  for (const auto& edge : delta.edges) msg.edges.push_back(ToEdgeMsg(edge));
-  msg.moved.reserve(delta.moved.size());
-  for (const auto& node : delta.moved) msg.moved.push_back(ToNodeMsg(node));
+  msg.nodes = ConvertAll(delta.nodes, ToNodeMsg);
+  msg.edges = ConvertAll(delta.edges, ToEdgeMsg);
+  msg.moved = ConvertAll(delta.moved, ToNodeMsg);
   return msg;
 }
 
@@ -199,12 +204,9 @@ pose_graph::GraphDelta FromPoseGraphUpdateMsg(const lifelong_mapping::PoseGraphU
   delta.origin = msg.origin;
   delta.revision = msg.revision;
   delta.full = msg.full;
-  delta.nodes.reserve(msg.nodes.size());
-  for (const auto& n : msg.nodes) delta.nodes.push_back(FromNodeMsg(n));
-  delta.edges.reserve(msg.edges.size());
-  for (const auto& e : msg.edges) delta.edges.push_back(FromEdgeMsg(e));
-  delta.moved.reserve(msg.moved.size());
-  for (const auto& n : msg.moved) delta.moved.push_back(FromNodeMsg(n));
+  delta.nodes = ConvertAll(msg.nodes, FromNodeMsg);
+  delta.edges = ConvertAll(msg.edges, FromEdgeMsg);
+  delta.moved = ConvertAll(msg.moved, FromNodeMsg);
   return delta;
 }
 
@@ -213,10 +215,8 @@ pose_graph::GraphDelta WholeGraphDelta(const lifelong_mapping::PoseGraph& graph,
   delta.origin = origin;
   delta.revision = revision;
   delta.full = true;
-  delta.nodes.reserve(graph.nodes.size());
-  for (const auto& n : graph.nodes) delta.nodes.push_back(FromNodeMsg(n));
-  delta.edges.reserve(graph.edges.size());
-  for (const auto& e : graph.edges) delta.edges.push_back(FromEdgeMsg(e));
+  delta.nodes = ConvertAll(graph.nodes, FromNodeMsg);
+  delta.edges = ConvertAll(graph.edges, FromEdgeMsg);
   return delta;
 }
 
