@@ -125,6 +125,7 @@ class LocalMapsNode {
     uncertainty_color_max_ = params.Get("uncertainty_color_max", 0.5);
     const double tf_wait = params.GetSeconds("tf_wait", 0.2, conv::kMaxTfWaitSeconds);
     const std::string graph_node = params.Get<std::string>("graph_node", "slam_graph_node");
+    params.Renamed("graph_topic", "set graph_node to the SLAM node's name, e.g. slam_graph_node; the graph comes on its ~graph_updates");
     optimize_service_ = params.Get<std::string>("optimize_service", "slam_graph_node/optimize");
     final_graph_wait_ = params.GetSeconds("final_graph_wait", 10.0, conv::kMaxPeriodSeconds);
     params.RejectUnknown();

@@ -35,6 +35,7 @@ class PruningNode {
     // Resolved in this node's namespace, as its topics are (a launch under <group ns="robot1">).
     local_maps_node_ = nh_.resolveName(params.Get<std::string>("local_maps_node", "local_maps_node"));
     graph_node_ = nh_.resolveName(params.Get<std::string>("graph_node", "slam_graph_node"));
+    params.Renamed("graph_topic", "set graph_node to the SLAM node's name, e.g. slam_graph_node; the graph comes on its ~graph_updates");
     // The render pruning checks is the one local_maps_node publishes: its resolution unless set here.
     // Unset, it is looked up now and not written back: a respawned node looks it up again.
     params.Declare("render_resolution");

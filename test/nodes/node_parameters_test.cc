@@ -123,7 +123,10 @@ TEST(NodeParameters, ANameTheNodeNeverReadsIsAnError) {
   EXPECT_DOUBLE_EQ(params.Get("tf_wait", 0.2), 0.5);
   params.ReadOptions({"sigma_min"}, [](const std::string&, double) { ADD_FAILURE() << "sigma_min is not set"; });
   params.Declare("later");
+  nh.setParam("old_name", "x");
+  params.Renamed("old_name", "use new_name");
   const std::string error = ErrorOf([&] { params.RejectUnknown(); });
+  EXPECT_NE(error.find("old_name (renamed: use new_name)"), std::string::npos) << error;
   EXPECT_NE(error.find("sigma_mn"), std::string::npos) << error;
   EXPECT_NE(error.find("nested"), std::string::npos) << error;
   EXPECT_EQ(error.find("tf_wait"), std::string::npos) << error;

@@ -12,6 +12,7 @@
 #include <ros/param.h>
 
 #include <cmath>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -77,6 +78,8 @@ class NodeParameters {
   }
   // A name the node reads later (at each service call), so that it is not taken for a misspelt one.
   void Declare(const std::string& name) { known_.insert(name); }
+  // A name an earlier release read: still refused by RejectUnknown, with `hint` (what replaced it).
+  void Renamed(const std::string& old_name, const std::string& hint) { renamed_[old_name] = hint; }
 
   // Throws std::invalid_argument naming every parameter of the namespace the node never asked
   // for. Call it once every name is read or declared.
@@ -92,7 +95,10 @@ class NodeParameters {
     }
     if (unknown.empty()) return;
     std::string list;
-    for (const std::string& name : unknown) list += (list.empty() ? " " : ", ") + name;
+    for (const std::string& name : unknown) {
+      const auto renamed = renamed_.find(name);
+      list += (list.empty() ? " " : ", ") + name + (renamed == renamed_.end() ? "" : " (renamed: " + renamed->second + ")");
+    }
     throw std::invalid_argument("unknown parameter(s) in " + nh_.getNamespace() + ":" + list +
                                 " (misspelt? the node's parameters are in its config/*.yaml and launch file)");
   }
@@ -116,6 +122,7 @@ class NodeParameters {
   ros::NodeHandle nh_;
   bool write_back_;
   std::set<std::string> known_;
+  std::map<std::string, std::string> renamed_;  // old name -> what replaced it
 };
 
 }  // namespace ros_conversions
