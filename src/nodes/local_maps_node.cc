@@ -516,7 +516,7 @@ class LocalMapsNode {
     ros::getGlobalCallbackQueue()->callAvailable();  // a final update that came with the SIGINT
     if (final_graph_ || !follower_->HasPublisher()) return;  // no SLAM node: nothing to wait for
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(final_graph_wait_);
-    while (!final_graph_ && ros::ok() && ros::WallTime::now() < until) {
+    while (!final_graph_ && !slam_restarted_ && ros::ok() && ros::WallTime::now() < until) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
     }
     if (!final_graph_) {

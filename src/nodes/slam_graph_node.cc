@@ -253,8 +253,9 @@ class SlamGraphNode {
     have_map_to_odom_ = have_map_to_odom_ || mapped;
   }
 
-  // Called with slam_mutex_ held: the graph's change on ~graph_updates, O(change) (the comparison
-  // with what was sent is O(nodes), nanoseconds a node); the whole graph on ~graph, and ~path and
+  // Called with slam_mutex_ held: the graph's change on ~graph_updates, O(change) (plus, after
+  // an optimization moved nodes, a comparison of every node with what was sent, nanoseconds a
+  // node: pose_graph/graph_delta.h); the whole graph on ~graph, and ~path and
   // ~markers, O(graph) each, only while something subscribes to them (and ~graph at the end).
   void PublishGraph(bool is_final = false) {
     const ros::Time stamp = last_stamp_;

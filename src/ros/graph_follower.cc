@@ -57,7 +57,7 @@ void GraphFollower::OnUpdate(const lifelong_mapping::PoseGraphUpdate::ConstPtr& 
   pose_graph::GraphReplica::Result result;
   try {
     result = replica_.Apply(FromPoseGraphUpdateMsg(*msg));
-  } catch (const std::exception& e) {  // the replica is empty now: the whole graph mends it
+  } catch (const std::exception& e) {  // the replica kept its last good graph: the whole graph mends it
     ROS_WARN_THROTTLE(2.0, "%s: %s", updates_topic_.c_str(), e.what());
     result = pose_graph::GraphReplica::Result::kGap;
   }

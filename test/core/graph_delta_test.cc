@@ -133,19 +133,19 @@ TEST(GraphDelta, AnOptimizationSendsTheNodesItMovedAndARejectedLoopClosureTheWho
   EXPECT_EQ(replica.graph().NumLoopClosures(), 0u);
 }
 
-// The writer compares the nodes it sent only when PoseGraph::node_changes() moved: adding nodes
-// and edges does not count, mutable_node() does, so a node changed after many keyframes that
-// changed none is still sent.
-TEST(GraphDelta, NodeChangesCountWhatCanChangeANodeSent) {
+// The writer compares the nodes it sent only when PoseGraph::node_epoch() changed: adding nodes
+// and edges does not change it, mutable_node() does, so a node changed after many keyframes that
+// changed none is still sent; and so is one changed after an earlier copy was assigned back.
+TEST(GraphDelta, TheNodeEpochChangesWithWhatCanChangeANodeSent) {
   PoseGraph g;
   for (NodeId id = 0; id < 20; ++id) AddKeyframe(&g, id);
-  const uint64_t changes = g.node_changes();
+  const uint64_t epoch = g.node_epoch();
   g.AddEdge(MakeEdge(2, 19, EdgeType::kLoopClosure, 0.2));
   AddKeyframe(&g, 20);
   (void)g.node(5);
-  EXPECT_EQ(g.node_changes(), changes) << "adding and reading change no node";
+  EXPECT_EQ(g.node_epoch(), epoch) << "adding and reading change no node";
   g.mutable_node(5);
-  EXPECT_EQ(g.node_changes(), changes + 1);
+  EXPECT_NE(g.node_epoch(), epoch);
 
   GraphDeltaWriter writer(1);
   GraphReplica replica;
@@ -163,6 +163,17 @@ TEST(GraphDelta, NodeChangesCountWhatCanChangeANodeSent) {
   EXPECT_EQ(moved.moved[0].id, 7);
   EXPECT_EQ(moved.nodes.size(), 1u);
   ASSERT_EQ(replica.Apply(moved), GraphReplica::Result::kApplied);
+  ExpectSameGraph(g, replica.graph());
+
+  // Sent, copied, changed and sent, the copy assigned back and changed once: still seen.
+  const PoseGraph copy = g;
+  g.mutable_node(9).pose.y += 0.25;
+  ASSERT_EQ(replica.Apply(writer.Next(g)), GraphReplica::Result::kApplied);
+  g = copy;
+  g.mutable_node(12).pose.x -= 0.5;
+  const GraphDelta after_copy = writer.Next(g);
+  EXPECT_EQ(after_copy.moved.size(), 2u) << "node 9 back where it was and node 12 moved";
+  ASSERT_EQ(replica.Apply(after_copy), GraphReplica::Result::kApplied);
   ExpectSameGraph(g, replica.graph());
 }
 

@@ -438,7 +438,7 @@ TEST(MapStore, TwoMissionsOnOneStoreDoNotSaveOverEachOther) {
 
 // A value changed inside a row — which SQLite's integrity check does not see — is found by the
 // row's checksum (schema 3): the load is refused, naming the row, and the file is left as it is.
-// Every table but meta, reals, whole numbers, text and blobs; a change of the last bit of a real.
+// Every table but meta, reals, whole numbers, text and blobs; a change of 1e-12 m in a real.
 TEST(MapStore, AValueChangedOnDiskIsRefusedNamingItsRow) {
   const std::string saved = TempPath("checksums.db");
   const MapSnapshot snapshot = MakeSnapshot(20, 2);
@@ -467,6 +467,24 @@ TEST(MapStore, AValueChangedOnDiskIsRefusedNamingItsRow) {
     EXPECT_NE(message.find("checksum"), std::string::npos) << message;
     EXPECT_EQ(Bytes(path), damaged) << "the damaged store was written to";
   }
+}
+
+// Reals SQLite does not keep as they were given: -0.0 (kept as the integer 0, read back as +0.0)
+// and NaN (kept as NULL, read back as 0.0). Their rows still match their checksums, and they load
+// as before the checksums did; a note with a NUL byte inside loads whole.
+TEST(MapStore, NegativeZeroAndNanLoadAsSqliteKeepsThem) {
+  const std::string path = TempPath("odd_reals.db");
+  MapSnapshot snapshot = MakeSnapshot(6, 0);
+  snapshot.graph.mutable_node(2).pose = geometry::Pose2(-0.0, 1.0, -0.0);  // Inverse(Pose2()) gives such zeros
+  snapshot.graph.mutable_node(3).stamp = std::nan("");
+  snapshot.sessions[0].note = std::string("mission\0zero", 12);
+  SaveStore(path, snapshot);
+  const MapSnapshot back = LoadStore(path, {});
+  EXPECT_EQ(back.graph.node(2).pose.x, 0.0);
+  EXPECT_FALSE(std::signbit(back.graph.node(2).pose.x)) << "SQLite returns +0.0";
+  EXPECT_EQ(back.graph.node(3).stamp, 0.0) << "SQLite returns NULL, read as 0.0";
+  EXPECT_EQ(back.sessions[0].note, snapshot.sessions[0].note);
+  EXPECT_EQ(back.graph.node(4).pose.x, snapshot.graph.node(4).pose.x);
 }
 
 // A store of schema 2 (before the checksums) loads unchecked and its next save makes it schema 3.

@@ -1,9 +1,11 @@
 // rostest of local_maps_node when slam_graph_node restarts in mid-mission. The test stands in for
 // the SLAM node (~graph_updates, ~get_graph, /scan and TF base_link -> laser over a synthetic
 // room) and runs local_maps_node itself (rosrun, on a new store), so it sees its exit status.
-// Run 1 of the stand-in maps five keyframes; then a run 2 (another origin) publishes a graph whose
-// node ids start again at other poses. local_maps_node must not take that graph (its local maps
-// are anchored to run 1's nodes): it saves the store from run 1's graph and exits with status 1.
+// Run 1 of the stand-in maps five keyframes; then a run 2 (another origin) holds a graph whose
+// node ids start again at other poses, which local_maps_node learns from ~graph_updates, or from
+// ~get_graph when an update of run 1 it missed makes it fetch the whole graph (the SLAM node
+// restarted meanwhile). Either way it must not take that graph (its local maps are anchored to
+// run 1's nodes): it saves the store from run 1's graph and exits with status 1.
 #include <gtest/gtest.h>
 #include <lifelong_mapping/GetLocalMaps.h>
 #include <lifelong_mapping/GetPoseGraph.h>
@@ -69,8 +71,9 @@ lm::pose_graph::PoseGraph Chain(const std::vector<lm::geometry::Pose2>& poses, d
   return graph;
 }
 
-// The stand-in becomes run `origin` holding `graph`, and publishes it whole.
-void PublishRun(ros::Publisher& updates, uint64_t origin, const lm::pose_graph::PoseGraph& graph) {
+// The stand-in becomes run `origin` holding `graph` (~get_graph answers it) and, with `publish`,
+// publishes it whole.
+void BecomeRun(ros::Publisher& updates, uint64_t origin, const lm::pose_graph::PoseGraph& graph, bool publish) {
   lm::pose_graph::GraphDelta delta;
   {
     std::lock_guard<std::mutex> l(stand_in.mutex);
@@ -79,8 +82,20 @@ void PublishRun(ros::Publisher& updates, uint64_t origin, const lm::pose_graph::
     stand_in.revision = 1;
     delta = conv::WholeGraphDelta(conv::ToPoseGraphMsg(graph, "map", ros::Time::now()), origin, 1);
   }
-  updates.publish(conv::ToPoseGraphUpdateMsg(delta, "map", ros::Time::now(), false));
+  if (publish) updates.publish(conv::ToPoseGraphUpdateMsg(delta, "map", ros::Time::now(), false));
 }
+
+// Kills the child (local_maps_node) if a test ends before it has exited.
+struct ChildGuard {
+  pid_t pid;
+  bool reaped = false;
+  ~ChildGuard() {
+    if (pid > 0 && !reaped) {
+      kill(pid, SIGKILL);
+      waitpid(pid, nullptr, 0);
+    }
+  }
+};
 
 size_t LocalMapsServed() {
   lifelong_mapping::GetLocalMaps get;
@@ -95,7 +110,7 @@ std::string ReadFile(const std::string& path) {
   return text.str();
 }
 
-TEST(SlamRestart, LocalMapsNodeSavesTheOldRunsMapAndExits) {
+void RunRestart(bool learnt_from_get_graph) {
   ros::NodeHandle nh;
   ros::Publisher updates = nh.advertise<lifelong_mapping::PoseGraphUpdate>("slam_graph_node/graph_updates", 10, true);
   ros::Publisher scans = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
@@ -108,7 +123,8 @@ TEST(SlamRestart, LocalMapsNodeSavesTheOldRunsMapAndExits) {
   laser.transform = conv::ToTransform(lm::geometry::Pose2());
   static_tf.sendTransform(laser);
 
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("lm_slam_restart_" + std::to_string(getpid()));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("lm_slam_restart_" + std::to_string(getpid()) + (learnt_from_get_graph ? "_get" : "_updates"));
   std::filesystem::create_directories(dir);
   const std::string store_path = (dir / "map.db").string(), log_path = (dir / "local_maps_node.log").string();
   const pid_t child = fork();
@@ -120,6 +136,7 @@ TEST(SlamRestart, LocalMapsNodeSavesTheOldRunsMapAndExits) {
     _exit(127);
   }
   ASSERT_GT(child, 0);
+  ChildGuard guard{child};
   ASSERT_TRUE(WaitFor([&] { return scans.getNumSubscribers() > 0 && updates.getNumSubscribers() > 0; }, 60.0))
       << "local_maps_node did not subscribe to /scan and the graph updates";
   ASSERT_TRUE(ros::service::waitForService("local_maps_node/get_local_maps", ros::Duration(30.0)));
@@ -137,7 +154,7 @@ TEST(SlamRestart, LocalMapsNodeSavesTheOldRunsMapAndExits) {
     scan.stamp = node.stamp;
     scans.publish(conv::ToLaserScanMsg(scan, "laser"));
   }
-  PublishRun(updates, kRun1, run1);
+  BecomeRun(updates, kRun1, run1, true);
   size_t maps_before = 0;
   ASSERT_TRUE(WaitFor([&] { return (maps_before = LocalMapsServed()) > 0; }, 30.0)) << "run 1's keyframes were not mapped";
   ros::WallDuration(1.0).sleep();  // every keyframe integrated (the scans came first)
@@ -145,7 +162,13 @@ TEST(SlamRestart, LocalMapsNodeSavesTheOldRunsMapAndExits) {
 
   // Run 2: the SLAM node restarted; its node ids start again, at other poses and stamps.
   const lm::pose_graph::PoseGraph run2 = Chain({{20.0, 5.0, 1.0}, {21.0, 5.0, 1.0}, {22.0, 5.0, 1.0}}, 500.0);
-  PublishRun(updates, kRun2, run2);
+  BecomeRun(updates, kRun2, run2, !learnt_from_get_graph);
+  if (learnt_from_get_graph) {  // an update of run 1 after a gap: the follower fetches, and gets run 2
+    lm::pose_graph::GraphDelta late;
+    late.origin = kRun1;
+    late.revision = 7;
+    updates.publish(conv::ToPoseGraphUpdateMsg(late, "map", ros::Time::now(), false));
+  }
 
   int status = 0;
   const bool exited = WaitFor([&] { return waitpid(child, &status, WNOHANG) == child; }, 30.0);
@@ -153,6 +176,7 @@ TEST(SlamRestart, LocalMapsNodeSavesTheOldRunsMapAndExits) {
     kill(child, SIGINT);
     waitpid(child, &status, 0);
   }
+  guard.reaped = true;
   const std::string log = ReadFile(log_path);
   ASSERT_TRUE(exited) << "local_maps_node went on after the SLAM node restarted; its output:\n" << log;
   ASSERT_TRUE(WIFEXITED(status));
@@ -180,6 +204,10 @@ TEST(SlamRestart, LocalMapsNodeSavesTheOldRunsMapAndExits) {
   EXPECT_EQ(stored.sessions[0].id, 0);
   std::filesystem::remove_all(dir);
 }
+
+TEST(SlamRestart, LearntFromTheGraphUpdatesTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(false); }
+
+TEST(SlamRestart, LearntFromGetGraphTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(true); }
 
 }  // namespace
 

@@ -35,7 +35,7 @@ struct GraphDelta {
 
 // The sending side. Keeps a copy of what it sent (40 B per node): Next() compares every node with
 // it, O(V), and copies only the change; when no node changed since the last Next()
-// (PoseGraph::node_changes, as between optimizations), it compares none: O(nodes added).
+// (PoseGraph::node_epoch, as between optimizations), it compares none: O(nodes added).
 class GraphDeltaWriter {
  public:
   // `origin` tells this writer's deltas from an earlier run's (e.g. its start time in ns).
@@ -57,7 +57,7 @@ class GraphDeltaWriter {
   size_t sent_edges_ = 0;
   Edge last_sent_edge_;
   uint64_t sent_epoch_ = 0;   // PoseGraph::removal_epoch() of the graph sent
-  uint64_t sent_changes_ = 0; // and its PoseGraph::node_changes()
+  uint64_t sent_node_epoch_ = 0;  // and its PoseGraph::node_epoch()
 };
 
 // The receiving side: a graph kept equal to the writer's.

@@ -67,7 +67,7 @@ class PoseGraph {
 
   bool HasNode(NodeId id) const { return nodes_.count(id) > 0; }
   const Node& node(NodeId id) const;
-  // Counts as a change of the node (node_changes()); make the change before the graph is read
+  // Counts as a change of the node (node_epoch()); make the change before the graph is read
   // again, not through a reference kept for later.
   Node& mutable_node(NodeId id);
   const std::map<NodeId, Node>& nodes() const { return nodes_; }
@@ -106,10 +106,12 @@ class PoseGraph {
   // that differs between graphs built apart (a copy has its original's): a consumer that copied
   // nodes and edges by position (graph_delta.h) knows from it whether appending is still enough.
   uint64_t removal_epoch() const { return removal_epoch_; }
-  // How many times mutable_node() was called: a consumer that keeps a copy of every node
-  // (graph_delta.h) knows from an unchanged count that no node it holds changed, without
-  // comparing them (adding nodes does not count).
-  uint64_t node_changes() const { return node_changes_; }
+  // A number that changes at every call of mutable_node(), unique in the process (as
+  // removal_epoch; a copy has its original's): a consumer that keeps a copy of every node
+  // (graph_delta.h) knows from an unchanged number that no node it holds changed, without
+  // comparing them, even if a copy of the graph was assigned back meanwhile (a count could come
+  // back to the same value). Adding nodes does not change it.
+  uint64_t node_epoch() const { return node_epoch_; }
 
  private:
   std::map<NodeId, Node> nodes_;
@@ -121,7 +123,7 @@ class PoseGraph {
   std::vector<uint32_t> parent_;           // union-find over numbers: parent, or itself at a root
   std::vector<uint32_t> component_size_;   // of the component a root stands for
   uint64_t removal_epoch_ = NewEpoch();
-  uint64_t node_changes_ = 0;
+  uint64_t node_epoch_ = NewEpoch();
   static uint64_t NewEpoch();              // unique in the process
   void IndexEdge(size_t edge_index);       // adds the edge to links_ and joins its ends
   void Join(uint32_t a, uint32_t b);

@@ -39,7 +39,7 @@ GraphDelta GraphDeltaWriter::Next(const PoseGraph& graph, bool whole) {
                 graph.edges().size() >= sent_edges_ &&
                 (sent_edges_ == 0 || SameEdge(graph.edges()[sent_edges_ - 1], last_sent_edge_));
   // No node sent can have changed if mutable_node() was not called since (O(1) per keyframe).
-  if (append && graph.node_changes() != sent_changes_) {
+  if (append && graph.node_epoch() != sent_node_epoch_) {
     for (const auto& [id, node] : graph.nodes()) {  // O(V): a hash lookup and a compare per node
       const uint32_t number = graph.NumberOf(id);
       if (number >= sent_.size()) continue;
@@ -68,7 +68,7 @@ GraphDelta GraphDeltaWriter::Next(const PoseGraph& graph, bool whole) {
   sent_edges_ = graph.edges().size();
   if (sent_edges_ > 0) last_sent_edge_ = graph.edges().back();
   sent_epoch_ = graph.removal_epoch();
-  sent_changes_ = graph.node_changes();
+  sent_node_epoch_ = graph.node_epoch();
   if (delta.empty()) delta.revision = --revision_;  // nothing to number
   return delta;
 }

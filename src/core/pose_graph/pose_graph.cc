@@ -110,7 +110,7 @@ const Node& PoseGraph::node(NodeId id) const {
 Node& PoseGraph::mutable_node(NodeId id) {
   auto it = nodes_.find(id);
   if (it == nodes_.end()) throw std::out_of_range("pose graph: no node " + std::to_string(id));
-  ++node_changes_;
+  node_epoch_ = NewEpoch();
   return it->second;
 }
 

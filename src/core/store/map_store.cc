@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -98,9 +99,9 @@ class Statement {
   }
   int64_t Int(int c) { return sqlite3_column_int64(stmt_, c); }
   double Real(int c) { return sqlite3_column_double(stmt_, c); }
-  std::string Text(int c) {
+  std::string Text(int c) {  // every byte, a NUL inside too
     const auto* p = sqlite3_column_text(stmt_, c);
-    return p ? reinterpret_cast<const char*>(p) : "";
+    return p ? std::string(reinterpret_cast<const char*>(p), static_cast<size_t>(sqlite3_column_bytes(stmt_, c))) : "";
   }
   std::vector<uint8_t> Blob(int c) {
     const auto* p = static_cast<const uint8_t*>(sqlite3_column_blob(stmt_, c));
@@ -141,15 +142,20 @@ constexpr const char* kDropDataTables =
     "DROP TABLE IF EXISTS sessions; DROP TABLE IF EXISTS nodes; DROP TABLE IF EXISTS edges; "
     "DROP TABLE IF EXISTS scans; DROP TABLE IF EXISTS local_maps;";
 
-// The CRC-32 (zlib) of a row's values in the order of its columns, each as it is stored: whole
-// numbers and reals as their 8 bytes, text and blobs as their length and bytes. Schema 3 keeps it
+// The CRC-32 (zlib) of a row's values in the order of its columns, each as a load reads it back:
+// whole numbers and reals as their 8 bytes, text and blobs as their length and bytes. A real is
+// taken as SQLite returns it: -0.0 comes back as +0.0 (SQLite keeps an integral real as an
+// integer) and NaN as 0.0 (SQLite keeps it as NULL), so both are hashed so. Schema 3 keeps it
 // in the row's `crc` column and a load computes it again, so that a value changed on disk — a
 // flipped bit inside a real or a blob, which SQLite's integrity check does not look at — is found
 // and its row named, instead of loading as a wrong pose or scan.
 class RowCrc {
  public:
   RowCrc& Add(int64_t v) { return Bytes(&v, sizeof v); }
-  RowCrc& Add(double v) { return Bytes(&v, sizeof v); }
+  RowCrc& Add(double v) {
+    const double read_back = v == 0.0 || std::isnan(v) ? 0.0 : v;
+    return Bytes(&read_back, sizeof read_back);
+  }
   RowCrc& Add(const std::string& v) {
     Add(static_cast<int64_t>(v.size()));
     return Bytes(v.data(), v.size());

@@ -1,4 +1,4 @@
-// A replica of slam_graph_node's pose graph in another node (local_maps_node, pruning_node): it
+// A replica of slam_graph_node's pose graph in another node (local_maps_node): it
 // applies ~graph_updates (PoseGraphUpdate.msg, pose_graph::GraphReplica), O(change) per keyframe,
 // and fetches the whole graph from ~get_graph when it finds a gap (it started late, a message was
 // dropped). It follows one run of the SLAM node: when the node restarts, its updates and its
