@@ -7,16 +7,27 @@
   <arg name="rviz" default="false"/>
   <arg name="store" default=""/>  <!-- a map store to continue: loaded at start, saved on shutdown -->
   <arg name="config" default="$(find lifelong_mapping)/config/slam.yaml"/>
-  <param name="use_sim_time" value="true"/>
+  <arg name="scan_topic" default="/scan"/>  <!-- the bag's scan topic -->
+  <arg name="map_frame" default="map"/>          <!-- the robot's frames (REP-105), given to both nodes -->
+  <arg name="odom_frame" default="odom"/>
+  <arg name="base_frame" default="base_link"/>
+  <param name="/use_sim_time" value="true"/>  <!-- absolute: roscpp reads only /use_sim_time, also in a namespace -->
   <include file="$(find lifelong_mapping)/launch/slam.launch">
     <arg name="store" value="$(arg store)"/>
     <arg name="config" value="$(arg config)"/>
+    <arg name="map_frame" value="$(arg map_frame)"/>
+    <arg name="odom_frame" value="$(arg odom_frame)"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
   </include>
   <include file="$(find lifelong_mapping)/launch/local_maps.launch">
     <arg name="store" value="$(arg store)"/>
+    <arg name="map_frame" value="$(arg map_frame)"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
   </include>
   <include file="$(find lifelong_mapping)/launch/pruning.launch"/>
   <node pkg="rosbag" type="play" name="player" output="log"
-        args="--clock --quiet -r $(arg rate) -d $(arg start_delay) $(arg bag)"/>
+        args="--clock --quiet -r $(arg rate) -d $(arg start_delay) $(arg bag)">
+    <remap from="$(arg scan_topic)" to="scan"/>  <!-- into this launch's namespace, where the nodes listen -->
+  </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>
 </launch>

@@ -8,18 +8,29 @@
   <arg name="rate" default="1.0"/>
   <arg name="relocalization" default="true"/>   <!-- false: a mission that cannot relocalize (dropout) -->
   <arg name="epsilon_q_pct" default="0.0"/>   <!-- seed 000 Sec. IV: 0, no occupied cell lost -->
-  <param name="use_sim_time" value="true"/>
+  <arg name="scan_topic" default="/scan"/>  <!-- the bag's scan topic -->
+  <arg name="map_frame" default="map"/>          <!-- the robot's frames (REP-105), given to both nodes -->
+  <arg name="odom_frame" default="odom"/>
+  <arg name="base_frame" default="base_link"/>
+  <param name="/use_sim_time" value="true"/>  <!-- absolute: roscpp reads only /use_sim_time, also in a namespace -->
   <include file="$(find lifelong_mapping)/launch/slam.launch">
     <arg name="store" value="$(arg store)"/>
+    <arg name="map_frame" value="$(arg map_frame)"/>
+    <arg name="odom_frame" value="$(arg odom_frame)"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
   </include>
   <param name="slam_graph_node/relocalization" value="$(arg relocalization)"/>
   <include file="$(find lifelong_mapping)/launch/local_maps.launch">
     <arg name="store" value="$(arg store)"/>
+    <arg name="map_frame" value="$(arg map_frame)"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
   </include>
   <param name="local_maps_node/prune_at_end" value="true"/>
   <param name="local_maps_node/prune_epsilon_q_pct" value="$(arg epsilon_q_pct)"/>
   <include file="$(find lifelong_mapping)/launch/pruning.launch"/>
   <!-- The mission ends with the bag: the player is required, so roslaunch then stops every node. -->
   <node pkg="rosbag" type="play" name="player" required="true" output="log"
-        args="--clock --quiet -r $(arg rate) -d 2 $(arg bag)"/>
+        args="--clock --quiet -r $(arg rate) -d 2 $(arg bag)">
+    <remap from="$(arg scan_topic)" to="scan"/>  <!-- into this launch's namespace, where the nodes listen -->
+  </node>
 </launch>

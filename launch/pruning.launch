@@ -1,7 +1,7 @@
 <!-- The pruning service (seed 000 Algorithm 1) for the local maps of local_maps_node:
      rosservice call /pruning_node/prune "{epsilon_q: 0, gain: 1, penalty: -10, lambda: 0, sort_by_cost: true}" -->
 <launch>
-  <node pkg="lifelong_mapping" type="pruning_node" name="pruning_node" output="screen">
+  <node pkg="lifelong_mapping" type="pruning_node" name="pruning_node" output="screen" clear_params="true">
     <param name="local_maps_node" value="local_maps_node"/>  <!-- the node whose local maps are pruned (its ~get_local_maps, ~remove_local_maps); a relative name resolves in this node's namespace -->
     <param name="graph_node" value="slam_graph_node"/>  <!-- the SLAM node whose graph (~get_graph, at each call) u(l) of Eq. 7 is computed on -->
     <!-- render_resolution: m, the render pruning checks; unset, local_maps_node's (the /map it publishes) -->

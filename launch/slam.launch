@@ -4,14 +4,19 @@
   <arg name="scan_topic" default="scan"/>
   <arg name="store" default=""/>  <!-- a map store (SQLite file) to load and, for local_maps_node, save -->
   <arg name="session" default="-1"/>  <!-- -1: the one after the store's sessions (0 without a store) -->
-  <node pkg="lifelong_mapping" type="slam_graph_node" name="slam_graph_node" output="screen">
+  <arg name="map_frame" default="map"/>
+  <arg name="odom_frame" default="odom"/>
+  <arg name="base_frame" default="base_link"/>
+  <!-- clear_params: a parameter left on a roscore that outlives the launch (one since misspelt
+       and mended, say) is not read again. -->
+  <node pkg="lifelong_mapping" type="slam_graph_node" name="slam_graph_node" output="screen" clear_params="true">
     <rosparam file="$(arg config)" command="load"/>
     <param name="session" value="$(arg session)"/>
     <param name="store" value="$(arg store)"/>
     <!-- The node's own parameters (config/slam.yaml holds the SLAM core's), with their defaults. -->
-    <param name="map_frame" value="map"/>             <!-- frame of the graph, ~map and the TF it publishes -->
-    <param name="odom_frame" value="odom"/>           <!-- odometry frame: TF map -> odom is published -->
-    <param name="base_frame" value="base_link"/>      <!-- robot frame; scans are turned into it through TF -->
+    <param name="map_frame" value="$(arg map_frame)"/>    <!-- frame of the graph, ~map and the TF it publishes -->
+    <param name="odom_frame" value="$(arg odom_frame)"/>  <!-- odometry frame: TF map -> odom is published -->
+    <param name="base_frame" value="$(arg base_frame)"/>  <!-- robot frame; scans are turned into it through TF -->
     <param name="map_resolution" value="0.05"/>       <!-- m, cell size of ~map (the graph's keyframe scans) -->
     <param name="map_publish_period" value="5.0"/>    <!-- s (wall time) between renders of ~map -->
     <param name="tf_publish_period" value="0.05"/>    <!-- s (wall time) between TF map -> odom messages -->

@@ -168,13 +168,30 @@ class LocalMapsNode {
     save_srv_ = private_nh_.advertiseService("save_map", &LocalMapsNode::OnSaveMap, this);
     save_store_srv_ = private_nh_.advertiseService("save_store", &LocalMapsNode::OnSaveStore, this);
     timer_ = nh_.createWallTimer(ros::WallDuration(publish_period_), &LocalMapsNode::OnTimer, this);
+    watch_timer_ = nh_.createWallTimer(ros::WallDuration(kWatchPeriod), &LocalMapsNode::OnWatch, this);
     const auto& o = maps_->options();
     ROS_INFO("local_maps_node: sigma_min %.3f, local maps %.1f m at %.3f m, graph from %s", o.sigma_min, o.map.size,
              o.map.resolution, follower_->updates_topic().c_str());
   }
 
  private:
+  // Every kWatchPeriod s of wall time until scans and the SLAM node's graph updates are there:
+  // says which is missing, where the node would otherwise wait in silence (another scan topic, a
+  // graph_node misspelt or not started).
+  void OnWatch(const ros::WallTimerEvent&) {
+    if (!got_scan_) {
+      ROS_WARN("local_maps_node: no scan on %s yet (%u publisher(s)); is the laser on another topic (scan_topic:=...)?",
+               scan_sub_.getTopic().c_str(), scan_sub_.getNumPublishers());
+    }
+    if (!follower_->HasPublisher()) {  // (with a publisher, the graph comes with the SLAM node's first keyframe)
+      ROS_WARN("local_maps_node: nothing publishes %s; is graph_node the SLAM node's name, and is it running?",
+               follower_->updates_topic().c_str());
+    }
+    if (got_scan_ && (follower_->has_graph() || follower_->HasPublisher())) watch_timer_.stop();
+  }
+
   void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+    got_scan_ = true;
     lm::sensor::LaserScan scan;
     std::string why;
     if (!scan_input_->Convert(*msg, nullptr, &scan, &why)) {
@@ -562,7 +579,9 @@ class LocalMapsNode {
   ros::Publisher map_pub_, bounds_pub_;
   ros::Subscriber scan_sub_;
   ros::ServiceServer get_srv_, remove_srv_, render_srv_, save_srv_, save_store_srv_;
-  ros::WallTimer timer_;
+  ros::WallTimer timer_, watch_timer_;
+  static constexpr double kWatchPeriod = 10.0;  // s (wall time), OnWatch
+  bool got_scan_ = false;
   std::string map_frame_, base_frame_;
   double render_resolution_ = 0.05, publish_period_ = 1.0, uncertainty_color_max_ = 0.5;
   int scan_buffer_ = 2000, session_ = 0;

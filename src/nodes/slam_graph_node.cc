@@ -27,6 +27,7 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
@@ -118,6 +119,7 @@ class SlamGraphNode {
     get_graph_srv_ = private_nh_.advertiseService("get_graph", &SlamGraphNode::OnGetGraph, this);
     tf_timer_ = tf_nh.createWallTimer(ros::WallDuration(tf_publish_period_), &SlamGraphNode::PublishTf, this);
     map_timer_ = nh_.createWallTimer(ros::WallDuration(map_publish_period_), &SlamGraphNode::OnMapTimer, this);
+    watch_timer_ = nh_.createWallTimer(ros::WallDuration(kWatchPeriod), &SlamGraphNode::OnWatch, this);
     worker_ = std::thread(&SlamGraphNode::Work, this);
     scan_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &scan_queue_);
     tf_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &tf_queue_);
@@ -185,7 +187,23 @@ class SlamGraphNode {
     return true;
   }
 
+  // Every kWatchPeriod s of wall time until the input is there: says what is missing, where the
+  // node would otherwise wait in silence (the laser on another topic; a bag under simulated time
+  // played without --clock, which leaves the time at 0 and map -> odom unpublished).
+  void OnWatch(const ros::WallTimerEvent&) {
+    if (!got_scan_) {
+      ROS_WARN("slam_graph_node: no scan on %s yet (%u publisher(s)); is the laser on another topic (scan_topic:=...)?",
+               scan_sub_.getTopic().c_str(), scan_sub_.getNumPublishers());
+    } else if (ros::Time::isSimTime() && ros::Time::now().isZero()) {
+      ROS_WARN("slam_graph_node: /use_sim_time is true but no /clock has come: scans are mapped, but map -> odom is "
+               "not published until the time runs (play the bag with --clock, or set use_sim_time false)");
+    } else {
+      watch_timer_.stop();
+    }
+  }
+
   void OnScan(const sensor_msgs::LaserScan::ConstPtr& msg) {
+    got_scan_ = true;
     lm::sensor::LaserScan scan;
     std::string why;
     if (!scan_input_->Convert(*msg, &odom_frame_, &scan, &why)) {
@@ -512,7 +530,9 @@ class SlamGraphNode {
   ros::ServiceServer covariance_srv_, save_srv_, optimize_srv_, get_graph_srv_;
   // Numbers ~graph_updates; its origin tells this run's from a restarted node's (under slam_mutex_).
   lm::pose_graph::GraphDeltaWriter delta_writer_{static_cast<uint64_t>(ros::WallTime::now().toNSec())};
-  ros::WallTimer tf_timer_, map_timer_;
+  ros::WallTimer tf_timer_, map_timer_, watch_timer_;
+  static constexpr double kWatchPeriod = 10.0;  // s (wall time), OnWatch
+  std::atomic<bool> got_scan_{false};           // a scan arrived (OnScan, on the scan thread)
   std::string map_frame_, odom_frame_, base_frame_;
   double map_resolution_ = 0.05, map_publish_period_ = 5.0, tf_publish_period_ = 0.05, transform_tolerance_ = 0.1;
   double tf_wait_ = 0.2;

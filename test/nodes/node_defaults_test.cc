@@ -5,12 +5,14 @@
 // code but not in the YAML, or a parameter added without a documented line, fails here.
 #include <gtest/gtest.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Log.h>
 #include <yaml-cpp/yaml.h>
 
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <set>
 #include <string>
 
 namespace {
@@ -95,6 +97,26 @@ TEST(NodeDefaults, LocalMapsNodeTakesItsLaunchFilesValues) {
 
 TEST(NodeDefaults, PruningNodeTakesItsLaunchFilesValues) {
   ExpectDefaultsInLaunch("pruning_node", "prune", "pruning.launch", 4);
+}
+
+// Started without a laser, both nodes say so within their watch period (10 s), naming the topic
+// they listen on, instead of waiting in silence; the SLAM node's graph updates do have a
+// publisher here, so local_maps_node does not call graph_node misspelt.
+TEST(NodeDefaults, WithoutScansBothNodesSaySoNamingTheirTopic) {
+  ros::NodeHandle nh;
+  std::set<std::string> said_no_scan, said_no_graph;
+  const ros::Subscriber rosout = nh.subscribe<rosgraph_msgs::Log>("/rosout", 100, [&](const rosgraph_msgs::Log::ConstPtr& log) {
+    if (log->msg.find("no scan on /bare/scan yet") != std::string::npos) said_no_scan.insert(log->name);
+    if (log->msg.find("nothing publishes") != std::string::npos) said_no_graph.insert(log->name);
+  });
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(35.0);
+  while (ros::ok() && ros::WallTime::now() < end && said_no_scan.size() < 2) {
+    ros::spinOnce();
+    ros::WallDuration(0.05).sleep();
+  }
+  EXPECT_EQ(said_no_scan.count("/bare/slam_graph_node"), 1u);
+  EXPECT_EQ(said_no_scan.count("/bare/local_maps_node"), 1u);
+  EXPECT_TRUE(said_no_graph.empty()) << "local_maps_node said nothing publishes the graph updates";
 }
 
 }  // namespace

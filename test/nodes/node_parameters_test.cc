@@ -74,8 +74,17 @@ TEST(NodeParameters, AValueOfTheWrongTypeIsAnErrorNamingIt) {
   NodeParameters params(nh);
   const std::string number = ErrorOf([&] { params.Get("publish_period", 1.0); });
   EXPECT_NE(number.find("typed/publish_period must be a number"), std::string::npos) << number;
+  EXPECT_NE(number.find("(given the text \"2\"; YAML 1.1 reads a number"), std::string::npos) << number;
   const std::string text = ErrorOf([&] { params.Get<std::string>("map_frame", "map"); });
-  EXPECT_NE(text.find("typed/map_frame must be a string"), std::string::npos) << text;
+  EXPECT_NE(text.find("typed/map_frame must be a string (given a number)"), std::string::npos) << text;
+  nh.setParam("sigma_min", std::string("1e-4"));  // what PyYAML makes of `sigma_min: 1e-4`
+  const std::string option = ErrorOf([&] {
+    params.ReadOptions({"sigma_min"}, [](const std::string&, double) { ADD_FAILURE() << "a text was set"; });
+  });
+  EXPECT_NE(option.find("typed/sigma_min must be a number or a boolean (given the text \"1e-4\"; YAML 1.1 reads a "
+                        "number without a dot, such as 1e-4, as text: write 1.0e-4)"),
+            std::string::npos)
+      << option;
 }
 
 // .nan and .inf mean nothing for any parameter of these nodes (a NaN tf_wait would throw inside a

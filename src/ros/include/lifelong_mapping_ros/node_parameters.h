@@ -55,7 +55,7 @@ class NodeParameters {
       int integer = 0;
       if (nh_.getParam(name, integer)) return static_cast<double>(integer);
     }
-    throw std::invalid_argument("parameter " + nh_.resolveName(name) + " must be " + TypeName<T>());
+    throw std::invalid_argument("parameter " + nh_.resolveName(name) + " must be " + TypeName<T>() + WhatWasGiven(nh_, name));
   }
   template <typename T>
   void Get(const std::string& name, T* value) {

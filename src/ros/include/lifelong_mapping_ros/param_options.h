@@ -8,12 +8,32 @@
 #include <ros/node_handle.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace lifelong_mapping {
 namespace ros_conversions {
+
+// For a refusal: " (given the text \"...\")" when ~name holds a string (with a hint when the
+// text is a number that YAML 1.1 read as text, such as 1e-4), " (given ...)" naming the type else.
+inline std::string WhatWasGiven(const ros::NodeHandle& nh, const std::string& name) {
+  std::string text;
+  if (nh.getParam(name, text)) {
+    char* end = nullptr;
+    std::strtod(text.c_str(), &end);
+    const bool numeric = !text.empty() && end != nullptr && *end == '\0';
+    return " (given the text \"" + text + "\"" +
+           (numeric ? "; YAML 1.1 reads a number without a dot, such as 1e-4, as text: write 1.0e-4" : "") + ")";
+  }
+  bool flag = false;
+  if (nh.getParam(name, flag)) return std::string(" (given ") + (flag ? "true" : "false") + ")";
+  double number = 0.0;
+  int integer = 0;
+  if (nh.getParam(name, number) || nh.getParam(name, integer)) return " (given a number)";
+  return " (given a list or a dictionary)";
+}
 
 // `set(name, value)` stores one value (as the option tables' SetOption does).
 template <typename Set>
@@ -30,7 +50,7 @@ void ReadParams(const ros::NodeHandle& nh, const std::vector<std::string>& names
     } else if (nh.getParam(name, integer)) {
       set(name, static_cast<double>(integer));
     } else if (nh.hasParam(name)) {
-      throw std::invalid_argument("parameter " + nh.resolveName(name) + " must be a number or a boolean");
+      throw std::invalid_argument("parameter " + nh.resolveName(name) + " must be a number or a boolean" + WhatWasGiven(nh, name));
     }
   }
 }
