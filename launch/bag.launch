@@ -28,6 +28,7 @@
   <node pkg="rosbag" type="play" name="player" output="log"
         args="--clock --quiet -r $(arg rate) -d $(arg start_delay) $(arg bag)">
     <remap from="$(arg scan_topic)" to="scan"/>  <!-- into this launch's namespace, where the nodes listen -->
+    <remap from="clock" to="/clock"/>  <!-- rosbag names its clock relatively; roscpp's time reads /clock -->
   </node>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>
 </launch>

@@ -32,5 +32,6 @@
   <node pkg="rosbag" type="play" name="player" required="true" output="log"
         args="--clock --quiet -r $(arg rate) -d 2 $(arg bag)">
     <remap from="$(arg scan_topic)" to="scan"/>  <!-- into this launch's namespace, where the nodes listen -->
+    <remap from="clock" to="/clock"/>  <!-- rosbag names its clock relatively; roscpp's time reads /clock -->
   </node>
 </launch>
