@@ -195,7 +195,8 @@ class LocalMapsNode {
     lm::sensor::LaserScan scan;
     std::string why;
     if (!scan_input_->Convert(*msg, nullptr, &scan, &why)) {
-      ROS_WARN_THROTTLE(2.0, "local_maps_node: skipping scan at %.3f: %s", msg->header.stamp.toSec(), why.c_str());
+      ROS_WARN_THROTTLE(2.0, "local_maps_node: skipping scan at %.3f from frame '%s': %s", msg->header.stamp.toSec(),
+                        msg->header.frame_id.c_str(), why.c_str());
       return;
     }
     const double stamp = scan.stamp;
@@ -218,6 +219,12 @@ class LocalMapsNode {
   // The graph changed (a keyframe, an optimization): this session's new nodes wait for their scans.
   void OnGraph(bool is_final) {
     if (is_final) final_graph_ = true;
+    if (!frame_warned_ && !follower_->frame_id().empty() && follower_->frame_id() != map_frame_) {
+      frame_warned_ = true;
+      ROS_ERROR("local_maps_node: the SLAM node's graph is in frame '%s' but map_frame is '%s': /map would be drawn "
+                "in the wrong frame; give both nodes the same map_frame (map_frame:= on the launch files)",
+                follower_->frame_id().c_str(), map_frame_.c_str());
+    }
     // Newer than any node seen: a walk back from the newest, O(new nodes) (ids grow with time).
     std::vector<std::pair<lm::pose_graph::NodeId, double>> added;
     const auto& nodes = Graph().nodes();
@@ -596,6 +603,7 @@ class LocalMapsNode {
   std::unique_ptr<conv::GraphFollower> follower_;  // the SLAM node's graph (~graph_updates)
   lm::pose_graph::PoseGraph prior_graph_;          // the store's, until the SLAM node's arrives
   bool slam_restarted_ = false;                    // the follower saw another run of the SLAM node
+  bool frame_warned_ = false;                      // the graph's frame differs from map_frame_ (said once)
   std::unique_ptr<lm::sensor::NodeScanPairing> pairing_;  // graph nodes and the scans they wait for
   std::set<lm::pose_graph::NodeId> seen_;
   size_t integrated_ = 0;

@@ -35,6 +35,7 @@ bool GraphFollower::Fetch(double wait, std::string* why) {
   }
   try {
     replica_.Apply(WholeGraphDelta(get.response.graph, get.response.origin, get.response.revision));
+    frame_id_ = get.response.graph.header.frame_id;
   } catch (const std::exception& e) {
     *why = std::string("the graph from ") + get_service_ + " is malformed: " + e.what();
     return false;
@@ -54,6 +55,7 @@ bool GraphFollower::OfAnotherRun(uint64_t origin) {
 
 void GraphFollower::OnUpdate(const lifelong_mapping::PoseGraphUpdate::ConstPtr& msg) {
   if (OfAnotherRun(msg->origin)) return;
+  frame_id_ = msg->header.frame_id;
   pose_graph::GraphReplica::Result result;
   try {
     result = replica_.Apply(FromPoseGraphUpdateMsg(*msg));

@@ -32,6 +32,10 @@ bool ScanInput::Convert(const sensor_msgs::LaserScan& msg, const std::string* od
       scan->odometry = FromTransform(odom.transform);
       scan->has_odometry = true;
     }
+  } catch (const tf2::ExtrapolationException& e) {  // odometry later than the scan by more than the wait
+    *why = std::string("no transform: ") + e.what() + " (odometry arriving later than tf_wait, " + std::to_string(tf_wait_) +
+           " s, after its scan? raise ~tf_wait)";
+    return false;
   } catch (const tf2::TransformException& e) {
     *why = std::string("no transform: ") + e.what();
     return false;

@@ -41,6 +41,8 @@ class GraphFollower {
   const std::string& updates_topic() const { return updates_topic_; }
   // The run of the SLAM node whose graph is held (0 before any).
   uint64_t origin() const { return replica_.origin(); }
+  // The frame the SLAM node names its graph in (the header of what it last sent; "" before any).
+  const std::string& frame_id() const { return frame_id_; }
   // Whether a graph of another run than the one held has arrived (the SLAM node restarted).
   bool restarted() const { return restarted_; }
   size_t fetches() const { return fetches_; }
@@ -54,7 +56,7 @@ class GraphFollower {
   OnChange on_change_;
   OnRestart on_restart_;
   bool restarted_ = false;
-  std::string updates_topic_, get_service_;
+  std::string updates_topic_, get_service_, frame_id_;
   ros::Subscriber sub_;
   size_t fetches_ = 0;
 };
