@@ -43,12 +43,13 @@ struct StandIn {
   std::mutex mutex;
   lm::pose_graph::PoseGraph graph;
   uint64_t origin = 0, revision = 0;
+  std::string frame = "map";  // the frame the stand-in names its graph in
 };
 StandIn stand_in;
 
 bool OnGetGraph(lifelong_mapping::GetPoseGraph::Request&, lifelong_mapping::GetPoseGraph::Response& res) {
   std::lock_guard<std::mutex> l(stand_in.mutex);
-  res.graph = conv::ToPoseGraphMsg(stand_in.graph, "map", ros::Time::now());
+  res.graph = conv::ToPoseGraphMsg(stand_in.graph, stand_in.frame, ros::Time::now());
   res.origin = stand_in.origin;
   res.revision = stand_in.revision;
   return true;
@@ -80,9 +81,9 @@ void BecomeRun(ros::Publisher& updates, uint64_t origin, const lm::pose_graph::P
     stand_in.graph = graph;
     stand_in.origin = origin;
     stand_in.revision = 1;
-    delta = conv::WholeGraphDelta(conv::ToPoseGraphMsg(graph, "map", ros::Time::now()), origin, 1);
+    delta = conv::WholeGraphDelta(conv::ToPoseGraphMsg(graph, stand_in.frame, ros::Time::now()), origin, 1);
   }
-  if (publish) updates.publish(conv::ToPoseGraphUpdateMsg(delta, "map", ros::Time::now(), false));
+  if (publish) updates.publish(conv::ToPoseGraphUpdateMsg(delta, stand_in.frame, ros::Time::now(), false));
 }
 
 // Kills the child (local_maps_node) if a test ends before it has exited.
@@ -110,7 +111,12 @@ std::string ReadFile(const std::string& path) {
   return text.str();
 }
 
-void RunRestart(bool learnt_from_get_graph) {
+// `graph_frame`: the frame the stand-in names its graph in (local_maps_node's map_frame is "map").
+void RunRestart(bool learnt_from_get_graph, const std::string& graph_frame) {
+  {
+    std::lock_guard<std::mutex> l(stand_in.mutex);
+    stand_in.frame = graph_frame;
+  }
   ros::NodeHandle nh;
   ros::Publisher updates = nh.advertise<lifelong_mapping::PoseGraphUpdate>("slam_graph_node/graph_updates", 10, true);
   ros::Publisher scans = nh.advertise<sensor_msgs::LaserScan>("scan", 100);
@@ -167,7 +173,7 @@ void RunRestart(bool learnt_from_get_graph) {
     lm::pose_graph::GraphDelta late;
     late.origin = kRun1;
     late.revision = 7;
-    updates.publish(conv::ToPoseGraphUpdateMsg(late, "map", ros::Time::now(), false));
+    updates.publish(conv::ToPoseGraphUpdateMsg(late, stand_in.frame, ros::Time::now(), false));
   }
 
   int status = 0;
@@ -182,6 +188,9 @@ void RunRestart(bool learnt_from_get_graph) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1) << log;
   EXPECT_NE(log.find("restarted"), std::string::npos) << "no word of the restart; output:\n" << log;
+  // A graph in another frame than map_frame is said to be (once); one in map_frame is not.
+  const std::string wrong_frame = "the SLAM node's graph is in frame '" + graph_frame + "' but map_frame is 'map'";
+  EXPECT_EQ(log.find(wrong_frame) != std::string::npos, graph_frame != "map") << log;
 
   // The store holds run 1: its graph pose for pose, and the local maps anchored to its nodes.
   const lm::store::MapSnapshot stored = lm::store::LoadStore(store_path, lm::local_maps::LocalMapOptions());
@@ -205,9 +214,10 @@ void RunRestart(bool learnt_from_get_graph) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(SlamRestart, LearntFromTheGraphUpdatesTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(false); }
+TEST(SlamRestart, LearntFromTheGraphUpdatesTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(false, "map"); }
 
-TEST(SlamRestart, LearntFromGetGraphTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(true); }
+// (The stand-in names its graph's frame "world" here: local_maps_node says the frames differ.)
+TEST(SlamRestart, LearntFromGetGraphTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(true, "world"); }
 
 }  // namespace
 
