@@ -6,8 +6,9 @@
 // (latched, at most every ~publish_period) with ~local_map_bounds, and serves ~get_local_maps,
 // ~remove_local_maps, ~render and ~save_map. With ~store it continues a stored map: it loads the
 // local maps, keyframe scans and session log at start and saves the whole store (with the graph
-// slam_graph_node holds) on ~save_store (after asking it to optimize) and on shutdown (SIGINT:
-// after its final graph arrived, or final_graph_wait passed). Parameters: config/local_maps.yaml.
+// slam_graph_node holds) on ~save_store (after asking it to optimize), every ~autosave_period
+// while it maps (likewise), and on shutdown (SIGINT: after its final graph arrived, or
+// final_graph_wait passed). Parameters: config/local_maps.yaml.
 //
 // Only the keyframe scans are integrated: their pose is exactly the graph node's, so a loop
 // closure that moves the node moves the scan's cells with it; in-between scans would be anchored
@@ -105,6 +106,7 @@ class LocalMapsNode {
     session_ = params.Get("session", -1);
     store_ = params.Get<std::string>("store", "");
     save_on_shutdown_ = params.Get("save_on_shutdown", true);
+    autosave_period_ = params.GetSeconds("autosave_period", 300.0, conv::kMaxPeriodSeconds);
     params.Get("store_place_radius", &reduction_.place_radius);
     params.Get("store_place_heading", &reduction_.place_heading);
     if (const std::string invalid = lm::pose_graph::ValidateGraphReductionOptions(reduction_); !invalid.empty()) {
@@ -169,6 +171,9 @@ class LocalMapsNode {
     save_store_srv_ = private_nh_.advertiseService("save_store", &LocalMapsNode::OnSaveStore, this);
     timer_ = nh_.createWallTimer(ros::WallDuration(publish_period_), &LocalMapsNode::OnTimer, this);
     watch_timer_ = nh_.createWallTimer(ros::WallDuration(kWatchPeriod), &LocalMapsNode::OnWatch, this);
+    if (!store_.empty() && save_on_shutdown_ && autosave_period_ > 0.0) {
+      autosave_timer_ = nh_.createWallTimer(ros::WallDuration(autosave_period_), &LocalMapsNode::OnAutosave, this);
+    }
     const auto& o = maps_->options();
     ROS_INFO("local_maps_node: sigma_min %.3f, local maps %.1f m at %.3f m, graph from %s", o.sigma_min, o.map.size,
              o.map.resolution, follower_->updates_topic().c_str());
@@ -487,6 +492,7 @@ class LocalMapsNode {
     const auto known = saved_generations_.find(key);
     snapshot.generation = known != saved_generations_.end() ? known->second : lm::store::MapSnapshot::kNotLoaded;
     saved_generations_[key] = lm::store::SaveStore(path, snapshot);
+    integrated_at_save_ = integrated_;
     return "saved " + std::to_string(snapshot.graph.nodes().size()) + " of " + std::to_string(nodes) +
            " graph nodes (one per place), " + std::to_string(snapshot.scans.size()) +
            " keyframe scans, " + std::to_string(snapshot.local_maps.size()) + " local maps, " +
@@ -499,9 +505,11 @@ class LocalMapsNode {
     return error ? path : canonical.string();
   }
 
-  bool OnSaveStore(lifelong_mapping::SaveStore::Request& req, lifelong_mapping::SaveStore::Response& res) {
-    // In mid-mission the graph may hold loop closures not optimized yet (the running optimization
-    // waits for optimize_every_loops of them): the SLAM node optimizes now and returns the graph.
+  // In mid-mission the graph may hold loop closures not optimized yet (the running optimization
+  // waits for optimize_every_loops of them): the SLAM node optimizes now, and the graph it then
+  // holds is fetched whole (its update may still be on its way). Warns and keeps the graph as last
+  // received when it cannot.
+  void OptimizeBeforeSaving() {
     if (!optimize_service_.empty()) {
       lifelong_mapping::OptimizeGraph optimize;
       if (ros::service::waitForService(optimize_service_, ros::Duration(1.0)) && ros::service::call(optimize_service_, optimize) &&
@@ -517,6 +525,10 @@ class LocalMapsNode {
                  optimize_service_.c_str(), optimize.response.message.c_str());
       }
     }
+  }
+
+  bool OnSaveStore(lifelong_mapping::SaveStore::Request& req, lifelong_mapping::SaveStore::Response& res) {
+    OptimizeBeforeSaving();
     try {
       res.message = SaveStore(req.path.empty() ? store_ : req.path);
       res.success = true;
@@ -526,6 +538,22 @@ class LocalMapsNode {
       res.message = e.what();
     }
     return true;
+  }
+
+  // Every autosave_period: the store saved as ~save_store saves it, when keyframes were mapped
+  // since the last save, so that a crash of the node (or of the machine) loses at most that
+  // period; the save at shutdown then replaces it with the whole mission (the save count is this
+  // node's own). A failed save is said and tried again at the next period.
+  void OnAutosave(const ros::WallTimerEvent&) {
+    if (slam_restarted_ || integrated_ == integrated_at_save_ || Graph().nodes().empty()) return;
+    OptimizeBeforeSaving();
+    try {
+      const ros::WallTime start = ros::WallTime::now();
+      const std::string message = SaveStore(store_);
+      ROS_INFO("local_maps_node: autosave in %.2f s: %s", (ros::WallTime::now() - start).toSec(), message.c_str());
+    } catch (const std::exception& e) {
+      ROS_ERROR("local_maps_node: autosave of %s failed (tried again in %.0f s): %s", store_.c_str(), autosave_period_, e.what());
+    }
   }
 
  public:
@@ -586,7 +614,8 @@ class LocalMapsNode {
   ros::Publisher map_pub_, bounds_pub_;
   ros::Subscriber scan_sub_;
   ros::ServiceServer get_srv_, remove_srv_, render_srv_, save_srv_, save_store_srv_;
-  ros::WallTimer timer_, watch_timer_;
+  ros::WallTimer timer_, watch_timer_, autosave_timer_;
+  double autosave_period_ = 300.0;
   static constexpr double kWatchPeriod = 10.0;  // s (wall time), OnWatch
   bool got_scan_ = false;
   std::string map_frame_, base_frame_;
@@ -606,7 +635,7 @@ class LocalMapsNode {
   bool frame_warned_ = false;                      // the graph's frame differs from map_frame_ (said once)
   std::unique_ptr<lm::sensor::NodeScanPairing> pairing_;  // graph nodes and the scans they wait for
   std::set<lm::pose_graph::NodeId> seen_;
-  size_t integrated_ = 0;
+  size_t integrated_ = 0, integrated_at_save_ = 0;  // keyframes mapped, in all and at the last save
   bool dirty_ = false;
   std::string store_;
   lm::pose_graph::GraphReductionOptions reduction_;

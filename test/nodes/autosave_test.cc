@@ -1,0 +1,80 @@
+// rostest of local_maps_node's autosave: the real SENA bag played into slam_graph_node and
+// local_maps_node on a new store, autosave every 3 s. Once the store holds a good part of the
+// mission, local_maps_node is killed with SIGKILL (no shutdown save can run). The store must then
+// load, whole, with this session's nodes, scans, local maps and session record, every local map
+// anchored to a stored node: what a crash loses is the time since the last autosave.
+#include <gtest/gtest.h>
+#include <lifelong_mapping/PoseGraphUpdate.h>
+#include <ros/ros.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "lifelong_mapping/store/map_store.h"
+#include "node_test.h"
+
+namespace {
+
+namespace lm = lifelong_mapping;
+using lm::testing_nodes::WaitFor;
+
+std::string store_path;
+
+// The pid of the process whose command line holds `needle` (the node rostest started), or -1.
+pid_t PidOf(const std::string& needle) {
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(("pgrep -f -- '" + needle + "'").c_str(), "r"), pclose);
+  long pid = -1;
+  if (pipe && std::fscanf(pipe.get(), "%ld", &pid) == 1) return static_cast<pid_t>(pid);
+  return -1;
+}
+
+// Nodes of session 0 in the store, or -1 while it cannot be loaded (not saved yet).
+long StoredNodes() {
+  try {
+    if (!lm::store::StoreExists(store_path)) return -1;
+    return static_cast<long>(lm::store::LoadStore(store_path, {}).graph.nodes().size());
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+TEST(Autosave, AMissionKilledInMidFlightLeavesItsLastAutosave) {
+  ASSERT_FALSE(store_path.empty());
+  // The SENA mission reduces to some 25 places; wait for an autosave that holds 10 of them.
+  long nodes = -1;
+  ASSERT_TRUE(WaitFor([&] { return (nodes = StoredNodes()) >= 10; }, 150.0))
+      << "no autosave of " << store_path << " with 10 nodes (last: " << nodes << ")";
+  const pid_t pid = PidOf("__name:=local_maps_node");
+  ASSERT_GT(pid, 0) << "local_maps_node's process not found";
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  ASSERT_TRUE(WaitFor([&] { return kill(pid, 0) != 0; }, 10.0)) << "local_maps_node still runs";
+
+  const lm::store::MapSnapshot stored = lm::store::LoadStore(store_path, {});
+  EXPECT_GE(stored.graph.nodes().size(), 10u);
+  for (const auto& [id, node] : stored.graph.nodes()) {
+    EXPECT_EQ(node.session, 0) << "node " << id;
+    EXPECT_EQ(stored.scans.count(id), 1u) << "the keyframe scan of node " << id;
+  }
+  EXPECT_GT(stored.graph.edges().size(), 0u);
+  ASSERT_FALSE(stored.local_maps.empty());
+  for (const auto& map : stored.local_maps) {
+    EXPECT_TRUE(stored.graph.HasNode(map.anchor())) << "local map " << map.id();
+    EXPECT_GT(map.CountCells(lm::grid::CellState::kOccupied), 0u) << "local map " << map.id();
+  }
+  ASSERT_EQ(stored.sessions.size(), 1u);
+  EXPECT_EQ(stored.sessions[0].id, 0);
+  EXPECT_GT(stored.sessions[0].ended, stored.sessions[0].started);
+  std::filesystem::remove(store_path);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc > 1) store_path = argv[1];
+  return lm::testing_nodes::RunNodeTests(argc, argv, "autosave_test", [](ros::NodeHandle&) { return std::vector<ros::Subscriber>{}; });
+}
