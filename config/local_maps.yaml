@@ -33,7 +33,7 @@ tf_wait: 0.2               # s to wait for a scan's odometry and laser transform
 session: -1                # session of the local maps this run creates; -1: the one after the store's (0 without a store)
 store: ""                  # the map store (SQLite file) to load at start and save with ~save_store and on shutdown; "": none
 save_on_shutdown: true     # with a store: save it when the node shuts down
-autosave_period: 300.0     # s (wall time); with a store and save_on_shutdown, also save it this often while mapping (after ~optimize), so that a crash loses at most this much; 0: never
+autosave_period: 300.0     # s (wall time); with a store and save_on_shutdown, also save it this often while the maps or the graph change (the graph as last received), so that a crash loses at most this much; 0: never
 store_place_radius: 1.0    # before a save the graph keeps one node per place: none kept closer than this (m) ... (0: keep all)
 store_place_heading: 0.7853981634 # ... and this (rad); anchors of local maps always stay (pose_graph/graph_reduction.h)
 

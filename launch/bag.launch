@@ -7,7 +7,7 @@
   <arg name="rviz" default="false"/>
   <arg name="store" default=""/>  <!-- a map store to continue: loaded at start, saved on shutdown -->
   <arg name="config" default="$(find lifelong_mapping)/config/slam.yaml"/>
-  <arg name="scan_topic" default="/scan"/>  <!-- the bag's scan topic -->
+  <arg name="scan_topic" default="/scan"/>  <!-- the bag's scan topic, absolute as `rosbag info` shows it -->
   <arg name="map_frame" default="map"/>          <!-- the robot's frames (REP-105), given to both nodes -->
   <arg name="odom_frame" default="odom"/>
   <arg name="base_frame" default="base_link"/>

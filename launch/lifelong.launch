@@ -8,7 +8,7 @@
   <arg name="rate" default="1.0"/>
   <arg name="relocalization" default="true"/>   <!-- false: a mission that cannot relocalize (dropout) -->
   <arg name="epsilon_q_pct" default="0.0"/>   <!-- seed 000 Sec. IV: 0, no occupied cell lost -->
-  <arg name="scan_topic" default="/scan"/>  <!-- the bag's scan topic -->
+  <arg name="scan_topic" default="/scan"/>  <!-- the bag's scan topic, absolute as `rosbag info` shows it -->
   <arg name="map_frame" default="map"/>          <!-- the robot's frames (REP-105), given to both nodes -->
   <arg name="odom_frame" default="odom"/>
   <arg name="base_frame" default="base_link"/>

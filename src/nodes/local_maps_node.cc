@@ -188,7 +188,9 @@ class LocalMapsNode {
       ROS_WARN("local_maps_node: no scan on %s yet (%u publisher(s)); is the laser on another topic (scan_topic:=...)?",
                scan_sub_.getTopic().c_str(), scan_sub_.getNumPublishers());
     }
-    if (!follower_->HasPublisher()) {  // (with a publisher, the graph comes with the SLAM node's first keyframe)
+    // From the second check on: a SLAM node started beside this one may take more than one period
+    // to advertise on a busy machine. (With a publisher, the graph comes with its first keyframe.)
+    if (++watch_checks_ >= 2 && !follower_->HasPublisher()) {
       ROS_WARN("local_maps_node: nothing publishes %s; is graph_node the SLAM node's name, and is it running?",
                follower_->updates_topic().c_str());
     }
@@ -245,7 +247,7 @@ class LocalMapsNode {
     } catch (const std::exception& e) {
       ROS_ERROR_THROTTLE(5.0, "local_maps_node: integrating a scan failed: %s", e.what());
     }
-    dirty_ = true;
+    MarkDirty();
   }
 
   // The SLAM node restarted: its new run's node ids start again and name other nodes, so this
@@ -283,7 +285,7 @@ class LocalMapsNode {
       last_stamp_ = stamp;
       ++integrated_;
       if (result.created) ROS_DEBUG("local_maps_node: local map %ld anchored to node %ld", static_cast<long>(result.map), static_cast<long>(id));
-      dirty_ = true;
+      MarkDirty();
     }
   }
 
@@ -312,7 +314,7 @@ class LocalMapsNode {
       return it == keyframe_scans_.end() ? nullptr : &it->second;
     });
     if (rebuilt.empty()) return;
-    dirty_ = true;
+    MarkDirty();
     ROS_DEBUG("local_maps_node: %zu local maps cast again at corrected poses", rebuilt.size());
   }
 
@@ -416,7 +418,7 @@ class LocalMapsNode {
       }
       res.message = "removed " + std::to_string(req.ids.size()) + " local map(s)";
       ROS_INFO("local_maps_node: %s, %zu left", res.message.c_str(), maps_->maps().size());
-      dirty_ = true;
+      MarkDirty();
       try {
         Publish();
       } catch (const std::exception& e) {  // the maps are removed either way; the timer renders /map again
@@ -491,8 +493,9 @@ class LocalMapsNode {
     const std::string key = CanonicalPath(path);
     const auto known = saved_generations_.find(key);
     snapshot.generation = known != saved_generations_.end() ? known->second : lm::store::MapSnapshot::kNotLoaded;
+    const uint64_t changes = changes_;
     saved_generations_[key] = lm::store::SaveStore(path, snapshot);
-    integrated_at_save_ = integrated_;
+    if (key == CanonicalPath(store_)) changes_at_save_ = changes;  // (a copy saved elsewhere leaves the store behind)
     return "saved " + std::to_string(snapshot.graph.nodes().size()) + " of " + std::to_string(nodes) +
            " graph nodes (one per place), " + std::to_string(snapshot.scans.size()) +
            " keyframe scans, " + std::to_string(snapshot.local_maps.size()) + " local maps, " +
@@ -540,13 +543,14 @@ class LocalMapsNode {
     return true;
   }
 
-  // Every autosave_period: the store saved as ~save_store saves it, when keyframes were mapped
-  // since the last save, so that a crash of the node (or of the machine) loses at most that
-  // period; the save at shutdown then replaces it with the whole mission (the save count is this
-  // node's own). A failed save is said and tried again at the next period.
+  // Every autosave_period: the store saved as the shutdown saves it, with the graph as last
+  // received (a copy for a crash, so the SLAM node is not asked to optimize: a run's graph would
+  // then depend on when the timer fired), when the maps or the graph changed since the store was
+  // last saved, so that a crash of the node (or of the machine) loses at most that period; the
+  // save at shutdown then replaces it with the whole mission (the save count is this node's
+  // own). A failed save is said and tried again at the next period. Not once shutdown has begun.
   void OnAutosave(const ros::WallTimerEvent&) {
-    if (slam_restarted_ || integrated_ == integrated_at_save_ || Graph().nodes().empty()) return;
-    OptimizeBeforeSaving();
+    if (slam_restarted_ || lm::ros_conversions::ShutdownRequested() || changes_ == changes_at_save_ || Graph().nodes().empty()) return;
     try {
       const ros::WallTime start = ros::WallTime::now();
       const std::string message = SaveStore(store_);
@@ -562,7 +566,17 @@ class LocalMapsNode {
   // run, so that the store holds the mission's optimized poses and its last keyframes.
   bool slam_restarted() const { return slam_restarted_; }
 
+ private:
+  // The maps or the graph changed: /map is rendered again, and the next autosave saves.
+  void MarkDirty() {
+    dirty_ = true;
+    ++changes_;
+  }
+
+ public:
+
   void AwaitFinalGraph() {
+    autosave_timer_.stop();  // callAvailable below runs timers too: no autosave beside the shutdown's
     const bool saves = !store_.empty() && save_on_shutdown_;
     if (!saves && !prune_at_end_) return;              // nothing at shutdown needs the final graph
     ros::getGlobalCallbackQueue()->callAvailable();  // a final update that came with the SIGINT
@@ -618,6 +632,7 @@ class LocalMapsNode {
   double autosave_period_ = 300.0;
   static constexpr double kWatchPeriod = 10.0;  // s (wall time), OnWatch
   bool got_scan_ = false;
+  int watch_checks_ = 0;
   std::string map_frame_, base_frame_;
   double render_resolution_ = 0.05, publish_period_ = 1.0, uncertainty_color_max_ = 0.5;
   int scan_buffer_ = 2000, session_ = 0;
@@ -635,7 +650,9 @@ class LocalMapsNode {
   bool frame_warned_ = false;                      // the graph's frame differs from map_frame_ (said once)
   std::unique_ptr<lm::sensor::NodeScanPairing> pairing_;  // graph nodes and the scans they wait for
   std::set<lm::pose_graph::NodeId> seen_;
-  size_t integrated_ = 0, integrated_at_save_ = 0;  // keyframes mapped, in all and at the last save
+  size_t integrated_ = 0;
+  // Changes of the maps or the graph (each time dirty_ is set), in all and when the store was last saved.
+  uint64_t changes_ = 0, changes_at_save_ = 0;
   bool dirty_ = false;
   std::string store_;
   lm::pose_graph::GraphReductionOptions reduction_;

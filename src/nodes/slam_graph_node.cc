@@ -139,6 +139,7 @@ class SlamGraphNode {
   // optimization (LaserSlam::Finish), and the graph published with is_final, given time to reach
   // the subscribers before ROS goes down.
   void Finish() {
+    finishing_ = true;  // ~optimize refuses from now on: the final graph must stay the last update
     const size_t queued = StopWorker(ros::WallTime::now() + ros::WallDuration(drain_seconds_));
     if (queued > 0) ROS_WARN("slam_graph_node: %zu queued scans left unmapped at shutdown (drain_seconds)", queued);
     {
@@ -474,6 +475,11 @@ class SlamGraphNode {
 
   bool OnOptimize(lifelong_mapping::OptimizeGraph::Request&, lifelong_mapping::OptimizeGraph::Response& res) {
     std::lock_guard<std::mutex> lock(slam_mutex_);
+    if (finishing_) {
+      res.success = false;
+      res.message = "shutting down: the final graph is (being) published";
+      return true;
+    }
     const ros::WallTime start = ros::WallTime::now();
     try {
       slam_->Optimize();
@@ -533,6 +539,7 @@ class SlamGraphNode {
   ros::WallTimer tf_timer_, map_timer_, watch_timer_;
   static constexpr double kWatchPeriod = 10.0;  // s (wall time), OnWatch
   std::atomic<bool> got_scan_{false};           // a scan arrived (OnScan, on the scan thread)
+  std::atomic<bool> finishing_{false};          // Finish() has begun
   std::string map_frame_, odom_frame_, base_frame_;
   double map_resolution_ = 0.05, map_publish_period_ = 5.0, tf_publish_period_ = 0.05, transform_tolerance_ = 0.1;
   double tf_wait_ = 0.2;

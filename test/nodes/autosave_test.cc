@@ -4,14 +4,14 @@
 // load, whole, with this session's nodes, scans, local maps and session record, every local map
 // anchored to a stored node: what a crash loses is the time since the last autosave.
 #include <gtest/gtest.h>
-#include <lifelong_mapping/PoseGraphUpdate.h>
+#include <ros/master.h>
+#include <ros/network.h>
 #include <ros/ros.h>
+#include <xmlrpcpp/XmlRpcClient.h>
 #include <signal.h>
 #include <unistd.h>
 
-#include <cstdio>
 #include <filesystem>
-#include <memory>
 #include <mutex>
 #include <string>
 
@@ -25,12 +25,22 @@ using lm::testing_nodes::WaitFor;
 
 std::string store_path;
 
-// The pid of the process whose command line holds `needle` (the node rostest started), or -1.
-pid_t PidOf(const std::string& needle) {
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(("pgrep -f -- '" + needle + "'").c_str(), "r"), pclose);
-  long pid = -1;
-  if (pipe && std::fscanf(pipe.get(), "%ld", &pid) == 1) return static_cast<pid_t>(pid);
-  return -1;
+// The pid of the node `name` of this test's master (XML-RPC lookupNode, then the node's getPid),
+// or -1: not a process found by its command line, which another test's node (rostests may run in
+// parallel) or a developer's launch would match as well.
+pid_t PidOfNode(const std::string& name) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = name;
+  if (!ros::master::execute("lookupNode", args, result, payload, true)) return -1;
+  std::string host;
+  uint32_t port = 0;
+  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port)) return -1;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue caller, answer;
+  caller[0] = ros::this_node::getName();
+  if (!client.execute("getPid", caller, answer) || answer.getType() != XmlRpc::XmlRpcValue::TypeArray || answer.size() < 3) return -1;
+  return static_cast<pid_t>(static_cast<int>(answer[2]));
 }
 
 // Nodes of session 0 in the store, or -1 while it cannot be loaded (not saved yet).
@@ -49,7 +59,7 @@ TEST(Autosave, AMissionKilledInMidFlightLeavesItsLastAutosave) {
   long nodes = -1;
   ASSERT_TRUE(WaitFor([&] { return (nodes = StoredNodes()) >= 10; }, 150.0))
       << "no autosave of " << store_path << " with 10 nodes (last: " << nodes << ")";
-  const pid_t pid = PidOf("__name:=local_maps_node");
+  const pid_t pid = PidOfNode("/local_maps_node");
   ASSERT_GT(pid, 0) << "local_maps_node's process not found";
   ASSERT_EQ(kill(pid, SIGKILL), 0);
   ASSERT_TRUE(WaitFor([&] { return kill(pid, 0) != 0; }, 10.0)) << "local_maps_node still runs";

@@ -74,7 +74,7 @@ TEST(NodeParameters, AValueOfTheWrongTypeIsAnErrorNamingIt) {
   NodeParameters params(nh);
   const std::string number = ErrorOf([&] { params.Get("publish_period", 1.0); });
   EXPECT_NE(number.find("typed/publish_period must be a number"), std::string::npos) << number;
-  EXPECT_NE(number.find("(given the text \"2\"; YAML 1.1 reads a number"), std::string::npos) << number;
+  EXPECT_NE(number.find("(given the text \"2\"; quoted: write it without quotes)"), std::string::npos) << number;
   const std::string text = ErrorOf([&] { params.Get<std::string>("map_frame", "map"); });
   EXPECT_NE(text.find("typed/map_frame must be a string (given a number)"), std::string::npos) << text;
   nh.setParam("sigma_min", std::string("1e-4"));  // what PyYAML makes of `sigma_min: 1e-4`

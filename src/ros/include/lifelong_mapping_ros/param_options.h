@@ -24,8 +24,10 @@ inline std::string WhatWasGiven(const ros::NodeHandle& nh, const std::string& na
     char* end = nullptr;
     std::strtod(text.c_str(), &end);
     const bool numeric = !text.empty() && end != nullptr && *end == '\0';
+    const bool exponent_without_dot = text.find_first_of("eE") != std::string::npos && text.find('.') == std::string::npos;
     return " (given the text \"" + text + "\"" +
-           (numeric ? "; YAML 1.1 reads a number without a dot, such as 1e-4, as text: write 1.0e-4" : "") + ")";
+           (numeric && exponent_without_dot ? "; YAML 1.1 reads a number without a dot, such as 1e-4, as text: write 1.0e-4"
+                                            : numeric ? "; quoted: write it without quotes" : "") + ")";
   }
   bool flag = false;
   if (nh.getParam(name, flag)) return std::string(" (given ") + (flag ? "true" : "false") + ")";
