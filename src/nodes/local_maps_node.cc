@@ -233,10 +233,17 @@ class LocalMapsNode {
                 follower_->frame_id().c_str(), map_frame_.c_str());
     }
     // Newer than any node seen: a walk back from the newest, O(new nodes) (ids grow with time).
+    if (other_map_ || !SameMapAsTheSlamNode()) return;
     std::vector<std::pair<lm::pose_graph::NodeId, double>> added;
     const auto& nodes = Graph().nodes();
     for (auto it = nodes.rbegin(); it != nodes.rend() && (seen_.empty() || it->first > *seen_.rbegin()); ++it) {
-      if (it->second.session == session_) added.emplace_back(it->first, it->second.stamp);
+      if (it->second.session == session_) {
+        added.emplace_back(it->first, it->second.stamp);
+      } else if (!prior_graph_.HasNode(it->first)) {
+        StopForOtherMap("slam_graph_node maps session " + std::to_string(it->second.session) + " (node " +
+                        std::to_string(it->first) + "), this node session " + std::to_string(session_));
+        return;
+      }
     }
     for (auto it = added.rbegin(); it != added.rend(); ++it) {
       seen_.insert(it->first);
@@ -248,6 +255,32 @@ class LocalMapsNode {
       ROS_ERROR_THROTTLE(5.0, "local_maps_node: integrating a scan failed: %s", e.what());
     }
     MarkDirty();
+  }
+
+  // Whether the SLAM node's graph holds the map this node loaded: every node of the store's graph,
+  // with its session and stamp (poses may have moved). Checked once, on the first graph: O(stored
+  // nodes). When not — the SLAM node was given another store or none, or it loaded the store as it
+  // was before this node's autosave of a mission that crashed — going on would anchor this
+  // session's maps to nodes that mean other places, and save them so: the node stops, saving nothing.
+  bool SameMapAsTheSlamNode() {
+    if (graph_checked_) return true;
+    graph_checked_ = true;
+    for (const auto& [id, stored] : prior_graph_.nodes()) {
+      if (!Graph().HasNode(id) || Graph().node(id).session != stored.session ||
+          std::abs(Graph().node(id).stamp - stored.stamp) > kStampMatch) {
+        StopForOtherMap("node " + std::to_string(id) + " of the store (session " + std::to_string(stored.session) + ") is " +
+                        (Graph().HasNode(id) ? "another node" : "missing") + " in slam_graph_node's graph");
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void StopForOtherMap(const std::string& what) {
+    other_map_ = true;
+    ROS_ERROR("local_maps_node: slam_graph_node holds another map than the one this node loaded%s: %s. Give both nodes "
+              "the same store and start them together; local_maps_node stops without saving and exits with status 1",
+              store_.empty() ? " (none)" : (" from " + store_).c_str(), what.c_str());
   }
 
   // The SLAM node restarted: its new run's node ids start again and name other nodes, so this
@@ -476,6 +509,7 @@ class LocalMapsNode {
   // nodes it keeps, the local maps and the session log with this session.
   std::string SaveStore(const std::string& path) {
     if (path.empty()) throw std::runtime_error("no store: give a path or set ~store");
+    if (other_map_) throw std::runtime_error("slam_graph_node holds another map than this node's; nothing is saved");
     if (Graph().nodes().empty()) throw std::runtime_error("no graph received yet; nothing to save");
     RebuildMovedMaps();
     lm::store::MapSnapshot snapshot;
@@ -550,7 +584,7 @@ class LocalMapsNode {
   // save at shutdown then replaces it with the whole mission (the save count is this node's
   // own). A failed save is said and tried again at the next period. Not once shutdown has begun.
   void OnAutosave(const ros::WallTimerEvent&) {
-    if (slam_restarted_ || lm::ros_conversions::ShutdownRequested() || changes_ == changes_at_save_ || Graph().nodes().empty()) return;
+    if (must_stop() || lm::ros_conversions::ShutdownRequested() || changes_ == changes_at_save_ || Graph().nodes().empty()) return;
     try {
       const ros::WallTime start = ros::WallTime::now();
       const std::string message = SaveStore(store_);
@@ -565,6 +599,9 @@ class LocalMapsNode {
   // queued scans and optimized once more), waited for up to final_graph_wait while the callbacks
   // run, so that the store holds the mission's optimized poses and its last keyframes.
   bool slam_restarted() const { return slam_restarted_; }
+  // The main loop ends: the SLAM node restarted, or it holds another map (then nothing is saved).
+  bool must_stop() const { return slam_restarted_ || other_map_; }
+  bool other_map() const { return other_map_; }
 
  private:
   // The maps or the graph changed: /map is rendered again, and the next autosave saves.
@@ -647,6 +684,8 @@ class LocalMapsNode {
   std::unique_ptr<conv::GraphFollower> follower_;  // the SLAM node's graph (~graph_updates)
   lm::pose_graph::PoseGraph prior_graph_;          // the store's, until the SLAM node's arrives
   bool slam_restarted_ = false;                    // the follower saw another run of the SLAM node
+  bool graph_checked_ = false;                     // SameMapAsTheSlamNode ran (on the first graph)
+  bool other_map_ = false;                         // the SLAM node holds another map (StopForOtherMap)
   bool frame_warned_ = false;                      // the graph's frame differs from map_frame_ (said once)
   std::unique_ptr<lm::sensor::NodeScanPairing> pairing_;  // graph nodes and the scans they wait for
   std::set<lm::pose_graph::NodeId> seen_;
@@ -682,13 +721,13 @@ int main(int argc, char** argv) {
     // ros::spin(), until SIGINT (then the final graph is awaited with ROS still up), until ROS
     // shuts down by itself (rosnode kill: the store is saved with the graph as last received) or
     // until the SLAM node restarts (saved with the old run's last graph; exit status 1).
-    while (ros::ok() && !lm::ros_conversions::ShutdownRequested() && !node.slam_restarted()) {
+    while (ros::ok() && !lm::ros_conversions::ShutdownRequested() && !node.must_stop()) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
     }
-    if (ros::ok() && !node.slam_restarted()) node.AwaitFinalGraph();
-    const bool saved = node.SaveOnShutdown();
+    if (ros::ok() && !node.must_stop()) node.AwaitFinalGraph();
+    const bool saved = node.other_map() || node.SaveOnShutdown();
     ros::shutdown();
-    if (!saved || node.slam_restarted()) return 1;
+    if (!saved || node.must_stop()) return 1;
   } catch (const std::exception& e) {
     ROS_FATAL("%s", e.what());
     return 1;

@@ -1,4 +1,4 @@
-// rostest of local_maps_node when slam_graph_node restarts in mid-mission. The test stands in for
+// rostest of local_maps_node when slam_graph_node restarts in mid-mission, or holds another map. The test stands in for
 // the SLAM node (~graph_updates, ~get_graph, /scan and TF base_link -> laser over a synthetic
 // room) and runs local_maps_node itself (rosrun, on a new store), so it sees its exit status.
 // Run 1 of the stand-in maps five keyframes; then a run 2 (another origin) holds a graph whose
@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -111,6 +112,19 @@ std::string ReadFile(const std::string& path) {
   return text.str();
 }
 
+// Forks `rosrun lifelong_mapping local_maps_node` on `store`, its stderr into `log`.
+pid_t StartLocalMapsNode(const std::string& store, const std::string& log) {
+  const pid_t child = fork();
+  if (child == 0) {
+    if (std::freopen(log.c_str(), "w", stderr) == nullptr) _exit(126);
+    const std::string store_arg = "_store:=" + store;
+    execlp("rosrun", "rosrun", "lifelong_mapping", "local_maps_node", store_arg.c_str(), "_publish_period:=0.2",
+           static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return child;
+}
+
 // `graph_frame`: the frame the stand-in names its graph in (local_maps_node's map_frame is "map").
 void RunRestart(bool learnt_from_get_graph, const std::string& graph_frame) {
   {
@@ -133,14 +147,7 @@ void RunRestart(bool learnt_from_get_graph, const std::string& graph_frame) {
                                     ("lm_slam_restart_" + std::to_string(getpid()) + (learnt_from_get_graph ? "_get" : "_updates"));
   std::filesystem::create_directories(dir);
   const std::string store_path = (dir / "map.db").string(), log_path = (dir / "local_maps_node.log").string();
-  const pid_t child = fork();
-  if (child == 0) {
-    if (std::freopen(log_path.c_str(), "w", stderr) == nullptr) _exit(126);
-    const std::string store = "_store:=" + store_path;
-    execlp("rosrun", "rosrun", "lifelong_mapping", "local_maps_node", store.c_str(), "_publish_period:=0.2",
-           static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t child = StartLocalMapsNode(store_path, log_path);
   ASSERT_GT(child, 0);
   ChildGuard guard{child};
   ASSERT_TRUE(WaitFor([&] { return scans.getNumSubscribers() > 0 && updates.getNumSubscribers() > 0; }, 60.0))
@@ -218,6 +225,48 @@ TEST(SlamRestart, LearntFromTheGraphUpdatesTheOldRunsMapIsSavedAndTheNodeExits) 
 
 // (The stand-in names its graph's frame "world" here: local_maps_node says the frames differ.)
 TEST(SlamRestart, LearntFromGetGraphTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(true, "world"); }
+
+// local_maps_node on a store whose map the SLAM node does not hold (given another store, or none,
+// or started on the store as it was before an autosave): it stops at the first graph, saves
+// nothing (the store's bytes stay) and exits with status 1, saying why.
+TEST(SlamRestart, ASlamNodeHoldingAnotherMapStopsTheNodeWithoutSaving) {
+  ros::NodeHandle nh;
+  ros::Publisher updates = nh.advertise<lifelong_mapping::PoseGraphUpdate>("slam_graph_node/graph_updates", 10, true);
+  ros::ServiceServer get_graph = nh.advertiseService("slam_graph_node/get_graph", OnGetGraph);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("lm_other_map_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string store_path = (dir / "map.db").string(), log_path = (dir / "local_maps_node.log").string();
+  lm::store::MapSnapshot stored;
+  stored.graph = Chain({{0.0, 0.0, 0.0}, {1.5, 0.0, 0.0}, {3.0, 0.0, 0.0}}, 100.0);  // session 0
+  stored.sessions.push_back({0, 100.0, 102.0, "the stored mission"});
+  lm::store::SaveStore(store_path, stored);
+  std::ifstream in(store_path, std::ios::binary);
+  const std::string before((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+
+  const pid_t child = StartLocalMapsNode(store_path, log_path);
+  ASSERT_GT(child, 0);
+  ChildGuard guard{child};
+  ASSERT_TRUE(WaitFor([&] { return updates.getNumSubscribers() > 0; }, 60.0)) << "local_maps_node did not subscribe";
+  // The SLAM node's session 0 of another map: the same ids, other stamps.
+  {
+    std::lock_guard<std::mutex> l(stand_in.mutex);
+    stand_in.frame = "map";
+  }
+  BecomeRun(updates, kRun1, Chain({{5.0, 0.0, 0.0}, {6.0, 0.0, 0.0}}, 900.0), true);
+  int status = 0;
+  const bool exited = WaitFor([&] { return waitpid(child, &status, WNOHANG) == child; }, 30.0);
+  if (exited) guard.reaped = true;
+  const std::string log = ReadFile(log_path);
+  ASSERT_TRUE(exited) << "local_maps_node went on against another map; its output:\n" << log;
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1) << log;
+  EXPECT_NE(log.find("holds another map than the one this node loaded"), std::string::npos) << log;
+  EXPECT_NE(log.find("node 0 of the store (session 0) is another node"), std::string::npos) << log;
+  std::ifstream after_in(store_path, std::ios::binary);
+  const std::string after((std::istreambuf_iterator<char>(after_in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(after, before) << "the store was written to";
+  std::filesystem::remove_all(dir);
+}
 
 }  // namespace
 
