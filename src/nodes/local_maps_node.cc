@@ -7,7 +7,7 @@
 // ~remove_local_maps, ~render and ~save_map. With ~store it continues a stored map: it loads the
 // local maps, keyframe scans and session log at start and saves the whole store (with the graph
 // slam_graph_node holds) on ~save_store (after asking it to optimize), every ~autosave_period
-// while it maps (likewise), and on shutdown (SIGINT: after its final graph arrived, or
+// while it maps (the graph as last received), and on shutdown (SIGINT: after its final graph arrived, or
 // final_graph_wait passed). Parameters: config/local_maps.yaml.
 //
 // Only the keyframe scans are integrated: their pose is exactly the graph node's, so a loop
@@ -232,8 +232,8 @@ class LocalMapsNode {
                 "in the wrong frame; give both nodes the same map_frame (map_frame:= on the launch files)",
                 follower_->frame_id().c_str(), map_frame_.c_str());
     }
-    // Newer than any node seen: a walk back from the newest, O(new nodes) (ids grow with time).
     if (other_map_ || !SameMapAsTheSlamNode()) return;
+    // Newer than any node seen: a walk back from the newest, O(new nodes) (ids grow with time).
     std::vector<std::pair<lm::pose_graph::NodeId, double>> added;
     const auto& nodes = Graph().nodes();
     for (auto it = nodes.rbegin(); it != nodes.rend() && (seen_.empty() || it->first > *seen_.rbegin()); ++it) {
