@@ -30,5 +30,5 @@
     <remap from="$(arg scan_topic)" to="scan"/>  <!-- into this launch's namespace, where the nodes listen -->
     <remap from="clock" to="/clock"/>  <!-- rosbag names its clock relatively; roscpp's time reads /clock -->
   </node>
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz -f $(arg map_frame)"/>
 </launch>

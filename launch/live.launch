@@ -24,5 +24,5 @@
     <arg name="base_frame" value="$(arg base_frame)"/>
   </include>
   <include file="$(find lifelong_mapping)/launch/pruning.launch"/>
-  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find lifelong_mapping)/rviz/lifelong_mapping.rviz -f $(arg map_frame)"/>
 </launch>
