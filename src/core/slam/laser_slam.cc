@@ -78,7 +78,9 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
     const double angular = std::max(options_.local_window_angular, options_.local_recovery_window_angular);
     const double back = last_stamp_ - scan.stamp;
     if (!options_.take_clock_steps) {
-      result.reason = "time went backwards by " + std::to_string(back) + " s (simulated time: a bag played again?)";
+      result.reason = "time went backwards by " + std::to_string(back) +
+                      " s (simulated time: a bag played again? A run maps one pass of its data: restart the nodes to "
+                      "map it again, with store:= as the store's next session)";
       ++stats_.skipped;
       return result;
     }
