@@ -174,6 +174,25 @@ class RowCrc {
   uLong crc_ = crc32_z(0L, Z_NULL, 0);
 };
 
+// One row of an INSERT of schema 3: each value bound in column order and added to the row's
+// RowCrc, which Run() binds last (the crc column) before it runs the statement.
+class CheckedRow {
+ public:
+  explicit CheckedRow(Statement& s) : s_(s) {}
+  template <typename T>
+  CheckedRow& Put(const T& value) {
+    s_.Bind(++column_, value);
+    crc_.Add(value);
+    return *this;
+  }
+  void Run() { s_.Bind(++column_, crc_.value()).Run(); }
+
+ private:
+  Statement& s_;
+  int column_ = 0;
+  RowCrc crc_;
+};
+
 // What a failed SQLite call on an existing file says about it, for the refusal's message.
 std::string Diagnosis(int code, const std::string& path) {
   switch (code) {
@@ -552,49 +571,34 @@ int64_t SaveStore(const std::string& path, const MapSnapshot& snapshot) {
     {
       Statement s(db, "INSERT INTO sessions VALUES (?, ?, ?, ?, ?)");
       for (const SessionRecord& r : snapshot.sessions) {
-        const RowCrc row = RowCrc().Add(static_cast<int64_t>(r.id)).Add(r.started).Add(r.ended).Add(r.note);
-        s.Bind(1, static_cast<int64_t>(r.id)).Bind(2, r.started).Bind(3, r.ended).Bind(4, r.note).Bind(5, row.value()).Run();
+        CheckedRow(s).Put(static_cast<int64_t>(r.id)).Put(r.started).Put(r.ended).Put(r.note).Run();
       }
     }
     {
       Statement s(db, "INSERT INTO nodes VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
       for (const auto& [id, n] : snapshot.graph.nodes()) {
-        const RowCrc row = RowCrc().Add(static_cast<int64_t>(id)).Add(static_cast<int64_t>(n.session)).Add(n.stamp)
-                               .Add(n.pose.x).Add(n.pose.y).Add(n.pose.theta).Add(static_cast<int64_t>(n.fixed));
-        s.Bind(1, static_cast<int64_t>(id)).Bind(2, static_cast<int64_t>(n.session)).Bind(3, n.stamp);
-        s.Bind(4, n.pose.x).Bind(5, n.pose.y).Bind(6, n.pose.theta).Bind(7, static_cast<int64_t>(n.fixed));
-        s.Bind(8, row.value()).Run();
+        CheckedRow(s).Put(static_cast<int64_t>(id)).Put(static_cast<int64_t>(n.session)).Put(n.stamp)
+            .Put(n.pose.x).Put(n.pose.y).Put(n.pose.theta).Put(static_cast<int64_t>(n.fixed)).Run();
       }
     }
     {
       Statement s(db, "INSERT INTO edges VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
       int64_t position = 0;
       for (const pose_graph::Edge& e : snapshot.graph.edges()) {
-        const std::vector<uint8_t> information = EncodeMatrix(e.information);
-        const RowCrc row = RowCrc().Add(position).Add(static_cast<int64_t>(e.from)).Add(static_cast<int64_t>(e.to))
-                               .Add(e.measurement.x).Add(e.measurement.y).Add(e.measurement.theta).Add(information)
-                               .Add(static_cast<int64_t>(e.type));
-        s.Bind(1, position++).Bind(2, static_cast<int64_t>(e.from)).Bind(3, static_cast<int64_t>(e.to));
-        s.Bind(4, e.measurement.x).Bind(5, e.measurement.y).Bind(6, e.measurement.theta);
-        s.Bind(7, information).Bind(8, static_cast<int64_t>(e.type)).Bind(9, row.value()).Run();
+        CheckedRow(s).Put(position++).Put(static_cast<int64_t>(e.from)).Put(static_cast<int64_t>(e.to))
+            .Put(e.measurement.x).Put(e.measurement.y).Put(e.measurement.theta).Put(EncodeMatrix(e.information))
+            .Put(static_cast<int64_t>(e.type)).Run();
       }
     }
     {
       Statement s(db, "INSERT INTO scans VALUES (?, ?, ?)");
-      for (const auto& [id, scan] : snapshot.scans) {
-        const std::vector<uint8_t> data = EncodeScan(scan);
-        s.Bind(1, static_cast<int64_t>(id)).Bind(2, data).Bind(3, RowCrc().Add(static_cast<int64_t>(id)).Add(data).value()).Run();
-      }
+      for (const auto& [id, scan] : snapshot.scans) CheckedRow(s).Put(static_cast<int64_t>(id)).Put(EncodeScan(scan)).Run();
     }
     {
       Statement s(db, "INSERT INTO local_maps VALUES (?, ?, ?, ?, ?, ?)");
       for (const local_maps::LocalMap& m : snapshot.local_maps) {
-        const std::vector<uint8_t> data = m.Serialize();
-        const RowCrc row = RowCrc().Add(static_cast<int64_t>(m.id())).Add(static_cast<int64_t>(m.anchor()))
-                               .Add(static_cast<int64_t>(m.session())).Add(static_cast<int64_t>(m.version())).Add(data);
-        s.Bind(1, static_cast<int64_t>(m.id())).Bind(2, static_cast<int64_t>(m.anchor()));
-        s.Bind(3, static_cast<int64_t>(m.session())).Bind(4, static_cast<int64_t>(m.version())).Bind(5, data);
-        s.Bind(6, row.value()).Run();
+        CheckedRow(s).Put(static_cast<int64_t>(m.id())).Put(static_cast<int64_t>(m.anchor()))
+            .Put(static_cast<int64_t>(m.session())).Put(static_cast<int64_t>(m.version())).Put(m.Serialize()).Run();
       }
     }
     db.Exec("COMMIT");
