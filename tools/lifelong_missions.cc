@@ -360,7 +360,7 @@ std::string RunMission(const Arguments& args, const MissionPlan& plan, const lm:
   const auto render_start = std::chrono::steady_clock::now();
   const std::vector<lm::local_maps::PlacedLocalMap> placed = maps.Placed(slam.graph());
   size_t occupied = 0, free = 0;
-  for (const auto& group : lm::local_maps::RenderGroups(placed, map_options.map.resolution)) {
+  for (const auto& group : lm::local_maps::RenderGroups(placed, map_options.map.resolution, pruning_config.combination)) {
     occupied += group.grid.CountCells(lm::grid::CellState::kOccupied);
     free += group.grid.CountCells(lm::grid::CellState::kFree);
   }
@@ -399,7 +399,8 @@ int main(int argc, char** argv) {
                  "on one map store, each replaying one of the logs (shuffled) as a new session that relocalizes\n"
                  "against the store, or with probability --dropout cannot; then prunes (--variant), reduces the\n"
                  "graph and saves the store. One CSV row per mission, one summary line at the end. The prune_gain,\n"
-                 "prune_penalty, prune_lambda and prune_unreachable_uncertainty of --local-maps-config apply;\n"
+                 "prune_penalty, prune_lambda, prune_unreachable_uncertainty and newest_evidence (the render's\n"
+                 "combination, also for the variant none) of --local-maps-config apply;\n"
                  "--variant and --epsilon-q* decide the order and epsilon_q.\n"
               << kUsage;
     return 0;
@@ -450,6 +451,10 @@ int main(int argc, char** argv) {
         if (n == "prune_penalty") return pruning.penalty = v, true;
         if (n == "prune_lambda") return pruning.lambda = v, true;
         if (n == "prune_unreachable_uncertainty") return pruning_unreachable = v, true;
+        if (n == "newest_evidence") {
+          pruning.combination = v != 0.0 ? lm::local_maps::Combination::kNewest : lm::local_maps::Combination::kAnyOccupied;
+          return true;
+        }
         return lm::local_maps::SetOption(n, v, &map_options);
       }, lm::tools::LocalMapsNodeParameters());
     }

@@ -70,7 +70,7 @@ inline const std::set<std::string>& LocalMapsNodeParameters() {
       "map_frame",     "base_frame",         "tf_wait",            "session",             "store",
       "save_on_shutdown", "store_place_radius", "store_place_heading", "prune_at_end",     "prune_epsilon_q_pct",
       "prune_gain",    "prune_penalty",      "prune_lambda",       "prune_sort_by_cost",  "prune_unreachable_uncertainty",
-      "optimize_service", "final_graph_wait", "autosave_period"};
+      "optimize_service", "final_graph_wait", "autosave_period", "newest_evidence"};
   return names;
 }
 

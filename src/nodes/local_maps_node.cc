@@ -98,6 +98,8 @@ class LocalMapsNode {
     map_frame_ = params.Get<std::string>("map_frame", "map");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");
     render_resolution_ = params.Get("render_resolution", 0.05);
+    combination_ = params.Get("newest_evidence", false) ? lm::local_maps::Combination::kNewest
+                                                        : lm::local_maps::Combination::kAnyOccupied;
     publish_period_ = params.GetSeconds("publish_period", 1.0, conv::kMaxPeriodSeconds);
     scan_buffer_ = params.Get("scan_buffer", 2000);
     // A scan this far before the newest buffered is a log's own step back (sensor::ScanBuffer),
@@ -120,6 +122,7 @@ class LocalMapsNode {
     params.Get("prune_sort_by_cost", &prune_.sort_by_cost);
     prune_unreachable_ = params.Get("prune_unreachable_uncertainty", 100.0);
     prune_.resolution = render_resolution_;
+    prune_.combination = combination_;
     std::string bad_prune = lm::pruning::ValidatePruningOptions(prune_);
     if (bad_prune.empty()) bad_prune = lm::pruning::ValidateUnreachableUncertainty(prune_unreachable_);
     if (bad_prune.empty() && !(prune_epsilon_pct_ >= 0.0 && prune_epsilon_pct_ <= 100.0)) bad_prune = "prune_epsilon_q_pct must lie in [0, 100]";
@@ -136,7 +139,7 @@ class LocalMapsNode {
     }
     if (!(max_time_jitter_ >= 0.0)) throw std::invalid_argument("local_maps_node: max_time_jitter must be >= 0");
     pairing_ = std::make_unique<lm::sensor::NodeScanPairing>(static_cast<size_t>(scan_buffer_), max_time_jitter_, kStampMatch);
-    renderer_ = std::make_unique<lm::local_maps::IncrementalRenderer>(render_resolution_);
+    renderer_ = std::make_unique<lm::local_maps::IncrementalRenderer>(render_resolution_, 5.0, combination_);
     // A mission on a stored map: its local maps, and the keyframe scans and session log to save
     // back with this mission's. A foreign or damaged store stops the node (never overwritten).
     lm::store::MapSnapshot prior;
@@ -477,7 +480,7 @@ class LocalMapsNode {
       }
       subset.push_back({&map, Graph().node(map.anchor()).pose});
     }
-    const auto grid = lm::local_maps::Render(subset, render_resolution_);
+    const auto grid = lm::local_maps::Render(subset, render_resolution_, combination_);
     res.grid = conv::ToOccupancyGridMsg(grid, map_frame_, ros::Time::now());
     res.occupied_cells = static_cast<uint32_t>(grid.CountCells(lm::grid::CellState::kOccupied));
     res.free_cells = static_cast<uint32_t>(grid.CountCells(lm::grid::CellState::kFree));
@@ -490,7 +493,7 @@ class LocalMapsNode {
       if (req.directory.empty()) throw std::runtime_error("directory is empty");
       if (maps_->maps().empty()) throw std::runtime_error("there are no local maps yet");
       std::filesystem::create_directories(req.directory);
-      const auto grid = lm::local_maps::Render(maps_->Placed(Graph()), render_resolution_);
+      const auto grid = lm::local_maps::Render(maps_->Placed(Graph()), render_resolution_, combination_);
       res.files = lm::grid::WriteMapFiles(req.directory + "/local_maps", grid.ToImage(), grid.origin, grid.resolution);
       res.success = true;
       res.message = "rendered " + std::to_string(maps_->maps().size()) + " local maps from " +
@@ -672,6 +675,7 @@ class LocalMapsNode {
   int watch_checks_ = 0;
   std::string map_frame_, base_frame_;
   double render_resolution_ = 0.05, publish_period_ = 1.0, uncertainty_color_max_ = 0.5;
+  lm::local_maps::Combination combination_ = lm::local_maps::Combination::kAnyOccupied;  // c of Eq. 5
   int scan_buffer_ = 2000, session_ = 0;
   // By absolute path: the generation of each store this node loaded or saved (store::SaveStore).
   std::map<std::string, int64_t> saved_generations_;

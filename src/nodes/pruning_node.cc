@@ -3,8 +3,8 @@
 // on the SLAM graph, fetched whole from slam_graph_node's ~get_graph at each call with λ ≠ 0
 // (O(graph) per call, none between calls; waiting up to service_wait for it, then u = 0), runs Algorithm 1 and, unless it is a dry run, removes the pruned maps
 // there (~remove_local_maps), which republishes /map. Parameters: local_maps_node and graph_node
-// (their names), render_resolution, unreachable_uncertainty, service_wait (launch/pruning.launch
-// says what each is).
+// (their names), render_resolution, newest_evidence, unreachable_uncertainty, service_wait
+// (launch/pruning.launch says what each is).
 #include <lifelong_mapping/GetLocalMaps.h>
 #include <lifelong_mapping/GetPoseGraph.h>
 #include <lifelong_mapping/PruneLocalMaps.h>
@@ -42,6 +42,11 @@ class PruningNode {
     resolution_ = private_nh_.hasParam("render_resolution")
                       ? params.Get("render_resolution", 0.0)
                       : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("render_resolution", 0.05);
+    // Likewise its combination function (Eq. 5).
+    params.Declare("newest_evidence");
+    newest_evidence_ = private_nh_.hasParam("newest_evidence")
+                           ? params.Get("newest_evidence", false)
+                           : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("newest_evidence", false);
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
     service_wait_ = params.GetSeconds("service_wait", 5.0, conv::kMaxPeriodSeconds);
     params.RejectUnknown();
@@ -74,6 +79,7 @@ class PruningNode {
     options.sort_by_cost = req.sort_by_cost;
     options.quality = req.occupied_and_free ? lm::pruning::Quality::kOccupiedAndFree : lm::pruning::Quality::kOccupied;
     options.resolution = resolution_;
+    options.combination = newest_evidence_ ? lm::local_maps::Combination::kNewest : lm::local_maps::Combination::kAnyOccupied;
     const std::string invalid = lm::pruning::ValidatePruningOptions(options);
     if (!invalid.empty()) {
       res.message = invalid + "; nothing pruned";
@@ -158,6 +164,7 @@ class PruningNode {
   ros::ServiceServer prune_srv_;
   std::string local_maps_node_, graph_node_;
   double resolution_ = 0.05, unreachable_ = 100.0, service_wait_ = 5.0;
+  bool newest_evidence_ = false;
 };
 
 }  // namespace

@@ -1,5 +1,6 @@
 // The incremental render equals a full render of the current set after every kind of change, and
-// redoes only the maps that changed.
+// redoes only the maps that changed, under both combination functions (the newest-evidence one
+// recombines the changed cells instead of subtracting).
 #include <gtest/gtest.h>
 
 #include "lifelong_mapping/local_maps/incremental_renderer.h"
@@ -11,19 +12,26 @@ namespace {
 
 void ExpectSameAsFullRender(const IncrementalRenderer& incremental, const std::vector<PlacedLocalMap>& maps) {
   const RenderedGrid& g = incremental.grid();
-  const RenderedGrid full = RenderInto(maps, g.origin, g.resolution, cv::Size(g.width(), g.height()));
+  const RenderedGrid full = RenderInto(maps, g.origin, g.resolution, cv::Size(g.width(), g.height()), g.combination);
   ASSERT_EQ(cv::countNonZero(full.occupied != g.occupied), 0);
   ASSERT_EQ(cv::countNonZero(full.free != g.free), 0);
+  if (g.combination == Combination::kNewest) {
+    ASSERT_EQ(cv::countNonZero(full.older != g.older), 0);
+    // The newest session matters only where a map contributes.
+    ASSERT_EQ(cv::countNonZero((full.newest != g.newest) & ((full.occupied + full.free) > 0)), 0);
+  }
   // And the raster holds every cell the maps give: a raster too small would clip the reference
   // above alike, not a render fitted to the maps.
-  const RenderedGrid fitted = Render(maps, g.resolution);
+  const RenderedGrid fitted = Render(maps, g.resolution, g.combination);
   EXPECT_EQ(g.CountCells(grid::CellState::kOccupied), fitted.CountCells(grid::CellState::kOccupied)) << "cells clipped";
   EXPECT_EQ(g.CountCells(grid::CellState::kFree), fitted.CountCells(grid::CellState::kFree)) << "cells clipped";
-  EXPECT_EQ(cv::sum(g.occupied)[0] + cv::sum(g.free)[0], cv::sum(fitted.occupied)[0] + cv::sum(fitted.free)[0])
-      << "map contributions clipped";
+  const auto contributions = [](const RenderedGrid& r) {
+    return cv::sum(r.occupied)[0] + cv::sum(r.free)[0] + (r.older.empty() ? 0.0 : cv::sum(r.older)[0]);
+  };
+  EXPECT_EQ(contributions(g), contributions(fitted)) << "map contributions clipped";
 }
 
-TEST(IncrementalRenderer, MatchesAFullRenderAfterEveryChange) {
+void MatchesAFullRenderAfterEveryChange(Combination combination) {
   testing_data::SyntheticWorld world;
   world.AddBox(-4.0, -3.0, 6.0, 3.0);
   world.AddBox(0.0, 0.0, 1.0, 1.0);
@@ -33,7 +41,7 @@ TEST(IncrementalRenderer, MatchesAFullRenderAfterEveryChange) {
   std::vector<geometry::Pose2> anchors;
   for (int k = 0; k < 4; ++k) {
     anchors.emplace_back(1.2 * k - 2.0, 0.2 * k, 0.1 * k);
-    maps.emplace_back(k, k, 0, 0.0, options);
+    maps.emplace_back(k, k, k + 1, 0.0, options);  // each of its own session
     maps.back().Integrate(world.Scan(anchors.back(), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2());
   }
   auto placed = [&](std::vector<int> ids) {
@@ -41,7 +49,7 @@ TEST(IncrementalRenderer, MatchesAFullRenderAfterEveryChange) {
     for (int i : ids) out.push_back({&maps[i], anchors[i]});
     return out;
   };
-  IncrementalRenderer renderer(0.05, 3.0);
+  IncrementalRenderer renderer(0.05, 3.0, combination);
   auto stats = renderer.Update(placed({0, 1, 2, 3}));
   EXPECT_TRUE(stats.full);
   EXPECT_EQ(stats.rasterized, 4u);
@@ -57,7 +65,8 @@ TEST(IncrementalRenderer, MatchesAFullRenderAfterEveryChange) {
   EXPECT_FALSE(stats.full);
   ExpectSameAsFullRender(renderer, placed({0, 1, 2, 3}));
   // A scan updates one map (new version).
-  maps[1].Integrate(world.Scan(geometry::Pose2(-0.5, 0.5, 1.0), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2(0.7, 0.3, 1.0));
+  // A scan of a later session updates one map (new version).
+  maps[1].Integrate(world.Scan(geometry::Pose2(-0.5, 0.5, 1.0), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2(0.7, 0.3, 1.0), 9);
   EXPECT_EQ(renderer.Update(placed({0, 1, 2, 3})).rasterized, 1u);
   ExpectSameAsFullRender(renderer, placed({0, 1, 2, 3}));
   // Pruning removes a map.
@@ -70,6 +79,14 @@ TEST(IncrementalRenderer, MatchesAFullRenderAfterEveryChange) {
   stats = renderer.Update(placed({0, 2, 3}));
   EXPECT_TRUE(stats.full);
   ExpectSameAsFullRender(renderer, placed({0, 2, 3}));
+}
+
+TEST(IncrementalRenderer, MatchesAFullRenderAfterEveryChange) {
+  MatchesAFullRenderAfterEveryChange(Combination::kAnyOccupied);
+}
+
+TEST(IncrementalRenderer, MatchesAFullNewestEvidenceRenderAfterEveryChange) {
+  MatchesAFullRenderAfterEveryChange(Combination::kNewest);
 }
 
 }  // namespace

@@ -140,7 +140,8 @@ TEST(LocalMap, HoldsOnlyTheCellsItsScansReached) {
   const geometry::Pose2 centre(0.2, 0.1, 0.3);
   map.Integrate(world.Scan(centre, 361, 2 * M_PI - 0.02, 10.0), centre);
   const size_t all = static_cast<size_t>(map.width()) * map.height();
-  EXPECT_LT(map.MemoryBytes(), all / 20) << "an 8 x 6 m room should not need a twentieth of a 50 m map";
+  // Three bytes a cell held: its log-odds and its session.
+  EXPECT_LT(map.MemoryBytes(), 3 * all / 20) << "an 8 x 6 m room should not need a twentieth of a 50 m map";
   EXPECT_TRUE((map.stored_bounds() & map.known_bounds()) == map.known_bounds());
   const cv::Mat before = map.FullCells();
   const size_t occupied = map.CountCells(grid::CellState::kOccupied), free = map.CountCells(grid::CellState::kFree);
@@ -164,7 +165,7 @@ TEST(LocalMap, HoldsOnlyTheCellsItsScansReached) {
 // Local map bytes written by hand: format 2 (before the known rectangle) holds the whole grid
 // `units` (CV_8S), format 3 the cells `units` of `rect` only; the header is `header`'s.
 std::vector<uint8_t> MapBytes(const LocalMap& header, uint8_t format, const cv::Mat& units, const cv::Rect& rect = {},
-                              const std::vector<int>& png_params = {}) {
+                              const std::vector<int>& png_params = {}, const cv::Mat& sessions = {}) {
   std::vector<uint8_t> bytes = {'L', 'M', 'L', 'M', format};
   auto put = [&](const auto& v) {
     const auto* p = reinterpret_cast<const uint8_t*>(&v);
@@ -180,8 +181,50 @@ std::vector<uint8_t> MapBytes(const LocalMap& header, uint8_t format, const cv::
   units.convertTo(shifted, CV_8U, 1.0, 127.0);
   std::vector<uint8_t> png;
   EXPECT_TRUE(cv::imencode(".png", shifted, png, png_params));
+  if (format >= 4) put(static_cast<uint32_t>(png.size()));  // then the sessions' PNG after the cells'
   bytes.insert(bytes.end(), png.begin(), png.end());
+  if (format >= 4) {
+    std::vector<uint8_t> sessions_png;
+    EXPECT_TRUE(cv::imencode(".png", sessions, sessions_png, png_params));
+    bytes.insert(bytes.end(), sessions_png.begin(), sessions_png.end());
+  }
   return bytes;
+}
+
+// Every cell records the session of the last scan cast through it: a second session's scan over
+// part of the map changes those cells' session only, and the sessions survive the store's bytes,
+// packed or not. A map of a store written before cells held sessions (format 3) reads its own
+// session at every known cell.
+TEST(LocalMap, CellsRecordTheSessionOfTheirLastScan) {
+  testing_data::SyntheticWorld world;
+  world.AddBox(-4.0, -3.0, 4.0, 3.0);
+  LocalMap map(2, 4, 3, 0.0, TenMetres());
+  const geometry::Pose2 left(-2.0, 0.0, 0.0), right(2.5, 0.5, 0.0);
+  map.Integrate(world.Scan(left, 361, 2 * M_PI - 0.02, 2.0), left);  // the map's own session, 3
+  const cv::Mat first = map.FullCells().clone();
+  map.Integrate(world.Scan(right, 361, 2 * M_PI - 0.02, 2.0), right, 7);
+  const cv::Mat second = map.FullCells();
+  size_t sevens = 0, threes = 0;
+  for (int r = 0; r < map.height(); ++r) {
+    for (int c = 0; c < map.width(); ++c) {
+      const int session = map.CellSession(c, r);
+      if (second.at<int8_t>(r, c) != first.at<int8_t>(r, c)) EXPECT_EQ(session, 7) << c << ", " << r;
+      else if (first.at<int8_t>(r, c) != 0 && session == 3) ++threes;
+      sevens += session == 7;
+      if (second.at<int8_t>(r, c) == 0 && first.at<int8_t>(r, c) == 0) EXPECT_EQ(session, 0);
+    }
+  }
+  EXPECT_GT(sevens, 1000u);
+  EXPECT_GT(threes, 1000u) << "the left part, out of the second scan's 2 m, keeps session 3";
+  for (bool packed : {false, true}) {
+    const LocalMap back = LocalMap::Deserialize(map.Serialize(), TenMetres(), packed);
+    EXPECT_EQ(cv::countNonZero(back.KnownSessions() != map.KnownSessions()), 0) << packed;
+    EXPECT_EQ(back.known_bounds(), map.known_bounds());
+  }
+  const LocalMap old = LocalMap::Deserialize(MapBytes(map, 3, map.KnownCells(), map.known_bounds()), TenMetres());
+  const cv::Mat sessions = old.KnownSessions(), known = old.KnownCells();
+  EXPECT_EQ(cv::countNonZero((sessions != 3) & (known != 0)), 0);
+  EXPECT_EQ(cv::countNonZero((sessions != 0) & (known == 0)), 0);
 }
 
 // Stores written before the known-rectangle format (2) hold the whole grid: they still load, and
@@ -304,7 +347,8 @@ TEST(LocalMap, DeserializingPackedChecksTheCellsAndKeepsTheBytes) {
 // compression, which Serialize's own encoding never gives, so only kept bytes can match them.
 TEST(LocalMap, AMapSavesTheBytesItWasLoadedFromUntilItsCellsChange) {
   const LocalMap room = RoomMap();
-  const std::vector<uint8_t> loaded = MapBytes(room, 3, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0});
+  const std::vector<uint8_t> loaded =
+      MapBytes(room, 4, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0}, room.KnownSessions());
   ASSERT_NE(loaded, room.Serialize());
   const LocalMap as_loaded = LocalMap::Deserialize(loaded, LocalMapOptions{}, true);
   LocalMap map = as_loaded.Copy();
@@ -328,7 +372,8 @@ TEST(LocalMap, AMapSavesTheBytesItWasLoadedFromUntilItsCellsChange) {
   // Back to the cells as loaded (a rebuild's start): their bytes come back with them, under the
   // bumped version.
   map.ResetCells(as_loaded);
-  const std::vector<uint8_t> reset = MapBytes(map, 3, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0});
+  const std::vector<uint8_t> reset =
+      MapBytes(map, 4, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0}, room.KnownSessions());
   EXPECT_EQ(map.Serialize(), reset);
   map.Unpack();
   EXPECT_EQ(map.Serialize(), reset);

@@ -220,6 +220,75 @@ TEST(Pruning, WithFreeCellsInQAMapHoldingTheOnlyFreeSpaceOfAPlaceIsKept) {
   EXPECT_EQ(PruneLocalMaps(all, {}, with_free).pruned, std::vector<local_maps::LocalMapId>({1}));
 }
 
+// The newest-evidence combination (renderer.h, Combination::kNewest). A board 1 m ahead, seen in
+// session 1, is gone in session 2, whose beams from the same places go on through its cells to a
+// wall 3 m ahead: the render shows free space there, and the session-1 map, all of whose cells
+// the newer map holds, is pruned at ε_q = 0. Under any-occupied it holds the only copy of the
+// board and is kept. (Beams along the grid's rows: the cells of a longer beam then hold those of
+// the shorter one exactly; at other angles the discrete lines differ by a cell here and there,
+// which the older map would then hold alone.)
+TEST(Pruning, UnderNewestEvidenceAMapThatNewerMapsSupersedeIsPruned) {
+  local_maps::LocalMapOptions options;
+  options.size = 12.0;
+  options.ray.free_threshold = -0.3f;  // one miss makes a cell free, as local_maps_node's default
+  std::deque<LocalMap> maps;
+  maps.emplace_back(0, 0, 1, 0.0, options);
+  maps.emplace_back(1, 0, 2, 0.0, options);
+  for (int k = -20; k <= 20; ++k) {
+    const geometry::Pose2 robot(0.025, 0.025 + 0.05 * k, 0.0);  // a cell centre
+    maps[0].Integrate(testing_data::SingleBeam(1.0f), robot);
+    maps[1].Integrate(testing_data::SingleBeam(3.0f), robot);
+  }
+  const std::vector<PlacedLocalMap> all = {{&maps[0], {}}, {&maps[1], {}}};
+  // The pillar's cells: occupied in the session-1 map.
+  const local_maps::RenderedGrid any = local_maps::Render(all, 0.05);
+  const local_maps::RenderedGrid newest = local_maps::Render(all, 0.05, local_maps::Combination::kNewest);
+  const local_maps::RenderedGrid alone = local_maps::Render({all[1]}, 0.05);
+  EXPECT_GT(any.CountCells(grid::CellState::kOccupied), newest.CountCells(grid::CellState::kOccupied) + 20);
+  EXPECT_EQ(newest.CountCells(grid::CellState::kOccupied), alone.CountCells(grid::CellState::kOccupied));
+  const auto contributions = [](const local_maps::RenderedGrid& r) {
+    return cv::sum(r.occupied)[0] + cv::sum(r.free)[0] + (r.older.empty() ? 0.0 : cv::sum(r.older)[0]);
+  };
+  EXPECT_EQ(contributions(newest), contributions(any)) << "s(x, y) still counts the older map";
+
+  PruningOptions options_any;
+  const PruningResult kept = PruneLocalMaps(all, {}, options_any);
+  EXPECT_TRUE(kept.pruned.empty()) << "any-occupied: the session-1 map holds the only copy of the pillar";
+  PruningOptions options_newest;
+  options_newest.combination = local_maps::Combination::kNewest;
+  for (bool sorted : {true, false}) {
+    options_newest.sort_by_cost = sorted;
+    const PruningResult result = PruneLocalMaps(all, {}, options_newest);
+    ASSERT_EQ(result.pruned, std::vector<local_maps::LocalMapId>{0}) << sorted;
+    EXPECT_EQ(result.q_after, result.q_before);
+    EXPECT_EQ(result.q_before, static_cast<long>(newest.CountCells(grid::CellState::kOccupied)));
+  }
+}
+
+// Under newest evidence an exact duplicate made in a later session (a visit that could not
+// relocalize) is still pruned at ε_q = 0, and of a map and the duplicate only one goes.
+TEST(Pruning, UnderNewestEvidenceALaterExactDuplicateIsPruned) {
+  testing_data::SyntheticWorld world;
+  world.AddBox(-4.013, -3.021, 5.017, 3.012);
+  world.AddBox(0.512, 0.509, 1.013, 1.518);
+  local_maps::LocalMapOptions options;
+  options.size = 12.0;
+  std::deque<LocalMap> maps;
+  for (int session : {1, 2}) {
+    maps.emplace_back(session, 0, session, 0.0, options);
+    for (const geometry::Pose2 robot : {geometry::Pose2(-2.0, -1.0, 0.0), geometry::Pose2(2.0, 1.5, 1.0)}) {
+      maps.back().Integrate(world.Scan(robot, 361, 2 * M_PI - 0.02, 10.0), robot);
+    }
+  }
+  PruningOptions newest;
+  newest.combination = local_maps::Combination::kNewest;
+  const PruningResult result = PruneLocalMaps({{&maps[0], {}}, {&maps[1], {}}}, {}, newest);
+  ASSERT_EQ(result.pruned.size(), 1u);
+  EXPECT_EQ(result.pruned[0], 2) << "equal costs: the newest is checked first";
+  EXPECT_EQ(result.q_after, result.q_before);
+  EXPECT_GT(result.q_before, 300);
+}
+
 TEST(Pruning, RefusesBadInput) {
   RoomMaps room;
   room.Add({{0.0, 0.0, 0.0}});

@@ -88,10 +88,12 @@ class AdaptiveLocalMaps {
   // Share of `points_in_anchor` inside `map`.
   static double Coverage(const LocalMap& map, const std::vector<Eigen::Vector2d>& points_in_anchor);
 
-  // Where one scan went: its node, the robot in that node, the robot in the anchor as cast.
+  // Where one scan went: its node, the robot in that node, the robot in the anchor as cast, and
+  // the session it was cast in.
   struct IntegratedScan {
     pose_graph::NodeId node;
     geometry::Pose2 robot_in_node, robot_in_anchor;
+    int32_t session;
   };
 
   AdaptiveLocalMapsOptions options_;

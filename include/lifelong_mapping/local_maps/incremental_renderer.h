@@ -3,7 +3,9 @@
 // only the maps that changed, subtracting their old contribution from the counts and adding the
 // new, so its cost is that of the changed maps' bounding boxes. Only when a map leaves the raster
 // is everything redone on a larger one (Cartographer's occupancy_grid_node and RTAB-Map's
-// GlobalMap keep such caches too).
+// GlobalMap keep such caches too). Under the newest-evidence combination (renderer.h) a changed
+// map's old and new cells are instead combined again from every cached raster there
+// (Recombine): O(those cells + Σ overlaps).
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_INCREMENTAL_RENDERER_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_INCREMENTAL_RENDERER_H_
 
@@ -18,7 +20,9 @@ namespace local_maps {
 class IncrementalRenderer {
  public:
   // `margin` (m) is added around the maps when the raster has to grow.
-  explicit IncrementalRenderer(double resolution, double margin = 5.0) : resolution_(resolution), margin_(margin) {}
+  explicit IncrementalRenderer(double resolution, double margin = 5.0,
+                               Combination combination = Combination::kAnyOccupied)
+      : resolution_(resolution), margin_(margin), combination_(combination) {}
 
   struct UpdateStats {
     size_t rasterized = 0;  // maps (re)rasterized
@@ -36,6 +40,7 @@ class IncrementalRenderer {
     Rasterized raster;
   };
   double resolution_, margin_;
+  Combination combination_;
   RenderedGrid grid_;
   std::map<LocalMapId, Entry> cache_;
 };

@@ -14,6 +14,11 @@
 // a packed map on the fly, one map at a time; reading single cells (Units, State) of a packed map
 // is refused: Unpack() first. An unpacked map keeps those bytes until its cells change, so that
 // saving a map no scan changed since it was loaded (or packed) encodes nothing again.
+//
+// Cell sessions (ours): every cell also holds the session of the last scan cast through it (0:
+// none), so that a render can let the newest evidence decide a cell (renderer.h, Combination).
+// Two bytes a cell beside the one of its log-odds; stored as a second PNG (16-bit), which for
+// the piecewise-constant sessions of a map is a few hundred bytes.
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 
@@ -51,9 +56,13 @@ class LocalMap {
   LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, double created_stamp,
            const LocalMapOptions& options, const geometry::Pose2& frame_in_anchor = geometry::Pose2());
 
+  // The largest session a cell records (sessions above it are recorded as it).
+  static constexpr int32_t kMaxCellSession = 65535;
+
   // Ray-casts a scan taken with the robot at `robot_in_anchor` (the robot pose in the anchor's
-  // frame) into the grid (seed 000 Eq. 4). Bumps the version.
-  void Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor);
+  // frame) into the grid (seed 000 Eq. 4), recording `session` (< 0: the map's own) as the cells'
+  // last session. Bumps the version.
+  void Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor, int32_t session = -1);
   // Forgets every cell (all unknown again) and bumps the version: the start of a re-integration
   // of the map's scans at corrected poses (AdaptiveLocalMaps::RebuildMoved).
   void Clear();
@@ -104,6 +113,16 @@ class LocalMap {
   cv::Mat KnownCells() const;
   // All width() × height() cells (CV_8S), for comparisons and tools: O(cells).
   cv::Mat FullCells() const;
+  // The session of the last scan cast through each cell of known_bounds() (CV_16U, laid out as
+  // KnownCells(); 0 where none was), decoded for a packed map. A map of a store written before
+  // cells held sessions reads its own session() at every known cell.
+  cv::Mat KnownSessions() const;
+  // The last session of one cell (0: none). Throws std::logic_error for a packed map.
+  int CellSession(int col, int row) const {
+    if (packed_) RefusePacked("CellSession");
+    if (!stored_.contains(cv::Point(col, row))) return 0;
+    return sessions_.at<uint16_t>(row - stored_.y, col - stored_.x);
+  }
   // Every cell outside this rectangle holds 0 units (unknown; the options keep 0 unknown), so the
   // renderer samples only inside it. In memory it bounds every cell written by ray casting; after
   // Deserialize, the cells holding non-zero units (a written cell may be back at 0). Empty: none.
@@ -112,7 +131,8 @@ class LocalMap {
   // The cells held and the compressed bytes kept (those of a packed map, or of an unpacked one
   // whose cells have not changed since it was loaded or packed).
   size_t MemoryBytes() const {
-    return cells_.total() * cells_.elemSize() + (packed_ ? packed_->size() : 0) + (encoded_ ? encoded_->size() : 0);
+    return cells_.total() * cells_.elemSize() + sessions_.total() * sessions_.elemSize() +
+           (packed_ ? packed_->size() : 0) + (encoded_ ? encoded_->size() : 0);
   }
 
   // Whether the known cells are held compressed (see above). Pack compresses them (O(cells); the
@@ -122,7 +142,8 @@ class LocalMap {
   void Pack();
   void Unpack();
 
-  // Bytes for the map store: a small header and the cells PNG-compressed (lossless). O(cells) to
+  // Bytes for the map store: a small header, the cells and their sessions PNG-compressed
+  // (lossless). O(cells) to
   // encode, O(bytes) for a map whose compressed cells are kept (see above).
   std::vector<uint8_t> Serialize() const;
   // Throws std::runtime_error saying what is wrong for truncated, foreign or corrupt bytes (the
@@ -146,10 +167,12 @@ class LocalMap {
   int size_ = 0;       // cells per side of the whole grid
   cv::Rect stored_;    // the cells held in cells_
   cv::Mat cells_;
+  cv::Mat sessions_;  // CV_16U, laid out as cells_: the last session cast through each cell
   cv::Rect known_bounds_;
-  // A packed map's known cells: the PNG of Serialize (shared by copies; never changed).
+  // A packed map's known cells and their sessions: the cell bytes of Serialize (shared by
+  // copies; never changed).
   std::shared_ptr<const std::vector<uint8_t>> packed_;
-  // An unpacked map's known cells as that PNG while they are unchanged since the map was unpacked
+  // An unpacked map's known cells as those bytes while they are unchanged since the map was unpacked
   // (dropped by Integrate, Clear). Copies by value share it with the cells: casting into one of
   // two copies that share cells leaves the other's bytes stale, as its cells are not (see Copy).
   std::shared_ptr<const std::vector<uint8_t>> encoded_;

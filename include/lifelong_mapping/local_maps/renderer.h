@@ -3,9 +3,9 @@
 // (Eq. 9). Each local map is sampled into the global raster (nearest neighbour through the
 // inverse of its grid pose, fixed point, over the cells it covers only): O(Σ covered cells).
 //
-// Combination function c (Eq. 5), our choice: a cell is occupied if any contributing local map
-// holds it occupied, else free if any holds it free, else unknown; s(x, y) counts the maps that
-// hold it free or occupied. The render is kept as two per-cell counts (maps occupied there, maps
+// Combination function c (Eq. 5), our choice (the default, Combination::kAnyOccupied): a cell is
+// occupied if any contributing local map holds it occupied, else free if any holds it free, else
+// unknown; s(x, y) counts the maps that hold it free or occupied. The render is kept as two per-cell counts (maps occupied there, maps
 // free there), so it is linear — one map's contribution can be subtracted exactly (incremental
 // renderer, pruning) — and idempotent: an exact duplicate of a map never changes the render, so
 // the redundant maps of repeated visits can be pruned with ε_q = 0 (the property pruning needs).
@@ -13,11 +13,22 @@
 // chair stays until its map is pruned or refreshed), and evidence too weak in each of two maps
 // does not add up. (The sum of log-odds was tried: it agrees with one grid of the same scans
 // within 0.3 points more on SENA, but makes every duplicate non-redundant.)
+//
+// Combination::kNewest (ours, an option): the maps whose evidence at the cell is newest decide it
+// (LocalMap's cell sessions: the session of the last scan cast through the cell), any occupied
+// among them winning; older maps there only count in s(x, y). Eq. 5's c_t takes "a sequence of
+// occupancy estimates of one cell for various t": this one keeps the latest. A wall that a later
+// mission sees as free space (a door opened) is free in the render, and a stale map of an earlier
+// visit (a mission that could not relocalize) stops holding cells that newer maps hold: it can be
+// pruned. Still idempotent (an exact duplicate changes nothing), but not linear: one map's
+// contribution cannot be subtracted, so the cells it covers are combined again from the other
+// maps' rasters (Recombine), O(Σ overlapping rasters) instead of O(its cells).
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <string>
 #include <vector>
 
 #include "lifelong_mapping/geometry/pose2.h"
@@ -25,6 +36,12 @@
 
 namespace lifelong_mapping {
 namespace local_maps {
+
+// The combination function c of Eq. 5 (see above).
+enum class Combination { kAnyOccupied, kNewest };
+// "any_occupied" / "newest"; false for another name.
+bool ParseCombination(const std::string& name, Combination* combination);
+const char* CombinationName(Combination combination);
 
 // A local map with the current pose of its anchor node in the global (map) frame.
 struct PlacedLocalMap {
@@ -35,8 +52,14 @@ struct PlacedLocalMap {
 struct RenderedGrid {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // corner of cell (0, 0), map frame
   double resolution = 0.05;
-  cv::Mat occupied;  // CV_16U: local maps holding the cell occupied
-  cv::Mat free;      // CV_16U: local maps holding the cell free
+  Combination combination = Combination::kAnyOccupied;
+  // kAnyOccupied: the local maps holding the cell occupied, and free. kNewest: those among the
+  // maps whose evidence there is newest.
+  cv::Mat occupied;  // CV_16U
+  cv::Mat free;      // CV_16U
+  // kNewest only (empty otherwise): the session of the newest evidence, and the number of
+  // contributing maps whose evidence is older (CV_16U).
+  cv::Mat newest, older;
   // Eq. 1 / Eq. 6 state of cell (col, row) under the combination function above.
   grid::CellState State(int col, int row) const {
     return StateOf(occupied.at<uint16_t>(row, col), free.at<uint16_t>(row, col));
@@ -44,7 +67,11 @@ struct RenderedGrid {
   // The state of a cell that `occupied_maps` maps hold occupied and `free_maps` free.
   static grid::CellState StateOf(int occupied_maps, int free_maps);
   // s(x, y): local maps that contribute to the cell (free or occupied there).
-  int Count(int col, int row) const { return occupied.at<uint16_t>(row, col) + free.at<uint16_t>(row, col); }
+  int Count(int col, int row) const {
+    return occupied.at<uint16_t>(row, col) + free.at<uint16_t>(row, col) + (older.empty() ? 0 : older.at<uint16_t>(row, col));
+  }
+  // A view of the cells of `rect` (shares the counts).
+  RenderedGrid Region(const cv::Rect& rect) const;
   size_t CountCells(grid::CellState state) const;
   // Masks (CV_8U, 255 where true) of the occupied and the free cells.
   cv::Mat OccupiedMask() const;
@@ -82,7 +109,8 @@ struct GroupRender {
   std::vector<size_t> members;  // indices into the maps given
   RenderedGrid grid;
 };
-std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution);
+std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution,
+                                      Combination combination = Combination::kAnyOccupied);
 
 // The lattice point (a multiple of `resolution` in x and y) at or below `point`. Every render
 // starts its raster on this lattice, so renders of any subsets, and the incremental renderer's,
@@ -90,27 +118,34 @@ std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, d
 Eigen::Vector2d LatticeFloor(const Eigen::Vector2d& point, double resolution);
 
 // One local map resampled into a global raster: the bounding box there of its known cells
-// (LocalMap::known_bounds; empty for a map never written) and its states inside it (0 unknown,
-// 1 free, 2 occupied, CV_8U). O(covered cells).
+// (LocalMap::known_bounds; empty for a map never written), its states inside it (0 unknown,
+// 1 free, 2 occupied, CV_8U) and, when asked for, its cell sessions (CV_16U; for kNewest).
+// O(covered cells).
 struct Rasterized {
   cv::Rect roi;
   cv::Mat states;
+  cv::Mat sessions;
 };
-// Adds (sign +1) or subtracts (sign −1) a rasterized map to / from a grid's counts.
+// Adds (sign +1) or subtracts (sign −1) a rasterized map to / from a grid's counts. Under kNewest
+// the raster must hold sessions, and subtracting is refused (std::logic_error): Recombine.
 void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid);
+// Sets the cells of `region` to the combination of `rasters` there (each clipped to it), as a
+// render of those maps alone would: O(region + Σ overlaps).
+void Recombine(const std::vector<const Rasterized*>& rasters, const cv::Rect& region, RenderedGrid* grid);
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
-                     const cv::Rect& bounds);
+                     const cv::Rect& bounds, bool with_sessions = false);
 
 // Renders `maps` (any subset) into a grid of `resolution` covering every cell they know: the
 // union of their known boxes, two cells wider on each side, on the render lattice (not their
 // whole grids: a building's 50 m maps would add 25 m of unknown cells around it). Maps none of
 // which was ever written give their whole grids, unknown; an empty subset gives an empty grid.
-RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution);
+RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution,
+                    Combination combination = Combination::kAnyOccupied);
 
 // Renders into the given raster (origin, size) instead of one fitted to the maps, so renders of
 // different subsets can be compared cell by cell.
 RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Vector2d& origin, double resolution,
-                        const cv::Size& size);
+                        const cv::Size& size, Combination combination = Combination::kAnyOccupied);
 
 }  // namespace local_maps
 }  // namespace lifelong_mapping

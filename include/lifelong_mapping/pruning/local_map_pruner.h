@@ -15,7 +15,9 @@
 // The constraint is evaluated incrementally: the render of L \ S is kept, and a candidate's effect
 // is read from the cells it covers only (the render is per-cell counts of occupied and free maps,
 // so removing a map is a subtraction). A call costs O(Σ covered cells) for two rasterizations per map, not a
-// re-render of all maps per candidate.
+// re-render of all maps per candidate. Under the newest-evidence combination (renderer.h) a removal
+// is not a subtraction: the candidate's cells are combined again from the rasters of the maps left
+// there, O(Σ overlaps) per candidate, every raster kept.
 #ifndef LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
 #define LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
 
@@ -39,6 +41,7 @@ struct PruningOptions {
   bool sort_by_cost = true;  // false: the naive order (ascending id, i.e. creation order)
   Quality quality = Quality::kOccupied;
   double resolution = 0.05;  // m, the render the constraint is evaluated on
+  local_maps::Combination combination = local_maps::Combination::kAnyOccupied;  // c of Eq. 5, as rendered
 };
 
 struct PruningCandidate {

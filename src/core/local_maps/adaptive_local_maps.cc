@@ -83,8 +83,8 @@ IntegrationResult AdaptiveLocalMaps::Integrate(const pose_graph::PoseGraph& grap
     as_loaded_.emplace(best.map, map.Copy());
     history = history_.emplace(best.map, std::vector<IntegratedScan>()).first;
   }
-  map.Integrate(scan, best_robot_in_anchor);
-  history->second.push_back({node, robot_in_node, best_robot_in_anchor});
+  map.Integrate(scan, best_robot_in_anchor, session);
+  history->second.push_back({node, robot_in_node, best_robot_in_anchor, session});
   return best;
 }
 
@@ -112,7 +112,7 @@ std::vector<LocalMapId> AdaptiveLocalMaps::RebuildMoved(const pose_graph::PoseGr
     if (loaded == as_loaded_.end()) map.Clear();
     else map.ResetCells(loaded->second);
     for (size_t i = 0; i < scans.size(); ++i) {
-      map.Integrate(*scan_of(scans[i].node), now[i]);
+      map.Integrate(*scan_of(scans[i].node), now[i], scans[i].session);
       scans[i].robot_in_anchor = now[i];
     }
     rebuilt.push_back(id);

@@ -26,14 +26,16 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     stats.full = true;
     cache_.clear();
     if (maps.empty()) {
-      grid_ = RenderInto({}, Eigen::Vector2d::Zero(), resolution_, cv::Size(0, 0));
+      grid_ = RenderInto({}, Eigen::Vector2d::Zero(), resolution_, cv::Size(0, 0), combination_);
       return stats;
     }
     const Eigen::Vector2d origin = LatticeFloor(lo - Eigen::Vector2d(margin_, margin_), resolution_);
     const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x() + 2 * margin_) / resolution_)),
                         static_cast<int>(std::ceil((hi.y() - lo.y() + 2 * margin_) / resolution_)));
-    grid_ = RenderInto({}, origin, resolution_, size);
+    grid_ = RenderInto({}, origin, resolution_, size, combination_);
   }
+  const bool newest = combination_ == Combination::kNewest;
+  std::vector<cv::Rect> changed;  // kNewest: the cells to combine again
   const cv::Rect bounds(0, 0, grid_.width(), grid_.height());
   std::set<LocalMapId> present;
   for (const PlacedLocalMap& placed : maps) {
@@ -43,9 +45,14 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     if (it != cache_.end() && it->second.version == placed.map->version() && SamePose(it->second.pose, placed.anchor_pose)) {
       continue;
     }
-    if (it != cache_.end()) Accumulate(it->second.raster, -1, &grid_);
-    Entry entry{placed.map->version(), placed.anchor_pose, Rasterize(placed, grid_.origin, resolution_, bounds)};
-    Accumulate(entry.raster, +1, &grid_);
+    Entry entry{placed.map->version(), placed.anchor_pose, Rasterize(placed, grid_.origin, resolution_, bounds, newest)};
+    if (newest && it != cache_.end()) {  // (a new map is added as under kAnyOccupied)
+      changed.push_back(it->second.raster.roi);
+      changed.push_back(entry.raster.roi);
+    } else {
+      if (it != cache_.end()) Accumulate(it->second.raster, -1, &grid_);
+      Accumulate(entry.raster, +1, &grid_);
+    }
     cache_[id] = std::move(entry);
     ++stats.rasterized;
   }
@@ -54,9 +61,15 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
       ++it;
       continue;
     }
-    Accumulate(it->second.raster, -1, &grid_);
+    if (newest) changed.push_back(it->second.raster.roi);
+    else Accumulate(it->second.raster, -1, &grid_);
     it = cache_.erase(it);
     ++stats.removed;
+  }
+  if (!changed.empty()) {
+    std::vector<const Rasterized*> rasters;
+    for (const auto& [id, entry] : cache_) rasters.push_back(&entry.raster);
+    for (const cv::Rect& region : changed) Recombine(rasters, region, &grid_);
   }
   return stats;
 }

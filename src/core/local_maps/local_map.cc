@@ -17,8 +17,9 @@ namespace local_maps {
 namespace {
 
 constexpr char kMagic[4] = {'L', 'M', 'L', 'M'};
-// 3 holds only the known rectangle's cells; 2 added frame_in_anchor (1 is read as the identity).
-constexpr uint8_t kFormatVersion = 3;
+// 4 added the cells' sessions; 3 holds only the known rectangle's cells; 2 added frame_in_anchor
+// (1 is read as the identity).
+constexpr uint8_t kFormatVersion = 4;
 constexpr int kBlock = 32;  // the cells held grow in blocks of this many cells
 
 int8_t ToUnits(float log_odds) {
@@ -56,7 +57,7 @@ cv::Rect NonZeroBounds(const cv::Mat& units) {
   return c1 < 0 ? cv::Rect() : cv::Rect(c0, r0, c1 - c0 + 1, r1 - r0 + 1);
 }
 
-// A raster of int8 units as PNG (8-bit, lossless): shifted to 0..254. Serialize's cell bytes.
+// A raster of int8 units as PNG (8-bit, lossless): shifted to 0..254.
 std::vector<uint8_t> EncodeUnits(const cv::Mat& units, LocalMapId id) {
   cv::Mat shifted;
   units.convertTo(shifted, CV_8U, 1.0, 127.0);
@@ -72,6 +73,39 @@ cv::Mat DecodeUnits(const std::vector<uint8_t>& png, const cv::Size& size) {
   cv::Mat units;
   shifted.convertTo(units, CV_8S, 1.0, -127.0);
   return units;
+}
+
+// Serialize's cell bytes (format 4): the size of the units' PNG (uint32), that PNG, then the
+// cells' sessions as a 16-bit PNG.
+std::vector<uint8_t> EncodeCells(const cv::Mat& units, const cv::Mat& sessions, LocalMapId id) {
+  std::vector<uint8_t> out(4);
+  const std::vector<uint8_t> png = EncodeUnits(units, id);
+  const auto size = static_cast<uint32_t>(png.size());
+  std::memcpy(out.data(), &size, 4);
+  out.insert(out.end(), png.begin(), png.end());
+  std::vector<uint8_t> sessions_png;
+  if (!cv::imencode(".png", sessions, sessions_png)) {
+    throw std::runtime_error("local map " + std::to_string(id) + ": PNG encoding failed");
+  }
+  out.insert(out.end(), sessions_png.begin(), sessions_png.end());
+  return out;
+}
+
+// The units and sessions of EncodeCells' bytes, which must hold rasters of `size`; false if they
+// do not.
+bool DecodeCells(const std::vector<uint8_t>& bytes, const cv::Size& size, cv::Mat* units, cv::Mat* sessions) {
+  uint32_t png_size = 0;
+  if (bytes.size() < 4) return false;
+  std::memcpy(&png_size, bytes.data(), 4);
+  if (png_size > bytes.size() - 4) return false;
+  *units = DecodeUnits(std::vector<uint8_t>(bytes.begin() + 4, bytes.begin() + 4 + png_size), size);
+  const std::vector<uint8_t> rest(bytes.begin() + 4 + png_size, bytes.end());
+  *sessions = rest.empty() ? cv::Mat() : cv::imdecode(rest, cv::IMREAD_UNCHANGED);
+  return !units->empty() && !sessions->empty() && sessions->type() == CV_16U && sessions->size() == size;
+}
+
+uint16_t CellSessionOf(int32_t session) {
+  return static_cast<uint16_t>(std::clamp<int32_t>(session, 0, LocalMap::kMaxCellSession));
 }
 
 }  // namespace
@@ -91,6 +125,7 @@ LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, do
 
 void LocalMap::Clear() {
   cells_.release();
+  sessions_.release();
   packed_.reset();
   encoded_.reset();
   stored_ = known_bounds_ = cv::Rect();
@@ -100,6 +135,7 @@ void LocalMap::Clear() {
 LocalMap LocalMap::Copy() const {
   LocalMap copy = *this;
   copy.cells_ = cells_.clone();
+  copy.sessions_ = sessions_.clone();
   return copy;
 }
 
@@ -109,6 +145,7 @@ void LocalMap::ResetCells(const LocalMap& earlier) {
                                 " (" + std::to_string(earlier.size_) + " cells a side) are not an earlier state of it");
   }
   cells_ = earlier.cells_.clone();
+  sessions_ = earlier.sessions_.clone();
   stored_ = earlier.stored_;
   known_bounds_ = earlier.known_bounds_;
   packed_ = earlier.packed_;  // unpacked when next cast into
@@ -124,8 +161,13 @@ void LocalMap::Store(const cv::Rect& needed) {
   const int y1 = std::min(size_, (want.y + want.height + kBlock - 1) / kBlock * kBlock);
   const cv::Rect grown(x0, y0, x1 - x0, y1 - y0);
   cv::Mat cells(grown.height, grown.width, CV_8S, cv::Scalar(0));
-  if (!stored_.empty()) cells_.copyTo(cells(stored_ - grown.tl()));
+  cv::Mat sessions(grown.height, grown.width, CV_16U, cv::Scalar(0));
+  if (!stored_.empty()) {
+    cells_.copyTo(cells(stored_ - grown.tl()));
+    sessions_.copyTo(sessions(stored_ - grown.tl()));
+  }
   cells_ = cells;
+  sessions_ = sessions;
   stored_ = grown;
 }
 
@@ -136,28 +178,47 @@ void LocalMap::RefusePacked(const char* what) const {
 cv::Mat LocalMap::KnownCells() const {
   if (known_bounds_.empty()) return cv::Mat();
   if (!packed_) return cells_(known_bounds_ - stored_.tl());
-  cv::Mat units = DecodeUnits(*packed_, known_bounds_.size());
+  uint32_t png_size = 0;
+  std::memcpy(&png_size, packed_->data(), 4);  // EncodeCells' bytes, checked when packed
+  cv::Mat units = DecodeUnits(std::vector<uint8_t>(packed_->begin() + 4, packed_->begin() + 4 + png_size),
+                              known_bounds_.size());
   if (units.empty()) throw std::runtime_error("local map " + std::to_string(id_) + ": corrupt packed cells");
   return units;
+}
+
+cv::Mat LocalMap::KnownSessions() const {
+  if (known_bounds_.empty()) return cv::Mat();
+  if (!packed_) return sessions_(known_bounds_ - stored_.tl());
+  cv::Mat units, sessions;
+  if (!DecodeCells(*packed_, known_bounds_.size(), &units, &sessions)) {
+    throw std::runtime_error("local map " + std::to_string(id_) + ": corrupt packed cells");
+  }
+  return sessions;
 }
 
 void LocalMap::Pack() {
   if (packed_) return;
   if (!known_bounds_.empty()) {
-    packed_ = encoded_ ? std::move(encoded_) : std::make_shared<const std::vector<uint8_t>>(EncodeUnits(KnownCells(), id_));
+    packed_ = encoded_ ? std::move(encoded_)
+                       : std::make_shared<const std::vector<uint8_t>>(EncodeCells(KnownCells(), KnownSessions(), id_));
   }
   encoded_.reset();
   cells_.release();
+  sessions_.release();
   stored_ = cv::Rect();
 }
 
 void LocalMap::Unpack() {
   if (!packed_) return;
-  const cv::Mat units = KnownCells();
+  cv::Mat units, sessions;
+  if (!DecodeCells(*packed_, known_bounds_.size(), &units, &sessions)) {
+    throw std::runtime_error("local map " + std::to_string(id_) + ": corrupt packed cells");
+  }
   encoded_ = std::move(packed_);  // still the bytes of these cells, until a scan changes them
   packed_.reset();
   Store(known_bounds_);
   units.copyTo(cells_(known_bounds_ - stored_.tl()));
+  sessions.copyTo(sessions_(known_bounds_ - stored_.tl()));
 }
 
 cv::Mat LocalMap::FullCells() const {
@@ -167,7 +228,7 @@ cv::Mat LocalMap::FullCells() const {
 }
 
 // Seed 000 Eq. 4: the scan's log-odds added into the map's cells (clamped), in the anchor's frame.
-void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor) {
+void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& robot_in_anchor, int32_t session) {
   Unpack();
   encoded_.reset();
   const grid::RayCastOptions& ray = options_.ray;
@@ -185,16 +246,19 @@ void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& r
   const cv::Size size(size_, size_);
   Store(grid::CastBounds(robot_in_frame, scan, ray, origin_, options_.resolution, size));
   const int sx = stored_.x, sy = stored_.y;
+  const uint16_t cell_session = CellSessionOf(session < 0 ? session_ : session);
   grid::CastScan(
       robot_in_frame, scan, ray, origin_, options_.resolution, size,
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r - sy, c - sx);
         v = static_cast<int8_t>(std::clamp(v + miss, lo, hi));
+        sessions_.at<uint16_t>(r - sy, c - sx) = cell_session;
         grow(c, r);
       },
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r - sy, c - sx);
         v = static_cast<int8_t>(std::clamp(v + hit, lo, hi));
+        sessions_.at<uint16_t>(r - sy, c - sx) = cell_session;
         grow(c, r);
       });
   if (c1 > c0) known_bounds_ = cv::Rect(c0, r0, c1 - c0, r1 - r0);
@@ -260,16 +324,17 @@ std::vector<uint8_t> LocalMap::Serialize() const {
   Put(&out, frame_in_anchor_.theta);
   Put(&out, static_cast<int32_t>(size_));
   Put(&out, static_cast<int32_t>(size_));
-  // The known rectangle (every cell outside holds 0), then its cells: int8 units shifted to
-  // 0..254 so that PNG (8-bit, lossless) can hold them; no PNG for an empty map.
+  // The known rectangle (every cell outside holds 0), then its cells (EncodeCells: int8 units
+  // shifted to 0..254 so that PNG, 8-bit and lossless, can hold them; then their sessions);
+  // nothing for an empty map.
   for (int v : {known_bounds_.x, known_bounds_.y, known_bounds_.width, known_bounds_.height}) Put(&out, static_cast<int32_t>(v));
   if (known_bounds_.empty()) return out;
   if (packed_ || encoded_) {
     const std::vector<uint8_t>& png = packed_ ? *packed_ : *encoded_;
     out.insert(out.end(), png.begin(), png.end());
   } else {
-    const std::vector<uint8_t> png = EncodeUnits(KnownCells(), id_);
-    out.insert(out.end(), png.begin(), png.end());
+    const std::vector<uint8_t> cells = EncodeCells(KnownCells(), KnownSessions(), id_);
+    out.insert(out.end(), cells.begin(), cells.end());
   }
   return out;
 }
@@ -314,22 +379,35 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   restored.size = width * resolution;
   LocalMap map(id, anchor, session, created, restored, frame);
   map.version_ = version;
-  std::vector<uint8_t> png(bytes.begin() + static_cast<long>(offset), bytes.end());
-  if (rect.empty() && png.empty()) return map;  // nothing known
-  const cv::Mat units = DecodeUnits(png, rect.size());
+  std::vector<uint8_t> data(bytes.begin() + static_cast<long>(offset), bytes.end());
+  if (rect.empty() && data.empty()) return map;  // nothing known
+  cv::Mat units, sessions;
+  if (format >= 4) {
+    if (!DecodeCells(data, rect.size(), &units, &sessions)) units.release();
+  } else {
+    // Before format 4 a map held no sessions: every known cell reads the map's own.
+    units = DecodeUnits(data, rect.size());
+    if (!units.empty()) {
+      sessions = cv::Mat(units.size(), CV_16U, cv::Scalar(0));
+      sessions.setTo(cv::Scalar(CellSessionOf(session)), units != 0);
+    }
+  }
   if (units.empty()) throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
   // Only the cells holding non-zero units are kept (an old format holds the whole grid).
   const cv::Rect known = NonZeroBounds(units);
   if (known.empty()) return map;
   map.known_bounds_ = known + rect.tl();
   if (packed) {
-    // The bytes given when they hold exactly the known cells, else those cells encoded again.
-    const bool exact = known.size() == rect.size();
-    map.packed_ = std::make_shared<const std::vector<uint8_t>>(exact ? std::move(png) : EncodeUnits(units(known), id));
+    // The bytes given when they hold exactly the known cells in this format, else those cells
+    // encoded again.
+    const bool exact = format >= 4 && known.size() == rect.size();
+    map.packed_ = std::make_shared<const std::vector<uint8_t>>(exact ? std::move(data)
+                                                                     : EncodeCells(units(known), sessions(known), id));
     return map;
   }
   map.Store(known + rect.tl());
   units(known).copyTo(map.cells_(known + rect.tl() - map.stored_.tl()));
+  sessions(known).copyTo(map.sessions_(known + rect.tl() - map.stored_.tl()));
   return map;
 }
 

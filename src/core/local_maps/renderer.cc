@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <utility>
 #include <opencv2/imgproc.hpp>
 
@@ -102,12 +103,13 @@ std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocal
   return groups;
 }
 
-std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution) {
+std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution,
+                                      Combination combination) {
   std::vector<GroupRender> out;
   for (auto& group : OverlappingGroups(maps, 2.0 * resolution)) {
     std::vector<PlacedLocalMap> members;
     for (size_t i : group) members.push_back(maps[i]);
-    out.push_back({std::move(group), Render(members, resolution)});
+    out.push_back({std::move(group), Render(members, resolution, combination)});
   }
   return out;
 }
@@ -168,15 +170,15 @@ int FreeUpTo(const LocalMap& map) {
 
 // Visits the global cells inside `bounds` whose nearest-neighbour sample falls inside the local
 // map's known rectangle (outside it every cell is unknown), a row's span at a time:
-// span(row, from, to, units) with units[c - from] the log-odds units sampled for column
-// c ∈ [from, to]. The inverse affine map runs in 16.16 fixed point and each row's span of columns
+// span(row, from, to, units, sessions) with units[c - from] the log-odds units sampled for column
+// c ∈ [from, to], and sessions[c - from] the cell sessions there (nullptr unless `with_sessions`). The inverse affine map runs in 16.16 fixed point and each row's span of columns
 // is solved exactly, so only the cells that sample the known rectangle are touched, with no test
 // per cell. The samples are gathered into a buffer first, so the caller's pass over a span is a
 // plain loop over contiguous arrays that the compiler vectorizes.
 constexpr int kFractionBits = 16;
 template <typename Span>
 cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
-                            const cv::Rect& bounds, Span span) {
+                            const cv::Rect& bounds, bool with_sessions, Span span) {
   const LocalMap& m = *placed.map;
   const cv::Rect roi = MapRoi(placed, origin, resolution, bounds);
   if (roi.empty()) return roi;
@@ -204,6 +206,7 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
   const cv::Mat known_cells = m.KnownCells();
   const uint8_t* cells = known_cells.data;
   const size_t step = known_cells.step;
+  const cv::Mat known_sessions = with_sessions ? m.KnownSessions() : cv::Mat();
   const int64_t stored_x = known.x, stored_y = known.y;
   // Each row starts from the exact value at the map's own first column (absolute, so the same in
   // every raster), so the rounding of dx adds up over the map's width only, not over the distance
@@ -214,6 +217,8 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
   const int64_t start_col = map_col - origin_col;  // in raster columns, unclipped
   std::vector<int8_t> buffer(static_cast<size_t>(roi.width));  // a row's samples
   int8_t* const units = buffer.data();
+  std::vector<uint16_t> session_buffer(with_sessions ? static_cast<size_t>(roi.width) : 0);
+  uint16_t* const sessions = with_sessions ? session_buffer.data() : nullptr;
   for (int r = roi.y; r < roi.y + roi.height; ++r) {
     // l at raster column 0 of row r (extrapolated from the map's first column, in integers).
     const double row = static_cast<double>(r + origin_row), col = static_cast<double>(map_col);
@@ -228,7 +233,14 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
     for (size_t i = 0; i < n; ++i, lx += dx, ly += dy) {
       units[i] = static_cast<int8_t>(cells[((ly >> kFractionBits) - stored_y) * step + ((lx >> kFractionBits) - stored_x)]);
     }
-    span(r, static_cast<int>(from), static_cast<int>(to), units);
+    if (with_sessions) {
+      lx = x0 + from * dx, ly = y0 + from * dy;
+      for (size_t i = 0; i < n; ++i, lx += dx, ly += dy) {
+        sessions[i] = known_sessions.at<uint16_t>(static_cast<int>((ly >> kFractionBits) - stored_y),
+                                                  static_cast<int>((lx >> kFractionBits) - stored_x));
+      }
+    }
+    span(r, static_cast<int>(from), static_cast<int>(to), units, sessions);
   }
   return roi;
 }
@@ -236,32 +248,103 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
 }  // namespace
 
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
-                     const cv::Rect& bounds) {
+                     const cv::Rect& bounds, bool with_sessions) {
   Rasterized out;
   out.roi = MapRoi(placed, origin, resolution, bounds);
   if (out.roi.empty()) return out;
   out.states = cv::Mat(out.roi.size(), CV_8U, cv::Scalar(0));
+  if (with_sessions) out.sessions = cv::Mat(out.roi.size(), CV_16U, cv::Scalar(0));
   const int occupied_from = OccupiedFrom(*placed.map), free_up_to = FreeUpTo(*placed.map);
   const cv::Point corner = out.roi.tl();
-  ForEachCoveredSpan(placed, origin, resolution, bounds, [&](int r, int from, int to, const int8_t* units) {
+  ForEachCoveredSpan(placed, origin, resolution, bounds, with_sessions,
+                     [&](int r, int from, int to, const int8_t* units, const uint16_t* sessions) {
     uint8_t* row = out.states.ptr<uint8_t>(r - corner.y) + (from - corner.x);
     for (int i = 0; i <= to - from; ++i) {
       row[i] = static_cast<uint8_t>(2 * (units[i] >= occupied_from) + (units[i] <= free_up_to));
     }
+    if (sessions) std::copy(sessions, sessions + (to - from + 1), out.sessions.ptr<uint16_t>(r - corner.y) + (from - corner.x));
   });
   return out;
 }
 
+namespace {
+
+// Adds the cells of `raster` inside `clip` (a part of its roi) to the grid's counts.
+void AddInside(const Rasterized& raster, const cv::Rect& clip, RenderedGrid* grid) {
+  if (clip.empty()) return;
+  const cv::Rect local = clip - raster.roi.tl();
+  if (grid->combination == Combination::kAnyOccupied) {
+    const cv::Mat states = raster.states(local);
+    cv::Mat occupied = grid->occupied(clip), free = grid->free(clip);
+    cv::add(occupied, cv::Scalar(1), occupied, states == 2);
+    cv::add(free, cv::Scalar(1), free, states == 1);
+    return;
+  }
+  if (raster.sessions.empty()) throw std::logic_error("renderer: the newest-evidence render needs rasters with sessions");
+  // Combination::kNewest: evidence newer than the cell's resets it, as new as it adds, older counts in s only.
+  for (int r = 0; r < clip.height; ++r) {
+    const uint8_t* states = raster.states.ptr<uint8_t>(local.y + r) + local.x;
+    const uint16_t* sessions = raster.sessions.ptr<uint16_t>(local.y + r) + local.x;
+    uint16_t* occupied = grid->occupied.ptr<uint16_t>(clip.y + r) + clip.x;
+    uint16_t* free = grid->free.ptr<uint16_t>(clip.y + r) + clip.x;
+    uint16_t* newest = grid->newest.ptr<uint16_t>(clip.y + r) + clip.x;
+    uint16_t* older = grid->older.ptr<uint16_t>(clip.y + r) + clip.x;
+    for (int c = 0; c < clip.width; ++c) {
+      if (states[c] == 0) continue;
+      if (occupied[c] + free[c] == 0 || sessions[c] > newest[c]) {
+        older[c] = static_cast<uint16_t>(older[c] + occupied[c] + free[c]);
+        occupied[c] = free[c] = 0;
+        newest[c] = sessions[c];
+      } else if (sessions[c] < newest[c]) {
+        ++older[c];
+        continue;
+      }
+      occupied[c] = static_cast<uint16_t>(occupied[c] + (states[c] == 2));
+      free[c] = static_cast<uint16_t>(free[c] + (states[c] == 1));
+    }
+  }
+}
+
+}  // namespace
+
 void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid) {
   if (raster.roi.empty()) return;
-  cv::Mat occupied = grid->occupied(raster.roi), free = grid->free(raster.roi);
-  if (sign > 0) {
-    cv::add(occupied, cv::Scalar(1), occupied, raster.states == 2);
-    cv::add(free, cv::Scalar(1), free, raster.states == 1);
-  } else {
-    cv::subtract(occupied, cv::Scalar(1), occupied, raster.states == 2);
-    cv::subtract(free, cv::Scalar(1), free, raster.states == 1);
+  if (sign > 0) return AddInside(raster, raster.roi, grid);
+  if (grid->combination == Combination::kNewest) {
+    throw std::logic_error("renderer: a map cannot be subtracted from a newest-evidence render (Recombine its cells)");
   }
+  cv::Mat occupied = grid->occupied(raster.roi), free = grid->free(raster.roi);
+  cv::subtract(occupied, cv::Scalar(1), occupied, raster.states == 2);
+  cv::subtract(free, cv::Scalar(1), free, raster.states == 1);
+}
+
+void Recombine(const std::vector<const Rasterized*>& rasters, const cv::Rect& region, RenderedGrid* grid) {
+  const cv::Rect clipped = region & cv::Rect(0, 0, grid->width(), grid->height());
+  if (clipped.empty()) return;
+  for (cv::Mat* counts : {&grid->occupied, &grid->free, &grid->newest, &grid->older}) {
+    if (!counts->empty()) (*counts)(clipped).setTo(cv::Scalar(0));
+  }
+  for (const Rasterized* raster : rasters) AddInside(*raster, raster->roi & clipped, grid);
+}
+
+bool ParseCombination(const std::string& name, Combination* combination) {
+  if (name == "any_occupied") *combination = Combination::kAnyOccupied;
+  else if (name == "newest") *combination = Combination::kNewest;
+  else return false;
+  return true;
+}
+
+const char* CombinationName(Combination combination) {
+  return combination == Combination::kNewest ? "newest" : "any_occupied";
+}
+
+RenderedGrid RenderedGrid::Region(const cv::Rect& rect) const {
+  RenderedGrid view = *this;
+  view.origin = origin + Eigen::Vector2d(rect.x, rect.y) * resolution;
+  for (cv::Mat* counts : {&view.occupied, &view.free, &view.newest, &view.older}) {
+    if (!counts->empty()) *counts = (*counts)(rect);
+  }
+  return view;
 }
 
 // The combination function c of seed 000 Eq. 5 (our choice, renderer.h: any occupied wins).
@@ -298,8 +381,8 @@ cv::Mat RenderedGrid::ToImage() const {
   return image;
 }
 
-RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) {
-  if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0));
+RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution, Combination combination) {
+  if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0), combination);
   // The union of the maps' known boxes, two cells wider on each side than MapRoi's box of one.
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max()), hi = -lo;
   bool known = false;
@@ -314,22 +397,29 @@ RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution) 
   lo = LatticeFloor(lo, resolution);
   const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
                       static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
-  return RenderInto(maps, lo, resolution, size);
+  return RenderInto(maps, lo, resolution, size, combination);
 }
 
 // The global grid G of seed 000 Eq. 5-6: every map's cells at its anchor, combined per cell.
 RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Vector2d& origin, double resolution,
-                        const cv::Size& size) {
+                        const cv::Size& size, Combination combination) {
   RenderedGrid out;
   out.origin = origin;
   out.resolution = resolution;
+  out.combination = combination;
   out.occupied = cv::Mat(size, CV_16U, cv::Scalar(0));
   out.free = cv::Mat(size, CV_16U, cv::Scalar(0));
   const cv::Rect bounds(0, 0, size.width, size.height);
+  if (combination == Combination::kNewest) {
+    out.newest = cv::Mat(size, CV_16U, cv::Scalar(0));
+    out.older = cv::Mat(size, CV_16U, cv::Scalar(0));
+    for (const PlacedLocalMap& placed : maps) Accumulate(Rasterize(placed, origin, resolution, bounds, true), +1, &out);
+    return out;
+  }
   // One pass per map straight into the counts (no intermediate raster).
   for (const PlacedLocalMap& placed : maps) {
     const int occupied_from = OccupiedFrom(*placed.map), free_up_to = FreeUpTo(*placed.map);
-    ForEachCoveredSpan(placed, origin, resolution, bounds, [&](int r, int from, int to, const int8_t* units) {
+    ForEachCoveredSpan(placed, origin, resolution, bounds, false, [&](int r, int from, int to, const int8_t* units, const uint16_t*) {
       uint16_t* __restrict occupied = out.occupied.ptr<uint16_t>(r) + from;
       uint16_t* __restrict free = out.free.ptr<uint16_t>(r) + from;
       for (int i = 0; i <= to - from; ++i) {

@@ -26,16 +26,17 @@ long QualityOfGrid(const RenderedGrid& grid, Quality quality) {
   return q;
 }
 
-// Calls visit(state, occupied, free) for each cell where the rasterized map contributes (state 1
-// free, 2 occupied) with the grid's counts there. O(covered cells).
+// Calls visit(state, occupied, free, older) for each cell where the rasterized map contributes
+// (state 1 free, 2 occupied) with the grid's counts there (older: 0 unless kNewest). O(covered cells).
 template <typename Visit>
 void ForEachContribution(const Rasterized& raster, const RenderedGrid& grid, Visit visit) {
   for (int r = 0; r < raster.roi.height; ++r) {
     const uint8_t* states = raster.states.ptr<uint8_t>(r);
     const uint16_t* occupied = grid.occupied.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
     const uint16_t* free = grid.free.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
+    const uint16_t* older = grid.older.empty() ? nullptr : grid.older.ptr<uint16_t>(r + raster.roi.y) + raster.roi.x;
     for (int c = 0; c < raster.roi.width; ++c) {
-      if (states[c] != 0) visit(states[c], occupied[c], free[c]);
+      if (states[c] != 0) visit(states[c], occupied[c], free[c], older ? older[c] : 0);
     }
   }
 }
@@ -43,8 +44,8 @@ void ForEachContribution(const Rasterized& raster, const RenderedGrid& grid, Vis
 // Eq. 10's cell sum: Σ p(s) · s over the cells where the map contributes, s from `all`.
 double CellCost(const Rasterized& raster, const RenderedGrid& all, const PruningOptions& options) {
   double cost = 0.0;
-  ForEachContribution(raster, all, [&](uint8_t, int occupied, int free) {
-    const int s = occupied + free;
+  ForEachContribution(raster, all, [&](uint8_t, int occupied, int free, int older) {
+    const int s = occupied + free + older;
     cost += (s > 1 ? options.gain : options.penalty) * s;  // p(s) · s, Eq. 9
   });
   return cost;
@@ -53,8 +54,9 @@ double CellCost(const Rasterized& raster, const RenderedGrid& all, const Pruning
 // q(L \ (S ∪ {ℓ})) − q(L \ S): the change of q if the map were subtracted from `current`, read
 // on its cells only.
 long QualityChange(const Rasterized& raster, const RenderedGrid& current, Quality quality) {
+  // (Combination::kAnyOccupied: a subtraction of counts.)
   long change = 0;
-  ForEachContribution(raster, current, [&](uint8_t state, int occupied, int free) {
+  ForEachContribution(raster, current, [&](uint8_t state, int occupied, int free, int) {
     const grid::CellState after = RenderedGrid::StateOf(occupied - (state == 2), free - (state == 1));
     change += QualityOf(after, quality) - QualityOf(RenderedGrid::StateOf(occupied, free), quality);
   });
@@ -91,16 +93,25 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   // that share no cell are rendered on rasters of their own (a store of buildings far apart), one
   // per overlapping group; q and the budget stay global, so this is the single-raster algorithm.
   std::vector<RenderedGrid> current;
+  std::vector<std::vector<size_t>> members;
   std::vector<size_t> group_of(maps.size());
-  for (auto& group : local_maps::RenderGroups(maps, options.resolution)) {
+  for (auto& group : local_maps::RenderGroups(maps, options.resolution, options.combination)) {
     for (size_t i : group.members) group_of[i] = current.size();
     result.q_before += QualityOfGrid(group.grid, options.quality);
     current.push_back(std::move(group.grid));
+    members.push_back(std::move(group.members));
   }
+  const bool newest = options.combination == local_maps::Combination::kNewest;
   auto rasterize = [&](size_t i) {
     const RenderedGrid& grid = current[group_of[i]];
-    return local_maps::Rasterize(maps[i], grid.origin, options.resolution, cv::Rect(0, 0, grid.width(), grid.height()));
+    return local_maps::Rasterize(maps[i], grid.origin, options.resolution, cv::Rect(0, 0, grid.width(), grid.height()),
+                                 newest);
   };
+  // Under kNewest a removal recombines the candidate's cells from the maps left there, so every
+  // map's raster is kept (O(Σ covered cells) of memory); under kAnyOccupied each is made twice.
+  std::vector<Rasterized> rasters(newest ? maps.size() : 0);
+  for (size_t i = 0; i < rasters.size(); ++i) rasters[i] = rasterize(i);
+  std::vector<bool> removed(maps.size(), false);
   const double epsilon_q = options.epsilon_q_fraction > 0.0
                                ? std::floor(options.epsilon_q_fraction * static_cast<double>(result.q_before))
                                : options.epsilon_q;
@@ -114,7 +125,8 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
     auto u = uncertainty.find(candidate.id);
     candidate.uncertainty = u == uncertainty.end() ? 0.0 : u->second;
     if (options.sort_by_cost) {
-      candidate.cost = CellCost(rasterize(i), current[group_of[i]], options) + options.lambda * candidate.uncertainty;
+      candidate.cost = CellCost(newest ? rasters[i] : rasterize(i), current[group_of[i]], options) +
+                       options.lambda * candidate.uncertainty;
     }
     order.emplace_back(candidate, i);
   }
@@ -129,8 +141,32 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   // From here on `current` is the render of L \ S. Lines 5-9: add ℓ to S while |q(L) − q(L \ S_i)| ≤ ε_q.
   long q = result.q_before;
   for (auto& [candidate, i] : order) {
-    const Rasterized raster = rasterize(i);
     RenderedGrid& grid = current[group_of[i]];
+    if (newest) {
+      // The candidate's cells combined again from the maps left there; put back if it stays.
+      const cv::Rect roi = rasters[i].roi;
+      const RenderedGrid before = grid.Region(roi);
+      const cv::Mat kept[4] = {before.occupied.clone(), before.free.clone(), before.newest.clone(), before.older.clone()};
+      const long q_roi = QualityOfGrid(before, options.quality);
+      std::vector<const Rasterized*> others;
+      for (size_t j : members[group_of[i]]) {
+        if (j != i && !removed[j] && (rasters[j].roi & roi).area() > 0) others.push_back(&rasters[j]);
+      }
+      local_maps::Recombine(others, roi, &grid);
+      candidate.q_change = QualityOfGrid(grid.Region(roi), options.quality) - q_roi;
+      if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= epsilon_q) {
+        removed[i] = true;
+        q += candidate.q_change;
+        candidate.pruned = true;
+        result.pruned.push_back(candidate.id);
+      } else {
+        RenderedGrid view = grid.Region(roi);
+        kept[0].copyTo(view.occupied), kept[1].copyTo(view.free), kept[2].copyTo(view.newest), kept[3].copyTo(view.older);
+      }
+      result.order.push_back(candidate);
+      continue;
+    }
+    const Rasterized raster = rasterize(i);
     candidate.q_change = QualityChange(raster, grid, options.quality);
     if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= epsilon_q) {
       local_maps::Accumulate(raster, -1, &grid);
