@@ -22,5 +22,5 @@ geometry_msgs/Pose2D frame_in_anchor
 geometry_msgs/Point origin
 uint32 occupied_cells
 uint32 free_cells
-# Lossless cell data: LocalMap::Serialize() bytes (a header and the log-odds as PNG).
+# Lossless cell data: LocalMap::Serialize() bytes (a header, the log-odds and the cells' sessions as PNG).
 uint8[] data

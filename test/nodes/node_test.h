@@ -39,7 +39,8 @@ inline int RunNodeTests(int argc, char** argv, const char* name,
 }
 
 // pruning_node's ~prune with seed 000's gain and penalty (1, -10), no weight on u, cost order.
-inline lifelong_mapping::PruneLocalMaps::Response CallPrune(double epsilon_q, bool dry_run) {
+inline lifelong_mapping::PruneLocalMaps::Response CallPrune(double epsilon_q, bool dry_run,
+                                                            const std::string& service = "pruning_node/prune") {
   lifelong_mapping::PruneLocalMaps prune;
   prune.request.epsilon_q = epsilon_q;
   prune.request.gain = 1.0;
@@ -47,7 +48,7 @@ inline lifelong_mapping::PruneLocalMaps::Response CallPrune(double epsilon_q, bo
   prune.request.lambda = 0.0;
   prune.request.sort_by_cost = true;
   prune.request.dry_run = dry_run;
-  EXPECT_TRUE(ros::service::call("pruning_node/prune", prune));
+  EXPECT_TRUE(ros::service::call(service, prune));
   return prune.response;
 }
 

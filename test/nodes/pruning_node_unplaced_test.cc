@@ -4,6 +4,12 @@
 // (a stored map whose anchor slam_graph_node has not published yet), so /map leaves them out and
 // pruning must too: they are never counted, never pruned, never sent to ~remove_local_maps, even
 // where they are exact copies of a placed map.
+//
+// A second pruning node follows a second stand-in, /local_maps_node_newest, whose parameter
+// newest_evidence is true (the launch file): pruning_node takes that combination of Eq. 5 from
+// the node it prunes. Its two maps are of a board seen in session 1 and gone in session 2 (beams
+// from the same places through its cells): by the newest evidence the older map goes at ε_q = 0;
+// by any-occupied (the first stand-in's default) it would hold the only copy of the board.
 #include <gtest/gtest.h>
 #include <lifelong_mapping/GetLocalMaps.h>
 #include <lifelong_mapping/PruneLocalMaps.h>
@@ -26,13 +32,33 @@ namespace lm = lifelong_mapping;
 
 constexpr int64_t kPlacedA = 10, kPlacedB = 11, kUnplacedCopy = 12, kUnplacedOther = 13;
 
-// The stand-in's state: the maps it serves and the remove requests it got.
+// A stand-in's state: the maps it serves and the remove requests it got.
 struct StandIn {
   std::mutex mutex;
   std::vector<lifelong_mapping::LocalMap> maps;
   std::vector<lifelong_mapping::RemoveLocalMaps::Request> removes;
 };
-StandIn stand_in;
+StandIn stand_in, newest_stand_in;
+constexpr int64_t kBoardSeen = 20, kBoardGone = 21;
+
+// The board of seed 000's newest-evidence case (as core/pruning_test.cc): beams along the grid's
+// rows from 41 places, stopped 1 m ahead by the board in session 1, going on to 3 m in session 2.
+std::vector<lifelong_mapping::LocalMap> MakeBoardMaps() {
+  lm::local_maps::LocalMapOptions options;
+  options.size = 12.0;
+  options.ray.free_threshold = -0.3f;  // one miss makes a cell free, as local_maps_node's default
+  std::vector<lifelong_mapping::LocalMap> maps;
+  for (int64_t id : {kBoardSeen, kBoardGone}) {
+    lm::local_maps::LocalMap map(id, id * 100, static_cast<int32_t>(id - kBoardSeen + 1), 0.0, options);
+    for (int k = -20; k <= 20; ++k) {
+      const lm::geometry::Pose2 robot(0.025, 0.025 + 0.05 * k, 0.0);
+      map.Integrate(lm::testing_data::SingleBeam(id == kBoardSeen ? 1.0f : 3.0f), robot);
+    }
+    maps.push_back(lm::ros_conversions::ToLocalMapMsg(map, lm::geometry::Pose2(), 0.1, true));
+    maps.back().anchor_in_graph = true;
+  }
+  return maps;
+}
 
 std::vector<lifelong_mapping::LocalMap> MakeMaps() {
   lm::testing_data::SyntheticWorld world;
@@ -53,16 +79,16 @@ std::vector<lifelong_mapping::LocalMap> MakeMaps() {
           make(kUnplacedOther, {{3.8, 2.0, -2.0}}, false)};
 }
 
-bool OnGet(lifelong_mapping::GetLocalMaps::Request&, lifelong_mapping::GetLocalMaps::Response& res) {
-  std::lock_guard<std::mutex> l(stand_in.mutex);
-  res.local_maps = stand_in.maps;
+bool OnGet(StandIn* node, lifelong_mapping::GetLocalMaps::Request&, lifelong_mapping::GetLocalMaps::Response& res) {
+  std::lock_guard<std::mutex> l(node->mutex);
+  res.local_maps = node->maps;
   res.success = true;
   return true;
 }
 
-bool OnRemove(lifelong_mapping::RemoveLocalMaps::Request& req, lifelong_mapping::RemoveLocalMaps::Response& res) {
-  std::lock_guard<std::mutex> l(stand_in.mutex);
-  stand_in.removes.push_back(req);
+bool OnRemove(StandIn* node, lifelong_mapping::RemoveLocalMaps::Request& req, lifelong_mapping::RemoveLocalMaps::Response& res) {
+  std::lock_guard<std::mutex> l(node->mutex);
+  node->removes.push_back(req);
   res.success = true;
   res.removed = req.ids;
   return true;
@@ -114,14 +140,30 @@ TEST(PruningNodeUnplaced, MapsWithoutAnAnchorInTheGraphAreNeitherCountedNorPrune
   }
 }
 
+TEST(PruningNodeUnplaced, APruningNodeTakesTheNewestEvidenceCombinationOfTheNodeItPrunes) {
+  ASSERT_TRUE(ros::service::waitForService("pruning_node_newest/prune", ros::Duration(30.0)));
+  const auto dry = lifelong_mapping::testing_nodes::CallPrune(0.0, true, "pruning_node_newest/prune");
+  ASSERT_TRUE(dry.success) << dry.message;
+  EXPECT_EQ(dry.local_maps_before, 2u);
+  EXPECT_EQ(dry.pruned_ids, std::vector<int64_t>{kBoardSeen}) << "the board's map, superseded by newer evidence";
+  EXPECT_EQ(dry.q_after, dry.q_before);
+  EXPECT_EQ(dry.q_before, 41) << "the wall's cells only: the board's are free by the newer scans";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   stand_in.maps = MakeMaps();
-  ros::ServiceServer get, remove;
+  newest_stand_in.maps = MakeBoardMaps();
+  std::vector<ros::ServiceServer> servers;
   return lifelong_mapping::testing_nodes::RunNodeTests(argc, argv, "pruning_node_unplaced_test", [&](ros::NodeHandle& nh) {
-    get = nh.advertiseService("/local_maps_node/get_local_maps", OnGet);
-    remove = nh.advertiseService("/local_maps_node/remove_local_maps", OnRemove);
+    for (auto [name, node] : {std::pair{std::string("/local_maps_node"), &stand_in},
+                              std::pair{std::string("/local_maps_node_newest"), &newest_stand_in}}) {
+      servers.push_back(nh.advertiseService<lifelong_mapping::GetLocalMaps::Request, lifelong_mapping::GetLocalMaps::Response>(
+          name + "/get_local_maps", [node = node](auto& req, auto& res) { return OnGet(node, req, res); }));
+      servers.push_back(nh.advertiseService<lifelong_mapping::RemoveLocalMaps::Request, lifelong_mapping::RemoveLocalMaps::Response>(
+          name + "/remove_local_maps", [node = node](auto& req, auto& res) { return OnRemove(node, req, res); }));
+    }
     return std::vector<ros::Subscriber>();
   });
 }
