@@ -461,6 +461,7 @@ int main(int argc, char** argv) {
     if (const std::string invalid = lm::slam::ValidateOptions(slam_options); !invalid.empty()) {
       throw std::invalid_argument(args.config + ": " + invalid);
     }
+    map_options.map.cell_sessions = pruning.combination == lm::local_maps::Combination::kNewest;  // read by that render
     if (const std::string invalid = lm::local_maps::ValidateOptions(map_options); !invalid.empty()) {
       throw std::invalid_argument(args.local_maps_config + ": " + invalid);
     }

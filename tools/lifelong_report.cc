@@ -8,8 +8,10 @@
 // and free cells per mission with and without pruning (Fig. 5), render time, store size and
 // resident memory per mission.
 // With --store FILE (the unpruned run's store), also the local maps that cost-sorted pruning
-// leaves of its final set for several ε_q (like seed 000 Fig. 8), one line each and a plot.
+// leaves of its final set for several ε_q (like seed 000 Fig. 8), one line each and a plot, under
+// the combination of Eq. 5 the missions rendered with (--combination, as their newest_evidence).
 //   lifelong_report --none none.csv --naive naive.csv --sorted sorted.csv --out DIR [--store none.db]
+//                   [--combination any_occupied|newest]
 #include <algorithm>
 #include <filesystem>
 #include <cmath>
@@ -103,8 +105,10 @@ double MaxDeviation(const std::vector<double>& pruned, const std::vector<double>
 }
 
 // Fig. 8-like: cost-sorted pruning of the final unpruned set for several ε_q (a share of q).
-void EpsilonSweep(const std::string& store_path, const std::string& out) {
-  lm::store::MapSnapshot snapshot = lm::store::LoadStore(store_path, lm::local_maps::AdaptiveLocalMapsOptions().map);
+void EpsilonSweep(const std::string& store_path, const std::string& out, lm::local_maps::Combination combination) {
+  lm::local_maps::LocalMapOptions map_options = lm::local_maps::AdaptiveLocalMapsOptions().map;
+  map_options.cell_sessions = combination == lm::local_maps::Combination::kNewest;  // read by that render
+  lm::store::MapSnapshot snapshot = lm::store::LoadStore(store_path, map_options);
   for (auto& m : snapshot.local_maps) m.Unpack();  // pruned 8 times: decode each map once, not 24 times
   std::vector<lm::local_maps::PlacedLocalMap> placed;
   std::vector<const lm::local_maps::LocalMap*> pointers;
@@ -118,6 +122,7 @@ void EpsilonSweep(const std::string& store_path, const std::string& out) {
   for (double pct : {0.0, 0.25, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0}) {
     lm::pruning::PruningOptions options;
     options.epsilon_q_fraction = pct / 100.0;  // of q(L), which the pruner renders (per building)
+    options.combination = combination;
     const auto result = lm::pruning::PruneLocalMaps(placed, u, options);
     const long q = result.q_before;
     options.epsilon_q = std::floor(options.epsilon_q_fraction * static_cast<double>(q));
@@ -139,8 +144,10 @@ void EpsilonSweep(const std::string& store_path, const std::string& out) {
 int main(int argc, char** argv) {
   std::map<std::string, std::string> paths;
   std::string out, store_path;
+  lm::local_maps::Combination combination = lm::local_maps::Combination::kAnyOccupied;
   const char* usage =
-      "usage: lifelong_report --none none.csv [--naive naive.csv] [--sorted sorted.csv] --out DIR [--store none.db]\n";
+      "usage: lifelong_report --none none.csv [--naive naive.csv] [--sorted sorted.csv] --out DIR [--store none.db]\n"
+      "                       [--combination any_occupied|newest]\n";
   if (lm::tools::HelpRequested(argc, argv)) {
     std::cout << "lifelong_report: the figures of the lifelong experiment (seed 000 Sec. IV) from lifelong_missions'\n"
                  "CSVs: one line per variant (deviations against the unpruned run) and PNG plots (local maps,\n"
@@ -157,6 +164,12 @@ int main(int argc, char** argv) {
     }
     if (arg == "--out") out = argv[i + 1];
     else if (arg == "--store") store_path = argv[i + 1];
+    else if (arg == "--combination") {
+      if (!lm::local_maps::ParseCombination(argv[i + 1], &combination)) {
+        std::cerr << "lifelong_report: --combination must be any_occupied or newest, not " << argv[i + 1] << "\n" << usage;
+        return 1;
+      }
+    }
     else if (arg == "--none" || arg == "--naive" || arg == "--sorted") paths[arg.substr(2)] = argv[i + 1];
     else {
       std::cerr << "lifelong_report: unknown argument " << arg << "\n" << usage;
@@ -268,7 +281,7 @@ int main(int argc, char** argv) {
                              colors.at(pruned)});
       plot.WritePng(out + "/" + column + ".png");
     }
-    if (!store_path.empty()) EpsilonSweep(store_path, out);
+    if (!store_path.empty()) EpsilonSweep(store_path, out, combination);
     std::printf("plots in %s: local_maps.png occupied.png free.png render_ms.png store_mb.png rss_mb.png stored_nodes.png "
                 "mission_s.png%s\n", out.c_str(),
                 store_path.empty() ? "" : " epsilon_q.png");

@@ -94,12 +94,15 @@ class LocalMapsNode {
  public:
   LocalMapsNode() : private_nh_("~"), tf_listener_(tf_buffer_) {
     conv::NodeParameters params(private_nh_);
-    maps_ = std::make_unique<lm::local_maps::AdaptiveLocalMaps>(ReadOptions(&params));
+    lm::local_maps::AdaptiveLocalMapsOptions map_options = ReadOptions(&params);
+    // The newest-evidence render needs the cells' sessions, which the maps then record and store.
+    map_options.map.cell_sessions = params.Get("newest_evidence", false);
+    combination_ = map_options.map.cell_sessions ? lm::local_maps::Combination::kNewest
+                                                 : lm::local_maps::Combination::kAnyOccupied;
+    maps_ = std::make_unique<lm::local_maps::AdaptiveLocalMaps>(map_options);
     map_frame_ = params.Get<std::string>("map_frame", "map");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");
     render_resolution_ = params.Get("render_resolution", 0.05);
-    combination_ = params.Get("newest_evidence", false) ? lm::local_maps::Combination::kNewest
-                                                        : lm::local_maps::Combination::kAnyOccupied;
     publish_period_ = params.GetSeconds("publish_period", 1.0, conv::kMaxPeriodSeconds);
     scan_buffer_ = params.Get("scan_buffer", 2000);
     // A scan this far before the newest buffered is a log's own step back (sensor::ScanBuffer),

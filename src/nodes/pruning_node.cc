@@ -66,6 +66,7 @@ class PruningNode {
     lm::local_maps::AdaptiveLocalMapsOptions options;
     conv::ReadParams(ros::NodeHandle(local_maps_node_), lm::local_maps::OptionNames(),
                      [&](const std::string& name, double value) { lm::local_maps::SetOption(name, value, &options); });
+    options.map.cell_sessions = newest_evidence_;  // the sessions the newest-evidence render reads
     return options.map;
   }
 

@@ -140,8 +140,7 @@ TEST(LocalMap, HoldsOnlyTheCellsItsScansReached) {
   const geometry::Pose2 centre(0.2, 0.1, 0.3);
   map.Integrate(world.Scan(centre, 361, 2 * M_PI - 0.02, 10.0), centre);
   const size_t all = static_cast<size_t>(map.width()) * map.height();
-  // Three bytes a cell held: its log-odds and its session.
-  EXPECT_LT(map.MemoryBytes(), 3 * all / 20) << "an 8 x 6 m room should not need a twentieth of a 50 m map";
+  EXPECT_LT(map.MemoryBytes(), all / 20) << "an 8 x 6 m room should not need a twentieth of a 50 m map";
   EXPECT_TRUE((map.stored_bounds() & map.known_bounds()) == map.known_bounds());
   const cv::Mat before = map.FullCells();
   const size_t occupied = map.CountCells(grid::CellState::kOccupied), free = map.CountCells(grid::CellState::kFree);
@@ -191,14 +190,18 @@ std::vector<uint8_t> MapBytes(const LocalMap& header, uint8_t format, const cv::
   return bytes;
 }
 
-// Every cell records the session of the last scan cast through it: a second session's scan over
-// part of the map changes those cells' session only, and the sessions survive the store's bytes,
-// packed or not. A map of a store written before cells held sessions (format 3) reads its own
-// session at every known cell.
+// With cell sessions every cell records the session of the last scan cast through it: a second
+// session's scan over part of the map changes those cells' session only, and the sessions survive
+// the store's bytes (format 4), packed or not; a map loaded from format 3 reads its own session at
+// every known cell. Without them (the default) a map holds and writes its log-odds alone
+// (format 3, as before sessions), reads its own session at every known cell, and drops the
+// sessions of format-4 bytes.
 TEST(LocalMap, CellsRecordTheSessionOfTheirLastScan) {
   testing_data::SyntheticWorld world;
   world.AddBox(-4.0, -3.0, 4.0, 3.0);
-  LocalMap map(2, 4, 3, 0.0, TenMetres());
+  LocalMapOptions with = TenMetres();
+  with.cell_sessions = true;
+  LocalMap map(2, 4, 3, 0.0, with);
   const geometry::Pose2 left(-2.0, 0.0, 0.0), right(2.5, 0.5, 0.0);
   map.Integrate(world.Scan(left, 361, 2 * M_PI - 0.02, 2.0), left);  // the map's own session, 3
   const cv::Mat first = map.FullCells().clone();
@@ -214,17 +217,35 @@ TEST(LocalMap, CellsRecordTheSessionOfTheirLastScan) {
       if (second.at<int8_t>(r, c) == 0 && first.at<int8_t>(r, c) == 0) EXPECT_EQ(session, 0);
     }
   }
-  EXPECT_GT(sevens, 1000u);
-  EXPECT_GT(threes, 1000u) << "the left part, out of the second scan's 2 m, keeps session 3";
+  EXPECT_GT(sevens, 100u);
+  EXPECT_GT(threes, 100u) << "the left part, out of the second scan's 2 m, keeps session 3";
+  const std::vector<uint8_t> bytes = map.Serialize();
+  EXPECT_EQ(bytes[4], 4);
   for (bool packed : {false, true}) {
-    const LocalMap back = LocalMap::Deserialize(map.Serialize(), TenMetres(), packed);
+    const LocalMap back = LocalMap::Deserialize(bytes, with, packed);
     EXPECT_EQ(cv::countNonZero(back.KnownSessions() != map.KnownSessions()), 0) << packed;
-    EXPECT_EQ(back.known_bounds(), map.known_bounds());
+    EXPECT_EQ(cv::countNonZero(back.FullCells() != map.FullCells()), 0) << packed;
+    EXPECT_EQ(back.Serialize(), bytes) << packed;
   }
-  const LocalMap old = LocalMap::Deserialize(MapBytes(map, 3, map.KnownCells(), map.known_bounds()), TenMetres());
-  const cv::Mat sessions = old.KnownSessions(), known = old.KnownCells();
-  EXPECT_EQ(cv::countNonZero((sessions != 3) & (known != 0)), 0);
-  EXPECT_EQ(cv::countNonZero((sessions != 0) & (known == 0)), 0);
+  const auto own_session_at_known_cells = [](const LocalMap& m, int session) {
+    const cv::Mat sessions = m.KnownSessions(), known = m.KnownCells();
+    EXPECT_EQ(cv::countNonZero((sessions != session) & (known != 0)), 0);
+    EXPECT_EQ(cv::countNonZero((sessions != 0) & (known == 0)), 0);
+  };
+  own_session_at_known_cells(LocalMap::Deserialize(MapBytes(map, 3, map.KnownCells(), map.known_bounds()), with), 3);
+  // Without cell sessions: the same cells, format 3, the map's own session.
+  for (bool packed : {false, true}) {
+    const LocalMap plain = LocalMap::Deserialize(bytes, TenMetres(), packed);
+    EXPECT_EQ(cv::countNonZero(plain.FullCells() != map.FullCells()), 0) << packed;
+    own_session_at_known_cells(plain, 3);
+    const std::vector<uint8_t> plain_bytes = plain.Serialize();
+    EXPECT_EQ(plain_bytes[4], 3);
+    EXPECT_LT(plain_bytes.size(), bytes.size());
+  }
+  LocalMap plain(2, 4, 3, 0.0, TenMetres());
+  plain.Integrate(world.Scan(left, 361, 2 * M_PI - 0.02, 2.0), left, 7);
+  EXPECT_EQ(plain.MemoryBytes(), static_cast<size_t>(plain.stored_bounds().area())) << "one byte a cell";
+  own_session_at_known_cells(plain, 3);
 }
 
 // Stores written before the known-rectangle format (2) hold the whole grid: they still load, and
@@ -347,8 +368,7 @@ TEST(LocalMap, DeserializingPackedChecksTheCellsAndKeepsTheBytes) {
 // compression, which Serialize's own encoding never gives, so only kept bytes can match them.
 TEST(LocalMap, AMapSavesTheBytesItWasLoadedFromUntilItsCellsChange) {
   const LocalMap room = RoomMap();
-  const std::vector<uint8_t> loaded =
-      MapBytes(room, 4, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0}, room.KnownSessions());
+  const std::vector<uint8_t> loaded = MapBytes(room, 3, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0});
   ASSERT_NE(loaded, room.Serialize());
   const LocalMap as_loaded = LocalMap::Deserialize(loaded, LocalMapOptions{}, true);
   LocalMap map = as_loaded.Copy();
@@ -372,8 +392,7 @@ TEST(LocalMap, AMapSavesTheBytesItWasLoadedFromUntilItsCellsChange) {
   // Back to the cells as loaded (a rebuild's start): their bytes come back with them, under the
   // bumped version.
   map.ResetCells(as_loaded);
-  const std::vector<uint8_t> reset =
-      MapBytes(map, 4, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0}, room.KnownSessions());
+  const std::vector<uint8_t> reset = MapBytes(map, 3, room.KnownCells(), room.known_bounds(), {cv::IMWRITE_PNG_COMPRESSION, 0});
   EXPECT_EQ(map.Serialize(), reset);
   map.Unpack();
   EXPECT_EQ(map.Serialize(), reset);

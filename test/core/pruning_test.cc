@@ -231,6 +231,7 @@ TEST(Pruning, UnderNewestEvidenceAMapThatNewerMapsSupersedeIsPruned) {
   local_maps::LocalMapOptions options;
   options.size = 12.0;
   options.ray.free_threshold = -0.3f;  // one miss makes a cell free, as local_maps_node's default
+  options.cell_sessions = true;
   std::deque<LocalMap> maps;
   maps.emplace_back(0, 0, 1, 0.0, options);
   maps.emplace_back(1, 0, 2, 0.0, options);
@@ -273,6 +274,7 @@ TEST(Pruning, UnderNewestEvidenceALaterExactDuplicateIsPruned) {
   world.AddBox(0.512, 0.509, 1.013, 1.518);
   local_maps::LocalMapOptions options;
   options.size = 12.0;
+  options.cell_sessions = true;
   std::deque<LocalMap> maps;
   for (int session : {1, 2}) {
     maps.emplace_back(session, 0, session, 0.0, options);

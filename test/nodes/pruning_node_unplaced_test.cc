@@ -47,6 +47,7 @@ std::vector<lifelong_mapping::LocalMap> MakeBoardMaps() {
   lm::local_maps::LocalMapOptions options;
   options.size = 12.0;
   options.ray.free_threshold = -0.3f;  // one miss makes a cell free, as local_maps_node's default
+  options.cell_sessions = true;
   std::vector<lifelong_mapping::LocalMap> maps;
   for (int64_t id : {kBoardSeen, kBoardGone}) {
     lm::local_maps::LocalMap map(id, id * 100, static_cast<int32_t>(id - kBoardSeen + 1), 0.0, options);

@@ -15,10 +15,12 @@
 // is refused: Unpack() first. An unpacked map keeps those bytes until its cells change, so that
 // saving a map no scan changed since it was loaded (or packed) encodes nothing again.
 //
-// Cell sessions (ours): every cell also holds the session of the last scan cast through it (0:
-// none), so that a render can let the newest evidence decide a cell (renderer.h, Combination).
-// Two bytes a cell beside the one of its log-odds; stored as a second PNG (16-bit), which for
-// the piecewise-constant sessions of a map is a few hundred bytes.
+// Cell sessions (ours, with LocalMapOptions::cell_sessions, which the newest-evidence render
+// needs: renderer.h, Combination): every cell also holds the session of the last scan cast
+// through it (0: none). Two bytes a cell beside the one of its log-odds, stored as a second PNG
+// (16-bit; map format 4). Without the option a map holds and stores its log-odds alone (format 3)
+// and reads its own session at every known cell, as does a map loaded from format 3 with it; a
+// map of format 4 loaded without it drops its cells' sessions.
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_LOCAL_MAP_H_
 
@@ -42,6 +44,7 @@ struct LocalMapOptions {
   double size = 10.0;        // m, side of the square grid, centred on the anchor
   double resolution = 0.05;  // m
   grid::RayCastOptions ray;  // hit/miss log-odds, clamps, thresholds, ranges
+  bool cell_sessions = false;  // record each cell's last session (see LocalMap)
 };
 
 class LocalMap {
@@ -114,15 +117,12 @@ class LocalMap {
   // All width() × height() cells (CV_8S), for comparisons and tools: O(cells).
   cv::Mat FullCells() const;
   // The session of the last scan cast through each cell of known_bounds() (CV_16U, laid out as
-  // KnownCells(); 0 where none was), decoded for a packed map. A map of a store written before
-  // cells held sessions reads its own session() at every known cell.
+  // KnownCells(); 0 where none was), decoded for a packed map; without cell sessions, session()
+  // at every cell holding non-zero units (O(cells)).
   cv::Mat KnownSessions() const;
-  // The last session of one cell (0: none). Throws std::logic_error for a packed map.
-  int CellSession(int col, int row) const {
-    if (packed_) RefusePacked("CellSession");
-    if (!stored_.contains(cv::Point(col, row))) return 0;
-    return sessions_.at<uint16_t>(row - stored_.y, col - stored_.x);
-  }
+  // The last session of one cell (0: none), as KnownSessions(). Throws std::logic_error for a
+  // packed map.
+  int CellSession(int col, int row) const;
   // Every cell outside this rectangle holds 0 units (unknown; the options keep 0 unknown), so the
   // renderer samples only inside it. In memory it bounds every cell written by ray casting; after
   // Deserialize, the cells holding non-zero units (a written cell may be back at 0). Empty: none.
@@ -167,10 +167,10 @@ class LocalMap {
   int size_ = 0;       // cells per side of the whole grid
   cv::Rect stored_;    // the cells held in cells_
   cv::Mat cells_;
-  cv::Mat sessions_;  // CV_16U, laid out as cells_: the last session cast through each cell
+  cv::Mat sessions_;  // CV_16U, laid out as cells_: the last session cast through each cell (cell_sessions)
   cv::Rect known_bounds_;
-  // A packed map's known cells and their sessions: the cell bytes of Serialize (shared by
-  // copies; never changed).
+  // A packed map's known cells (and with cell_sessions their sessions): the cell bytes of
+  // Serialize (shared by copies; never changed).
   std::shared_ptr<const std::vector<uint8_t>> packed_;
   // An unpacked map's known cells as those bytes while they are unchanged since the map was unpacked
   // (dropped by Integrate, Clear). Copies by value share it with the cells: casting into one of

@@ -19,7 +19,7 @@ namespace {
 constexpr char kMagic[4] = {'L', 'M', 'L', 'M'};
 // 4 added the cells' sessions; 3 holds only the known rectangle's cells; 2 added frame_in_anchor
 // (1 is read as the identity).
-constexpr uint8_t kFormatVersion = 4;
+constexpr uint8_t kFormatVersion = 4;  // written with cell sessions; 3 without
 constexpr int kBlock = 32;  // the cells held grow in blocks of this many cells
 
 int8_t ToUnits(float log_odds) {
@@ -108,6 +108,18 @@ uint16_t CellSessionOf(int32_t session) {
   return static_cast<uint16_t>(std::clamp<int32_t>(session, 0, LocalMap::kMaxCellSession));
 }
 
+// A map's cell bytes: EncodeCells' with cell sessions, else EncodeUnits' (format 3).
+std::vector<uint8_t> EncodeBlob(const cv::Mat& units, const cv::Mat& sessions, bool with_sessions, LocalMapId id) {
+  return with_sessions ? EncodeCells(units, sessions, id) : EncodeUnits(units, id);
+}
+// Its units and, with cell sessions, sessions (else `sessions` is left empty); false if corrupt.
+bool DecodeBlob(const std::vector<uint8_t>& bytes, const cv::Size& size, bool with_sessions, cv::Mat* units,
+                cv::Mat* sessions) {
+  if (with_sessions) return DecodeCells(bytes, size, units, sessions);
+  *units = DecodeUnits(bytes, size);
+  return !units->empty();
+}
+
 }  // namespace
 
 LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, double created_stamp,
@@ -161,13 +173,13 @@ void LocalMap::Store(const cv::Rect& needed) {
   const int y1 = std::min(size_, (want.y + want.height + kBlock - 1) / kBlock * kBlock);
   const cv::Rect grown(x0, y0, x1 - x0, y1 - y0);
   cv::Mat cells(grown.height, grown.width, CV_8S, cv::Scalar(0));
-  cv::Mat sessions(grown.height, grown.width, CV_16U, cv::Scalar(0));
-  if (!stored_.empty()) {
-    cells_.copyTo(cells(stored_ - grown.tl()));
-    sessions_.copyTo(sessions(stored_ - grown.tl()));
-  }
+  if (!stored_.empty()) cells_.copyTo(cells(stored_ - grown.tl()));
   cells_ = cells;
-  sessions_ = sessions;
+  if (options_.cell_sessions) {
+    cv::Mat sessions(grown.height, grown.width, CV_16U, cv::Scalar(0));
+    if (!stored_.empty()) sessions_.copyTo(sessions(stored_ - grown.tl()));
+    sessions_ = sessions;
+  }
   stored_ = grown;
 }
 
@@ -178,16 +190,25 @@ void LocalMap::RefusePacked(const char* what) const {
 cv::Mat LocalMap::KnownCells() const {
   if (known_bounds_.empty()) return cv::Mat();
   if (!packed_) return cells_(known_bounds_ - stored_.tl());
-  uint32_t png_size = 0;
-  std::memcpy(&png_size, packed_->data(), 4);  // EncodeCells' bytes, checked when packed
-  cv::Mat units = DecodeUnits(std::vector<uint8_t>(packed_->begin() + 4, packed_->begin() + 4 + png_size),
-                              known_bounds_.size());
+  cv::Mat units;
+  if (options_.cell_sessions) {
+    uint32_t png_size = 0;
+    std::memcpy(&png_size, packed_->data(), 4);  // EncodeCells' bytes, checked when packed
+    units = DecodeUnits(std::vector<uint8_t>(packed_->begin() + 4, packed_->begin() + 4 + png_size), known_bounds_.size());
+  } else {
+    units = DecodeUnits(*packed_, known_bounds_.size());
+  }
   if (units.empty()) throw std::runtime_error("local map " + std::to_string(id_) + ": corrupt packed cells");
   return units;
 }
 
 cv::Mat LocalMap::KnownSessions() const {
   if (known_bounds_.empty()) return cv::Mat();
+  if (!options_.cell_sessions) {
+    cv::Mat sessions(known_bounds_.size(), CV_16U, cv::Scalar(0));
+    sessions.setTo(cv::Scalar(CellSessionOf(session_)), KnownCells() != 0);
+    return sessions;
+  }
   if (!packed_) return sessions_(known_bounds_ - stored_.tl());
   cv::Mat units, sessions;
   if (!DecodeCells(*packed_, known_bounds_.size(), &units, &sessions)) {
@@ -196,11 +217,19 @@ cv::Mat LocalMap::KnownSessions() const {
   return sessions;
 }
 
+int LocalMap::CellSession(int col, int row) const {
+  if (packed_) RefusePacked("CellSession");
+  if (!options_.cell_sessions) return Units(col, row) != 0 ? CellSessionOf(session_) : 0;
+  if (!stored_.contains(cv::Point(col, row))) return 0;
+  return sessions_.at<uint16_t>(row - stored_.y, col - stored_.x);
+}
+
 void LocalMap::Pack() {
   if (packed_) return;
   if (!known_bounds_.empty()) {
     packed_ = encoded_ ? std::move(encoded_)
-                       : std::make_shared<const std::vector<uint8_t>>(EncodeCells(KnownCells(), KnownSessions(), id_));
+                       : std::make_shared<const std::vector<uint8_t>>(
+                             EncodeBlob(KnownCells(), KnownSessions(), options_.cell_sessions, id_));
   }
   encoded_.reset();
   cells_.release();
@@ -211,14 +240,14 @@ void LocalMap::Pack() {
 void LocalMap::Unpack() {
   if (!packed_) return;
   cv::Mat units, sessions;
-  if (!DecodeCells(*packed_, known_bounds_.size(), &units, &sessions)) {
+  if (!DecodeBlob(*packed_, known_bounds_.size(), options_.cell_sessions, &units, &sessions)) {
     throw std::runtime_error("local map " + std::to_string(id_) + ": corrupt packed cells");
   }
   encoded_ = std::move(packed_);  // still the bytes of these cells, until a scan changes them
   packed_.reset();
   Store(known_bounds_);
   units.copyTo(cells_(known_bounds_ - stored_.tl()));
-  sessions.copyTo(sessions_(known_bounds_ - stored_.tl()));
+  if (options_.cell_sessions) sessions.copyTo(sessions_(known_bounds_ - stored_.tl()));
 }
 
 cv::Mat LocalMap::FullCells() const {
@@ -247,18 +276,19 @@ void LocalMap::Integrate(const sensor::LaserScan& scan, const geometry::Pose2& r
   Store(grid::CastBounds(robot_in_frame, scan, ray, origin_, options_.resolution, size));
   const int sx = stored_.x, sy = stored_.y;
   const uint16_t cell_session = CellSessionOf(session < 0 ? session_ : session);
+  const bool record = options_.cell_sessions;
   grid::CastScan(
       robot_in_frame, scan, ray, origin_, options_.resolution, size,
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r - sy, c - sx);
         v = static_cast<int8_t>(std::clamp(v + miss, lo, hi));
-        sessions_.at<uint16_t>(r - sy, c - sx) = cell_session;
+        if (record) sessions_.at<uint16_t>(r - sy, c - sx) = cell_session;
         grow(c, r);
       },
       [&](int c, int r) {
         int8_t& v = cells_.at<int8_t>(r - sy, c - sx);
         v = static_cast<int8_t>(std::clamp(v + hit, lo, hi));
-        sessions_.at<uint16_t>(r - sy, c - sx) = cell_session;
+        if (record) sessions_.at<uint16_t>(r - sy, c - sx) = cell_session;
         grow(c, r);
       });
   if (c1 > c0) known_bounds_ = cv::Rect(c0, r0, c1 - c0, r1 - r0);
@@ -312,7 +342,7 @@ bool LocalMap::Covers(const Eigen::Vector2d& point_in_anchor) const {
 
 std::vector<uint8_t> LocalMap::Serialize() const {
   std::vector<uint8_t> out(kMagic, kMagic + 4);
-  Put(&out, kFormatVersion);
+  Put(&out, options_.cell_sessions ? kFormatVersion : uint8_t{3});
   Put(&out, id_);
   Put(&out, anchor_);
   Put(&out, session_);
@@ -324,16 +354,16 @@ std::vector<uint8_t> LocalMap::Serialize() const {
   Put(&out, frame_in_anchor_.theta);
   Put(&out, static_cast<int32_t>(size_));
   Put(&out, static_cast<int32_t>(size_));
-  // The known rectangle (every cell outside holds 0), then its cells (EncodeCells: int8 units
-  // shifted to 0..254 so that PNG, 8-bit and lossless, can hold them; then their sessions);
-  // nothing for an empty map.
+  // The known rectangle (every cell outside holds 0), then its cells (int8 units shifted to
+  // 0..254 so that PNG, 8-bit and lossless, can hold them; with cell sessions as EncodeCells,
+  // their sessions after them); nothing for an empty map.
   for (int v : {known_bounds_.x, known_bounds_.y, known_bounds_.width, known_bounds_.height}) Put(&out, static_cast<int32_t>(v));
   if (known_bounds_.empty()) return out;
   if (packed_ || encoded_) {
     const std::vector<uint8_t>& png = packed_ ? *packed_ : *encoded_;
     out.insert(out.end(), png.begin(), png.end());
   } else {
-    const std::vector<uint8_t> cells = EncodeCells(KnownCells(), KnownSessions(), id_);
+    const std::vector<uint8_t> cells = EncodeBlob(KnownCells(), KnownSessions(), options_.cell_sessions, id_);
     out.insert(out.end(), cells.begin(), cells.end());
   }
   return out;
@@ -385,12 +415,12 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   if (format >= 4) {
     if (!DecodeCells(data, rect.size(), &units, &sessions)) units.release();
   } else {
-    // Before format 4 a map held no sessions: every known cell reads the map's own.
     units = DecodeUnits(data, rect.size());
-    if (!units.empty()) {
-      sessions = cv::Mat(units.size(), CV_16U, cv::Scalar(0));
-      sessions.setTo(cv::Scalar(CellSessionOf(session)), units != 0);
-    }
+  }
+  if (!units.empty() && restored.cell_sessions && sessions.empty()) {
+    // Bytes without sessions: every known cell reads the map's own.
+    sessions = cv::Mat(units.size(), CV_16U, cv::Scalar(0));
+    sessions.setTo(cv::Scalar(CellSessionOf(session)), units != 0);
   }
   if (units.empty()) throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
   // Only the cells holding non-zero units are kept (an old format holds the whole grid).
@@ -398,16 +428,17 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   if (known.empty()) return map;
   map.known_bounds_ = known + rect.tl();
   if (packed) {
-    // The bytes given when they hold exactly the known cells in this format, else those cells
-    // encoded again.
-    const bool exact = format >= 4 && known.size() == rect.size();
-    map.packed_ = std::make_shared<const std::vector<uint8_t>>(exact ? std::move(data)
-                                                                     : EncodeCells(units(known), sessions(known), id));
+    // The bytes given when they hold exactly the known cells in the form this map keeps (with
+    // or without sessions), else those cells encoded again.
+    const bool exact = (format >= 4) == restored.cell_sessions && known.size() == rect.size();
+    map.packed_ = std::make_shared<const std::vector<uint8_t>>(
+        exact ? std::move(data)
+              : EncodeBlob(units(known), restored.cell_sessions ? sessions(known) : cv::Mat(), restored.cell_sessions, id));
     return map;
   }
   map.Store(known + rect.tl());
   units(known).copyTo(map.cells_(known + rect.tl() - map.stored_.tl()));
-  sessions(known).copyTo(map.sessions_(known + rect.tl() - map.stored_.tl()));
+  if (restored.cell_sessions) sessions(known).copyTo(map.sessions_(known + rect.tl() - map.stored_.tl()));
   return map;
 }
 
