@@ -70,7 +70,7 @@ target_link_libraries(offline_slam lifelong_mapping_ros lifelong_mapping_core ya
 add_executable(lifelong_missions tools/lifelong_missions.cc)
 target_link_libraries(lifelong_missions lifelong_mapping_ros lifelong_mapping_core yaml-cpp ${catkin_LIBRARIES})
 add_executable(lifelong_report tools/lifelong_report.cc)
-target_link_libraries(lifelong_report lifelong_mapping_core)
+target_link_libraries(lifelong_report lifelong_mapping_core yaml-cpp)
 add_executable(store_info tools/store_info.cc)
 target_link_libraries(store_info lifelong_mapping_core)
 add_executable(eval_relations tools/eval_relations.cc)

@@ -60,9 +60,7 @@ for variant in none naive sorted; do
   slot=$((slot + 1))
 done
 for pid in "${pids[@]}"; do wait "$pid" || { echo "bench-lifelong: a variant failed" >&2; exit 1; }; done
-# The ε_q sweep prunes under the combination of Eq. 5 the missions rendered with.
-combination=any_occupied
-if grep -Eq '^newest_evidence:[[:space:]]*true' "${MAPS_CONFIG:-$LM_ROOT/config/local_maps.yaml}"; then combination=newest; fi
+# The ε_q sweep prunes under the combination of Eq. 5 the missions rendered with (newest_evidence).
 "$BIN/lifelong_report" --none "$OUT/none.csv" --naive "$OUT/naive.csv" --sorted "$OUT/sorted.csv" --out "$OUT" \
-  --store "$OUT/none.db" --combination "$combination" \
+  --store "$OUT/none.db" --local-maps-config "${MAPS_CONFIG:-$LM_ROOT/config/local_maps.yaml}" \
   | tee "$OUT/results.txt"

@@ -9,9 +9,10 @@
 // resident memory per mission.
 // With --store FILE (the unpruned run's store), also the local maps that cost-sorted pruning
 // leaves of its final set for several ε_q (like seed 000 Fig. 8), one line each and a plot, under
-// the combination of Eq. 5 the missions rendered with (--combination, as their newest_evidence).
+// the combination of Eq. 5 the missions rendered with (newest_evidence of --local-maps-config, the
+// file lifelong_missions was given).
 //   lifelong_report --none none.csv --naive naive.csv --sorted sorted.csv --out DIR [--store none.db]
-//                   [--combination any_occupied|newest]
+//                   [--local-maps-config local_maps.yaml]
 #include <algorithm>
 #include <filesystem>
 #include <cmath>
@@ -144,10 +145,10 @@ void EpsilonSweep(const std::string& store_path, const std::string& out, lm::loc
 int main(int argc, char** argv) {
   std::map<std::string, std::string> paths;
   std::string out, store_path;
-  lm::local_maps::Combination combination = lm::local_maps::Combination::kAnyOccupied;
+  std::string local_maps_config;
   const char* usage =
       "usage: lifelong_report --none none.csv [--naive naive.csv] [--sorted sorted.csv] --out DIR [--store none.db]\n"
-      "                       [--combination any_occupied|newest]\n";
+      "                       [--local-maps-config local_maps.yaml]\n";
   if (lm::tools::HelpRequested(argc, argv)) {
     std::cout << "lifelong_report: the figures of the lifelong experiment (seed 000 Sec. IV) from lifelong_missions'\n"
                  "CSVs: one line per variant (deviations against the unpruned run) and PNG plots (local maps,\n"
@@ -164,12 +165,7 @@ int main(int argc, char** argv) {
     }
     if (arg == "--out") out = argv[i + 1];
     else if (arg == "--store") store_path = argv[i + 1];
-    else if (arg == "--combination") {
-      if (!lm::local_maps::ParseCombination(argv[i + 1], &combination)) {
-        std::cerr << "lifelong_report: --combination must be any_occupied or newest, not " << argv[i + 1] << "\n" << usage;
-        return 1;
-      }
-    }
+    else if (arg == "--local-maps-config") local_maps_config = argv[i + 1];
     else if (arg == "--none" || arg == "--naive" || arg == "--sorted") paths[arg.substr(2)] = argv[i + 1];
     else {
       std::cerr << "lifelong_report: unknown argument " << arg << "\n" << usage;
@@ -180,7 +176,17 @@ int main(int argc, char** argv) {
     std::cerr << usage;
     return 1;
   }
+  lm::local_maps::Combination combination = lm::local_maps::Combination::kAnyOccupied;
   try {
+    if (!local_maps_config.empty()) {
+      // Read as lifelong_missions reads it; only newest_evidence matters here.
+      lm::tools::LoadConfig(local_maps_config, [&](const std::string& name, double value) {
+        if (name == "newest_evidence") {
+          combination = value != 0.0 ? lm::local_maps::Combination::kNewest : lm::local_maps::Combination::kAnyOccupied;
+        }
+        return true;
+      }, lm::tools::LocalMapsNodeParameters());
+    }
     std::map<std::string, Table> tables;
     std::map<std::string, std::vector<std::string>> logs;
     for (const auto& [variant, path] : paths) tables[variant] = ReadCsv(path, &logs[variant]);

@@ -213,6 +213,7 @@ int main(int argc, char** argv) {
       const lm::grid::OccupancyGrid reference = lm::grid::BuildGrid(keyframe_scans, map_resolution, lm_ray);
       const lm::evaluation::MapAgreement agreement = lm::evaluation::CompareWithReference(placed, reference, lm_ray);
       const auto render_start = std::chrono::steady_clock::now();
+      // (One session: newest_evidence would give the same render, every cell's evidence tying.)
       const lm::local_maps::RenderedGrid rendered = lm::local_maps::Render(placed, map_resolution);
       const double render_ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
       for (const auto& f : lm::grid::WriteMapFiles(output + "/local_maps", rendered.ToImage(), rendered.origin, rendered.resolution)) {

@@ -44,9 +44,13 @@ class PruningNode {
                       : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("render_resolution", 0.05);
     // Likewise its combination function (Eq. 5).
     params.Declare("newest_evidence");
-    newest_evidence_ = private_nh_.hasParam("newest_evidence")
-                           ? params.Get("newest_evidence", false)
-                           : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("newest_evidence", false);
+    const bool followed = conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("newest_evidence", false);
+    newest_evidence_ = private_nh_.hasParam("newest_evidence") ? params.Get("newest_evidence", false) : followed;
+    if (newest_evidence_ != followed) {
+      ROS_WARN("pruning_node: newest_evidence is %s here but %s for %s: pruning checks another render than its /map%s",
+               newest_evidence_ ? "true" : "false", followed ? "true" : "false", local_maps_node_.c_str(),
+               newest_evidence_ ? " (and its maps carry no cell sessions: each reads its own session)" : "");
+    }
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
     service_wait_ = params.GetSeconds("service_wait", 5.0, conv::kMaxPeriodSeconds);
     params.RejectUnknown();

@@ -37,7 +37,7 @@ void MatchesAFullRenderAfterEveryChange(Combination combination) {
   world.AddBox(0.0, 0.0, 1.0, 1.0);
   LocalMapOptions options;
   options.size = 6.0;
-  options.cell_sessions = true;  // (the any-occupied render does not read them)
+  options.cell_sessions = combination == Combination::kNewest;  // what the node records under each
   std::vector<LocalMap> maps;
   std::vector<geometry::Pose2> anchors;
   for (int k = 0; k < 4; ++k) {

@@ -227,6 +227,23 @@ TEST(LocalMap, CellsRecordTheSessionOfTheirLastScan) {
     EXPECT_EQ(cv::countNonZero(back.FullCells() != map.FullCells()), 0) << packed;
     EXPECT_EQ(back.Serialize(), bytes) << packed;
   }
+  // Format-4 bytes of a wider rectangle (zero units around the known cells), as an older writer
+  // could leave: the known cells and their sessions load, encoded again.
+  const cv::Rect known = map.known_bounds();
+  const cv::Rect wide = cv::Rect(known.x - 3, known.y - 2, known.width + 6, known.height + 5) &
+                        cv::Rect(0, 0, map.width(), map.height());
+  ASSERT_NE(wide, known);
+  cv::Mat wide_units(wide.size(), CV_8S, cv::Scalar(0)), wide_sessions(wide.size(), CV_16U, cv::Scalar(0));
+  map.KnownCells().copyTo(wide_units(known - wide.tl()));
+  map.KnownSessions().copyTo(wide_sessions(known - wide.tl()));
+  for (bool packed : {false, true}) {
+    const LocalMap back = LocalMap::Deserialize(MapBytes(map, 4, wide_units, wide, {}, wide_sessions), with, packed);
+    EXPECT_EQ(back.known_bounds(), known);
+    EXPECT_EQ(cv::countNonZero(back.KnownSessions() != map.KnownSessions()), 0) << packed;
+    EXPECT_EQ(cv::countNonZero(back.FullCells() != map.FullCells()), 0) << packed;
+  }
+  // Damaged sessions (the bytes cut short) are refused.
+  EXPECT_THROW(LocalMap::Deserialize(std::vector<uint8_t>(bytes.begin(), bytes.end() - 20), with), std::runtime_error);
   const auto own_session_at_known_cells = [](const LocalMap& m, int session) {
     const cv::Mat sessions = m.KnownSessions(), known = m.KnownCells();
     EXPECT_EQ(cv::countNonZero((sessions != session) & (known != 0)), 0);

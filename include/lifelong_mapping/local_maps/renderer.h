@@ -28,7 +28,6 @@
 
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
-#include <string>
 #include <vector>
 
 #include "lifelong_mapping/geometry/pose2.h"
@@ -39,9 +38,6 @@ namespace local_maps {
 
 // The combination function c of Eq. 5 (see above).
 enum class Combination { kAnyOccupied, kNewest };
-// "any_occupied" / "newest"; false for another name.
-bool ParseCombination(const std::string& name, Combination* combination);
-const char* CombinationName(Combination combination);
 
 // A local map with the current pose of its anchor node in the global (map) frame.
 struct PlacedLocalMap {

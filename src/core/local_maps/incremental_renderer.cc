@@ -47,8 +47,7 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     }
     Entry entry{placed.map->version(), placed.anchor_pose, Rasterize(placed, grid_.origin, resolution_, bounds, newest)};
     if (newest && it != cache_.end()) {  // (a new map is added as under kAnyOccupied)
-      changed.push_back(it->second.raster.roi);
-      changed.push_back(entry.raster.roi);
+      changed.push_back(it->second.raster.roi | entry.raster.roi);
     } else {
       if (it != cache_.end()) Accumulate(it->second.raster, -1, &grid_);
       Accumulate(entry.raster, +1, &grid_);
@@ -69,7 +68,15 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
   if (!changed.empty()) {
     std::vector<const Rasterized*> rasters;
     for (const auto& [id, entry] : cache_) rasters.push_back(&entry.raster);
-    for (const cv::Rect& region : changed) Recombine(rasters, region, &grid_);
+    double area = 0.0;
+    for (const cv::Rect& region : changed) area += region.area();
+    if (area > 0.5 * grid_.width() * grid_.height()) {
+      // Most of the raster changed (an optimization moved every anchor): combine all of it once
+      // from the cache instead of each region from every raster over it.
+      Recombine(rasters, cv::Rect(0, 0, grid_.width(), grid_.height()), &grid_);
+    } else {
+      for (const cv::Rect& region : changed) Recombine(rasters, region, &grid_);
+    }
   }
   return stats;
 }

@@ -411,8 +411,18 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   map.version_ = version;
   std::vector<uint8_t> data(bytes.begin() + static_cast<long>(offset), bytes.end());
   if (rect.empty() && data.empty()) return map;  // nothing known
+  uint8_t form = format;  // of `data`
+  if (format >= 4 && !restored.cell_sessions) {
+    // Sessions not wanted: the units' PNG inside is format 3's cell bytes, taken as they are.
+    uint32_t png_size = 0;
+    if (data.size() < 4) throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
+    std::memcpy(&png_size, data.data(), 4);
+    if (png_size > data.size() - 4) throw std::runtime_error("local map " + std::to_string(id) + ": corrupt cell data");
+    data = std::vector<uint8_t>(data.begin() + 4, data.begin() + 4 + png_size);
+    form = 3;
+  }
   cv::Mat units, sessions;
-  if (format >= 4) {
+  if (form >= 4) {
     if (!DecodeCells(data, rect.size(), &units, &sessions)) units.release();
   } else {
     units = DecodeUnits(data, rect.size());
@@ -430,7 +440,7 @@ LocalMap LocalMap::Deserialize(const std::vector<uint8_t>& bytes, const LocalMap
   if (packed) {
     // The bytes given when they hold exactly the known cells in the form this map keeps (with
     // or without sessions), else those cells encoded again.
-    const bool exact = (format >= 4) == restored.cell_sessions && known.size() == rect.size();
+    const bool exact = (form >= 4) == restored.cell_sessions && known.size() == rect.size();
     map.packed_ = std::make_shared<const std::vector<uint8_t>>(
         exact ? std::move(data)
               : EncodeBlob(units(known), restored.cell_sessions ? sessions(known) : cv::Mat(), restored.cell_sessions, id));

@@ -234,10 +234,11 @@ cv::Rect ForEachCoveredSpan(const PlacedLocalMap& placed, const Eigen::Vector2d&
       units[i] = static_cast<int8_t>(cells[((ly >> kFractionBits) - stored_y) * step + ((lx >> kFractionBits) - stored_x)]);
     }
     if (with_sessions) {
+      const auto* session_cells = reinterpret_cast<const uint16_t*>(known_sessions.data);
+      const size_t session_step = known_sessions.step1();
       lx = x0 + from * dx, ly = y0 + from * dy;
       for (size_t i = 0; i < n; ++i, lx += dx, ly += dy) {
-        sessions[i] = known_sessions.at<uint16_t>(static_cast<int>((ly >> kFractionBits) - stored_y),
-                                                  static_cast<int>((lx >> kFractionBits) - stored_x));
+        sessions[i] = session_cells[((ly >> kFractionBits) - stored_y) * session_step + ((lx >> kFractionBits) - stored_x)];
       }
     }
     span(r, static_cast<int>(from), static_cast<int>(to), units, sessions);
@@ -325,17 +326,6 @@ void Recombine(const std::vector<const Rasterized*>& rasters, const cv::Rect& re
     if (!counts->empty()) (*counts)(clipped).setTo(cv::Scalar(0));
   }
   for (const Rasterized* raster : rasters) AddInside(*raster, raster->roi & clipped, grid);
-}
-
-bool ParseCombination(const std::string& name, Combination* combination) {
-  if (name == "any_occupied") *combination = Combination::kAnyOccupied;
-  else if (name == "newest") *combination = Combination::kNewest;
-  else return false;
-  return true;
-}
-
-const char* CombinationName(Combination combination) {
-  return combination == Combination::kNewest ? "newest" : "any_occupied";
 }
 
 RenderedGrid RenderedGrid::Region(const cv::Rect& rect) const {
