@@ -119,6 +119,44 @@ int main(int argc, char** argv) {
     const lm::pruning::PruningResult pruned = lm::pruning::PruneLocalMaps(placed, {}, lm::pruning::PruningOptions());
     std::printf("prune L=%d pruned=%zu q_before=%ld q_after=%ld seconds=%.3f\n", L, pruned.pruned.size(), pruned.q_before,
                 pruned.q_after, pruned.seconds);
+    // The same under the newest-evidence combination (newest_evidence: renderer.h), the maps
+    // made in 50 sessions in turn and recording their cells' sessions.
+    {
+      lm::local_maps::LocalMapOptions with_sessions = options;
+      with_sessions.cell_sessions = true;
+      std::vector<lm::local_maps::LocalMap> newest_maps;
+      newest_maps.reserve(L);
+      for (int i = 0; i < L; ++i) {
+        newest_maps.emplace_back(i, i, i % 50, 0.0, with_sessions);
+        newest_maps.back().Integrate(world.Scan(placed[i].anchor_pose, 361, 2 * M_PI - 0.02, 6.0), lm::geometry::Pose2());
+      }
+      std::vector<lm::local_maps::PlacedLocalMap> newest_placed;
+      for (int i = 0; i < L; ++i) newest_placed.push_back({&newest_maps[i], placed[i].anchor_pose});
+      const auto kNewest = lm::local_maps::Combination::kNewest;
+      std::vector<double> newest_full, newest_incremental;
+      for (int k = 0; k < 5; ++k) {
+        const auto start = std::chrono::steady_clock::now();
+        if (lm::local_maps::Render(newest_placed, 0.05, kNewest).width() == 0) return 1;
+        newest_full.push_back(Ms(start));
+      }
+      lm::local_maps::IncrementalRenderer newest_renderer(0.05, 5.0, kNewest);
+      newest_renderer.Update(newest_placed);
+      for (int k = 0; k < 5; ++k) {
+        auto& pose = newest_placed[k % L].anchor_pose;
+        pose = lm::geometry::Pose2(pose.x + 0.05, pose.y, pose.theta + 0.01);
+        const auto start = std::chrono::steady_clock::now();
+        newest_renderer.Update(newest_placed);
+        newest_incremental.push_back(Ms(start));
+      }
+      std::sort(newest_full.begin(), newest_full.end());
+      std::sort(newest_incremental.begin(), newest_incremental.end());
+      lm::pruning::PruningOptions newest_pruning;
+      newest_pruning.combination = kNewest;
+      const lm::pruning::PruningResult result = lm::pruning::PruneLocalMaps(newest_placed, {}, newest_pruning);
+      std::printf("newest L=%d full_ms=%.1f incremental_ms=%.2f bytes_per_cell=%.2f prune_pruned=%zu prune_seconds=%.3f\n", L,
+                  newest_full[2], newest_incremental[2], newest_maps[0].MemoryBytes() / cells, result.pruned.size(),
+                  result.seconds);
+    }
     std::fflush(stdout);
     full_series.x.push_back(L);
     full_series.y.push_back(full[2]);

@@ -29,13 +29,18 @@ class RoomMaps {
     world_.AddBox(0.512, 0.509, 1.013, 1.518);
     options_.size = 12.0;
   }
-  LocalMap& Add(const std::vector<geometry::Pose2>& robots, double max_range = 10.0) {
-    maps_.emplace_back(first_id_ + static_cast<local_maps::LocalMapId>(maps_.size()), 0, 0, 0.0, options_);
+  LocalMap& Add(const std::vector<geometry::Pose2>& robots, double max_range = 10.0, int32_t session = 0) {
+    maps_.emplace_back(first_id_ + static_cast<local_maps::LocalMapId>(maps_.size()), 0, session, 0.0, options_);
     for (const auto& robot : robots) maps_.back().Integrate(world_.Scan(robot, 361, 2 * M_PI - 0.02, max_range), robot);
     return maps_.back();
   }
-  // For the maps added from now on: how far a beam without a return clears.
+  // For the maps added from now on: how far a beam without a return clears; cell sessions.
   void set_no_return_free_range(double range) { options_.ray.no_return_free_range = range; }
+  void set_cell_sessions(bool on) { options_.cell_sessions = on; }
+  // A later scan into map k, in `session`.
+  void Revisit(size_t k, const geometry::Pose2& robot, int32_t session, double max_range = 10.0) {
+    maps_[k].Integrate(world_.Scan(robot, 361, 2 * M_PI - 0.02, max_range), robot, session);
+  }
   std::vector<PlacedLocalMap> All(const geometry::Pose2& at = geometry::Pose2()) const {
     std::vector<PlacedLocalMap> placed;
     for (const auto& m : maps_) placed.push_back({&m, at});
@@ -110,6 +115,37 @@ TEST(Pruning, EpsilonBoundsTheLossAndTheIncrementalCountIsExact) {
   absolute.epsilon_q = std::floor(0.05 * by_share.q_before);
   EXPECT_EQ(by_share.pruned, PruneLocalMaps(room.All(), {}, absolute).pruned);
   EXPECT_LE(by_share.q_before - by_share.q_after, absolute.epsilon_q);
+}
+
+// Under newest evidence the incremental removal (a subtraction but where the candidate alone held
+// the newest evidence) gives the q of a render of the maps left, for every ε_q, with maps of
+// several sessions revisited in later ones (cells of one map from different sessions).
+TEST(Pruning, UnderNewestEvidenceTheIncrementalCountIsExact) {
+  RoomMaps room;
+  room.set_cell_sessions(true);
+  for (int k = 0; k < 8; ++k) room.Add({{-3.0 + 0.9 * k, 0.3 * std::sin(k), 0.4 * k}}, 6.0, k % 3);
+  room.Revisit(0, {1.0, 0.5, 2.0}, 5, 6.0);
+  room.Revisit(3, {-2.5, -1.0, 0.3}, 4, 6.0);
+  room.Revisit(6, {0.2, 1.2, -1.0}, 5, 6.0);
+  const auto newest_occupied = [](const std::vector<PlacedLocalMap>& maps) {
+    return static_cast<long>(local_maps::Render(maps, 0.05, local_maps::Combination::kNewest)
+                                 .CountCells(grid::CellState::kOccupied));
+  };
+  size_t most = 0;
+  for (double epsilon : {0.0, 20.0, 100.0, 400.0, 1e9}) {
+    for (bool sorted : {true, false}) {
+      PruningOptions options;
+      options.epsilon_q = epsilon;
+      options.sort_by_cost = sorted;
+      options.combination = local_maps::Combination::kNewest;
+      const PruningResult result = PruneLocalMaps(room.All(), {}, options);
+      EXPECT_EQ(result.q_before, newest_occupied(room.All()));
+      EXPECT_EQ(newest_occupied(room.Without(result.pruned)), result.q_after) << "ε = " << epsilon << ", sorted " << sorted;
+      EXPECT_LE(std::abs(result.q_before - result.q_after), epsilon);
+      most = std::max(most, result.pruned.size());
+    }
+  }
+  EXPECT_EQ(most, 8u);  // with no bound on the loss every map goes
 }
 
 TEST(Pruning, OrderFollowsTheCostOfEq10) {

@@ -4,8 +4,9 @@
 // new, so its cost is that of the changed maps' bounding boxes. Only when a map leaves the raster
 // is everything redone on a larger one (Cartographer's occupancy_grid_node and RTAB-Map's
 // GlobalMap keep such caches too). Under the newest-evidence combination (renderer.h) a changed
-// map's old and new cells are instead combined again from every cached raster there
-// (Recombine): O(those cells + Σ overlaps).
+// map's old contribution is removed with Remove (the cells where it alone held the newest
+// evidence combined again from the other cached rasters), and when most maps changed the whole
+// raster is combined once from the cache.
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_INCREMENTAL_RENDERER_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_INCREMENTAL_RENDERER_H_
 

@@ -21,8 +21,8 @@
 // mission sees as free space (a door opened) is free in the render, and a stale map of an earlier
 // visit (a mission that could not relocalize) stops holding cells that newer maps hold: it can be
 // pruned. Still idempotent (an exact duplicate changes nothing), but not linear: one map's
-// contribution cannot be subtracted, so the cells it covers are combined again from the other
-// maps' rasters (Recombine), O(Σ overlapping rasters) instead of O(its cells).
+// contribution cannot always be subtracted: where it alone held the newest evidence the cells are
+// combined again from the other maps' rasters (Remove), O(those cells × the maps over them).
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
 
@@ -128,6 +128,12 @@ void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid);
 // Sets the cells of `region` to the combination of `rasters` there (each clipped to it), as a
 // render of those maps alone would: O(region + Σ overlaps).
 void Recombine(const std::vector<const Rasterized*>& rasters, const cv::Rect& region, RenderedGrid* grid);
+// Removes one map's contribution from a grid it was added to. Under kAnyOccupied a subtraction
+// (`others` unread). Under kNewest a subtraction at every cell where other maps hold evidence as
+// new as the map's, or it is older than the newest there; the cells where it alone held the
+// newest evidence are combined again from `others` (the maps left over it; not the map itself):
+// O(its cells + those cells × the others over them).
+void Remove(const Rasterized& raster, const std::vector<const Rasterized*>& others, RenderedGrid* grid);
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
                      const cv::Rect& bounds, bool with_sessions = false);
 

@@ -16,8 +16,9 @@
 // is read from the cells it covers only (the render is per-cell counts of occupied and free maps,
 // so removing a map is a subtraction). A call costs O(Σ covered cells) for two rasterizations per map, not a
 // re-render of all maps per candidate. Under the newest-evidence combination (renderer.h) a removal
-// is not a subtraction: the candidate's cells are combined again from the rasters of the maps left
-// there, O(Σ overlaps) per candidate, every raster kept.
+// is a subtraction except at the cells where the candidate alone held the newest evidence, which
+// are combined again from the maps left over them (local_maps::Remove): O(its cells + those cells
+// × the maps over them) per candidate, every map's raster kept.
 #ifndef LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
 #define LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
 

@@ -35,9 +35,10 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     grid_ = RenderInto({}, origin, resolution_, size, combination_);
   }
   const bool newest = combination_ == Combination::kNewest;
-  std::vector<cv::Rect> changed;  // kNewest: the cells to combine again
   const cv::Rect bounds(0, 0, grid_.width(), grid_.height());
   std::set<LocalMapId> present;
+  std::vector<std::pair<LocalMapId, Entry>> updates;  // the maps new or changed, rasterized anew
+  size_t replaced = 0;                                // of those, the maps in the render already
   for (const PlacedLocalMap& placed : maps) {
     const LocalMapId id = placed.map->id();
     present.insert(id);
@@ -45,38 +46,43 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     if (it != cache_.end() && it->second.version == placed.map->version() && SamePose(it->second.pose, placed.anchor_pose)) {
       continue;
     }
-    Entry entry{placed.map->version(), placed.anchor_pose, Rasterize(placed, grid_.origin, resolution_, bounds, newest)};
-    if (newest && it != cache_.end()) {  // (a new map is added as under kAnyOccupied)
-      changed.push_back(it->second.raster.roi | entry.raster.roi);
-    } else {
-      if (it != cache_.end()) Accumulate(it->second.raster, -1, &grid_);
-      Accumulate(entry.raster, +1, &grid_);
-    }
-    cache_[id] = std::move(entry);
-    ++stats.rasterized;
+    replaced += it != cache_.end();
+    updates.emplace_back(id, Entry{placed.map->version(), placed.anchor_pose,
+                                   Rasterize(placed, grid_.origin, resolution_, bounds, newest)});
   }
-  for (auto it = cache_.begin(); it != cache_.end();) {
-    if (present.count(it->first)) {
-      ++it;
-      continue;
-    }
-    if (newest) changed.push_back(it->second.raster.roi);
-    else Accumulate(it->second.raster, -1, &grid_);
-    it = cache_.erase(it);
-    ++stats.removed;
+  std::vector<LocalMapId> gone;
+  for (const auto& [id, entry] : cache_) {
+    if (!present.count(id)) gone.push_back(id);
   }
-  if (!changed.empty()) {
+  stats.rasterized = updates.size();
+  stats.removed = gone.size();
+  // The rasters in the render but `excluded` (kNewest: what a removal combines again from).
+  const auto others = [&](const Rasterized* excluded) {
     std::vector<const Rasterized*> rasters;
-    for (const auto& [id, entry] : cache_) rasters.push_back(&entry.raster);
-    double area = 0.0;
-    for (const cv::Rect& region : changed) area += region.area();
-    if (area > 0.5 * grid_.width() * grid_.height()) {
-      // Most of the raster changed (an optimization moved every anchor): combine all of it once
-      // from the cache instead of each region from every raster over it.
-      Recombine(rasters, cv::Rect(0, 0, grid_.width(), grid_.height()), &grid_);
-    } else {
-      for (const cv::Rect& region : changed) Recombine(rasters, region, &grid_);
+    for (const auto& [id, entry] : cache_) {
+      if (&entry.raster != excluded) rasters.push_back(&entry.raster);
     }
+    return rasters;
+  };
+  if (newest && 2 * (replaced + gone.size()) > cache_.size()) {
+    // Most maps changed (an optimization moved the anchors): all of the raster combined once.
+    for (auto& [id, entry] : updates) cache_[id] = std::move(entry);
+    for (LocalMapId id : gone) cache_.erase(id);
+    Recombine(others(nullptr), bounds, &grid_);
+    return stats;
+  }
+  for (auto& [id, entry] : updates) {
+    auto it = cache_.find(id);
+    if (it != cache_.end()) {
+      Remove(it->second.raster, newest ? others(&it->second.raster) : std::vector<const Rasterized*>(), &grid_);
+    }
+    Accumulate(entry.raster, +1, &grid_);
+    cache_[id] = std::move(entry);
+  }
+  for (LocalMapId id : gone) {
+    const Rasterized& raster = cache_.at(id).raster;
+    Remove(raster, newest ? others(&raster) : std::vector<const Rasterized*>(), &grid_);
+    cache_.erase(id);
   }
   return stats;
 }

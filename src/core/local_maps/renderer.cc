@@ -270,6 +270,22 @@ Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin
 
 namespace {
 
+// Combination::kNewest: one map's evidence (state 1 free or 2 occupied, of `session`) added to a
+// cell's counts. Newer than the cell's newest resets it, as new adds to it, older counts in s only.
+inline void AddNewest(uint8_t state, uint16_t session, uint16_t* occupied, uint16_t* free, uint16_t* newest,
+                      uint16_t* older) {
+  if (*occupied + *free == 0 || session > *newest) {
+    *older = static_cast<uint16_t>(*older + *occupied + *free);
+    *occupied = *free = 0;
+    *newest = session;
+  } else if (session < *newest) {
+    ++*older;
+    return;
+  }
+  *occupied = static_cast<uint16_t>(*occupied + (state == 2));
+  *free = static_cast<uint16_t>(*free + (state == 1));
+}
+
 // Adds the cells of `raster` inside `clip` (a part of its roi) to the grid's counts.
 void AddInside(const Rasterized& raster, const cv::Rect& clip, RenderedGrid* grid) {
   if (clip.empty()) return;
@@ -282,7 +298,6 @@ void AddInside(const Rasterized& raster, const cv::Rect& clip, RenderedGrid* gri
     return;
   }
   if (raster.sessions.empty()) throw std::logic_error("renderer: the newest-evidence render needs rasters with sessions");
-  // Combination::kNewest: evidence newer than the cell's resets it, as new as it adds, older counts in s only.
   for (int r = 0; r < clip.height; ++r) {
     const uint8_t* states = raster.states.ptr<uint8_t>(local.y + r) + local.x;
     const uint16_t* sessions = raster.sessions.ptr<uint16_t>(local.y + r) + local.x;
@@ -291,17 +306,7 @@ void AddInside(const Rasterized& raster, const cv::Rect& clip, RenderedGrid* gri
     uint16_t* newest = grid->newest.ptr<uint16_t>(clip.y + r) + clip.x;
     uint16_t* older = grid->older.ptr<uint16_t>(clip.y + r) + clip.x;
     for (int c = 0; c < clip.width; ++c) {
-      if (states[c] == 0) continue;
-      if (occupied[c] + free[c] == 0 || sessions[c] > newest[c]) {
-        older[c] = static_cast<uint16_t>(older[c] + occupied[c] + free[c]);
-        occupied[c] = free[c] = 0;
-        newest[c] = sessions[c];
-      } else if (sessions[c] < newest[c]) {
-        ++older[c];
-        continue;
-      }
-      occupied[c] = static_cast<uint16_t>(occupied[c] + (states[c] == 2));
-      free[c] = static_cast<uint16_t>(free[c] + (states[c] == 1));
+      if (states[c] != 0) AddNewest(states[c], sessions[c], occupied + c, free + c, newest + c, older + c);
     }
   }
 }
@@ -326,6 +331,51 @@ void Recombine(const std::vector<const Rasterized*>& rasters, const cv::Rect& re
     if (!counts->empty()) (*counts)(clipped).setTo(cv::Scalar(0));
   }
   for (const Rasterized* raster : rasters) AddInside(*raster, raster->roi & clipped, grid);
+}
+
+void Remove(const Rasterized& raster, const std::vector<const Rasterized*>& others, RenderedGrid* grid) {
+  if (raster.roi.empty()) return;
+  if (grid->combination == Combination::kAnyOccupied) return Accumulate(raster, -1, grid);
+  if (raster.sessions.empty()) throw std::logic_error("renderer: the newest-evidence render needs rasters with sessions");
+  // Subtract where it can; keep the cells where the map alone held the newest evidence.
+  std::vector<cv::Point> alone;
+  const cv::Rect roi = raster.roi;
+  for (int r = 0; r < roi.height; ++r) {
+    const uint8_t* states = raster.states.ptr<uint8_t>(r);
+    const uint16_t* sessions = raster.sessions.ptr<uint16_t>(r);
+    uint16_t* occupied = grid->occupied.ptr<uint16_t>(roi.y + r) + roi.x;
+    uint16_t* free = grid->free.ptr<uint16_t>(roi.y + r) + roi.x;
+    const uint16_t* newest = grid->newest.ptr<uint16_t>(roi.y + r) + roi.x;
+    uint16_t* older = grid->older.ptr<uint16_t>(roi.y + r) + roi.x;
+    for (int c = 0; c < roi.width; ++c) {
+      if (states[c] == 0) continue;
+      if (sessions[c] < newest[c]) {
+        --older[c];
+      } else if (occupied[c] + free[c] > 1) {
+        occupied[c] = static_cast<uint16_t>(occupied[c] - (states[c] == 2));
+        free[c] = static_cast<uint16_t>(free[c] - (states[c] == 1));
+      } else {
+        alone.emplace_back(roi.x + c, roi.y + r);
+      }
+    }
+  }
+  if (alone.empty()) return;
+  // Those cells from the others alone: reset, then each other map's evidence there added in turn.
+  for (const cv::Point& p : alone) {
+    grid->occupied.at<uint16_t>(p) = grid->free.at<uint16_t>(p) = 0;
+    grid->newest.at<uint16_t>(p) = grid->older.at<uint16_t>(p) = 0;
+  }
+  for (const Rasterized* other : others) {
+    if ((other->roi & roi).empty()) continue;
+    for (const cv::Point& p : alone) {
+      if (!other->roi.contains(p)) continue;
+      const cv::Point local = p - other->roi.tl();
+      const uint8_t state = other->states.at<uint8_t>(local);
+      if (state == 0) continue;
+      AddNewest(state, other->sessions.at<uint16_t>(local), &grid->occupied.at<uint16_t>(p), &grid->free.at<uint16_t>(p),
+                &grid->newest.at<uint16_t>(p), &grid->older.at<uint16_t>(p));
+    }
+  }
 }
 
 RenderedGrid RenderedGrid::Region(const cv::Rect& rect) const {

@@ -143,7 +143,7 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   for (auto& [candidate, i] : order) {
     RenderedGrid& grid = current[group_of[i]];
     if (newest) {
-      // The candidate's cells combined again from the maps left there; put back if it stays.
+      // Removed from the render of L \ S (renderer.h, Remove); put back if it stays.
       const cv::Rect roi = rasters[i].roi;
       const RenderedGrid before = grid.Region(roi);
       const cv::Mat kept[4] = {before.occupied.clone(), before.free.clone(), before.newest.clone(), before.older.clone()};
@@ -152,7 +152,7 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
       for (size_t j : members[group_of[i]]) {
         if (j != i && !removed[j] && (rasters[j].roi & roi).area() > 0) others.push_back(&rasters[j]);
       }
-      local_maps::Recombine(others, roi, &grid);
+      local_maps::Remove(rasters[i], others, &grid);
       candidate.q_change = QualityOfGrid(grid.Region(roi), options.quality) - q_roi;
       if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= epsilon_q) {
         removed[i] = true;
