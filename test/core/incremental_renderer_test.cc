@@ -42,7 +42,7 @@ void MatchesAFullRenderAfterEveryChange(Combination combination) {
   std::vector<geometry::Pose2> anchors;
   for (int k = 0; k < 4; ++k) {
     anchors.emplace_back(1.2 * k - 2.0, 0.2 * k, 0.1 * k);
-    maps.emplace_back(k, k, k + 1, 0.0, options);  // each of its own session
+    maps.emplace_back(k, k, k % 2 + 1, 0.0, options);  // two sessions: ties and older evidence
     maps.back().Integrate(world.Scan(anchors.back(), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2());
   }
   auto placed = [&](std::vector<int> ids) {
@@ -69,6 +69,23 @@ void MatchesAFullRenderAfterEveryChange(Combination combination) {
   // A scan of a later session updates one map (new version).
   maps[1].Integrate(world.Scan(geometry::Pose2(-0.5, 0.5, 1.0), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2(0.7, 0.3, 1.0), 9);
   EXPECT_EQ(renderer.Update(placed({0, 1, 2, 3})).rasterized, 1u);
+  ExpectSameAsFullRender(renderer, placed({0, 1, 2, 3}));
+  // Two overlapping maps change at once (a later session's scan, a moved anchor).
+  maps[0].Integrate(world.Scan(geometry::Pose2(-1.5, 0.2, 0.4), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2(0.5, 0.2, 0.4), 11);
+  anchors[1] = geometry::Pose2(anchors[1].x - 0.1, anchors[1].y + 0.15, anchors[1].theta - 0.03);
+  EXPECT_EQ(renderer.Update(placed({0, 1, 2, 3})).rasterized, 2u);
+  ExpectSameAsFullRender(renderer, placed({0, 1, 2, 3}));
+  // One changes while another goes, in one update; then it comes back.
+  maps[3].Integrate(world.Scan(geometry::Pose2(1.0, 0.6, 2.0), 361, 2 * M_PI - 0.02, 8.0), geometry::Pose2(-0.2, 0.0, 2.0), 12);
+  stats = renderer.Update(placed({0, 1, 3}));
+  EXPECT_EQ(stats.rasterized, 1u);
+  EXPECT_EQ(stats.removed, 1u);
+  ExpectSameAsFullRender(renderer, placed({0, 1, 3}));
+  EXPECT_EQ(renderer.Update(placed({0, 1, 2, 3})).rasterized, 1u);
+  ExpectSameAsFullRender(renderer, placed({0, 1, 2, 3}));
+  // An optimization moves every anchor.
+  for (auto& anchor : anchors) anchor = geometry::Pose2(anchor.x + 0.02, anchor.y - 0.03, anchor.theta + 0.01);
+  EXPECT_EQ(renderer.Update(placed({0, 1, 2, 3})).rasterized, 4u);
   ExpectSameAsFullRender(renderer, placed({0, 1, 2, 3}));
   // Pruning removes a map.
   stats = renderer.Update(placed({0, 2, 3}));

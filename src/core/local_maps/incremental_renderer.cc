@@ -37,8 +37,8 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
   const bool newest = combination_ == Combination::kNewest;
   const cv::Rect bounds(0, 0, grid_.width(), grid_.height());
   std::set<LocalMapId> present;
-  std::vector<std::pair<LocalMapId, Entry>> updates;  // the maps new or changed, rasterized anew
-  size_t replaced = 0;                                // of those, the maps in the render already
+  std::vector<const PlacedLocalMap*> updates;  // the maps new or changed (rasterized one at a time below)
+  size_t replaced = 0;                         // of those, the maps in the render already
   for (const PlacedLocalMap& placed : maps) {
     const LocalMapId id = placed.map->id();
     present.insert(id);
@@ -47,9 +47,11 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
       continue;
     }
     replaced += it != cache_.end();
-    updates.emplace_back(id, Entry{placed.map->version(), placed.anchor_pose,
-                                   Rasterize(placed, grid_.origin, resolution_, bounds, newest)});
+    updates.push_back(&placed);
   }
+  const auto rasterize = [&](const PlacedLocalMap& placed) {
+    return Entry{placed.map->version(), placed.anchor_pose, Rasterize(placed, grid_.origin, resolution_, bounds, newest)};
+  };
   std::vector<LocalMapId> gone;
   for (const auto& [id, entry] : cache_) {
     if (!present.count(id)) gone.push_back(id);
@@ -66,12 +68,14 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
   };
   if (newest && 2 * (replaced + gone.size()) > cache_.size()) {
     // Most maps changed (an optimization moved the anchors): all of the raster combined once.
-    for (auto& [id, entry] : updates) cache_[id] = std::move(entry);
+    for (const PlacedLocalMap* placed : updates) cache_[placed->map->id()] = rasterize(*placed);
     for (LocalMapId id : gone) cache_.erase(id);
     Recombine(others(nullptr), bounds, &grid_);
     return stats;
   }
-  for (auto& [id, entry] : updates) {
+  for (const PlacedLocalMap* placed : updates) {
+    const LocalMapId id = placed->map->id();
+    Entry entry = rasterize(*placed);
     auto it = cache_.find(id);
     if (it != cache_.end()) {
       Remove(it->second.raster, newest ? others(&it->second.raster) : std::vector<const Rasterized*>(), &grid_);

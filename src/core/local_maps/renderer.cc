@@ -354,6 +354,8 @@ void Remove(const Rasterized& raster, const std::vector<const Rasterized*>& othe
       } else if (occupied[c] + free[c] > 1) {
         occupied[c] = static_cast<uint16_t>(occupied[c] - (states[c] == 2));
         free[c] = static_cast<uint16_t>(free[c] - (states[c] == 1));
+      } else if (older[c] == 0) {
+        occupied[c] = free[c] = 0;  // no other map there: unknown
       } else {
         alone.emplace_back(roi.x + c, roi.y + r);
       }
