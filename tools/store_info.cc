@@ -1,9 +1,10 @@
 // store_info: what a map store holds, and what its map looks like. Prints the session log, the
 // graph (nodes per session, edges per type), the keyframe scans and the local maps; with --out,
 // writes the render of the local maps at their anchors' stored poses as PREFIX_N.pgm/.yaml/.png,
-// one per building (group of overlapping maps, local_maps::OverlappingGroups).
+// one per building (group of overlapping maps, local_maps::OverlappingGroups), by the newest
+// evidence with --newest-evidence (local_maps/renderer.h; the maps' cell sessions are read).
 //
-//   store_info STORE [--out PREFIX] [--resolution 0.05]
+//   store_info STORE [--out PREFIX] [--resolution 0.05] [--newest-evidence]
 //
 // The store is only read (a damaged or foreign file is refused, as a mission would refuse it).
 #include <cstdio>
@@ -22,17 +23,23 @@ namespace lm = lifelong_mapping;
 
 // The thresholds a stored map's log-odds are read with (the bytes carry the log-odds only): those
 // of config/local_maps.yaml, whose defaults AdaptiveLocalMapsOptions holds.
-const lm::local_maps::LocalMapOptions kMapOptions = lm::local_maps::AdaptiveLocalMapsOptions().map;
+lm::local_maps::LocalMapOptions MapOptions(bool cell_sessions) {
+  lm::local_maps::LocalMapOptions options = lm::local_maps::AdaptiveLocalMapsOptions().map;
+  options.cell_sessions = cell_sessions;
+  return options;
+}
 
 int main(int argc, char** argv) {
-  const char* usage = "usage: store_info STORE [--out PREFIX] [--resolution 0.05]\n";
+  const char* usage = "usage: store_info STORE [--out PREFIX] [--resolution 0.05] [--newest-evidence]\n";
   std::string path, out;
   double resolution = 0.05;
+  bool newest_evidence = false;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--help" || arg == "-h") {
       std::cout << "store_info: what a map store holds (sessions, graph nodes and edges, keyframe scans, local maps)\n"
-                   "and, with --out, the render of its local maps as PREFIX_N.pgm/.yaml/.png, one per building.\n"
+                   "and, with --out, the render of its local maps as PREFIX_N.pgm/.yaml/.png, one per building\n"
+                   "(with --newest-evidence, the newest evidence deciding each cell, as newest_evidence: true renders).\n"
                    "The store is only read.\n"
                 << usage;
       return 0;
@@ -43,6 +50,10 @@ int main(int argc, char** argv) {
         return 1;
       }
       path = arg;
+      continue;
+    }
+    if (arg == "--newest-evidence") {
+      newest_evidence = true;
       continue;
     }
     if (i + 1 >= argc) {
@@ -73,7 +84,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (!lm::store::StoreExists(path)) throw lm::store::StoreError("no store at " + path);
-    const lm::store::MapSnapshot snapshot = lm::store::LoadStore(path, kMapOptions);
+    const lm::store::MapSnapshot snapshot = lm::store::LoadStore(path, MapOptions(newest_evidence));
     std::printf("store %s: %.2f MB\n", path.c_str(), lm::store::StoreBytes(path) / 1e6);
     std::printf("sessions %zu\n", snapshot.sessions.size());
     for (const auto& s : snapshot.sessions) {
@@ -91,7 +102,8 @@ int main(int argc, char** argv) {
 
     std::vector<lm::local_maps::PlacedLocalMap> placed;
     for (const auto& m : snapshot.local_maps) placed.push_back({&m, snapshot.graph.node(m.anchor()).pose});
-    const auto groups = lm::local_maps::RenderGroups(placed, resolution);
+    const auto groups = lm::local_maps::RenderGroups(
+        placed, resolution, newest_evidence ? lm::local_maps::Combination::kNewest : lm::local_maps::Combination::kAnyOccupied);
     for (size_t g = 0; g < groups.size(); ++g) {
       const lm::local_maps::RenderedGrid& render = groups[g].grid;
       std::printf("building %zu: %zu local maps, %d x %d cells from (%.1f, %.1f), %zu occupied, %zu free\n", g,
