@@ -142,37 +142,36 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   long q = result.q_before;
   for (auto& [candidate, i] : order) {
     RenderedGrid& grid = current[group_of[i]];
+    // The change of q if ℓ left L \ S: under kAnyOccupied read on its cells (a subtraction);
+    // under kNewest by removing it from the render there (renderer.h, Remove), put back below if
+    // it stays.
+    Rasterized raster;
+    cv::Mat kept[4];  // kNewest: the render of its roi before
     if (newest) {
-      // Removed from the render of L \ S (renderer.h, Remove); put back if it stays.
       const cv::Rect roi = rasters[i].roi;
       const RenderedGrid before = grid.Region(roi);
-      const cv::Mat kept[4] = {before.occupied.clone(), before.free.clone(), before.newest.clone(), before.older.clone()};
-      const long q_roi = QualityOfGrid(before, options.quality);
+      kept[0] = before.occupied.clone(), kept[1] = before.free.clone();
+      kept[2] = before.newest.clone(), kept[3] = before.older.clone();
       std::vector<const Rasterized*> others;
       for (size_t j : members[group_of[i]]) {
         if (j != i && !removed[j] && (rasters[j].roi & roi).area() > 0) others.push_back(&rasters[j]);
       }
+      const long q_roi = QualityOfGrid(before, options.quality);
       local_maps::Remove(rasters[i], others, &grid);
       candidate.q_change = QualityOfGrid(grid.Region(roi), options.quality) - q_roi;
-      if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= epsilon_q) {
-        removed[i] = true;
-        q += candidate.q_change;
-        candidate.pruned = true;
-        result.pruned.push_back(candidate.id);
-      } else {
-        RenderedGrid view = grid.Region(roi);
-        kept[0].copyTo(view.occupied), kept[1].copyTo(view.free), kept[2].copyTo(view.newest), kept[3].copyTo(view.older);
-      }
-      result.order.push_back(candidate);
-      continue;
+    } else {
+      raster = rasterize(i);
+      candidate.q_change = QualityChange(raster, grid, options.quality);
     }
-    const Rasterized raster = rasterize(i);
-    candidate.q_change = QualityChange(raster, grid, options.quality);
     if (std::abs(static_cast<double>(result.q_before - (q + candidate.q_change))) <= epsilon_q) {
-      local_maps::Accumulate(raster, -1, &grid);
+      if (newest) removed[i] = true;
+      else local_maps::Accumulate(raster, -1, &grid);
       q += candidate.q_change;
       candidate.pruned = true;
       result.pruned.push_back(candidate.id);
+    } else if (newest) {
+      RenderedGrid view = grid.Region(rasters[i].roi);
+      kept[0].copyTo(view.occupied), kept[1].copyTo(view.free), kept[2].copyTo(view.newest), kept[3].copyTo(view.older);
     }
     result.order.push_back(candidate);
   }
