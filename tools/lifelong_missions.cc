@@ -452,7 +452,7 @@ int main(int argc, char** argv) {
         if (n == "prune_lambda") return pruning.lambda = v, true;
         if (n == "prune_unreachable_uncertainty") return pruning_unreachable = v, true;
         if (n == "newest_evidence") {
-          pruning.combination = v != 0.0 ? lm::local_maps::Combination::kNewest : lm::local_maps::Combination::kAnyOccupied;
+          pruning.combination = lm::local_maps::CombinationOf(v != 0.0);
           return true;
         }
         return lm::local_maps::SetOption(n, v, &map_options);

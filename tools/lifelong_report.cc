@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
       // Read as lifelong_missions reads it; only newest_evidence matters here.
       lm::tools::LoadConfig(local_maps_config, [&](const std::string& name, double value) {
         if (name == "newest_evidence") {
-          combination = value != 0.0 ? lm::local_maps::Combination::kNewest : lm::local_maps::Combination::kAnyOccupied;
+          combination = lm::local_maps::CombinationOf(value != 0.0);
         }
         return true;
       }, lm::tools::LocalMapsNodeParameters());

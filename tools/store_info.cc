@@ -102,8 +102,7 @@ int main(int argc, char** argv) {
 
     std::vector<lm::local_maps::PlacedLocalMap> placed;
     for (const auto& m : snapshot.local_maps) placed.push_back({&m, snapshot.graph.node(m.anchor()).pose});
-    const auto groups = lm::local_maps::RenderGroups(
-        placed, resolution, newest_evidence ? lm::local_maps::Combination::kNewest : lm::local_maps::Combination::kAnyOccupied);
+    const auto groups = lm::local_maps::RenderGroups(placed, resolution, lm::local_maps::CombinationOf(newest_evidence));
     for (size_t g = 0; g < groups.size(); ++g) {
       const lm::local_maps::RenderedGrid& render = groups[g].grid;
       std::printf("building %zu: %zu local maps, %d x %d cells from (%.1f, %.1f), %zu occupied, %zu free\n", g,

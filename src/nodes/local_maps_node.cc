@@ -97,8 +97,7 @@ class LocalMapsNode {
     lm::local_maps::AdaptiveLocalMapsOptions map_options = ReadOptions(&params);
     // The newest-evidence render needs the cells' sessions, which the maps then record and store.
     map_options.map.cell_sessions = params.Get("newest_evidence", false);
-    combination_ = map_options.map.cell_sessions ? lm::local_maps::Combination::kNewest
-                                                 : lm::local_maps::Combination::kAnyOccupied;
+    combination_ = lm::local_maps::CombinationOf(map_options.map.cell_sessions);
     maps_ = std::make_unique<lm::local_maps::AdaptiveLocalMaps>(map_options);
     map_frame_ = params.Get<std::string>("map_frame", "map");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");

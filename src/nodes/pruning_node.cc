@@ -84,7 +84,7 @@ class PruningNode {
     options.sort_by_cost = req.sort_by_cost;
     options.quality = req.occupied_and_free ? lm::pruning::Quality::kOccupiedAndFree : lm::pruning::Quality::kOccupied;
     options.resolution = resolution_;
-    options.combination = newest_evidence_ ? lm::local_maps::Combination::kNewest : lm::local_maps::Combination::kAnyOccupied;
+    options.combination = lm::local_maps::CombinationOf(newest_evidence_);
     const std::string invalid = lm::pruning::ValidatePruningOptions(options);
     if (!invalid.empty()) {
       res.message = invalid + "; nothing pruned";

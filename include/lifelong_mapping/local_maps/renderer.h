@@ -38,6 +38,10 @@ namespace local_maps {
 
 // The combination function c of Eq. 5 (see above).
 enum class Combination { kAnyOccupied, kNewest };
+// The combination the parameter newest_evidence names.
+inline Combination CombinationOf(bool newest_evidence) {
+  return newest_evidence ? Combination::kNewest : Combination::kAnyOccupied;
+}
 
 // A local map with the current pose of its anchor node in the global (map) frame.
 struct PlacedLocalMap {
