@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "test_data.h"
+#include "temp_dir.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -25,8 +26,7 @@ using testing_data::DatasetPath;
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }
 
 std::string TempPath(const std::string& name) {
-  return (::testing::TempDir().empty() ? std::string("/tmp/") : ::testing::TempDir()) + "lm_carmen_test_" +
-         std::to_string(::getpid()) + "_" + name;
+  return testing_files::TempFile("carmen_" + name);
 }
 
 void WriteText(const std::string& path, const std::string& text) {

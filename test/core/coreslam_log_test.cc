@@ -8,6 +8,7 @@
 #include "lifelong_mapping/io/coreslam_log.h"
 #include "lifelong_mapping/io/parse_error.h"
 #include "test_data.h"
+#include "temp_dir.h"
 
 namespace lifelong_mapping {
 namespace io {
@@ -23,7 +24,7 @@ std::string Line(long stamp_us, long left, long right, int range_mm) {
 }
 
 std::string WriteTemp(const std::string& text) {
-  const std::string path = ::testing::TempDir() + "lm_coreslam_" + std::to_string(::getpid()) + ".dat";
+  const std::string path = testing_files::TempFile("coreslam.dat");
   std::ofstream(path) << text;
   return path;
 }

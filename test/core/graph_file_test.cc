@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "test_data.h"
+#include "temp_dir.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -32,7 +33,7 @@ using testing_data::DatasetPath;
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }
 
 std::string TempPath(const std::string& name) {
-  return "/tmp/lm_graph_file_test_" + std::to_string(::getpid()) + "_" + name;
+  return testing_files::TempFile("graph_file_" + name);
 }
 
 PoseGraph Parse(const std::string& text, GraphFileInfo* info = nullptr) {

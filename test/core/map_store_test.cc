@@ -16,15 +16,14 @@
 
 #include "lifelong_mapping/store/map_store.h"
 #include "synthetic_world.h"
+#include "temp_dir.h"
 
 namespace lifelong_mapping {
 namespace store {
 namespace {
 
 std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("lm_store_test_" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
+  const std::string path = testing_files::TempFile("store_" + name);
   for (const std::string& p : {path, path + "-journal"}) std::filesystem::remove(p);
   return path;
 }

@@ -9,6 +9,7 @@
 
 #include "lifelong_mapping/grid/occupancy_grid.h"
 #include "synthetic_world.h"
+#include "temp_dir.h"
 
 namespace lifelong_mapping {
 namespace grid {
@@ -62,10 +63,16 @@ TEST(OccupancyGrid, SyntheticRoomWallsAreOccupiedAndInsideIsFree) {
     for (int c = 0; c < grid.width(); ++c) {
       const double x = -1 + (c + 0.5) * 0.05, y = -1 + (r + 0.5) * 0.05;
       const double wall_distance = std::min({std::abs(x), std::abs(x - 4.0), std::abs(y), std::abs(y - 3.0)});
-      if (grid.State(c, r, options) == CellState::kOccupied) EXPECT_LT(wall_distance, 0.051) << x << "," << y;
+      if (grid.State(c, r, options) == CellState::kOccupied) {
+        EXPECT_LT(wall_distance, 0.051) << x << "," << y;
+      }
       const bool inside = x > 0.2 && x < 3.8 && y > 0.2 && y < 2.8;
-      if (inside) EXPECT_EQ(grid.State(c, r, options), CellState::kFree) << x << "," << y;
-      if (x < -0.1 || y < -0.1) EXPECT_EQ(grid.State(c, r, options), CellState::kUnknown);
+      if (inside) {
+        EXPECT_EQ(grid.State(c, r, options), CellState::kFree) << x << "," << y;
+      }
+      if (x < -0.1 || y < -0.1) {
+        EXPECT_EQ(grid.State(c, r, options), CellState::kUnknown);
+      }
     }
   }
   EXPECT_GT(grid.CountCells(CellState::kOccupied, options), 200u);
@@ -75,8 +82,7 @@ TEST(OccupancyGrid, WritesMapServerFilesWithTheTopRowFirst) {
   OccupancyGrid grid(Eigen::Vector2d(-2.0, -1.0), 0.1, 40, 20);
   RayCastOptions options;
   for (int i = 0; i < 2; ++i) grid.InsertScan(geometry::Pose2(-1.95, 0.85, 0.0), SingleBeam(1.0f), options);  // top row
-  const std::string dir = ::testing::TempDir() + "lm_grid_test";
-  std::filesystem::create_directories(dir);
+  const std::string dir = testing_files::TempSubdir("grid");
   const auto files = WriteMapFiles(dir + "/map", grid, options);
   ASSERT_EQ(files.size(), 3u);
   const cv::Mat image = cv::imread(dir + "/map.pgm", cv::IMREAD_UNCHANGED);

@@ -17,6 +17,7 @@
 #include "lifelong_mapping/slam/laser_slam.h"
 #include "lifelong_mapping/slam/laser_slam_options.h"
 #include "../../tools/tool_arguments.h"
+#include "temp_dir.h"
 
 namespace lifelong_mapping {
 namespace slam {
@@ -154,7 +155,7 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
 // The offline tools' config reader: a local_maps.yaml with the node's own names passes; a
 // misspelt name, or a core parameter that is not a number, stops the tool naming it.
 TEST(Options, AnOfflineToolRefusesAMisspeltNameInTheLocalMapsYaml) {
-  const std::string path = ::testing::TempDir() + "lm_options_test.yaml";
+  const std::string path = testing_files::TempFile("options.yaml");
   auto load = [&](const std::string& text) {
     std::ofstream(path) << text;
     local_maps::AdaptiveLocalMapsOptions options;

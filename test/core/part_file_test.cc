@@ -9,6 +9,7 @@
 #include <string>
 
 #include "lifelong_mapping/io/part_file.h"
+#include "temp_dir.h"
 
 namespace lifelong_mapping {
 namespace io {
@@ -20,7 +21,7 @@ std::string Read(const std::string& path) {
 }
 
 TEST(PartFile, CommitReplacesTheOutputAndAnUncommittedPartLeavesItAsItWas) {
-  const std::string output = ::testing::TempDir() + "lm_part_file_" + std::to_string(::getpid()) + ".txt";
+  const std::string output = testing_files::TempFile("part_file.txt");
   std::ofstream(output) << "before";
   {
     PartFile part(output);

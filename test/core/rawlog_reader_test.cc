@@ -13,6 +13,7 @@
 #include <string>
 
 #include "test_data.h"
+#include "temp_dir.h"
 
 namespace lifelong_mapping {
 namespace io {
@@ -25,7 +26,7 @@ std::string UalLog() {
 }
 
 std::string TempPath(const std::string& name) {
-  return "/tmp/lm_rawlog_reader_test_" + std::to_string(::getpid()) + "_" + name;
+  return testing_files::TempFile("rawlog_reader_" + name);
 }
 
 double PathLength(const RawlogData& data) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "test_data.h"
+#include "temp_dir.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -26,7 +27,7 @@ using testing_data::DatasetPath;
 bool Exists(const std::string& path) { return std::ifstream(path).good(); }
 
 std::string TempPath(const std::string& name) {
-  return "/tmp/lm_relations_test_" + std::to_string(::getpid()) + "_" + name;
+  return testing_files::TempFile("relations_" + name);
 }
 
 void WriteText(const std::string& path, const std::string& text) { std::ofstream(path) << text; }
@@ -67,7 +68,7 @@ TEST(Relations, MalformedLinesNameTheLine) {
   std::remove(path.c_str());
   // A directory opens as a stream that reads nothing: each reader says what it is instead of
   // "no relation" or "no scans".
-  const std::string dir = ::testing::TempDir();
+  const std::string dir = testing_files::ProgramTempDir().path().string();
   const auto refused = [&](const auto& read, const char* reader) {
     try {
       read();

@@ -79,12 +79,14 @@ TEST(Autosave, AMissionKilledInMidFlightLeavesItsLastAutosave) {
   ASSERT_EQ(stored.sessions.size(), 1u);
   EXPECT_EQ(stored.sessions[0].id, 0);
   EXPECT_GT(stored.sessions[0].ended, stored.sessions[0].started);
-  std::filesystem::remove(store_path);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc > 1) store_path = argv[1];
-  return lm::testing_nodes::RunNodeTests(argc, argv, "autosave_test", [](ros::NodeHandle&) { return std::vector<ros::Subscriber>{}; });
+  const int status = lm::testing_nodes::RunNodeTests(argc, argv, "autosave_test",
+                                                     [](ros::NodeHandle&) { return std::vector<ros::Subscriber>{}; });
+  if (!store_path.empty()) std::filesystem::remove(store_path);  // the launch file's, passed or failed
+  return status;
 }

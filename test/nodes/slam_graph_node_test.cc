@@ -35,6 +35,7 @@
 #include "lifelong_mapping/pose_graph/optimizer.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/graph_follower.h"
+#include "../core/temp_dir.h"
 #include "node_test.h"
 
 namespace {
@@ -226,7 +227,8 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   // ~save_map writes the graph, the trajectory and the map; a bad directory is refused.
   ros::ServiceClient save = nh.serviceClient<lifelong_mapping::SaveMap>("slam_graph_node/save_map");
   lifelong_mapping::SaveMap save_srv;
-  save_srv.request.directory = std::filesystem::temp_directory_path().string() + "/lm_rostest_map";
+  const lifelong_mapping::testing_files::ScopedTempDir saved_map("lm_rostest_map_");
+  save_srv.request.directory = saved_map.File("map");
   ASSERT_TRUE(save.call(save_srv));
   EXPECT_TRUE(save_srv.response.success) << save_srv.response.message;
   for (const auto& f : save_srv.response.files) EXPECT_TRUE(std::filesystem::exists(f)) << f;

@@ -26,6 +26,7 @@
 #include <sstream>
 
 #include "../core/synthetic_world.h"
+#include "../core/temp_dir.h"
 #include "lifelong_mapping/local_maps/local_map.h"
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping_ros/conversions.h"
@@ -143,9 +144,8 @@ void RunRestart(bool learnt_from_get_graph, const std::string& graph_frame) {
   laser.transform = conv::ToTransform(lm::geometry::Pose2());
   static_tf.sendTransform(laser);
 
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("lm_slam_restart_" + std::to_string(getpid()) + (learnt_from_get_graph ? "_get" : "_updates"));
-  std::filesystem::create_directories(dir);
+  const lm::testing_files::ScopedTempDir temp_dir("lm_slam_restart_");
+  const std::filesystem::path& dir = temp_dir.path();
   const std::string store_path = (dir / "map.db").string(), log_path = (dir / "local_maps_node.log").string();
   const pid_t child = StartLocalMapsNode(store_path, log_path);
   ASSERT_GT(child, 0);
@@ -218,7 +218,6 @@ void RunRestart(bool learnt_from_get_graph, const std::string& graph_frame) {
   }
   ASSERT_EQ(stored.sessions.size(), 1u);
   EXPECT_EQ(stored.sessions[0].id, 0);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(SlamRestart, LearntFromTheGraphUpdatesTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(false, "map"); }
@@ -233,8 +232,8 @@ TEST(SlamRestart, ASlamNodeHoldingAnotherMapStopsTheNodeWithoutSaving) {
   ros::NodeHandle nh;
   ros::Publisher updates = nh.advertise<lifelong_mapping::PoseGraphUpdate>("slam_graph_node/graph_updates", 10, true);
   ros::ServiceServer get_graph = nh.advertiseService("slam_graph_node/get_graph", OnGetGraph);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("lm_other_map_" + std::to_string(getpid()));
-  std::filesystem::create_directories(dir);
+  const lm::testing_files::ScopedTempDir temp_dir("lm_other_map_");
+  const std::filesystem::path& dir = temp_dir.path();
   const std::string store_path = (dir / "map.db").string(), log_path = (dir / "local_maps_node.log").string();
   lm::store::MapSnapshot stored;
   stored.graph = Chain({{0.0, 0.0, 0.0}, {1.5, 0.0, 0.0}, {3.0, 0.0, 0.0}}, 100.0);  // session 0
@@ -265,7 +264,6 @@ TEST(SlamRestart, ASlamNodeHoldingAnotherMapStopsTheNodeWithoutSaving) {
   std::ifstream after_in(store_path, std::ios::binary);
   const std::string after((std::istreambuf_iterator<char>(after_in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(after, before) << "the store was written to";
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -21,6 +21,7 @@
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "node_test.h"
+#include "../core/temp_dir.h"
 
 namespace {
 
@@ -102,9 +103,8 @@ void ExpectStoredFrom(const lifelong_mapping::PoseGraph& msg, const store::MapSn
 }
 
 TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
-  const std::string path =
-      (std::filesystem::temp_directory_path() / ("lm_two_missions_" + std::to_string(getpid()) + ".db")).string();
-  std::filesystem::remove(path);
+  const lifelong_mapping::testing_files::ScopedTempDir temp_dir("lm_two_missions_");
+  const std::string path = temp_dir.File("map.db");
 
   // Mission 1: no store yet; it is written when the mission ends.
   const auto first = RunMission(path, 150);
@@ -164,7 +164,6 @@ TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
   EXPECT_LE(own, after_first.local_maps.size() / 2) << own << " local maps of the second mission's own";
   std::printf("two missions: %zu local maps after the first, %zu after the second: %zu of them updated, %zu new\n",
               after_first.local_maps.size(), after_second.local_maps.size(), updated, own);
-  std::filesystem::remove(path);
 }
 
 }  // namespace

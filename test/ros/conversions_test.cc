@@ -18,6 +18,7 @@
 #include "lifelong_mapping_ros/bag_scan_reader.h"
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/scan_bag_writer.h"
+#include "../core/temp_dir.h"
 
 namespace lifelong_mapping {
 namespace ros_conversions {
@@ -126,8 +127,8 @@ std::vector<sensor::LaserScan> LineOfScans() {
 // publishes odometry as TF only) gives the same odometry from /tf; a log with no valid scan
 // leaves no bag, nor a partial one.
 TEST(RosConversions, BagsAreReadWithOdometryFromOdomOrFromTf) {
-  const std::string dir = ::testing::TempDir() + "lm_bag_test_" + std::to_string(::getpid());
-  std::filesystem::create_directories(dir);
+  const testing_files::ScopedTempDir temp_dir("lm_bag_test_");
+  const std::string dir = temp_dir.path().string();
   ConverterArgs args;
   args.output = dir + "/full.bag";
   size_t skipped = 0;
@@ -178,7 +179,6 @@ TEST(RosConversions, BagsAreReadWithOdometryFromOdomOrFromTf) {
     EXPECT_GE(scan.stamp, 100.0);
     EXPECT_LT(scan.stamp, 101.0);
   }
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

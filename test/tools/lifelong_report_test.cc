@@ -13,6 +13,8 @@
 #include <tuple>
 #include <vector>
 
+#include "../core/temp_dir.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -35,9 +37,7 @@ std::map<std::string, std::string> Line(const std::string& out, const std::strin
 }
 
 TEST(LifelongReport, ReportsTheMeasuredFiguresOfEveryVariant) {
-  const fs::path dir = fs::temp_directory_path() / ("lm_report_test_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = lifelong_mapping::testing_files::TempSubdir("report");
   // 12 missions alternating two logs; mission 5 (log b) is a dropout. `maps(m)`, `occupied(m)`
   // and `rss(m)` per variant.
   auto write = [&](const std::string& variant, auto maps, auto occupied, auto rss) {
