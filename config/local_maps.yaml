@@ -21,7 +21,7 @@ free_threshold: -0.3       # log-odds below: free (one miss, as OctoMap's defaul
 # --- the node ---
 graph_node: slam_graph_node  # the SLAM node whose graph is followed (its ~graph_updates; ~get_graph after a gap)
 optimize_service: slam_graph_node/optimize  # asked to optimize before ~save_store saves the graph; "": never
-final_graph_wait: 10.0     # s (wall time) to wait at SIGINT for slam_graph_node's final graph before saving (roslaunch escalates at 15)
+final_graph_wait: 10.0     # s (wall time) to wait at SIGINT for slam_graph_node's final graph before saving; a SIGTERM after it (roslaunch's, at 15 s) ends the wait
 render_resolution: 0.05    # cell size of /map
 newest_evidence: false     # c of Eq. 5 for /map and pruning: false, a cell is occupied if any local map holds it occupied; true, the maps whose evidence there is newest (last session cast through it) decide it, so a wall later missions see as free space is free (local_maps/renderer.h)
 publish_period: 1.0        # s (wall time); /map is re-rendered at most this often, when the graph or the maps changed

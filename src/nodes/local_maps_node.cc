@@ -623,11 +623,17 @@ class LocalMapsNode {
     if (!saves && !prune_at_end_) return;              // nothing at shutdown needs the final graph
     ros::getGlobalCallbackQueue()->callAvailable();  // a final update that came with the SIGINT
     if (final_graph_ || !follower_->HasPublisher()) return;  // no SLAM node: nothing to wait for
+    std::fprintf(stderr, "local_maps_node: waiting up to %.1f s for the final graph from %s before saving\n",
+                 final_graph_wait_, follower_->updates_topic().c_str());
     const ros::WallTime until = ros::WallTime::now() + ros::WallDuration(final_graph_wait_);
-    while (!final_graph_ && !slam_restarted_ && ros::ok() && ros::WallTime::now() < until) {
+    while (!final_graph_ && !slam_restarted_ && ros::ok() && ros::WallTime::now() < until &&
+           !lm::ros_conversions::StopWaitingRequested()) {
       ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.05));
     }
-    if (!final_graph_) {
+    if (!final_graph_ && lm::ros_conversions::StopWaitingRequested()) {
+      std::fprintf(stderr, "local_maps_node: told again to stop before the final graph from %s came; saving the graph as last received\n",
+                   follower_->updates_topic().c_str());
+    } else if (!final_graph_) {
       std::fprintf(stderr, "local_maps_node: no final graph from %s within %.1f s; saving the graph as last received\n",
                    follower_->updates_topic().c_str(), final_graph_wait_);
     }

@@ -28,6 +28,8 @@ void InstallShutdownRequest() {
 
 bool ShutdownRequested() { return requests > 0; }
 
+bool StopWaitingRequested() { return requests > 1; }
+
 bool WaitForShutdownRequest() {
   while (ros::ok() && !ShutdownRequested()) ros::WallDuration(0.05).sleep();
   return ShutdownRequested() && ros::ok();

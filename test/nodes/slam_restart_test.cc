@@ -6,6 +6,8 @@
 // ~get_graph when an update of run 1 it missed makes it fetch the whole graph (the SLAM node
 // restarted meanwhile). Either way it must not take that graph (its local maps are anchored to
 // run 1's nodes): it saves the store from run 1's graph and exits with status 1.
+// At the end of a mission, a SIGTERM after the SIGINT (roslaunch's escalation) ends its wait for
+// the final graph, and the store is still saved.
 #include <gtest/gtest.h>
 #include <lifelong_mapping/GetLocalMaps.h>
 #include <lifelong_mapping/GetPoseGraph.h>
@@ -24,6 +26,8 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "../core/synthetic_world.h"
 #include "../core/temp_dir.h"
@@ -113,14 +117,17 @@ std::string ReadFile(const std::string& path) {
   return text.str();
 }
 
-// Forks `rosrun lifelong_mapping local_maps_node` on `store`, its stderr into `log`.
-pid_t StartLocalMapsNode(const std::string& store, const std::string& log) {
+// Forks `rosrun lifelong_mapping local_maps_node` on `store` with `extra` arguments, its stderr into `log`.
+pid_t StartLocalMapsNode(const std::string& store, const std::string& log, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {"rosrun", "lifelong_mapping", "local_maps_node", "_store:=" + store, "_publish_period:=0.2"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  std::vector<char*> argv;
+  for (std::string& arg : args) argv.push_back(arg.data());
+  argv.push_back(nullptr);
   const pid_t child = fork();
   if (child == 0) {
     if (std::freopen(log.c_str(), "w", stderr) == nullptr) _exit(126);
-    const std::string store_arg = "_store:=" + store;
-    execlp("rosrun", "rosrun", "lifelong_mapping", "local_maps_node", store_arg.c_str(), "_publish_period:=0.2",
-           static_cast<char*>(nullptr));
+    execvp(argv[0], argv.data());
     _exit(127);
   }
   return child;
@@ -224,6 +231,40 @@ TEST(SlamRestart, LearntFromTheGraphUpdatesTheOldRunsMapIsSavedAndTheNodeExits) 
 
 // (The stand-in names its graph's frame "world" here: local_maps_node says the frames differ.)
 TEST(SlamRestart, LearntFromGetGraphTheOldRunsMapIsSavedAndTheNodeExits) { RunRestart(true, "world"); }
+
+// At SIGINT local_maps_node waits up to final_graph_wait for the SLAM node's final graph. roslaunch
+// sends a SIGTERM 15 s after its SIGINT and a SIGKILL 2 s later: the SIGTERM ends the wait, and the
+// store is saved from the graph as last received instead of being lost to the SIGKILL.
+TEST(SlamRestart, ASigtermAfterTheSigintEndsTheWaitForTheFinalGraphAndTheStoreIsSaved) {
+  ros::NodeHandle nh;
+  ros::Publisher updates = nh.advertise<lifelong_mapping::PoseGraphUpdate>("slam_graph_node/graph_updates", 10, true);
+  ros::ServiceServer get_graph = nh.advertiseService("slam_graph_node/get_graph", OnGetGraph);
+  const lm::testing_files::ScopedTempDir temp_dir("lm_final_wait_");
+  const std::string store_path = temp_dir.File("map.db"), log_path = temp_dir.File("local_maps_node.log");
+  const pid_t child = StartLocalMapsNode(store_path, log_path, {"_final_graph_wait:=300"});
+  ASSERT_GT(child, 0);
+  ChildGuard guard{child};
+  ASSERT_TRUE(WaitFor([&] { return updates.getNumSubscribers() > 0; }, 60.0)) << "local_maps_node did not subscribe";
+  const lm::pose_graph::PoseGraph graph = Chain({{0.0, 0.0, 0.0}, {1.5, 0.0, 0.0}, {3.0, 0.0, 0.0}}, 100.0);
+  BecomeRun(updates, kRun1, graph, true);  // never a final one
+
+  kill(child, SIGINT);
+  ASSERT_TRUE(WaitFor([&] { return ReadFile(log_path).find("waiting up to 300.0 s") != std::string::npos; }, 30.0))
+      << "local_maps_node does not wait for the final graph; its output:\n" << ReadFile(log_path);
+  ros::WallDuration(1.0).sleep();
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, WNOHANG), 0) << "local_maps_node did not wait; its output:\n" << ReadFile(log_path);
+  kill(child, SIGTERM);
+  const bool exited = WaitFor([&] { return waitpid(child, &status, WNOHANG) == child; }, 10.0);
+  guard.reaped = exited;
+  const std::string log = ReadFile(log_path);
+  ASSERT_TRUE(exited) << "local_maps_node went on waiting after the SIGTERM; its output:\n" << log;
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_EQ(WEXITSTATUS(status), 0) << log;
+  EXPECT_NE(log.find("told again to stop before the final graph"), std::string::npos) << log;
+  const lm::store::MapSnapshot stored = lm::store::LoadStore(store_path, lm::local_maps::LocalMapOptions());
+  EXPECT_EQ(stored.graph.nodes().size(), graph.nodes().size()) << log;
+}
 
 // local_maps_node on a store whose map the SLAM node does not hold (given another store, or none,
 // or started on the store as it was before an autosave): it stops at the first graph, saves

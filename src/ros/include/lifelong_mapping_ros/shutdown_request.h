@@ -13,6 +13,10 @@ namespace ros_conversions {
 void InstallShutdownRequest();
 // Whether a SIGINT or SIGTERM came.
 bool ShutdownRequested();
+// Whether a second one came after it: a SIGTERM after the SIGINT is roslaunch's escalation (15 s
+// after its SIGINT, with a SIGKILL 2 s later), so whatever the node still waits for is given up
+// and what it must save is saved now.
+bool StopWaitingRequested();
 // Returns once a SIGINT or SIGTERM came (true) or ROS shut down by itself, e.g. rosnode kill
 // (false: nothing more can be sent or received).
 bool WaitForShutdownRequest();
