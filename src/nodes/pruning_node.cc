@@ -98,8 +98,12 @@ class PruningNode {
     }
     lifelong_mapping::GetLocalMaps get;
     get.request.with_cells = true;
-    if (!ros::service::call(get_name, get) || !get.response.success) {
-      res.message = "could not fetch the local maps: " + get.response.message;
+    if (!ros::service::call(get_name, get)) {
+      res.message = "could not fetch the local maps: the call of " + get_name + " failed";
+      return true;
+    }
+    if (!get.response.success) {
+      res.message = "could not fetch the local maps: " + get_name + " says: " + get.response.message;
       return true;
     }
     // The maps, at the anchor poses local_maps_node renders them at. A map whose anchor is not in
@@ -125,6 +129,7 @@ class PruningNode {
     // u(ℓ) counts only through λ (Eq. 10): with λ = 0 the graph is not fetched at all.
     const std::string graph_name = graph_node_ + "/get_graph";
     lifelong_mapping::GetPoseGraph graph;
+    std::string lambda_ignored;
     if (req.lambda == 0.0) {
     } else if (ros::service::waitForService(graph_name, ros::Duration(service_wait_)) && ros::service::call(graph_name, graph)) {
       try {
@@ -133,8 +138,9 @@ class PruningNode {
         res.message = "the graph of " + graph_name + " is malformed: " + e.what();
         return true;
       }
-    } else {
-      ROS_WARN("pruning_node: %s did not answer; u = 0 for every local map", graph_name.c_str());
+    } else {  // pruned all the same, Eq. 10 without its λ term, and said so in the reply
+      lambda_ignored = graph_name + " did not answer: u = 0 for every local map, lambda had no effect";
+      ROS_WARN("pruning_node: %s", lambda_ignored.c_str());
     }
     const lm::pruning::PruningResult result = lm::pruning::PruneLocalMaps(placed, uncertainty, options);
     res.pruned_ids.assign(result.pruned.begin(), result.pruned.end());
@@ -149,9 +155,10 @@ class PruningNode {
       lifelong_mapping::RemoveLocalMaps remove;
       remove.request.ids = res.pruned_ids;
       for (int64_t id : res.pruned_ids) remove.request.versions.push_back(versions.at(id));
-      if (!ros::service::call(remove_name, remove) || !remove.response.success) {
-        res.message = "pruning found " + std::to_string(result.pruned.size()) +
-                      " maps but removing them failed: " + remove.response.message;
+      const bool called = ros::service::call(remove_name, remove);
+      if (!called || !remove.response.success) {
+        res.message = "pruning found " + std::to_string(result.pruned.size()) + " maps but removing them failed: " +
+                      (called ? remove_name + " says: " + remove.response.message : "the call of " + remove_name + " failed");
         return true;
       }
     }
@@ -161,7 +168,10 @@ class PruningNode {
                   req.dry_run ? "would prune" : "pruned", result.pruned.size(), result.maps_before,
                   req.sort_by_cost ? "cost" : "naive", result.q_before, result.q_after, result.seconds);
     res.message = text;
-    ROS_INFO("pruning_node: %s", text);
+    const size_t unplaced = get.response.local_maps.size() - placed.size();
+    if (unplaced > 0) res.message += "; " + std::to_string(unplaced) + " local maps whose anchor is not in the graph left out";
+    if (!lambda_ignored.empty()) res.message += "; " + lambda_ignored;
+    ROS_INFO("pruning_node: %s", res.message.c_str());
     return true;
   }
 

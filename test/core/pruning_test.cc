@@ -341,11 +341,15 @@ TEST(Pruning, RefusesBadInput) {
   };
   refused([](PruningOptions* o) { o->epsilon_q = -1.0; }, "epsilon_q");
   refused([](PruningOptions* o) { o->epsilon_q = std::nan(""); }, "epsilon_q");
+  refused([](PruningOptions* o) { o->epsilon_q = std::numeric_limits<double>::infinity(); }, "epsilon_q");
   refused([](PruningOptions* o) { o->epsilon_q_fraction = 1.5; }, "epsilon_q_fraction");
   refused([](PruningOptions* o) { o->resolution = 0.0; }, "resolution");
   refused([](PruningOptions* o) { o->gain = std::numeric_limits<double>::infinity(); }, "gain");
   refused([](PruningOptions* o) { o->penalty = std::nan(""); }, "penalty");
   refused([](PruningOptions* o) { o->lambda = std::nan(""); }, "lambda");
+  refused([](PruningOptions* o) { o->gain = -1.0; }, "gain must be ≥ 0");
+  refused([](PruningOptions* o) { o->penalty = 10.0; }, "penalty must be ≤ 0");
+  refused([](PruningOptions* o) { o->lambda = -0.5; }, "lambda must be ≥ 0");
   EXPECT_EQ(ValidatePruningOptions(PruningOptions()), "");
   const PruningResult none = PruneLocalMaps({}, {}, PruningOptions());
   EXPECT_TRUE(none.pruned.empty());

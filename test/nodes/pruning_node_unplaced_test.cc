@@ -18,6 +18,8 @@
 
 #include <algorithm>
 #include <deque>
+#include <functional>
+#include <limits>
 #include <mutex>
 #include <set>
 
@@ -149,6 +151,51 @@ TEST(PruningNodeUnplaced, APruningNodeTakesTheNewestEvidenceCombinationOfTheNode
   EXPECT_EQ(dry.pruned_ids, std::vector<int64_t>{kBoardSeen}) << "the board's map, superseded by newer evidence";
   EXPECT_EQ(dry.q_after, dry.q_before);
   EXPECT_EQ(dry.q_before, 41) << "the wall's cells only: the board's are free by the newer scans";
+}
+
+// Requests outside Eq. 8-10 are refused and prune nothing; a λ that cannot count (no SLAM node
+// answers ~get_graph here) is said in the reply, beside the maps left out.
+TEST(PruningNodeUnplaced, BadRequestsAreRefusedAndWhatWasLeftOutIsSaid) {
+  ASSERT_TRUE(ros::service::waitForService("pruning_node/prune", ros::Duration(30.0)));
+  size_t removes_before = 0;
+  {
+    std::lock_guard<std::mutex> l(stand_in.mutex);
+    removes_before = stand_in.removes.size();
+  }
+  const auto call = [](auto spoil) {
+    lifelong_mapping::PruneLocalMaps prune;
+    prune.request.gain = 1.0;
+    prune.request.penalty = -10.0;
+    prune.request.sort_by_cost = true;
+    spoil(prune.request);
+    EXPECT_TRUE(ros::service::call("pruning_node/prune", prune));
+    return prune.response;
+  };
+  for (const auto& [spoil, says] :
+       std::vector<std::pair<std::function<void(lifelong_mapping::PruneLocalMaps::Request&)>, std::string>>{
+           {[](auto& r) { r.epsilon_q = std::numeric_limits<double>::infinity(); }, "epsilon_q must be a finite"},
+           {[](auto& r) { r.epsilon_q = -1.0; }, "epsilon_q must be a finite"},
+           {[](auto& r) { r.penalty = 10.0; }, "penalty must be ≤ 0"},
+           {[](auto& r) { r.gain = -1.0; }, "gain must be ≥ 0"},
+           {[](auto& r) { r.lambda = -1.0; }, "lambda must be ≥ 0"}}) {
+    const auto refused = call(spoil);
+    EXPECT_FALSE(refused.success) << says;
+    EXPECT_NE(refused.message.find(says), std::string::npos) << refused.message;
+    EXPECT_TRUE(refused.pruned_ids.empty());
+  }
+  {
+    std::lock_guard<std::mutex> l(stand_in.mutex);
+    EXPECT_EQ(stand_in.removes.size(), removes_before) << "a refused request removed maps";
+  }
+  const auto weighted = call([](auto& r) {
+    r.lambda = 1.0;
+    r.dry_run = true;
+  });
+  ASSERT_TRUE(weighted.success) << weighted.message;
+  EXPECT_EQ(weighted.pruned_ids.size(), 1u);
+  EXPECT_NE(weighted.message.find("lambda had no effect"), std::string::npos) << weighted.message;
+  EXPECT_NE(weighted.message.find("2 local maps whose anchor is not in the graph left out"), std::string::npos)
+      << weighted.message;
 }
 
 }  // namespace

@@ -66,12 +66,19 @@ long QualityChange(const Rasterized& raster, const RenderedGrid& current, Qualit
 }  // namespace
 
 std::string ValidatePruningOptions(const PruningOptions& options) {
-  if (!(options.epsilon_q >= 0.0)) return "epsilon_q must be ≥ 0";
+  if (!(options.epsilon_q >= 0.0 && std::isfinite(options.epsilon_q))) {
+    return "epsilon_q must be a finite number of cells ≥ 0 (an infinite one would prune every map)";
+  }
   if (!(options.epsilon_q_fraction >= 0.0 && options.epsilon_q_fraction <= 1.0)) return "epsilon_q_fraction must lie in [0, 1]";
   if (!(options.resolution > 0.0)) return "resolution must be positive";
   if (!std::isfinite(options.gain) || !std::isfinite(options.penalty) || !std::isfinite(options.lambda)) {
     return "gain, penalty and lambda must be finite";
   }
+  // Eq. 9-10: a positive gain for cells several maps hold, a negative penalty for a map's own cells,
+  // so that a map holding much of its own has a low cost and is tried late; other signs invert that order.
+  if (options.gain < 0.0) return "gain must be ≥ 0 (Eq. 9: cells several maps hold make a map more prunable)";
+  if (options.penalty > 0.0) return "penalty must be ≤ 0 (Eq. 9: cells only one map holds make it less prunable)";
+  if (options.lambda < 0.0) return "lambda must be ≥ 0 (Eq. 10: the weight of the map's uncertainty u)";
   return "";
 }
 
