@@ -50,7 +50,8 @@ endif()
 # ---- ROS layer ------------------------------------------------------------------------------
 include_directories(include ${catkin_INCLUDE_DIRS})
 add_library(lifelong_mapping_ros src/ros/conversions.cc src/ros/bag_scan_reader.cc src/ros/scan_bag_writer.cc
-  src/ros/scan_input.cc src/ros/huge_page_malloc.cc src/ros/shutdown_request.cc src/ros/graph_follower.cc)
+  src/ros/scan_input.cc src/ros/huge_page_malloc.cc src/ros/shutdown_request.cc src/ros/graph_follower.cc
+  src/ros/node_paths.cc)
 target_include_directories(lifelong_mapping_ros PUBLIC src/ros/include)
 target_link_libraries(lifelong_mapping_ros lifelong_mapping_core ${catkin_LIBRARIES})
 add_dependencies(lifelong_mapping_ros ${PROJECT_NAME}_generate_messages_cpp)

@@ -1,7 +1,7 @@
 <!-- One mission of a lifelong run through the nodes: the bag is played into slam_graph_node and
      local_maps_node on the map store, which relocalize against it; at shutdown (Ctrl-C, or the end
      of the bag with required player) the local maps are pruned and the store is saved.
-     N missions in a row:  for i in $(seq 50); do roslaunch lifelong_mapping lifelong.launch bag:=run.bag store:=map.db; done -->
+     N missions in a row:  for i in $(seq 50); do roslaunch lifelong_mapping lifelong.launch bag:=$PWD/run.bag store:=$PWD/map.db; done -->
 <launch>
   <arg name="bag"/>
   <arg name="store"/>

@@ -48,6 +48,7 @@
 #include "lifelong_mapping_ros/graph_follower.h"
 #include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "lifelong_mapping_ros/node_parameters.h"
+#include "lifelong_mapping_ros/node_paths.h"
 #include "lifelong_mapping_ros/scan_input.h"
 #include "lifelong_mapping_ros/shutdown_request.h"
 
@@ -101,14 +102,14 @@ class LocalMapsNode {
     maps_ = std::make_unique<lm::local_maps::AdaptiveLocalMaps>(map_options);
     map_frame_ = params.Get<std::string>("map_frame", "map");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");
-    render_resolution_ = params.Get("render_resolution", 0.05);
+    render_resolution_ = params.GetResolution("render_resolution", 0.05);
     publish_period_ = params.GetSeconds("publish_period", 1.0, conv::kMaxPeriodSeconds);
     scan_buffer_ = params.Get("scan_buffer", 2000);
     // A scan this far before the newest buffered is a log's own step back (sensor::ScanBuffer),
     // which slam_graph_node's max_time_jitter accepts too; further back, a restart of the data.
     max_time_jitter_ = params.Get("max_time_jitter", 1.0);
     session_ = params.Get("session", -1);
-    store_ = params.Get<std::string>("store", "");
+    store_ = conv::AbsoluteNodePath(params.Get<std::string>("store", ""), "local_maps_node: store");
     save_on_shutdown_ = params.Get("save_on_shutdown", true);
     autosave_period_ = params.GetSeconds("autosave_period", 300.0, conv::kMaxPeriodSeconds);
     params.Get("store_place_radius", &reduction_.place_radius);
@@ -136,8 +137,8 @@ class LocalMapsNode {
     optimize_service_ = params.Get<std::string>("optimize_service", "slam_graph_node/optimize");
     final_graph_wait_ = params.GetSeconds("final_graph_wait", 10.0, conv::kMaxPeriodSeconds);
     params.RejectUnknown();
-    if (!(render_resolution_ > 0.0) || !(publish_period_ > 0.0) || scan_buffer_ < 1 || !(uncertainty_color_max_ > 0.0)) {
-      throw std::invalid_argument("local_maps_node: render_resolution, publish_period, scan_buffer and uncertainty_color_max must be positive");
+    if (!(publish_period_ > 0.0) || scan_buffer_ < 1 || !(uncertainty_color_max_ > 0.0)) {
+      throw std::invalid_argument("local_maps_node: publish_period, scan_buffer and uncertainty_color_max must be positive");
     }
     if (!(max_time_jitter_ >= 0.0)) throw std::invalid_argument("local_maps_node: max_time_jitter must be >= 0");
     pairing_ = std::make_unique<lm::sensor::NodeScanPairing>(static_cast<size_t>(scan_buffer_), max_time_jitter_, kStampMatch);
@@ -494,9 +495,10 @@ class LocalMapsNode {
     try {
       if (req.directory.empty()) throw std::runtime_error("directory is empty");
       if (maps_->maps().empty()) throw std::runtime_error("there are no local maps yet");
-      std::filesystem::create_directories(req.directory);
+      const std::string dir = conv::AbsoluteNodePath(req.directory, "local_maps_node: ~save_map's directory");
+      std::filesystem::create_directories(dir);
       const auto grid = lm::local_maps::Render(maps_->Placed(Graph()), render_resolution_, combination_);
-      res.files = lm::grid::WriteMapFiles(req.directory + "/local_maps", grid.ToImage(), grid.origin, grid.resolution);
+      res.files = lm::grid::WriteMapFiles(dir + "/local_maps", grid.ToImage(), grid.origin, grid.resolution);
       res.success = true;
       res.message = "rendered " + std::to_string(maps_->maps().size()) + " local maps from " +
                     std::to_string(integrated_) + " keyframe scans (" + std::to_string(pairing_->lost()) + " not buffered): " +
@@ -572,7 +574,7 @@ class LocalMapsNode {
   bool OnSaveStore(lifelong_mapping::SaveStore::Request& req, lifelong_mapping::SaveStore::Response& res) {
     OptimizeBeforeSaving();
     try {
-      res.message = SaveStore(req.path.empty() ? store_ : req.path);
+      res.message = SaveStore(req.path.empty() ? store_ : conv::AbsoluteNodePath(req.path, "local_maps_node: ~save_store's path"));
       res.success = true;
       ROS_INFO("local_maps_node: %s", res.message.c_str());
     } catch (const std::exception& e) {

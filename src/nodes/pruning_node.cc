@@ -40,8 +40,8 @@ class PruningNode {
     // Unset, it is looked up now and not written back: a respawned node looks it up again.
     params.Declare("render_resolution");
     resolution_ = private_nh_.hasParam("render_resolution")
-                      ? params.Get("render_resolution", 0.0)
-                      : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("render_resolution", 0.05);
+                      ? params.GetResolution("render_resolution", 0.0)
+                      : conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).GetResolution("render_resolution", 0.05);
     // Likewise its combination function (Eq. 5).
     params.Declare("newest_evidence");
     const bool followed = conv::NodeParameters(ros::NodeHandle(local_maps_node_), false).Get("newest_evidence", false);

@@ -41,6 +41,7 @@
 #include "lifelong_mapping_ros/conversions.h"
 #include "lifelong_mapping_ros/huge_page_malloc.h"
 #include "lifelong_mapping_ros/node_parameters.h"
+#include "lifelong_mapping_ros/node_paths.h"
 #include "lifelong_mapping_ros/scan_input.h"
 #include "lifelong_mapping_ros/shutdown_request.h"
 #include "lifelong_mapping/slam/laser_slam.h"
@@ -61,7 +62,7 @@ class SlamGraphNode {
     map_frame_ = params.Get<std::string>("map_frame", "map");
     odom_frame_ = params.Get<std::string>("odom_frame", "odom");
     base_frame_ = params.Get<std::string>("base_frame", "base_link");
-    map_resolution_ = params.Get("map_resolution", 0.05);
+    map_resolution_ = params.GetResolution("map_resolution", 0.05);
     map_publish_period_ = params.GetSeconds("map_publish_period", 5.0, conv::kMaxPeriodSeconds);
     tf_publish_period_ = params.GetSeconds("tf_publish_period", 0.05, conv::kMaxPeriodSeconds);
     transform_tolerance_ = params.Get("transform_tolerance", 0.1);
@@ -69,15 +70,15 @@ class SlamGraphNode {
     queue_size_ = params.Get("queue_size", 1000);
     drain_seconds_ = params.GetSeconds("drain_seconds", 5.0, conv::kMaxPeriodSeconds);
     session_ = params.Get("session", -1);
-    const std::string store = params.Get<std::string>("store", "");
+    const std::string store = conv::AbsoluteNodePath(params.Get<std::string>("store", ""), "slam_graph_node: store");
     const lm::geometry::Pose2 start(params.Get("start_x", 0.0), params.Get("start_y", 0.0), params.Get("start_theta", 0.0));
     // Read again at each ~relative_covariance call (it may be changed at run time); checked now.
     if (params.Get("exact_covariance_max_nodes", 20000) < 1) {
       throw std::invalid_argument("slam_graph_node: exact_covariance_max_nodes must be at least 1");
     }
     params.RejectUnknown();
-    if (!(map_resolution_ > 0.0) || !(map_publish_period_ > 0.0) || !(tf_publish_period_ > 0.0) || queue_size_ < 1) {
-      throw std::invalid_argument("slam_graph_node: map_resolution, map_publish_period, tf_publish_period and queue_size must be positive");
+    if (!(map_publish_period_ > 0.0) || !(tf_publish_period_ > 0.0) || queue_size_ < 1) {
+      throw std::invalid_argument("slam_graph_node: map_publish_period, tf_publish_period and queue_size must be positive");
     }
     if (!(transform_tolerance_ >= 0.0)) throw std::invalid_argument("slam_graph_node: transform_tolerance must be >= 0");
     // Stamping TF this far ahead is no tolerance any more (and far enough overflows ros::Time
@@ -424,7 +425,19 @@ class SlamGraphNode {
       // refused beyond a size (read at each call), and factored on a copy of the graph without
       // the lock, so that the SLAM worker maps on meanwhile (when it factored densely under the
       // lock, scans queued up and were dropped: 864 keyframes of Intel's first 900 s at 8x became 377).
-      const int exact_max_nodes = conv::NodeParameters(private_nh_).Get("exact_covariance_max_nodes", 20000);
+      int exact_max_nodes = 0;
+      try {  // changed at run time to something else than an integer ≥ 1: said, not thrown out of the callback
+        exact_max_nodes = conv::NodeParameters(private_nh_).Get("exact_covariance_max_nodes", 20000);
+      } catch (const std::exception& e) {
+        res.success = false;
+        res.message = e.what();
+        return true;
+      }
+      if (exact_max_nodes < 1) {
+        res.success = false;
+        res.message = "~exact_covariance_max_nodes must be at least 1";
+        return true;
+      }
       const size_t component = graph.ComponentSize(graph.NumberOf(req.from_id));
       if (static_cast<long>(component) > exact_max_nodes) {
         res.success = false;
@@ -501,8 +514,8 @@ class SlamGraphNode {
   bool OnSaveMap(lifelong_mapping::SaveMap::Request& req, lifelong_mapping::SaveMap::Response& res) {
     try {
       if (req.directory.empty()) throw std::runtime_error("directory is empty");
-      std::filesystem::create_directories(req.directory);
-      const std::string dir = req.directory;
+      const std::string dir = conv::AbsoluteNodePath(req.directory, "slam_graph_node: ~save_map's directory");
+      std::filesystem::create_directories(dir);
       KeyframeScans scans;
       size_t loops = 0;
       {

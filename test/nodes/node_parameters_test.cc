@@ -122,6 +122,22 @@ TEST(NodeParameters, ASecondsValueOutOfItsRangeIsAnErrorNamingIt) {
   EXPECT_DOUBLE_EQ(params.GetSeconds("service_wait", 0.25, 3600.0), 0.25);
 }
 
+// A grid resolution finer than kMinGridResolution (or not positive) is refused by name, not left to
+// fail the grid's allocation at every publish.
+TEST(NodeParameters, AGridResolutionHasALowerBound) {
+  ros::NodeHandle nh = Namespace("resolutions");
+  nh.setParam("render_resolution", 1e-5);
+  nh.setParam("map_resolution", -0.05);
+  nh.setParam("fine_resolution", 0.005);
+  NodeParameters params(nh);
+  for (const char* name : {"render_resolution", "map_resolution"}) {
+    const std::string error = ErrorOf([&] { params.GetResolution(name, 0.05); });
+    EXPECT_NE(error.find(std::string("resolutions/") + name + " must be at least 0.005 m"), std::string::npos) << error;
+  }
+  EXPECT_DOUBLE_EQ(params.GetResolution("fine_resolution", 0.05), 0.005);
+  EXPECT_DOUBLE_EQ(params.GetResolution("unset_resolution", 0.05), 0.05);
+}
+
 TEST(NodeParameters, ANameTheNodeNeverReadsIsAnError) {
   ros::NodeHandle nh = Namespace("misspelt");
   nh.setParam("sigma_mn", 0.1);

@@ -186,6 +186,17 @@ TEST(SlamGraphNode, MapsARealBagWithALoopClosureAndSurvivesBadScans) {
   ros::param::del("slam_graph_node/exact_covariance_max_nodes");
   EXPECT_FALSE(srv.response.success);
   EXPECT_NE(srv.response.message.find("exact_covariance_max_nodes"), std::string::npos) << srv.response.message;
+  for (const auto& bad : {std::string("many"), std::string("0")}) {  // set wrong at run time: refused, said
+    if (bad == "0") {
+      ros::param::set("slam_graph_node/exact_covariance_max_nodes", 0);
+    } else {
+      ros::param::set("slam_graph_node/exact_covariance_max_nodes", bad);
+    }
+    ASSERT_TRUE(covariance.call(srv)) << bad;
+    EXPECT_FALSE(srv.response.success) << bad;
+    EXPECT_NE(srv.response.message.find("exact_covariance_max_nodes"), std::string::npos) << srv.response.message;
+  }
+  ros::param::del("slam_graph_node/exact_covariance_max_nodes");
   srv.request.to_id = 1000000;
   ASSERT_TRUE(covariance.call(srv));
   EXPECT_FALSE(srv.response.success);

@@ -2,7 +2,7 @@
 // transform (level, upside down, tilted), and a pose graph through its message and back (the
 // fixed flags as they were, a merged island's released gauge included; every edge type, its
 // measurement and information), and bags written and read
-// back, with odometry from /odom or from /tf.
+// back, with odometry from /odom or from /tf; the nodes' user paths made absolute.
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
@@ -17,6 +17,7 @@
 
 #include "lifelong_mapping_ros/bag_scan_reader.h"
 #include "lifelong_mapping_ros/conversions.h"
+#include "lifelong_mapping_ros/node_paths.h"
 #include "lifelong_mapping_ros/scan_bag_writer.h"
 #include "../core/temp_dir.h"
 
@@ -179,6 +180,16 @@ TEST(RosConversions, BagsAreReadWithOdometryFromOdomOrFromTf) {
     EXPECT_GE(scan.stamp, 100.0);
     EXPECT_LT(scan.stamp, 101.0);
   }
+}
+
+// roslaunch runs the nodes in ROS_HOME: a relative ~store or service path is resolved against the
+// node's working directory, as the warning says, and an absolute or empty one is kept.
+TEST(NodePaths, RelativePathsAreMadeAbsoluteAgainstTheWorkingDirectory) {
+  const std::string cwd = std::filesystem::current_path().string();
+  EXPECT_EQ(AbsoluteNodePath("map.db", "store"), cwd + "/map.db");
+  EXPECT_EQ(AbsoluteNodePath("./maps/../run/map.db", "store"), cwd + "/run/map.db");
+  EXPECT_EQ(AbsoluteNodePath("/data/map.db", "store"), "/data/map.db");
+  EXPECT_EQ(AbsoluteNodePath("", "store"), "");
 }
 
 }  // namespace

@@ -27,6 +27,8 @@ namespace ros_conversions {
 // The bounds of the nodes' durations (GetSeconds): a period or a wait, and a scan's TF wait.
 constexpr double kMaxPeriodSeconds = 3600.0;
 constexpr double kMaxTfWaitSeconds = 60.0;
+// The finest grid the nodes render, in m per cell: below it a building's grid outgrows memory.
+constexpr double kMinGridResolution = 0.005;
 
 class NodeParameters {
  public:
@@ -67,6 +69,15 @@ class NodeParameters {
     const double value = Get(name, fallback);
     if (!(value >= 0.0 && value <= max)) {
       throw std::invalid_argument("parameter " + nh_.resolveName(name) + " must lie in [0, " + FormatSeconds(max) + "] s");
+    }
+    return value;
+  }
+  // A grid resolution in m per cell, at least kMinGridResolution.
+  double GetResolution(const std::string& name, double fallback) {
+    const double value = Get(name, fallback);
+    if (!(value >= kMinGridResolution)) {
+      throw std::invalid_argument("parameter " + nh_.resolveName(name) + " must be at least " +
+                                  FormatSeconds(kMinGridResolution) + " m (a grid cell's side)");
     }
     return value;
   }
