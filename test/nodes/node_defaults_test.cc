@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <map>
 #include <set>
 #include <string>
 
@@ -101,21 +102,28 @@ TEST(NodeDefaults, PruningNodeTakesItsLaunchFilesValues) {
 
 // Started without a laser, both nodes say so within their watch period (10 s), naming the topic
 // they listen on, instead of waiting in silence; the SLAM node's graph updates do have a
-// publisher here, so local_maps_node does not call graph_node misspelt.
+// publisher here, so local_maps_node does not call graph_node misspelt (a warning it gives from
+// its second watch on: the test listens until local_maps_node has said "no scan" twice).
 TEST(NodeDefaults, WithoutScansBothNodesSaySoNamingTheirTopic) {
   ros::NodeHandle nh;
-  std::set<std::string> said_no_scan, said_no_graph;
+  std::map<std::string, int> said_no_scan;
+  std::set<std::string> said_no_graph;
   const ros::Subscriber rosout = nh.subscribe<rosgraph_msgs::Log>("/rosout", 100, [&](const rosgraph_msgs::Log::ConstPtr& log) {
-    if (log->msg.find("no scan on /bare/scan yet") != std::string::npos) said_no_scan.insert(log->name);
+    if (log->msg.find("no scan on /bare/scan yet") != std::string::npos) ++said_no_scan[log->name];
     if (log->msg.find("nothing publishes") != std::string::npos) said_no_graph.insert(log->name);
   });
-  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(35.0);
-  while (ros::ok() && ros::WallTime::now() < end && said_no_scan.size() < 2) {
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(45.0);
+  while (ros::ok() && ros::WallTime::now() < end &&
+         !(said_no_scan["/bare/slam_graph_node"] >= 1 && said_no_scan["/bare/local_maps_node"] >= 2)) {
     ros::spinOnce();
     ros::WallDuration(0.05).sleep();
   }
-  EXPECT_EQ(said_no_scan.count("/bare/slam_graph_node"), 1u);
-  EXPECT_EQ(said_no_scan.count("/bare/local_maps_node"), 1u);
+  for (const ros::WallTime after = ros::WallTime::now() + ros::WallDuration(1.0); ros::WallTime::now() < after;) {
+    ros::spinOnce();  // a graph warning comes just after the second watch's scan warning
+    ros::WallDuration(0.05).sleep();
+  }
+  EXPECT_GE(said_no_scan["/bare/slam_graph_node"], 1);
+  EXPECT_GE(said_no_scan["/bare/local_maps_node"], 2) << "local_maps_node's second watch did not come";
   EXPECT_TRUE(said_no_graph.empty()) << "local_maps_node said nothing publishes the graph updates";
 }
 
