@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -245,27 +246,48 @@ TEST(MapStore, ASessionIsTakenByItsNodesOrByTheSessionLog) {
 TEST(MapStore, ASaveKilledAtAnyMomentLeavesThePreviousOrTheNewMap) {
   const std::string path = TempPath("killed.db");
   const MapSnapshot a = MakeSnapshot(120, 1), b = MakeSnapshot(60, 2);
-  SaveStore(path, a);
+  // How long a save takes on this machine: each kill comes within that time after the child's
+  // 0th to 3rd completed save, so that it lands mostly inside the next save (and both versions are
+  // seen) on a slow machine as on a fast one.
+  MapSnapshot again = a;
+  again.generation = SaveStore(path, a);
+  const auto start = std::chrono::steady_clock::now();
+  SaveStore(path, again);
+  const long save_us = std::max<long>(
+      1000, std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::steady_clock::now() - start).count());
   std::mt19937 rng(7);
-  std::uniform_int_distribution<int> delay_us(0, 60000);
+  std::uniform_int_distribution<long> delay_us(0, save_us);
   int saw_a = 0, saw_b = 0, interrupted = 0;
   for (int trial = 0; trial < 12; ++trial) {
+    int saved[2];  // the child writes a byte after each save it completed
+    ASSERT_EQ(pipe(saved), 0);
     const pid_t child = fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
-      // Until killed, each save of the map the one before left (the kill may have left either).
-      int64_t generation = LoadStore(path, {}).generation;
-      for (int i = 0;; ++i) {
-        MapSnapshot next = i % 2 == 0 ? b : a;
-        next.generation = generation;
-        generation = SaveStore(path, next);
+      close(saved[0]);
+      try {  // until killed, each save of the map the one before left (the kill may have left either)
+        int64_t generation = LoadStore(path, {}).generation;
+        for (int i = 0;; ++i) {
+          MapSnapshot next = i % 2 == 0 ? b : a;
+          next.generation = generation;
+          generation = SaveStore(path, next);
+          if (write(saved[1], "s", 1) != 1) break;
+        }
+      } catch (...) {  // never back into the test runner: the parent sees the pipe close
       }
+      _exit(1);
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(20000 + delay_us(rng)));
+    close(saved[1]);
+    for (int done = 0; done < trial % 4; ++done) {
+      char byte = 0;
+      ASSERT_EQ(read(saved[0], &byte, 1), 1) << "trial " << trial << ": the saving child stopped by itself";
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
     kill(child, SIGKILL);
     int status = 0;
     waitpid(child, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status));
+    close(saved[0]);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "trial " << trial << ": the saving child ended by itself";
     interrupted += std::filesystem::exists(path + "-journal");  // killed inside a transaction
     MapSnapshot loaded;
     ASSERT_NO_THROW(ASSERT_TRUE(StoreExists(path))) << "trial " << trial << ": the store is refused after the kill";
@@ -284,8 +306,8 @@ TEST(MapStore, ASaveKilledAtAnyMomentLeavesThePreviousOrTheNewMap) {
   EXPECT_GT(interrupted, 3) << "the kills did not interrupt saves; the test proves nothing";
   EXPECT_GT(saw_a, 0);
   EXPECT_GT(saw_b, 0);
-  std::printf("[          ] 12 kills: %d inside a save, loaded the 120-node map %d times, the 60-node map %d times\n",
-              interrupted, saw_a, saw_b);
+  std::printf("[          ] 12 kills (a save: %ld us): %d inside a save, loaded the 120-node map %d times, the 60-node map %d times\n",
+              save_us, interrupted, saw_a, saw_b);
 }
 
 TEST(MapStore, ForeignDamagedAndNewerFilesAreRefusedAndLeftUntouched) {
