@@ -23,8 +23,6 @@ namespace {
 
 using testing_data::DatasetPath;
 
-bool Exists(const std::string& path) { return std::ifstream(path).good(); }
-
 std::string TempPath(const std::string& name) {
   return testing_files::TempFile("carmen_" + name);
 }
@@ -288,10 +286,7 @@ TEST(CarmenLog, Bz2IsReadLikePlainText) {
 
 TEST(CarmenLog, RealIntelLog) {
   const std::string path = DatasetPath("intel-lab/intel.clf.bz2");
-  if (!Exists(path)) {
-    std::printf("note: %s not found (set LM_SHARED_DIR), skipping\n", path.c_str());
-    GTEST_SKIP();
-  }
+  LM_REQUIRE_FILE(path);
   CarmenReadOptions strict;
   strict.strict = true;
   const CarmenLog log = ReadCarmenLog(path, strict);
@@ -306,10 +301,7 @@ TEST(CarmenLog, RealIntelLog) {
 
 TEST(CarmenLog, RealAcesLog) {
   const std::string path = DatasetPath("aces/aces.clf.bz2");
-  if (!Exists(path)) {
-    std::printf("note: %s not found (set LM_SHARED_DIR), skipping\n", path.c_str());
-    GTEST_SKIP();
-  }
+  LM_REQUIRE_FILE(path);
   const CarmenLog log = ReadCarmenLog(path);
   EXPECT_EQ(log.scans.size(), 7374u);
   EXPECT_EQ(log.odometry.size(), 7375u);
@@ -318,10 +310,7 @@ TEST(CarmenLog, RealAcesLog) {
 
 TEST(CarmenLog, RealClinicRobotLaserLog) {
   const std::string path = DatasetPath("fr-clinic/fr-clinic_robotlaser.clf.bz2");
-  if (!Exists(path)) {
-    std::printf("note: %s not found (set LM_SHARED_DIR), skipping\n", path.c_str());
-    GTEST_SKIP();
-  }
+  LM_REQUIRE_FILE(path);
   const CarmenLog log = ReadCarmenLog(path);
   EXPECT_EQ(log.scans.size(), 6917u);
   EXPECT_EQ(log.skipped_lines, 0u);

@@ -30,8 +30,6 @@ using pose_graph::PoseGraph;
 
 using testing_data::DatasetPath;
 
-bool Exists(const std::string& path) { return std::ifstream(path).good(); }
-
 std::string TempPath(const std::string& name) {
   return testing_files::TempFile("graph_file_" + name);
 }
@@ -302,12 +300,10 @@ struct Published {
 };
 
 TEST(GraphFile, RealSeSyncGraphsReachThePublishedOptimum) {
-  for (const Published& p : {Published{"intel.g2o", 1728, 2512, 52.35}, Published{"CSAIL.g2o", 1045, 1172, 31.70}}) {
+  const std::vector<Published> graphs = {{"intel.g2o", 1728, 2512, 52.35}, {"CSAIL.g2o", 1045, 1172, 31.70}};
+  for (const Published& p : graphs) LM_REQUIRE_FILE(DatasetPath(std::string("posegraph-2d-g2o-sesync/") + p.file));
+  for (const Published& p : graphs) {
     const std::string path = DatasetPath(std::string("posegraph-2d-g2o-sesync/") + p.file);
-    if (!Exists(path)) {
-      std::printf("note: %s not found (set LM_SHARED_DIR), skipping\n", path.c_str());
-      GTEST_SKIP();
-    }
     PoseGraph g = ReadPoseGraph(path);
     EXPECT_EQ(g.nodes().size(), p.nodes);
     EXPECT_EQ(g.edges().size(), p.edges);
@@ -324,10 +320,7 @@ TEST(GraphFile, RealSeSyncGraphsReachThePublishedOptimum) {
 
 TEST(GraphFile, RealToroGraphMatchesItsG2oTwin) {
   const std::string toro = DatasetPath("posegraph-2d-toro/CSAIL_P_toro.graph");
-  if (!Exists(toro)) {
-    std::printf("note: %s not found (set LM_SHARED_DIR), skipping\n", toro.c_str());
-    GTEST_SKIP();
-  }
+  LM_REQUIRE_FILE(toro);
   GraphFileInfo info;
   PoseGraph g = ReadPoseGraph(toro, &info);
   EXPECT_EQ(info.format, GraphFormat::kToro);

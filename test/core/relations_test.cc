@@ -24,8 +24,6 @@ using geometry::Pose2;
 
 using testing_data::DatasetPath;
 
-bool Exists(const std::string& path) { return std::ifstream(path).good(); }
-
 std::string TempPath(const std::string& name) {
   return testing_files::TempFile("relations_" + name);
 }
@@ -184,10 +182,8 @@ TEST(RelationsMetric, TrajectoryRoundTrips) {
 TEST(RelationsMetric, RawIntelOdometryAgainstIntelRelations) {
   const std::string log_path = DatasetPath("intel-lab/intel.clf.bz2");
   const std::string relations_path = DatasetPath("intel-lab/intel.relations");
-  if (!Exists(log_path) || !Exists(relations_path)) {
-    std::printf("note: %s or %s not found (set LM_SHARED_DIR), skipping\n", log_path.c_str(), relations_path.c_str());
-    GTEST_SKIP();
-  }
+  LM_REQUIRE_FILE(log_path);
+  LM_REQUIRE_FILE(relations_path);
   const io::CarmenLog log = io::ReadCarmenLog(log_path);
   Trajectory odometry;
   for (const sensor::LaserScan& scan : log.scans) odometry.push_back({scan.stamp, scan.odometry});
