@@ -14,6 +14,7 @@
 #include <tf2_ros/transform_listener.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <map>
 #include <mutex>
@@ -36,7 +37,7 @@ struct Observed {
   lifelong_mapping::PoseGraph graph;
   ros::WallTime last_graph;
   nav_msgs::OccupancyGrid map;
-  size_t maps = 0;
+  std::atomic<size_t> maps{0};  // /map messages so far (also read without the mutex)
   std::map<double, sensor_msgs::LaserScan> scans;  // by stamp
 };
 Observed observed;

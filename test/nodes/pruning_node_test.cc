@@ -9,6 +9,7 @@
 #include <ros/ros.h>
 
 #include <algorithm>
+#include <atomic>
 #include <mutex>
 #include <set>
 
@@ -23,7 +24,7 @@ struct Observed {
   size_t graph_nodes = 0;
   ros::WallTime last_graph;
   nav_msgs::OccupancyGrid map;
-  size_t maps = 0;
+  std::atomic<size_t> maps{0};  // /map messages so far (also read without the mutex)
 };
 Observed observed;
 

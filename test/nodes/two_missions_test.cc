@@ -61,14 +61,22 @@ lifelong_mapping::PoseGraph RunMission(const std::string& store_path, size_t nod
            static_cast<char*>(nullptr));
     _exit(127);
   }
-  EXPECT_GT(child, 0);
+  if (child < 0) {  // (kill(-1, ...) below would signal every process of the user)
+    ADD_FAILURE() << "fork failed";
+    return lifelong_mapping::PoseGraph();
+  }
   const bool settled = WaitFor([&] {
     std::lock_guard<std::mutex> l(observed.mutex);
     return observed.graph.nodes.size() >= nodes && (ros::WallTime::now() - observed.last_graph).toSec() > 6.0;
   }, 180.0);
   kill(child, SIGINT);
   int status = 0;
-  waitpid(child, &status, 0);
+  // roslaunch ends its nodes within 17 s of a SIGINT (SIGTERM at 15 s, SIGKILL 2 s later).
+  if (!WaitFor([&] { return waitpid(child, &status, WNOHANG) == child; }, 30.0)) {
+    ADD_FAILURE() << "roslaunch did not end within 30 s of its SIGINT";
+    kill(child, SIGKILL);
+    waitpid(child, &status, 0);
+  }
   EXPECT_TRUE(settled) << "the mission's graph did not reach " << nodes << " nodes and settle";
   std::lock_guard<std::mutex> l(observed.mutex);
   EXPECT_EQ(observed.final_graphs, 1u) << "slam_graph_node published no final graph (is_final) as it stopped";
@@ -150,7 +158,7 @@ TEST(TwoMissions, TheSecondRelocalizesAgainstTheFirstOnOneStore) {
   EXPECT_LT(after_second.local_maps.size(), after_first.local_maps.size() + after_first.local_maps.size() / 2 + 1)
       << after_first.local_maps.size() << " local maps after the first mission";
   // ... by casting its scans into them (their versions went up), with few maps of its own.
-  std::map<int64_t, int64_t> first_versions;
+  std::map<int64_t, uint64_t> first_versions;
   for (const auto& m : after_first.local_maps) first_versions[m.id()] = m.version();
   size_t updated = 0, own = 0;
   for (const auto& m : after_second.local_maps) {
