@@ -109,19 +109,19 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(core_tests ${CORE_TESTS})
   target_link_libraries(core_tests lifelong_mapping_core yaml-cpp gtest_main)
   target_compile_definitions(core_tests PRIVATE LM_SOURCE_DIR="${LM_REAL_SOURCE_DIR}")
-  if(mrpt-obs_FOUND)
-    target_link_libraries(core_tests lifelong_mapping_mrpt)
-    target_compile_definitions(core_tests PRIVATE LM_HAVE_MRPT=1)
-  endif()
+  target_link_libraries(core_tests lifelong_mapping_mrpt)
+  target_compile_definitions(core_tests PRIVATE LM_HAVE_MRPT=1)
   # The offline tools, run as a user runs them.
-  catkin_add_gtest(tools_tests test/tools/lifelong_missions_test.cc test/tools/lifelong_report_test.cc)
+  file(GLOB TOOLS_TESTS CONFIGURE_DEPENDS test/tools/*_test.cc)
+  catkin_add_gtest(tools_tests ${TOOLS_TESTS})
   target_link_libraries(tools_tests lifelong_mapping_core gtest_main)
   target_compile_definitions(tools_tests PRIVATE LM_SOURCE_DIR="${LM_REAL_SOURCE_DIR}"
                              LM_LIFELONG_MISSIONS="$<TARGET_FILE:lifelong_missions>"
                              LM_LIFELONG_REPORT="$<TARGET_FILE:lifelong_report>")
   add_dependencies(tools_tests lifelong_missions lifelong_report)
   # The ROS adapters' conversions that need no master.
-  catkin_add_gtest(ros_conversions_test test/ros/conversions_test.cc)
+  file(GLOB ROS_TESTS CONFIGURE_DEPENDS test/ros/*_test.cc)
+  catkin_add_gtest(ros_conversions_test ${ROS_TESTS})
   target_link_libraries(ros_conversions_test lifelong_mapping_ros gtest_main)
   # The real bag the node tests play: Debian mrpt-common's SENA log, converted at build time.
   set(LM_SENA_RAWLOG "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog")
