@@ -19,7 +19,7 @@ find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)  # the map store's row checksums (crc32)
 find_package(mrpt-obs QUIET)
 
-add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg PoseGraphUpdate.msg LocalMap.msg)
+add_message_files(FILES PoseGraphNode.msg PoseGraphEdge.msg PoseGraph.msg PoseGraphUpdate.msg LocalMap.msg PruningResult.msg)
 add_service_files(FILES RelativeCovariance.srv SaveMap.srv GetLocalMaps.srv RemoveLocalMaps.srv RenderLocalMaps.srv PruneLocalMaps.srv SaveStore.srv OptimizeGraph.srv GetPoseGraph.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs nav_msgs)
 

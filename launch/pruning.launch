@@ -1,5 +1,6 @@
 <!-- The pruning service (seed 000 Algorithm 1) for the local maps of local_maps_node:
-     rosservice call /pruning_node/prune "{epsilon_q: 0, gain: 1, penalty: -10, lambda: 0, sort_by_cost: true}" -->
+     rosservice call /pruning_node/prune "{epsilon_q: 0, gain: 1, penalty: -10, lambda: 0, sort_by_cost: true}"
+     Each call's request and reply: rostopic echo /pruning_node/result -->
 <launch>
   <node pkg="lifelong_mapping" type="pruning_node" name="pruning_node" output="screen" clear_params="true">
     <param name="local_maps_node" value="local_maps_node"/>  <!-- the node whose local maps are pruned (its ~get_local_maps, ~remove_local_maps); a relative name resolves in this node's namespace -->

@@ -2,12 +2,14 @@
 // every local map with its cells from local_maps_node (~get_local_maps), computes u(ℓ) (Eq. 7)
 // on the SLAM graph, fetched whole from slam_graph_node's ~get_graph at each call with λ ≠ 0
 // (O(graph) per call, none between calls; waiting up to service_wait for it, then u = 0), runs Algorithm 1 and, unless it is a dry run, removes the pruned maps
-// there (~remove_local_maps), which republishes /map. Parameters: local_maps_node and graph_node
+// there (~remove_local_maps), which republishes /map. Each call's request and reply are published,
+// latched, on ~result (PruningResult.msg). Parameters: local_maps_node and graph_node
 // (their names), render_resolution, newest_evidence, unreachable_uncertainty, service_wait
 // (launch/pruning.launch says what each is).
 #include <lifelong_mapping/GetLocalMaps.h>
 #include <lifelong_mapping/GetPoseGraph.h>
 #include <lifelong_mapping/PruneLocalMaps.h>
+#include <lifelong_mapping/PruningResult.h>
 #include <lifelong_mapping/RemoveLocalMaps.h>
 #include <ros/ros.h>
 
@@ -54,10 +56,10 @@ class PruningNode {
     unreachable_ = params.Get("unreachable_uncertainty", 100.0);
     service_wait_ = params.GetSeconds("service_wait", 5.0, conv::kMaxPeriodSeconds);
     params.RejectUnknown();
-    if (!(resolution_ > 0.0)) throw std::invalid_argument("pruning_node: render_resolution must be positive");
     if (const std::string invalid = lm::pruning::ValidateUnreachableUncertainty(unreachable_); !invalid.empty()) {
       throw std::invalid_argument("pruning_node: unreachable_uncertainty: " + invalid);
     }
+    result_pub_ = private_nh_.advertise<lifelong_mapping::PruningResult>("result", 1, true);
     prune_srv_ = private_nh_.advertiseService("prune", &PruningNode::OnPrune, this);
     ROS_INFO("pruning_node: prunes the local maps of %s, graph from %s/get_graph", local_maps_node_.c_str(),
              graph_node_.c_str());
@@ -75,6 +77,30 @@ class PruningNode {
   }
 
   bool OnPrune(lifelong_mapping::PruneLocalMaps::Request& req, lifelong_mapping::PruneLocalMaps::Response& res) {
+    Prune(req, res);
+    lifelong_mapping::PruningResult result;
+    result.stamp = ros::Time::now();
+    result.epsilon_q = req.epsilon_q;
+    result.gain = req.gain;
+    result.penalty = req.penalty;
+    result.lambda = req.lambda;
+    result.sort_by_cost = req.sort_by_cost;
+    result.occupied_and_free = req.occupied_and_free;
+    result.dry_run = req.dry_run;
+    result.success = res.success;
+    result.message = res.message;
+    result.pruned_ids = res.pruned_ids;
+    result.local_maps_before = res.local_maps_before;
+    result.local_maps_after = res.local_maps_after;
+    result.q_before = res.q_before;
+    result.q_after = res.q_after;
+    result.seconds = res.seconds;
+    result_pub_.publish(result);
+    return true;
+  }
+
+  // ~prune's work; the reply says what it did or why it did nothing.
+  void Prune(const lifelong_mapping::PruneLocalMaps::Request& req, lifelong_mapping::PruneLocalMaps::Response& res) {
     res.success = false;
     lm::pruning::PruningOptions options;
     options.epsilon_q = req.epsilon_q;
@@ -88,23 +114,23 @@ class PruningNode {
     const std::string invalid = lm::pruning::ValidatePruningOptions(options);
     if (!invalid.empty()) {
       res.message = invalid + "; nothing pruned";
-      return true;
+      return;
     }
     const std::string get_name = local_maps_node_ + "/get_local_maps";
     const std::string remove_name = local_maps_node_ + "/remove_local_maps";
     if (!ros::service::waitForService(get_name, ros::Duration(service_wait_))) {
       res.message = get_name + " is not available: is local_maps_node running?";
-      return true;
+      return;
     }
     lifelong_mapping::GetLocalMaps get;
     get.request.with_cells = true;
     if (!ros::service::call(get_name, get)) {
       res.message = "could not fetch the local maps: the call of " + get_name + " failed";
-      return true;
+      return;
     }
     if (!get.response.success) {
       res.message = "could not fetch the local maps: " + get_name + " says: " + get.response.message;
-      return true;
+      return;
     }
     // The maps, at the anchor poses local_maps_node renders them at. A map whose anchor is not in
     // its graph is not in /map either: it is left out, so never pruned.
@@ -123,7 +149,7 @@ class PruningNode {
       }
     } catch (const std::exception& e) {
       res.message = std::string("a local map could not be decoded: ") + e.what();
-      return true;
+      return;
     }
     std::map<lm::local_maps::LocalMapId, double> uncertainty;
     // u(ℓ) counts only through λ (Eq. 10): with λ = 0 the graph is not fetched at all.
@@ -136,7 +162,7 @@ class PruningNode {
         uncertainty = lm::pruning::LocalMapUncertainties(conv::FromPoseGraphMsg(graph.response.graph), pointers, unreachable_);
       } catch (const std::exception& e) {
         res.message = "the graph of " + graph_name + " is malformed: " + e.what();
-        return true;
+        return;
       }
     } else {  // pruned all the same, Eq. 10 without its λ term, and said so in the reply
       lambda_ignored = graph_name + " did not answer: u = 0 for every local map, lambda had no effect";
@@ -159,7 +185,7 @@ class PruningNode {
       if (!called || !remove.response.success) {
         res.message = "pruning found " + std::to_string(result.pruned.size()) + " maps but removing them failed: " +
                       (called ? remove_name + " says: " + remove.response.message : "the call of " + remove_name + " failed");
-        return true;
+        return;
       }
     }
     res.success = true;
@@ -172,11 +198,11 @@ class PruningNode {
     if (unplaced > 0) res.message += "; " + std::to_string(unplaced) + " local maps whose anchor is not in the graph left out";
     if (!lambda_ignored.empty()) res.message += "; " + lambda_ignored;
     ROS_INFO("pruning_node: %s", res.message.c_str());
-    return true;
   }
 
   ros::NodeHandle nh_, private_nh_;
   ros::ServiceServer prune_srv_;
+  ros::Publisher result_pub_;
   std::string local_maps_node_, graph_node_;
   double resolution_ = 0.05, unreachable_ = 100.0, service_wait_ = 5.0;
   bool newest_evidence_ = false;

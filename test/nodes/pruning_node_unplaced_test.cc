@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <lifelong_mapping/GetLocalMaps.h>
 #include <lifelong_mapping/PruneLocalMaps.h>
+#include <lifelong_mapping/PruningResult.h>
 #include <lifelong_mapping/RemoveLocalMaps.h>
 #include <ros/ros.h>
 
@@ -196,6 +197,27 @@ TEST(PruningNodeUnplaced, BadRequestsAreRefusedAndWhatWasLeftOutIsSaid) {
   EXPECT_NE(weighted.message.find("lambda had no effect"), std::string::npos) << weighted.message;
   EXPECT_NE(weighted.message.find("2 local maps whose anchor is not in the graph left out"), std::string::npos)
       << weighted.message;
+  // ~result (latched) holds the last call: its request and its reply.
+  lifelong_mapping::PruningResult last;
+  ros::NodeHandle nh;
+  std::mutex mutex;
+  const ros::Subscriber sub = nh.subscribe<lifelong_mapping::PruningResult>(
+      "pruning_node/result", 1, [&](const lifelong_mapping::PruningResult::ConstPtr& msg) {
+        std::lock_guard<std::mutex> l(mutex);
+        last = *msg;
+      });
+  ASSERT_TRUE(lifelong_mapping::testing_nodes::WaitFor([&] {
+    std::lock_guard<std::mutex> l(mutex);
+    return last.message == weighted.message;
+  }, 10.0)) << "no ~result of the last call; last seen: " << last.message;
+  std::lock_guard<std::mutex> l(mutex);
+  EXPECT_TRUE(last.success);
+  EXPECT_TRUE(last.dry_run);
+  EXPECT_DOUBLE_EQ(last.lambda, 1.0);
+  EXPECT_DOUBLE_EQ(last.penalty, -10.0);
+  EXPECT_EQ(last.pruned_ids, weighted.pruned_ids);
+  EXPECT_EQ(last.q_before, weighted.q_before);
+  EXPECT_EQ(last.local_maps_before, weighted.local_maps_before);
 }
 
 }  // namespace
