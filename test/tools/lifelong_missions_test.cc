@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -149,7 +150,17 @@ TEST_F(LifelongMissions, AResumeSettlesAMissionSavedButNotRenamed) {
   EXPECT_EQ(sessions(store), 3u);
   const std::vector<std::string> again = Lines();
   ASSERT_EQ(again.size(), 4u);
-  EXPECT_EQ(again[3].substr(0, again[3].find(',', 2)), three[3].substr(0, three[3].find(',', 2)));
+  // The same mission on the same store: the same log, dropout, keyframes, graph and local maps
+  // (mission,log,relocalization,connected,keyframes,graph_nodes,local_maps,created: the fields
+  // before the timings).
+  const auto head = [](const std::string& line) {
+    size_t end = 0;
+    for (int field = 0; field < 8 && end != std::string::npos; ++field) end = line.find(',', end + 1);
+    return line.substr(0, end);
+  };
+  const std::string before = head(three[3]);
+  EXPECT_EQ(head(again[3]), before);
+  EXPECT_EQ(std::count(before.begin(), before.end(), ','), 7) << three[3];
 }
 
 // A --csv or --store that names one of the logs, or each other, is refused before anything is
