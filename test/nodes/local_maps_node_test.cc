@@ -83,7 +83,8 @@ TEST(LocalMapsNode, MapsARealBagAndServesItsLocalMaps) {
     std::lock_guard<std::mutex> l(observed.mutex);
     return observed.maps > 0 && OccupiedCells(observed.map) > 1000;
   }, 10.0)) << "no /map with occupied cells";
-  ros::WallDuration(2.0).sleep();  // the last graph's /map
+  ASSERT_TRUE(lifelong_mapping::testing_nodes::WaitUntilQuiet([] { return observed.maps.load(); }, 2.0, 60.0))
+      << "/map is published again and again";  // the last graph's /map has come
 
   // /map lines up with the scans: returns of the keyframe scans, placed at their graph node's
   // pose and the laser's mounting, fall on (or next to) occupied cells.

@@ -1,4 +1,4 @@
-// What the rostest nodes share: waiting on a condition in wall time, a main that subscribes the
+// What the rostest nodes share: waiting on a condition in wall time or for a topic to go quiet, a main that subscribes the
 // observers, spins them in the background and runs the gtest cases, and a call of ~prune.
 #ifndef LIFELONG_MAPPING_TEST_NODES_NODE_TEST_H_
 #define LIFELONG_MAPPING_TEST_NODES_NODE_TEST_H_
@@ -22,6 +22,22 @@ bool WaitFor(F done, double seconds) {
     ros::WallDuration(0.05).sleep();
   }
   return done();
+}
+
+// Polls `count` (messages received so far) until it has not changed for `quiet` seconds, or
+// `seconds` have passed (false): the last message of a burst has come, however slow the machine.
+template <typename F>
+bool WaitUntilQuiet(F count, double quiet, double seconds) {
+  auto last = count();
+  ros::WallTime changed = ros::WallTime::now();
+  return WaitFor([&] {
+    const auto now = count();
+    if (now != last) {
+      last = now;
+      changed = ros::WallTime::now();
+    }
+    return (ros::WallTime::now() - changed).toSec() >= quiet;
+  }, seconds);
 }
 
 // The body of a rostest node's main(): `subscribe` returns the subscribers to keep alive.

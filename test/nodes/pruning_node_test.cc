@@ -52,7 +52,8 @@ TEST(PruningNode, PrunesTheRunningPipelineWithoutLosingObstacles) {
     std::lock_guard<std::mutex> l(observed.mutex);
     return observed.graph_nodes >= 150 && (ros::WallTime::now() - observed.last_graph).toSec() > 5.0;
   }, 150.0)) << "the SLAM graph did not reach 150 nodes and settle";
-  ros::WallDuration(2.0).sleep();  // the last /map
+  ASSERT_TRUE(lifelong_mapping::testing_nodes::WaitUntilQuiet([] { return observed.maps.load(); }, 2.0, 60.0))
+      << "/map is published again and again";  // the last graph's /map has come
   const long occupied = MapOccupied();
   const std::set<int64_t> before = LocalMapIds();
   ASSERT_GT(occupied, 1000);

@@ -177,7 +177,8 @@ void RunRestart(bool learnt_from_get_graph, const std::string& graph_frame) {
   BecomeRun(updates, kRun1, run1, true);
   size_t maps_before = 0;
   ASSERT_TRUE(WaitFor([&] { return (maps_before = LocalMapsServed()) > 0; }, 30.0)) << "run 1's keyframes were not mapped";
-  ros::WallDuration(1.0).sleep();  // every keyframe integrated (the scans came first)
+  // Every keyframe integrated (the scans came first): the count served stays for a second.
+  ASSERT_TRUE(lm::testing_nodes::WaitUntilQuiet([] { return LocalMapsServed(); }, 1.0, 30.0));
   maps_before = LocalMapsServed();
 
   // Run 2: the SLAM node restarted; its node ids start again, at other poses and stamps.
