@@ -49,17 +49,31 @@ run_variant() {  # variant core
     "${resume[@]}" 2> >(tee ${RESUME:+-a} "$OUT/$1.log" >&2) > /dev/null
 }
 pids=()
+# One variant failed: the others still running are stopped (their lifelong_missions too), so that
+# a rerun does not delete stores they are writing.
+variant_failed() {
+  echo "bench-lifelong: a variant failed; stopping the others" >&2
+  for pid in "${pids[@]}"; do pkill -TERM -P "$pid" 2>/dev/null || true; kill "$pid" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  exit 1
+}
+# Waits for whichever variant ends first (wait -n: a failure is seen at once, not after the
+# variants started before it) and takes it off the list.
+wait_one() {
+  local ended
+  wait -n -p ended "${pids[@]}" || variant_failed
+  local left=()
+  for pid in "${pids[@]}"; do [ "$pid" = "$ended" ] || left+=("$pid"); done
+  pids=("${left[@]}")
+}
 slot=0
 for variant in none naive sorted; do
-  if [ "${#pids[@]}" -ge "${#cores[@]}" ]; then  # every core busy: wait for the oldest variant
-    wait "${pids[0]}" || { echo "bench-lifelong: a variant failed" >&2; exit 1; }
-    pids=("${pids[@]:1}")
-  fi
+  if [ "${#pids[@]}" -ge "${#cores[@]}" ]; then wait_one; fi  # every core busy
   run_variant "$variant" "${cores[$((slot % ${#cores[@]}))]}" &
   pids+=($!)
   slot=$((slot + 1))
 done
-for pid in "${pids[@]}"; do wait "$pid" || { echo "bench-lifelong: a variant failed" >&2; exit 1; }; done
+while [ "${#pids[@]}" -gt 0 ]; do wait_one; done
 # The ε_q sweep prunes under the combination of Eq. 5 the missions rendered with (newest_evidence).
 "$BIN/lifelong_report" --none "$OUT/none.csv" --naive "$OUT/naive.csv" --sorted "$OUT/sorted.csv" --out "$OUT" \
   --store "$OUT/none.db" --local-maps-config "${MAPS_CONFIG:-$LM_ROOT/config/local_maps.yaml}" \

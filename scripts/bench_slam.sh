@@ -24,6 +24,7 @@ RESULTS="$OUT/results.txt"
 : > "$RESULTS"
 
 report() { echo "$1" | tee -a "$RESULTS"; }
+failed=0
 
 for dir in "$DATASETS"/*/; do
   name=$(basename "$dir")
@@ -33,21 +34,34 @@ for dir in "$DATASETS"/*/; do
   short=$(basename "$log"); short=${short%%.*}
   work="$OUT/$short"; mkdir -p "$work"
   echo "bench-slam: $short: converting $log" >&2
-  "$BIN/carmen_to_bag" "$log" "$work/$short.bag" 2>"$work/convert.log" >/dev/null
+  if ! "$BIN/carmen_to_bag" "$log" "$work/$short.bag" 2>"$work/convert.log" >/dev/null; then
+    report "dataset=$short failed (converting: see $work/convert.log)"; failed=1; continue
+  fi
   echo "bench-slam: $short: offline_slam (ours)" >&2
-  taskset -c "$CORE" "$BIN/offline_slam" --input "$work/$short.bag" --output "$work/ours" \
-    --config "$LM_ROOT/config/slam.yaml" > "$work/ours.log" 2> "$work/ours.err"
+  if ! taskset -c "$CORE" "$BIN/offline_slam" --input "$work/$short.bag" --output "$work/ours" \
+      --config "$LM_ROOT/config/slam.yaml" > "$work/ours.log" 2> "$work/ours.err"; then
+    report "dataset=$short failed (offline_slam: see $work/ours.err)"; failed=1; continue
+  fi
   line=$(grep "^offline_slam " "$work/ours.log" | tail -1)
   cp "$work/ours/map_preview.png" "$MAPS/$short.png"
   data_s=$(echo "$line" | sed -nE 's/.* data_s=([0-9.]+).*/\1/p')
   slam_s=$(echo "$line" | sed -nE 's/.* slam_s=([0-9.]+).*/\1/p')
-  report "$("$BIN/eval_relations" --trajectory "$work/ours/trajectory.txt" --relations "$relations" --name "$short" \
-    --data-seconds "$data_s" --wall-seconds "$slam_s")"
+  # (An assignment's status is its command's, which `report "$(...)"` would have lost.)
+  if figures=$("$BIN/eval_relations" --trajectory "$work/ours/trajectory.txt" --relations "$relations" --name "$short" \
+      --data-seconds "$data_s" --wall-seconds "$slam_s" 2> "$work/eval.err"); then
+    report "$figures"
+  else
+    report "dataset=$short failed (eval_relations: see $work/eval.err)"; failed=1
+  fi
   echo "bench-slam: $short: MRPT icp-slam" >&2
   if taskset -c "$CORE" "$LM_ROOT/scripts/mrpt_icp_slam_baseline.sh" "$log" "$work/mrpt" > "$work/mrpt.log" 2>&1; then
     mrpt_s=$(sed -nE 's/^wall_s=([0-9.]+)$/\1/p' "$work/mrpt.log" | tail -1)
-    report "$("$BIN/eval_relations" --trajectory "$work/mrpt/trajectory.txt" --relations "$relations" --name "$short-mrpt" \
-      --data-seconds "$data_s" --wall-seconds "${mrpt_s:-0}")"
+    if figures=$("$BIN/eval_relations" --trajectory "$work/mrpt/trajectory.txt" --relations "$relations" --name "$short-mrpt" \
+        --data-seconds "$data_s" --wall-seconds "${mrpt_s:-0}" 2>> "$work/mrpt.log"); then
+      report "$figures"
+    else
+      report "dataset=$short-mrpt failed (eval_relations: see $work/mrpt.log)"
+    fi
   else
     report "dataset=$short-mrpt failed (see $work/mrpt.log)"
   fi
@@ -68,3 +82,5 @@ for input in "$DATASETS"/mit-csail/*.clf.bz2 "$DATASETS"/fr-clinic/*.clf.bz2 "$D
   fi
 done
 echo "bench-slam: figures in $RESULTS"
+# Our own run failing on a dataset with relations fails the benchmark (after the others ran).
+exit "$failed"

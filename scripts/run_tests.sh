@@ -3,7 +3,7 @@
 # prints one line "N passed, N failed" and exits non-zero on any failure.
 set -uo pipefail
 source "$(dirname "$0")/env.sh"
-cd "$LM_WS"
+cd "$LM_WS" || { echo "run_tests: no workspace at $LM_WS (make build makes it)" >&2; exit 2; }
 rm -rf build/test_results
 # -k: one test that fails to build does not keep the others from running.
 catkin_make -k run_tests -DCMAKE_BUILD_TYPE=Release -DPYTHON_EXECUTABLE=/usr/bin/python3 -j"${LM_JOBS:-2}" \

@@ -54,6 +54,7 @@
 #include "lifelong_mapping/store/map_store.h"
 #include "lifelong_mapping/store/snapshot_reduction.h"
 #include "lifelong_mapping_ros/huge_page_malloc.h"
+#include "local_maps_config.h"
 #include "read_scans.h"
 #include "tool_arguments.h"
 
@@ -195,6 +196,12 @@ std::string NextStorePath(const std::string& store) { return store + ".next"; }
 void SettleNextStore(const std::string& store, size_t rows) {
   const std::string next = NextStorePath(store);
   if (!std::filesystem::exists(next)) return;
+  if (!lm::store::StoreExists(next)) {  // killed before its first save committed: nothing of it to keep
+    for (const std::string& path : {next, next + "-journal"}) std::filesystem::remove(path);
+    std::fprintf(stderr, "lifelong_missions: %s holds no store yet (the mission was stopped before it saved): "
+                 "removed, mission %zu runs again\n", next.c_str(), rows + 1);
+    return;
+  }
   const size_t sessions = StoreSessions(next);
   if (sessions == rows) {
     std::filesystem::rename(next, store);
@@ -421,6 +428,12 @@ int main(int argc, char** argv) {
       std::cerr << "lifelong_missions: --log " << log << " is not a readable file\n";
       return 1;
     }
+    try {
+      lm::tools::KindOfLog(log);
+    } catch (const std::exception& e) {
+      std::cerr << "lifelong_missions: --log " << e.what() << "\n";
+      return 1;
+    }
   }
   if (lm::tools::SameFile(args.csv, args.store)) {
     std::cerr << "lifelong_missions: --csv and --store name one file (" << args.csv << "): refused\n";
@@ -441,35 +454,16 @@ int main(int argc, char** argv) {
     if (!args.config.empty()) {
       lm::tools::LoadConfig(args.config, [&](const std::string& n, double v) { return lm::slam::SetOption(n, v, &slam_options); });
     }
-    if (!args.local_maps_config.empty()) {
-      lm::tools::LoadConfig(args.local_maps_config, [&](const std::string& n, double v) {
-        // The node's store and pruning parameters that a mission here uses too; --variant and
-        // --epsilon-q* decide the order and ε_q (prune_sort_by_cost, prune_epsilon_q_pct are skipped).
-        if (n == "store_place_radius") return reduction.place_radius = v, true;
-        if (n == "store_place_heading") return reduction.place_heading = v, true;
-        if (n == "prune_gain") return pruning.gain = v, true;
-        if (n == "prune_penalty") return pruning.penalty = v, true;
-        if (n == "prune_lambda") return pruning.lambda = v, true;
-        if (n == "prune_unreachable_uncertainty") return pruning_unreachable = v, true;
-        if (n == "newest_evidence") {
-          pruning.combination = lm::local_maps::CombinationOf(v != 0.0);
-          return true;
-        }
-        return lm::local_maps::SetOption(n, v, &map_options);
-      }, lm::tools::LocalMapsNodeParameters());
-    }
     if (const std::string invalid = lm::slam::ValidateOptions(slam_options); !invalid.empty()) {
       throw std::invalid_argument(args.config + ": " + invalid);
     }
-    map_options.map.cell_sessions = pruning.combination == lm::local_maps::Combination::kNewest;  // read by that render
-    if (const std::string invalid = lm::local_maps::ValidateOptions(map_options); !invalid.empty()) {
-      throw std::invalid_argument(args.local_maps_config + ": " + invalid);
-    }
-    const std::string invalid = lm::pose_graph::ValidateGraphReductionOptions(reduction);
-    if (!invalid.empty()) throw std::invalid_argument("store_place_*: " + invalid);
-    std::string bad = lm::pruning::ValidatePruningOptions(pruning);
-    if (bad.empty()) bad = lm::pruning::ValidateUnreachableUncertainty(pruning_unreachable);
-    if (!bad.empty()) throw std::invalid_argument(args.local_maps_config + ": prune_*: " + bad);
+    // The node's store and pruning parameters that a mission here uses too; --variant and
+    // --epsilon-q* decide the order and ε_q (prune_sort_by_cost, prune_epsilon_q_pct are skipped).
+    const lm::tools::LocalMapsConfig local_maps = lm::tools::LoadLocalMapsConfig(args.local_maps_config);
+    map_options = local_maps.maps;
+    reduction = local_maps.reduction;
+    pruning = local_maps.pruning;
+    pruning_unreachable = local_maps.unreachable_uncertainty;
   } catch (const std::exception& e) {
     std::cerr << "lifelong_missions: " << e.what() << "\n";
     return 1;

@@ -30,6 +30,7 @@
 #include "lifelong_mapping/pruning/local_map_pruner.h"
 #include "lifelong_mapping/pruning/map_uncertainty.h"
 #include "lifelong_mapping/store/map_store.h"
+#include "local_maps_config.h"
 #include "tool_arguments.h"
 
 namespace lm = lifelong_mapping;
@@ -178,15 +179,8 @@ int main(int argc, char** argv) {
   }
   lm::local_maps::Combination combination = lm::local_maps::Combination::kAnyOccupied;
   try {
-    if (!local_maps_config.empty()) {
-      // Read as lifelong_missions reads it; only newest_evidence matters here.
-      lm::tools::LoadConfig(local_maps_config, [&](const std::string& name, double value) {
-        if (name == "newest_evidence") {
-          combination = lm::local_maps::CombinationOf(value != 0.0);
-        }
-        return true;
-      }, lm::tools::LocalMapsNodeParameters());
-    }
+    // Read as lifelong_missions reads it (a misspelt name refused alike); only newest_evidence matters here.
+    combination = lm::tools::LoadLocalMapsConfig(local_maps_config).pruning.combination;
     std::map<std::string, Table> tables;
     std::map<std::string, std::vector<std::string>> logs;
     for (const auto& [variant, path] : paths) tables[variant] = ReadCsv(path, &logs[variant]);

@@ -128,11 +128,17 @@ int main(int argc, char** argv) {
     }
     const std::string invalid = lm::local_maps::ValidateOptions(local_maps_options);
     if (!invalid.empty()) throw std::runtime_error("local maps: " + invalid);
+    if (std::filesystem::exists(output) && !std::filesystem::is_directory(output)) {
+      throw std::runtime_error("--output " + output + " is a file, not a folder");
+    }
     created_output = std::filesystem::create_directories(output);
     // Writable? Found out now, not after the whole run.
     const std::string probe = output + "/.offline_slam_write_test";
     if (!std::ofstream(probe)) throw std::runtime_error("cannot write to " + output);
     std::filesystem::remove(probe);
+    // summary.txt, written last, says a run is complete: an earlier run's goes now, so that a run
+    // that fails or is stopped never leaves the old summary beside its own trajectory.
+    std::filesystem::remove(output + "/summary.txt");
     const auto wall_start = std::chrono::steady_clock::now();
     std::vector<std::string> warnings;
     std::vector<lm::sensor::LaserScan> scans = lm::tools::ReadScans(input, max_scans, &warnings);
@@ -160,7 +166,7 @@ int main(int argc, char** argv) {
         local_maps.Integrate(slam.graph(), id, lm::geometry::Pose2(), keyframe.scan, keyframe.stamp, 0);
         local_maps_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       }
-      if (i + 1 >= next_report && scans.size() >= 10) {
+      if (scans.size() >= 10 && (i + 1 >= next_report || i + 1 == scans.size())) {
         std::fprintf(stderr, "offline_slam: %3zu%% scans=%zu keyframes=%zu loop_closures=%zu\n",
                      (i + 1) * 100 / scans.size(), i + 1, slam.stats().keyframes, slam.stats().loop_closures);
         next_report += scans.size() / 10;

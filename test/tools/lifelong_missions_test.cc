@@ -161,6 +161,12 @@ TEST_F(LifelongMissions, AResumeSettlesAMissionSavedButNotRenamed) {
   const std::string before = head(three[3]);
   EXPECT_EQ(head(again[3]), before);
   EXPECT_EQ(std::count(before.begin(), before.end(), ','), 7) << three[3];
+  // Killed before its save committed: an empty STORE.next is dropped, the store and CSV stay.
+  std::ofstream(next).close();
+  ASSERT_EQ(Run(plan + "--missions 3 --resume"), 0);
+  EXPECT_FALSE(fs::exists(next));
+  EXPECT_EQ(sessions(store), 3u);
+  EXPECT_EQ(Lines(), again);
 }
 
 // A --csv or --store that names one of the logs, or each other, is refused before anything is
@@ -169,9 +175,10 @@ TEST_F(LifelongMissions, RefusesToWriteOverItsOwnInputs) {
   const fs::path log = dir_ / "sena.rawlog";
   fs::copy_file(lifelong_mapping::testing_data::SenaRawlogPath(), log);
   const auto size = fs::file_size(log);
-  const auto run = [&](const std::string& store, const std::string& csv) {
+  const auto run = [&](const std::string& store, const std::string& csv, const fs::path& other_log = {}) {
     const std::string command = std::string("'") + LM_LIFELONG_MISSIONS + "' --store '" + store + "' --csv '" + csv +
-                                "' --missions 1 --log '" + log.string() + "' > /dev/null 2> '" +
+                                "' --missions 1 --log '" + log.string() + "'" +
+                                (other_log.empty() ? "" : " --log '" + other_log.string() + "'") + " > /dev/null 2> '" +
                                 (dir_ / "stderr.txt").string() + "'";
     const int status = std::system(command.c_str());
     std::ifstream in(dir_ / "stderr.txt");
@@ -193,6 +200,12 @@ TEST_F(LifelongMissions, RefusesToWriteOverItsOwnInputs) {
   std::tie(code, errors) = run((dir_ / "no_such_folder" / "s.db").string(), (dir_ / "s.csv").string());
   EXPECT_EQ(code, 1);
   EXPECT_NE(errors.find("does not exist"), std::string::npos) << errors;
+  // A second log no reader takes: refused before mission 1, not when its turn comes.
+  const fs::path unknown = dir_ / "sena.xyz";
+  fs::copy_file(log, unknown);
+  std::tie(code, errors) = run((dir_ / "s.db").string(), (dir_ / "s.csv").string(), unknown);
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(errors.find("unknown kind of log"), std::string::npos) << errors;
   EXPECT_FALSE(fs::exists(dir_ / "s.csv")) << "a CSV was started for a run that cannot be";
   EXPECT_FALSE(fs::exists(dir_ / "s.db"));
 }

@@ -98,6 +98,16 @@ TEST(LifelongReport, ReportsTheMeasuredFiguresOfEveryVariant) {
   EXPECT_NE(::pclose(pipe), 0) << out;
   EXPECT_NE(out.find("short.csv: no column 'rss_mb'"), std::string::npos) << out;
 
+  // A misspelt name in --local-maps-config is refused as lifelong_missions refuses it (the sweep
+  // would otherwise run under another combination than the missions).
+  std::ofstream(dir / "misspelt.yaml") << "newest_evidnce: true\n";
+  pipe = ::popen((command + " --local-maps-config '" + (dir / "misspelt.yaml").string() + "' 2>&1").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  out.clear();
+  for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+  EXPECT_NE(::pclose(pipe), 0) << out;
+  EXPECT_NE(out.find("unknown parameter 'newest_evidnce'"), std::string::npos) << out;
+
   // Variants of other missions (here a sorted run of 11 missions against 12) are refused: the
   // deviations would compare unrelated missions.
   write("sorted", [](int) { return 15; }, [](int) { return 1000; }, [](int) { return 300; });
