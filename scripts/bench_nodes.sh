@@ -20,11 +20,13 @@ mkdir -p "$OUT"
 intel=$(ls "$DATASETS"/intel*/intel.clf.bz2 "$DATASETS"/intel*/intel.clf 2>/dev/null | head -1 || true)
 if [ -n "$intel" ]; then
   name=intel bag="$OUT/intel.bag"
-  [ -s "$bag" ] || "$BIN/carmen_to_bag" "$intel" "$bag" > "$OUT/convert.log" 2>&1
+  [ -s "$bag" ] || "$BIN/carmen_to_bag" "$intel" "$bag" > "$OUT/convert.log" 2>&1 \
+    || { echo "bench-nodes: converting the log failed; see $OUT/convert.log" >&2; exit 1; }
 else
   echo "bench-nodes: no Intel log under $DATASETS (it comes with ../shared); the mrpt-common SENA log instead"
   name=sena bag="$OUT/sena.bag"
-  [ -s "$bag" ] || "$BIN/rawlog_to_bag" "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog" "$bag" > "$OUT/convert.log" 2>&1
+  [ -s "$bag" ] || "$BIN/rawlog_to_bag" "/usr/share/mrpt/datasets/2006-01ENE-21-SENA_Telecom Faculty_one_loop_only.rawlog" "$bag" > "$OUT/convert.log" 2>&1 \
+    || { echo "bench-nodes: converting the log failed; see $OUT/convert.log" >&2; exit 1; }
 fi
 bag_s=$(rosbag info -y -k duration "$bag")
 play_s=$(/usr/bin/python3 -c "print(min($DATA_S, $bag_s))")

@@ -67,6 +67,13 @@ double MsSince(Clock::time_point start) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "-h" || std::string(argv[i]) == "--help") {
+      std::printf("bench_graph_messages: times the SLAM graph's messages (whole graph and changes) for graphs of N nodes\n"
+                  "usage: bench_graph_messages [N...]   (default 1000 10000 50000 144000)\n");
+      return 0;
+    }
+  }
   std::vector<long> sizes;
   for (int i = 1; i < argc; ++i) {
     char* end = nullptr;

@@ -22,7 +22,7 @@ int Usage(const char* why) {
   return 2;
 }
 
-bool ParseSeconds(const std::string& option, const char* text, double* value) {
+bool ParseValue(const std::string& option, const char* text, double* value) {
   try {
     *value = lifelong_mapping::tools::ParseNumber(option, text);
     return true;
@@ -39,11 +39,14 @@ int main(int argc, char** argv) {
     std::printf("eval_relations: scores a trajectory (\"stamp x y theta\" per line) against ground-truth relations\n"
                 "(Kuemmerle et al. 2009) and prints one line: dataset=NAME trans_mean_m=X trans_std_m=X rot_mean_deg=X\n"
                 "rot_std_deg=X relations=N data_s=X wall_s=X\n"
-                "usage: eval_relations --trajectory FILE --relations FILE --name NAME [--data-seconds X --wall-seconds X]\n");
+                "usage: eval_relations --trajectory FILE --relations FILE --name NAME [--data-seconds X --wall-seconds X]\n"
+                "                      [--min-matched-pct P]\n"
+                "Fewer than P %% (default 95) of the relations matched to the trajectory's stamps: the line is still\n"
+                "printed, but the exit status is 3 (a run that lost part of its poses is not scored as if whole).\n");
     return 0;
   }
   std::string trajectory_path, relations_path, name;
-  double data_seconds = 0.0, wall_seconds = 0.0;
+  double data_seconds = 0.0, wall_seconds = 0.0, min_matched_pct = 95.0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (i + 1 >= argc) return Usage(("missing value after " + arg).c_str());
@@ -55,9 +58,13 @@ int main(int argc, char** argv) {
     } else if (arg == "--name") {
       name = value;
     } else if (arg == "--data-seconds") {
-      if (!ParseSeconds(arg, value, &data_seconds)) return Usage("--data-seconds needs a number");
+      if (!ParseValue(arg, value, &data_seconds)) return Usage("--data-seconds needs a number");
     } else if (arg == "--wall-seconds") {
-      if (!ParseSeconds(arg, value, &wall_seconds)) return Usage("--wall-seconds needs a number");
+      if (!ParseValue(arg, value, &wall_seconds)) return Usage("--wall-seconds needs a number");
+    } else if (arg == "--min-matched-pct") {
+      if (!ParseValue(arg, value, &min_matched_pct) || min_matched_pct < 0.0 || min_matched_pct > 100.0) {
+        return Usage("--min-matched-pct needs a number in [0, 100]");
+      }
     } else {
       return Usage(("unknown argument " + arg).c_str());
     }
@@ -91,6 +98,12 @@ int main(int argc, char** argv) {
                 "data_s=%.1f wall_s=%.1f\n",
                 name.c_str(), m.trans_mean, m.trans_std, m.rot_mean_deg, m.rot_std_deg, m.relations_used,
                 data_seconds, wall_seconds);
+    const double matched_pct = 100.0 * static_cast<double>(m.relations_used) / static_cast<double>(relations.size());
+    if (matched_pct < min_matched_pct) {
+      std::fprintf(stderr, "eval_relations: only %.1f %% of the relations matched (--min-matched-pct %.1f)\n", matched_pct,
+                   min_matched_pct);
+      return 3;
+    }
   } catch (const std::exception& error) {
     std::fprintf(stderr, "eval_relations: %s\n", error.what());
     return 2;

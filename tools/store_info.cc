@@ -8,6 +8,7 @@
 //
 // The store is only read (a damaged or foreign file is refused, as a mission would refuse it).
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <string>
@@ -60,7 +61,15 @@ int main(int argc, char** argv) {
       std::cerr << "store_info: missing value after " << arg << "\n";
       return 1;
     }
-    if (arg == "--out") out = argv[++i];
+    if (arg == "--out") {
+      out = argv[++i];
+      // Its folder is checked now, not after the report was printed.
+      const std::filesystem::path folder = std::filesystem::path(out).parent_path();
+      if (!folder.empty() && !std::filesystem::is_directory(folder)) {
+        std::cerr << "store_info: --out " << out << ": there is no folder " << folder.string() << "\n";
+        return 1;
+      }
+    }
     else if (arg == "--resolution") {
       try {
         resolution = lm::tools::ParseNumber(arg, argv[++i]);
