@@ -43,6 +43,7 @@
 #include <map>
 #include <random>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -109,6 +110,10 @@ Arguments Parse(int argc, char** argv) {
       (arg == "--resume" ? a.resume : a.memory_phases) = true;
       continue;
     }
+    static const std::set<std::string> kWithValue = {
+        "--store", "--csv", "--variant", "--log", "--missions", "--dropout", "--seed", "--epsilon-q", "--epsilon-q-pct",
+        "--max-scans", "--config", "--local-maps-config"};
+    if (kWithValue.count(arg) == 0) Usage("unknown argument " + arg);
     if (i + 1 >= argc) Usage("missing value after " + arg);
     const std::string value = argv[++i];
     if (arg == "--store") a.store = value;
@@ -123,7 +128,6 @@ Arguments Parse(int argc, char** argv) {
     else if (arg == "--max-scans") a.max_scans = static_cast<size_t>(Integer(arg, value, 0));
     else if (arg == "--config") a.config = value;
     else if (arg == "--local-maps-config") a.local_maps_config = value;
-    else Usage("unknown argument " + arg);
   }
   if (a.store.empty() || a.csv.empty() || a.logs.empty()) Usage("--store, --csv and at least one --log are needed");
   if (epsilon_given > 1) Usage("give ε_q once: --epsilon-q (cells) or --epsilon-q-pct (a share of the occupied cells)");
