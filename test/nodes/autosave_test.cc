@@ -87,6 +87,8 @@ int main(int argc, char** argv) {
   if (argc > 1) store_path = argv[1];
   const int status = lm::testing_nodes::RunNodeTests(argc, argv, "autosave_test",
                                                      [](ros::NodeHandle&) { return std::vector<ros::Subscriber>{}; });
-  if (!store_path.empty()) std::filesystem::remove(store_path);  // the launch file's, passed or failed
+  if (!store_path.empty()) {  // the launch file's, passed or failed (a journal too: the kill may land in a save)
+    for (const std::string& path : {store_path, store_path + "-journal"}) std::filesystem::remove(path);
+  }
   return status;
 }
