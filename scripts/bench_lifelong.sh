@@ -49,8 +49,8 @@ run_variant() {  # variant core
     "${resume[@]}" 2> >(tee ${RESUME:+-a} "$OUT/$1.log" >&2) > /dev/null
 }
 pids=()
-# One variant failed: the others still running are stopped (their lifelong_missions too), so that
-# a rerun does not delete stores they are writing.
+# One variant failed: the others still running are stopped (their lifelong_missions too, whose
+# mission child dies with it), so that a rerun does not delete stores they are writing.
 variant_failed() {
   echo "bench-lifelong: a variant failed; stopping the others" >&2
   for pid in "${pids[@]}"; do pkill -TERM -P "$pid" 2>/dev/null || true; kill "$pid" 2>/dev/null || true; done

@@ -51,7 +51,7 @@ for dir in "$DATASETS"/*/; do
       --data-seconds "$data_s" --wall-seconds "$slam_s" 2> "$work/eval.err"); then
     report "$figures"
   else
-    report "dataset=$short failed (eval_relations: see $work/eval.err)"; failed=1
+    report "${figures:-dataset=$short} failed (eval_relations: see $work/eval.err)"; failed=1
   fi
   echo "bench-slam: $short: MRPT icp-slam" >&2
   if taskset -c "$CORE" "$LM_ROOT/scripts/mrpt_icp_slam_baseline.sh" "$log" "$work/mrpt" > "$work/mrpt.log" 2>&1; then

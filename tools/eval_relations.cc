@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
   double data_seconds = 0.0, wall_seconds = 0.0, min_matched_pct = 95.0;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
-    if (i + 1 >= argc) return Usage(("missing value after " + arg).c_str());
+    const std::string problem = tools::OptionProblem(
+        arg, {"--trajectory", "--relations", "--name", "--data-seconds", "--wall-seconds", "--min-matched-pct"}, i + 1 < argc);
+    if (!problem.empty()) return Usage(problem.c_str());
     const char* value = argv[++i];
     if (arg == "--trajectory") {
       trajectory_path = value;

@@ -26,6 +26,7 @@
 // share one store without overlapping; a mission starts at its log's first start pose (the dock).
 #include <fcntl.h>
 #include <malloc.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -35,6 +36,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -113,8 +115,7 @@ Arguments Parse(int argc, char** argv) {
     static const std::set<std::string> kWithValue = {
         "--store", "--csv", "--variant", "--log", "--missions", "--dropout", "--seed", "--epsilon-q", "--epsilon-q-pct",
         "--max-scans", "--config", "--local-maps-config"};
-    if (kWithValue.count(arg) == 0) Usage("unknown argument " + arg);
-    if (i + 1 >= argc) Usage("missing value after " + arg);
+    if (const std::string problem = lm::tools::OptionProblem(arg, kWithValue, i + 1 < argc); !problem.empty()) Usage(problem);
     const std::string value = argv[++i];
     if (arg == "--store") a.store = value;
     else if (arg == "--csv") a.csv = value;
@@ -522,8 +523,12 @@ int main(int argc, char** argv) {
       std::cerr << "lifelong_missions: cannot start mission " << p.mission << ": pipe: " << std::strerror(errno) << "\n";
       return 1;
     }
+    const pid_t parent = getpid();
     const pid_t child = fork();
     if (child == 0) {
+      // The mission ends with this process (killed, or stopped by a SIGTERM it does not catch):
+      // it must not map on and write STORE.next for a run that is over.
+      if (prctl(PR_SET_PDEATHSIG, SIGKILL) != 0 || getppid() != parent) _exit(4);
       close(fds[0]);
       std::string row;
       int code = 0;

@@ -160,8 +160,10 @@ int main(int argc, char** argv) {
   }
   for (int i = 1; i < argc; i += 2) {
     const std::string arg = argv[i];
-    if (i + 1 >= argc) {
-      std::cerr << "lifelong_report: missing value after " << arg << "\n" << usage;
+    const std::string problem = lm::tools::OptionProblem(
+        arg, {"--out", "--store", "--local-maps-config", "--none", "--naive", "--sorted"}, i + 1 < argc);
+    if (!problem.empty()) {
+      std::cerr << "lifelong_report: " << problem << "\n" << usage;
       return 1;
     }
     if (arg == "--out") out = argv[i + 1];

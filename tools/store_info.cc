@@ -57,8 +57,8 @@ int main(int argc, char** argv) {
       newest_evidence = true;
       continue;
     }
-    if (i + 1 >= argc) {
-      std::cerr << "store_info: missing value after " << arg << "\n";
+    if (const std::string problem = lm::tools::OptionProblem(arg, {"--out", "--resolution"}, i + 1 < argc); !problem.empty()) {
+      std::cerr << "store_info: " << problem << "\n" << usage;
       return 1;
     }
     if (arg == "--out") {

@@ -74,6 +74,15 @@ inline const std::set<std::string>& LocalMapsNodeParameters() {
   return names;
 }
 
+// What is wrong with the command-line option `arg`, given the options that take a value: "" when it
+// is one of them and a value follows it, else "unknown argument ARG" or "missing value after ARG"
+// (an unknown last option is called unknown, not short of a value).
+inline std::string OptionProblem(const std::string& arg, const std::set<std::string>& with_value, bool value_follows) {
+  if (with_value.count(arg) == 0) return "unknown argument " + arg;
+  if (!value_follows) return "missing value after " + arg;
+  return "";
+}
+
 // Reads the `name: number|boolean` pairs of a YAML file and hands each to `apply`, which returns
 // false for a name it does not know. Names in `skipped` (a node's own parameters, of any type)
 // are passed over when `apply` does not take them; any other name `apply` refuses, or whose

@@ -7,8 +7,9 @@
 // ~remove_local_maps, ~render and ~save_map. With ~store it continues a stored map: it loads the
 // local maps, keyframe scans and session log at start and saves the whole store (with the graph
 // slam_graph_node holds) on ~save_store (after asking it to optimize), every ~autosave_period
-// while it maps (the graph as last received), and on shutdown (SIGINT: after its final graph arrived, or
-// final_graph_wait passed). Parameters: config/local_maps.yaml.
+// while it maps (the graph as last received), and on shutdown (SIGINT: after its final graph arrived,
+// final_graph_wait passed, or a SIGTERM came, as roslaunch sends one 15 s after its SIGINT).
+// Parameters: config/local_maps.yaml.
 //
 // Only the keyframe scans are integrated: their pose is exactly the graph node's, so a loop
 // closure that moves the node moves the scan's cells with it; in-between scans would be anchored

@@ -2,6 +2,8 @@
 
 #include <ros/ros.h>
 
+#include <signal.h>
+
 #include <csignal>
 
 namespace lifelong_mapping {
@@ -22,8 +24,14 @@ void OnSignal(int signal) {
 }  // namespace
 
 void InstallShutdownRequest() {
-  std::signal(SIGINT, OnSignal);
-  std::signal(SIGTERM, OnSignal);
+  // Each signal blocked while the other's handler counts, so that no count is lost between them.
+  struct sigaction action = {};
+  action.sa_handler = OnSignal;
+  sigemptyset(&action.sa_mask);
+  sigaddset(&action.sa_mask, SIGINT);
+  sigaddset(&action.sa_mask, SIGTERM);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
 }
 
 bool ShutdownRequested() { return requests > 0; }
