@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
   try {
     const size_t max_scans = static_cast<size_t>(lm::tools::ParseInteger("--max-scans", max_scans_text, 0));
     const double map_resolution = lm::tools::ParseNumber("--map-resolution", map_resolution_text);
-    if (!(map_resolution >= 0.005 && map_resolution <= 1.0)) {
+    if (!(map_resolution >= lm::grid::kMinResolution && map_resolution <= 1.0)) {
       throw std::invalid_argument("--map-resolution must lie in [0.005, 1] m");
     }
     lm::slam::LaserSlamOptions options;

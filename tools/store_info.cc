@@ -77,7 +77,7 @@ int main(int argc, char** argv) {
         std::cerr << "store_info: " << e.what() << "\n";
         return 1;
       }
-      if (!(resolution >= 0.005 && resolution <= 1.0)) {
+      if (!(resolution >= lm::grid::kMinResolution && resolution <= 1.0)) {
         std::cerr << "store_info: --resolution must lie in [0.005, 1] m\n";
         return 1;
       }

@@ -211,10 +211,15 @@ TEST(LocalMap, CellsRecordTheSessionOfTheirLastScan) {
   for (int r = 0; r < map.height(); ++r) {
     for (int c = 0; c < map.width(); ++c) {
       const int session = map.CellSession(c, r);
-      if (second.at<int8_t>(r, c) != first.at<int8_t>(r, c)) EXPECT_EQ(session, 7) << c << ", " << r;
-      else if (first.at<int8_t>(r, c) != 0 && session == 3) ++threes;
+      if (second.at<int8_t>(r, c) != first.at<int8_t>(r, c)) {
+        EXPECT_EQ(session, 7) << c << ", " << r;
+      } else if (first.at<int8_t>(r, c) != 0 && session == 3) {
+        ++threes;
+      }
       sevens += session == 7;
-      if (second.at<int8_t>(r, c) == 0 && first.at<int8_t>(r, c) == 0) EXPECT_EQ(session, 0);
+      if (second.at<int8_t>(r, c) == 0 && first.at<int8_t>(r, c) == 0) {
+        EXPECT_EQ(session, 0);
+      }
     }
   }
   EXPECT_GT(sevens, 100u);

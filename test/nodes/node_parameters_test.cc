@@ -122,7 +122,7 @@ TEST(NodeParameters, ASecondsValueOutOfItsRangeIsAnErrorNamingIt) {
   EXPECT_DOUBLE_EQ(params.GetSeconds("service_wait", 0.25, 3600.0), 0.25);
 }
 
-// A grid resolution finer than kMinGridResolution (or not positive) is refused by name, not left to
+// A grid resolution finer than grid::kMinResolution (or not positive) is refused by name, not left to
 // fail the grid's allocation at every publish.
 TEST(NodeParameters, AGridResolutionHasALowerBound) {
   ros::NodeHandle nh = Namespace("resolutions");

@@ -20,6 +20,9 @@ namespace grid {
 
 enum class CellState : int8_t { kUnknown = -1, kFree = 0, kOccupied = 100 };
 
+// The finest grid the nodes and tools render, in m per cell: below it a building's grid outgrows memory.
+constexpr double kMinResolution = 0.005;
+
 
 class OccupancyGrid {
  public:

@@ -19,6 +19,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "lifelong_mapping/grid/occupancy_grid.h"
 #include "lifelong_mapping_ros/param_options.h"
 
 namespace lifelong_mapping {
@@ -27,8 +28,6 @@ namespace ros_conversions {
 // The bounds of the nodes' durations (GetSeconds): a period or a wait, and a scan's TF wait.
 constexpr double kMaxPeriodSeconds = 3600.0;
 constexpr double kMaxTfWaitSeconds = 60.0;
-// The finest grid the nodes render, in m per cell: below it a building's grid outgrows memory.
-constexpr double kMinGridResolution = 0.005;
 
 class NodeParameters {
  public:
@@ -72,12 +71,12 @@ class NodeParameters {
     }
     return value;
   }
-  // A grid resolution in m per cell, at least kMinGridResolution.
+  // A grid resolution in m per cell, at least grid::kMinResolution.
   double GetResolution(const std::string& name, double fallback) {
     const double value = Get(name, fallback);
-    if (!(value >= kMinGridResolution)) {
+    if (!(value >= grid::kMinResolution)) {
       throw std::invalid_argument("parameter " + nh_.resolveName(name) + " must be at least " +
-                                  FormatSeconds(kMinGridResolution) + " m (a grid cell's side)");
+                                  FormatSeconds(grid::kMinResolution) + " m (a grid cell's side)");
     }
     return value;
   }
