@@ -8,6 +8,6 @@
     <!-- render_resolution: m, the render pruning checks; unset, local_maps_node's (the /map it publishes) -->
     <!-- newest_evidence: true, the combination of Eq. 5 in which the newest evidence decides a cell; unset, local_maps_node's -->
     <param name="unreachable_uncertainty" value="100.0"/>  <!-- u(l) of a local map no landmark reaches (Eq. 7) -->
-    <param name="service_wait" value="5.0"/>  <!-- s to wait for local_maps_node's services at each ~prune call -->
+    <param name="service_wait" value="5.0"/>  <!-- s to wait, at each ~prune call, for local_maps_node's services and, with lambda != 0, the graph node's ~get_graph -->
   </node>
 </launch>

@@ -1,6 +1,6 @@
 #!/bin/bash
 # Builds and runs every test (gtest unit tests of the core, rostest tests of the nodes), then
-# prints one line "N passed, N failed" and exits non-zero on any failure.
+# prints one line "N passed, N failed, N skipped" and exits non-zero on any failure.
 set -uo pipefail
 source "$(dirname "$0")/env.sh"
 cd "$LM_WS" || { echo "run_tests: no workspace at $LM_WS (make build makes it)" >&2; exit 2; }

@@ -133,10 +133,15 @@ Arguments Parse(int argc, char** argv) {
   if (a.store.empty() || a.csv.empty() || a.logs.empty()) Usage("--store, --csv and at least one --log are needed");
   if (epsilon_given > 1) Usage("give ε_q once: --epsilon-q (cells) or --epsilon-q-pct (a share of the occupied cells)");
   if (a.variant != "none" && a.variant != "naive" && a.variant != "sorted") Usage("--variant must be none, naive or sorted");
-  if (a.missions < 1 || a.dropout < 0.0 || a.dropout > 1.0 || a.epsilon_q < 0.0 || a.epsilon_q_pct < 0.0 || a.epsilon_q_pct > 100.0) {
-    Usage("bad --missions, --dropout, --epsilon-q or --epsilon-q-pct (missions >= 1, dropout in [0, 1], epsilon-q >= 0, "
-          "epsilon-q-pct in [0, 100])");
-  }
+  // --missions is checked where it is read (Integer, at least 1).
+  const auto check = [](bool ok, const std::string& option, const std::string& must, double value) {
+    std::ostringstream given;
+    given << value;
+    if (!ok) Usage(option + " must be " + must + ", not " + given.str());
+  };
+  check(a.dropout >= 0.0 && a.dropout <= 1.0, "--dropout", "in [0, 1]", a.dropout);
+  check(a.epsilon_q >= 0.0, "--epsilon-q", ">= 0", a.epsilon_q);
+  check(a.epsilon_q_pct >= 0.0 && a.epsilon_q_pct <= 100.0, "--epsilon-q-pct", "in [0, 100]", a.epsilon_q_pct);
   return a;
 }
 

@@ -6,7 +6,8 @@
 //
 //   store_info STORE [--out PREFIX] [--resolution 0.05] [--newest-evidence]
 //
-// The store is only read (a damaged or foreign file is refused, as a mission would refuse it).
+// The store is only read (a damaged or foreign file is refused, as a mission would refuse it), except
+// that SQLite rolls back the journal of a save that was interrupted, as any open of the store does.
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
       std::cout << "store_info: what a map store holds (sessions, graph nodes and edges, keyframe scans, local maps)\n"
                    "and, with --out, the render of its local maps as PREFIX_N.pgm/.yaml/.png, one per building\n"
                    "(with --newest-evidence, the newest evidence deciding each cell, as newest_evidence: true renders).\n"
-                   "The store is only read.\n"
+                   "The store is only read (except that SQLite rolls back an interrupted save's journal).\n"
                 << usage;
       return 0;
     }
@@ -92,7 +93,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   try {
-    if (!lm::store::StoreExists(path)) throw lm::store::StoreError("no store at " + path);
+    if (!std::filesystem::exists(path)) throw lm::store::StoreError("no store at " + path + ": no such file");
+    if (!lm::store::StoreExists(path)) {
+      throw lm::store::StoreError(path + " holds no map yet: a new store (an empty file), nothing saved in it");
+    }
     const lm::store::MapSnapshot snapshot = lm::store::LoadStore(path, MapOptions(newest_evidence));
     std::printf("store %s: %.2f MB\n", path.c_str(), lm::store::StoreBytes(path) / 1e6);
     std::printf("sessions %zu\n", snapshot.sessions.size());

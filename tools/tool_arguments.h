@@ -90,6 +90,7 @@ inline std::string OptionProblem(const std::string& arg, const std::set<std::str
 // parameter (a misspelt name is never silently ignored).
 inline void LoadConfig(const std::string& path, const std::function<bool(const std::string&, double)>& apply,
                        const std::set<std::string>& skipped = {}) {
+  if (!std::filesystem::exists(path)) throw std::runtime_error("cannot read config " + path + ": no such file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);

@@ -114,6 +114,27 @@ TEST(AdaptiveLocalMaps, AMapMustCoverTheScanAndRemovalKeepsTheIndex) {
   EXPECT_EQ(maps.maps().size(), 2u);
 }
 
+TEST(AdaptiveLocalMaps, AScanWithNoReturnInRangeGoesToTheMapThatHoldsTheRobot) {
+  // The local maps cast no farther than 3 m; the room's walls lie farther from the robot than
+  // that everywhere, so the scan has no return to test coverage with. The map holding the robot
+  // takes it (its free beams) instead of a new map being made for it.
+  const pose_graph::PoseGraph g = Chain(2);
+  AdaptiveLocalMapsOptions options;
+  options.sigma_min = 1.0;
+  options.map.size = 12.0;
+  options.map.ray.max_range = 3.0;
+  AdaptiveLocalMaps maps(options);
+  testing_data::SyntheticWorld world;
+  world.AddBox(-5.0, -5.0, 5.5, 5.0);
+  const IntegrationResult first = maps.Integrate(g, 0, Pose2(), world.Scan(g.node(0).pose, 361, 2 * M_PI - 0.02, 8.0), 1.0, 0);
+  ASSERT_TRUE(first.created);
+  const IntegrationResult second = maps.Integrate(g, 1, Pose2(), world.Scan(g.node(1).pose, 361, 2 * M_PI - 0.02, 8.0), 2.0, 0);
+  EXPECT_FALSE(second.created);
+  EXPECT_EQ(second.map, first.map);
+  EXPECT_EQ(maps.maps().size(), 1u);
+  EXPECT_GT(maps.maps().at(first.map).CountCells(grid::CellState::kFree), 0u);
+}
+
 
 // Two nodes 0.5 m apart on a chain and the room scanned from each, with the lookup RebuildMoved
 // takes: the re-integration tests.

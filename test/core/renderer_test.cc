@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
 
+#include "lifelong_mapping/local_maps/incremental_renderer.h"
 #include "lifelong_mapping/local_maps/renderer.h"
 #include "synthetic_world.h"
 
@@ -55,6 +59,41 @@ TEST(Renderer, AnAlignedMapRendersCellForCell) {
     for (int c = 0; c < map.width(); ++c) ASSERT_EQ(g.State(c, r), map.State(c, r)) << c << "," << r;
   EXPECT_EQ(g.CountCells(grid::CellState::kOccupied), 1u);
   EXPECT_EQ(g.CountCells(grid::CellState::kFree), map.CountCells(grid::CellState::kFree));
+}
+
+TEST(Renderer, AMapOfAnOddNumberOfCellsAlsoLiesOnTheRenderLattice) {
+  // 6.05 m at 0.05 m is 121 cells a side; centred on its frame to within a cell, the grid's cell
+  // edges must still lie on the lattice, or every render cell would sample a local cell's edge.
+  LocalMapOptions options;
+  options.size = 6.05;
+  options.resolution = 0.05;
+  LocalMap map(1, 1, 0, 0.0, options);
+  ASSERT_EQ(map.width(), 121);
+  for (const double o : {map.origin().x(), map.origin().y()}) {
+    EXPECT_NEAR(o / 0.05, std::round(o / 0.05), 1e-9) << "grid origin " << o << " off the lattice";
+  }
+  for (int i = 0; i < 2; ++i) map.Integrate(SingleBeam(2.01f), geometry::Pose2(0.025, 0.025, 0.0));
+  ASSERT_EQ(map.CountCells(grid::CellState::kOccupied), 1u);
+  // The hit (2.035, 0.025) lies in the lattice cell [2.00, 2.05) x [0.00, 0.05), and its render
+  // is that cell, cell for cell.
+  const RenderedGrid g = Render({{&map, geometry::Pose2()}}, 0.05);
+  EXPECT_LT((OccupiedCentre(g) - Eigen::Vector2d(2.025, 0.025)).norm(), 1e-6);
+  EXPECT_EQ(g.CountCells(grid::CellState::kFree), map.CountCells(grid::CellState::kFree));
+}
+
+TEST(Renderer, CountsHoldAsManyMapsAsOneRenderTakesAndMoreAreRefused) {
+  const LocalMap map = BeamMap(1, 2.0f);
+  std::vector<PlacedLocalMap> copies(kMaxMapsPerRender, PlacedLocalMap{&map, geometry::Pose2()});
+  const RenderedGrid g = Render(copies, 0.05);
+  double most = 0.0;
+  cv::minMaxLoc(g.occupied, nullptr, &most);
+  EXPECT_EQ(most, static_cast<double>(kMaxMapsPerRender));  // every copy counted, none wrapped
+  EXPECT_EQ(g.CountCells(grid::CellState::kOccupied), 1u);
+  copies.push_back(copies.front());
+  EXPECT_THROW(Render(copies, 0.05), std::length_error);
+  EXPECT_THROW(RenderGroups(copies, 0.05), std::length_error);
+  IncrementalRenderer incremental(0.05);
+  EXPECT_THROW(incremental.Update(copies), std::length_error);
 }
 
 TEST(Renderer, CellsMoveWithTheirAnchor) {

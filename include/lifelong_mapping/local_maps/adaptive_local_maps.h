@@ -85,7 +85,8 @@ class AdaptiveLocalMaps {
   const AdaptiveLocalMapsOptions& options() const { return options_; }
 
  private:
-  // Share of `points_in_anchor` inside `map`.
+  // Share of `points_in_anchor` inside `map`; 1 for no points (a scan with no return in range
+  // misses no map: whether the map holds the robot decides, not a new map for every such scan).
   static double Coverage(const LocalMap& map, const std::vector<Eigen::Vector2d>& points_in_anchor);
 
   // Where one scan went: its node, the robot in that node, the robot in the anchor as cast, and

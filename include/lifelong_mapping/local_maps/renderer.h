@@ -22,7 +22,7 @@
 // visit (a mission that could not relocalize) stops holding cells that newer maps hold: it can be
 // pruned. Still idempotent (an exact duplicate changes nothing), but not linear: one map's
 // contribution cannot always be subtracted: where it alone held the newest evidence the cells are
-// combined again from the other maps' rasters (Remove), O(those cells × the maps over them).
+// combined again from the other maps' rasters (Remove), O(those cells × the maps in their rows).
 #ifndef LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
 #define LIFELONG_MAPPING_LOCAL_MAPS_RENDERER_H_
 
@@ -48,6 +48,11 @@ struct PlacedLocalMap {
   const LocalMap* map = nullptr;
   geometry::Pose2 anchor_pose;
 };
+
+// The most local maps one render combines: a cell's counts are 16 bits (CV_16U), and no count
+// can exceed the number of maps. Every render refuses more (std::length_error).
+constexpr size_t kMaxMapsPerRender = 65535;
+void CheckMapCount(size_t maps);
 
 struct RenderedGrid {
   Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // corner of cell (0, 0), map frame
@@ -104,13 +109,18 @@ bool KnownBounds(const PlacedLocalMap& placed, double margin, Eigen::Vector2d* l
 std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocalMap>& maps, double margin);
 
 // One render per group of OverlappingGroups (margin: two cells), in the groups' order, with the
-// maps' indices of each: a store of several buildings rendered building by building.
+// maps' indices of each: a store of several buildings rendered building by building. With
+// `rasters`, it is resized to maps.size() and holds every map's Rasterize on its group's grid (with
+// sessions under kNewest), the same rasters the render was summed from: a caller that needs them
+// (the pruner under kNewest) does not resample each map a second time. O(Σ covered cells) of memory.
+struct Rasterized;
 struct GroupRender {
   std::vector<size_t> members;  // indices into the maps given
   RenderedGrid grid;
 };
 std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution,
-                                      Combination combination = Combination::kAnyOccupied);
+                                      Combination combination = Combination::kAnyOccupied,
+                                      std::vector<Rasterized>* rasters = nullptr);
 
 // The lattice point (a multiple of `resolution` in x and y) at or below `point`. Every render
 // starts its raster on this lattice, so renders of any subsets, and the incremental renderer's,
@@ -136,7 +146,7 @@ void Recombine(const std::vector<const Rasterized*>& rasters, const cv::Rect& re
 // (`others` unread). Under kNewest a subtraction at every cell where other maps hold evidence as
 // new as the map's, or it is older than the newest there; the cells where it alone held the
 // newest evidence are combined again from `others` (the maps left over it; not the map itself):
-// O(its cells + those cells × the others over them).
+// O(its cells + Σ over the others of the lone cells in their rows + |others| log(lone cells)).
 void Remove(const Rasterized& raster, const std::vector<const Rasterized*>& others, RenderedGrid* grid);
 Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin, double resolution,
                      const cv::Rect& bounds, bool with_sessions = false);

@@ -10,15 +10,21 @@
 // with s(x, y) the number of local maps contributing to the cell in the render of all of them,
 // the sum over the cells where ℓ contributes, and u(ℓ) from pruning/map_uncertainty.h (Eq. 7).
 // q(X) is the number of occupied cells of the render of X (the paper's choice) or, as an option,
-// occupied plus free cells.
+// occupied plus free cells. Eq. 8 bounds the change of a count, not of the cells: under the
+// default combination a removal can only turn occupied cells free or unknown, so with q =
+// occupied cells ε_q = 0 leaves the render's occupied cells as they were. With q = occupied + free
+// a wall cell that turns free counts 0 (it is still known), and under the newest-evidence
+// combination a cell turning occupied offsets one turning free: there ε_q = 0 keeps the count,
+// not every cell.
 //
-// The constraint is evaluated incrementally: the render of L \ S is kept, and a candidate's effect
-// is read from the cells it covers only (the render is per-cell counts of occupied and free maps,
-// so removing a map is a subtraction). A call costs O(Σ covered cells) for two rasterizations per map, not a
-// re-render of all maps per candidate. Under the newest-evidence combination (renderer.h) a removal
-// is a subtraction except at the cells where the candidate alone held the newest evidence, which
-// are combined again from the maps left over them (local_maps::Remove): O(its cells + those cells
-// × the maps over them) per candidate, every map's raster kept.
+// The constraint is evaluated incrementally (Alg. 1 line 8): the render of L \ S is kept, and a
+// candidate's effect is read from the cells it covers only (the render is per-cell counts of
+// occupied and free maps, so removing a map is a subtraction). A call costs O(Σ covered cells)
+// for two rasterizations per map, not a re-render of all maps per candidate. Under the
+// newest-evidence combination (renderer.h) a removal is a subtraction except at the cells where
+// the candidate alone held the newest evidence, which are combined again from the maps left over
+// them (local_maps::Remove): O(its cells + those cells × the maps in their rows) per candidate,
+// every map's raster kept from the first render.
 #ifndef LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
 #define LIFELONG_MAPPING_PRUNING_LOCAL_MAP_PRUNER_H_
 

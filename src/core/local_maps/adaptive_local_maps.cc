@@ -11,7 +11,7 @@ namespace lifelong_mapping {
 namespace local_maps {
 
 double AdaptiveLocalMaps::Coverage(const LocalMap& map, const std::vector<Eigen::Vector2d>& points) {
-  if (points.empty()) return 0.0;
+  if (points.empty()) return 1.0;
   size_t inside = 0;
   for (const auto& p : points) inside += map.Covers(p);
   return static_cast<double>(inside) / static_cast<double>(points.size());

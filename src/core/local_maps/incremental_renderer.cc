@@ -15,6 +15,7 @@ bool SamePose(const geometry::Pose2& a, const geometry::Pose2& b) {
 
 // Seed 000 Eq. 6 kept current: only the maps whose (id, version, anchor pose) changed are re-counted.
 IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<PlacedLocalMap>& maps) {
+  CheckMapCount(maps.size());
   UpdateStats stats;
   Eigen::Vector2d lo, hi;
   MapsBounds(maps, &lo, &hi);

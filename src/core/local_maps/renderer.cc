@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <string>
 #include <utility>
 #include <opencv2/imgproc.hpp>
 
@@ -103,13 +104,51 @@ std::vector<std::vector<size_t>> OverlappingGroups(const std::vector<PlacedLocal
   return groups;
 }
 
+namespace {
+
+// The raster Render fits to `maps` (non-empty): the union of their known boxes, two cells wider on
+// each side than MapRoi's box of one, its origin on the render lattice.
+void FittedRaster(const std::vector<PlacedLocalMap>& maps, double resolution, Eigen::Vector2d* origin, cv::Size* size) {
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max()), hi = -lo;
+  bool known = false;
+  for (const PlacedLocalMap& placed : maps) {
+    Eigen::Vector2d map_lo, map_hi;
+    if (!KnownBounds(placed, 2.0 * resolution, &map_lo, &map_hi)) continue;
+    lo = lo.cwiseMin(map_lo);
+    hi = hi.cwiseMax(map_hi);
+    known = true;
+  }
+  if (!known) MapsBounds(maps, &lo, &hi);  // no cell known: their whole grids, all unknown
+  *origin = LatticeFloor(lo, resolution);
+  *size = cv::Size(static_cast<int>(std::ceil((hi.x() - origin->x()) / resolution)),
+                   static_cast<int>(std::ceil((hi.y() - origin->y()) / resolution)));
+}
+
+}  // namespace
+
 std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution,
-                                      Combination combination) {
+                                      Combination combination, std::vector<Rasterized>* rasters) {
+  CheckMapCount(maps.size());
   std::vector<GroupRender> out;
+  if (rasters != nullptr) rasters->assign(maps.size(), Rasterized());
   for (auto& group : OverlappingGroups(maps, 2.0 * resolution)) {
     std::vector<PlacedLocalMap> members;
     for (size_t i : group) members.push_back(maps[i]);
-    out.push_back({std::move(group), Render(members, resolution, combination)});
+    if (rasters == nullptr) {
+      out.push_back({std::move(group), Render(members, resolution, combination)});
+      continue;
+    }
+    // The render of RenderInto, summed from rasters that are kept.
+    Eigen::Vector2d origin;
+    cv::Size size;
+    FittedRaster(members, resolution, &origin, &size);
+    RenderedGrid grid = RenderInto({}, origin, resolution, size, combination);
+    const cv::Rect bounds(0, 0, size.width, size.height);
+    for (size_t i : group) {
+      (*rasters)[i] = Rasterize(maps[i], origin, resolution, bounds, combination == Combination::kNewest);
+      Accumulate((*rasters)[i], +1, &grid);
+    }
+    out.push_back({std::move(group), std::move(grid)});
   }
   return out;
 }
@@ -270,8 +309,8 @@ Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin
 
 namespace {
 
-// Combination::kNewest: one map's evidence (state 1 free or 2 occupied, of `session`) added to a
-// cell's counts. Newer than the cell's newest resets it, as new adds to it, older counts in s only.
+// Combination::kNewest (seed 000 Eq. 5, c = the newest evidence; ours): one map's evidence
+// (state 1 free or 2 occupied, of `session`) added to a cell's counts. Newer than the cell's newest resets it, as new adds to it, older counts in s only.
 inline void AddNewest(uint8_t state, uint16_t session, uint16_t* occupied, uint16_t* free, uint16_t* newest,
                       uint16_t* older) {
   if (*occupied + *free == 0 || session > *newest) {
@@ -324,6 +363,7 @@ void Accumulate(const Rasterized& raster, int sign, RenderedGrid* grid) {
   cv::subtract(free, cv::Scalar(1), free, raster.states == 1);
 }
 
+// Eq. 5's c over `region` again, from the rasters alone.
 void Recombine(const std::vector<const Rasterized*>& rasters, const cv::Rect& region, RenderedGrid* grid) {
   const cv::Rect clipped = region & cv::Rect(0, 0, grid->width(), grid->height());
   if (clipped.empty()) return;
@@ -333,6 +373,7 @@ void Recombine(const std::vector<const Rasterized*>& rasters, const cv::Rect& re
   for (const Rasterized* raster : rasters) AddInside(*raster, raster->roi & clipped, grid);
 }
 
+// Eq. 5's c of the render without one map, for Alg. 1 line 8's incremental check.
 void Remove(const Rasterized& raster, const std::vector<const Rasterized*>& others, RenderedGrid* grid) {
   if (raster.roi.empty()) return;
   if (grid->combination == Combination::kAnyOccupied) return Accumulate(raster, -1, grid);
@@ -367,10 +408,16 @@ void Remove(const Rasterized& raster, const std::vector<const Rasterized*>& othe
     grid->occupied.at<uint16_t>(p) = grid->free.at<uint16_t>(p) = 0;
     grid->newest.at<uint16_t>(p) = grid->older.at<uint16_t>(p) = 0;
   }
+  // `alone` runs row by row (y, then x): each other map reads only the lone cells of its rows,
+  // found by binary search, not all of them.
+  const auto row_before = [](const cv::Point& p, int y) { return p.y < y; };
   for (const Rasterized* other : others) {
     if ((other->roi & roi).empty()) continue;
-    for (const cv::Point& p : alone) {
-      if (!other->roi.contains(p)) continue;
+    const auto from = std::lower_bound(alone.begin(), alone.end(), other->roi.y, row_before);
+    const auto to = std::lower_bound(from, alone.end(), other->roi.y + other->roi.height, row_before);
+    for (auto it = from; it != to; ++it) {
+      const cv::Point& p = *it;
+      if (p.x < other->roi.x || p.x >= other->roi.x + other->roi.width) continue;
       const cv::Point local = p - other->roi.tl();
       const uint8_t state = other->states.at<uint8_t>(local);
       if (state == 0) continue;
@@ -423,28 +470,25 @@ cv::Mat RenderedGrid::ToImage() const {
   return image;
 }
 
+void CheckMapCount(size_t maps) {
+  if (maps > kMaxMapsPerRender) {
+    throw std::length_error("renderer: " + std::to_string(maps) + " local maps in one render, more than its 16-bit counts hold (" +
+                            std::to_string(kMaxMapsPerRender) + "); prune them first");
+  }
+}
+
 RenderedGrid Render(const std::vector<PlacedLocalMap>& maps, double resolution, Combination combination) {
   if (maps.empty()) return RenderInto(maps, Eigen::Vector2d::Zero(), resolution, cv::Size(0, 0), combination);
-  // The union of the maps' known boxes, two cells wider on each side than MapRoi's box of one.
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::max()), hi = -lo;
-  bool known = false;
-  for (const PlacedLocalMap& placed : maps) {
-    Eigen::Vector2d map_lo, map_hi;
-    if (!KnownBounds(placed, 2.0 * resolution, &map_lo, &map_hi)) continue;
-    lo = lo.cwiseMin(map_lo);
-    hi = hi.cwiseMax(map_hi);
-    known = true;
-  }
-  if (!known) MapsBounds(maps, &lo, &hi);  // no cell known: their whole grids, all unknown
-  lo = LatticeFloor(lo, resolution);
-  const cv::Size size(static_cast<int>(std::ceil((hi.x() - lo.x()) / resolution)),
-                      static_cast<int>(std::ceil((hi.y() - lo.y()) / resolution)));
-  return RenderInto(maps, lo, resolution, size, combination);
+  Eigen::Vector2d origin;
+  cv::Size size;
+  FittedRaster(maps, resolution, &origin, &size);
+  return RenderInto(maps, origin, resolution, size, combination);
 }
 
 // The global grid G of seed 000 Eq. 5-6: every map's cells at its anchor, combined per cell.
 RenderedGrid RenderInto(const std::vector<PlacedLocalMap>& maps, const Eigen::Vector2d& origin, double resolution,
                         const cv::Size& size, Combination combination) {
+  CheckMapCount(maps.size());
   RenderedGrid out;
   out.origin = origin;
   out.resolution = resolution;

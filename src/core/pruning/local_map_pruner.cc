@@ -52,7 +52,7 @@ double CellCost(const Rasterized& raster, const RenderedGrid& all, const Pruning
 }
 
 // q(L \ (S ∪ {ℓ})) − q(L \ S): the change of q if the map were subtracted from `current`, read
-// on its cells only.
+// on its cells only (Eq. 8 / Alg. 1 line 8, evaluated incrementally).
 long QualityChange(const Rasterized& raster, const RenderedGrid& current, Quality quality) {
   // (Combination::kAnyOccupied: a subtraction of counts.)
   long change = 0;
@@ -99,25 +99,25 @@ PruningResult PruneLocalMaps(const std::vector<PlacedLocalMap>& maps,
   // The render of L: s(x, y) for the costs, and the starting point of the render of L \ S. Maps
   // that share no cell are rendered on rasters of their own (a store of buildings far apart), one
   // per overlapping group; q and the budget stay global, so this is the single-raster algorithm.
+  // Under kNewest a removal recombines the candidate's cells from the maps left there, so every
+  // map's raster is kept from the render (O(Σ covered cells) of memory); under kAnyOccupied each
+  // is resampled where it is read, for its cost and its change of q.
+  const bool newest = options.combination == local_maps::Combination::kNewest;
+  std::vector<Rasterized> rasters;
   std::vector<RenderedGrid> current;
   std::vector<std::vector<size_t>> members;
   std::vector<size_t> group_of(maps.size());
-  for (auto& group : local_maps::RenderGroups(maps, options.resolution, options.combination)) {
+  for (auto& group : local_maps::RenderGroups(maps, options.resolution, options.combination, newest ? &rasters : nullptr)) {
     for (size_t i : group.members) group_of[i] = current.size();
     result.q_before += QualityOfGrid(group.grid, options.quality);
     current.push_back(std::move(group.grid));
     members.push_back(std::move(group.members));
   }
-  const bool newest = options.combination == local_maps::Combination::kNewest;
   auto rasterize = [&](size_t i) {
     const RenderedGrid& grid = current[group_of[i]];
     return local_maps::Rasterize(maps[i], grid.origin, options.resolution, cv::Rect(0, 0, grid.width(), grid.height()),
                                  newest);
   };
-  // Under kNewest a removal recombines the candidate's cells from the maps left there, so every
-  // map's raster is kept (O(Σ covered cells) of memory); under kAnyOccupied each is made twice.
-  std::vector<Rasterized> rasters(newest ? maps.size() : 0);
-  for (size_t i = 0; i < rasters.size(); ++i) rasters[i] = rasterize(i);
   std::vector<bool> removed(maps.size(), false);
   const double epsilon_q = options.epsilon_q_fraction > 0.0
                                ? std::floor(options.epsilon_q_fraction * static_cast<double>(result.q_before))
