@@ -622,6 +622,18 @@ TEST(LaserSlam, RefusesBadInputWithAReason) {
   const AddScanResult no_odometry_result = slam.AddScan(no_odometry);
   EXPECT_FALSE(no_odometry_result.accepted);
   EXPECT_NE(no_odometry_result.reason.find("odometry"), std::string::npos) << no_odometry_result.reason;
+  // A pose that is not finite, of the odometry or of the laser on the robot: refused, and the
+  // run goes on (one NaN prediction would carry into every later pose).
+  sensor::LaserScan nan_odometry = sim.scans[1];
+  nan_odometry.odometry.x = std::numeric_limits<double>::quiet_NaN();
+  const AddScanResult nan_odometry_result = slam.AddScan(nan_odometry);
+  EXPECT_FALSE(nan_odometry_result.accepted);
+  EXPECT_NE(nan_odometry_result.reason.find("odometry pose not finite"), std::string::npos) << nan_odometry_result.reason;
+  sensor::LaserScan inf_mount = sim.scans[1];
+  inf_mount.sensor_pose.theta = std::numeric_limits<double>::infinity();
+  const AddScanResult inf_mount_result = slam.AddScan(inf_mount);
+  EXPECT_FALSE(inf_mount_result.accepted);
+  EXPECT_NE(inf_mount_result.reason.find("laser pose"), std::string::npos) << inf_mount_result.reason;
   // 5 s back, and odometry 2 m from the last scan's (a bag played again from its start).
   sensor::LaserScan backwards = sim.scans[1];
   backwards.stamp = sim.scans[0].stamp - 5.0;
@@ -635,7 +647,8 @@ TEST(LaserSlam, RefusesBadInputWithAReason) {
   for (size_t i = 0; i < partly.ranges.size(); i += 3) partly.ranges[i] = std::numeric_limits<float>::quiet_NaN();
   for (size_t i = 1; i < partly.ranges.size(); i += 5) partly.ranges[i] = -std::numeric_limits<float>::infinity();
   EXPECT_TRUE(slam.AddScan(partly).accepted);
-  EXPECT_EQ(slam.stats().skipped, 4u);
+  EXPECT_TRUE(slam.Trajectory().back().second.translation().allFinite());
+  EXPECT_EQ(slam.stats().skipped, 6u);
   EXPECT_EQ(slam.Trajectory().size(), 2u);
   // A log's own step back (the Intel log has 631, up to 0.9 s) is within max_time_jitter (1 s) of
   // the newest stamp and taken; 1.5 s back is not.
@@ -649,7 +662,7 @@ TEST(LaserSlam, RefusesBadInputWithAReason) {
   const AddScanResult far_result = slam.AddScan(too_far);
   EXPECT_FALSE(far_result.accepted);
   EXPECT_NE(far_result.reason.find("backwards"), std::string::npos) << far_result.reason;
-  EXPECT_EQ(slam.stats().skipped, 5u);
+  EXPECT_EQ(slam.stats().skipped, 7u);
   EXPECT_EQ(slam.Trajectory().size(), 3u);
 }
 

@@ -11,6 +11,8 @@
 #include <numeric>
 #include <random>
 
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <opencv2/core.hpp>
 
 #include "lifelong_mapping/io/carmen_log.h"
@@ -314,6 +316,38 @@ TEST(ScanMatching, CorridorCovarianceIsLongAlongTheCorridor) {
   }
   const ScanMatchResult r = CorrelativeMatch(field, scan, Pose2(), {0.3, 0.05});
   EXPECT_GT(r.covariance(0, 0), 20.0 * r.covariance(1, 1));
+}
+
+// The covariance of a match from its normal matrix JᵀJ: in a corridor JᵀJ is nearly singular
+// along it (condition 1e13, beyond what a double's plain inverse keeps positive definite) or
+// singular. Whatever JᵀJ's orientation the result must be a covariance, and must keep the
+// directions that were observed: there it is σ²/λ.
+TEST(ScanMatching, AMatchCovarianceIsPositiveDefiniteAndKeepsTheObservedDirections) {
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> angle(-M_PI, M_PI);
+  const double variance = 4e-4;
+  int plain_not_positive = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Eigen::Matrix3d rotation = (Eigen::AngleAxisd(angle(random), Eigen::Vector3d::UnitZ()) *
+                                      Eigen::AngleAxisd(angle(random), Eigen::Vector3d::UnitY()) *
+                                      Eigen::AngleAxisd(angle(random), Eigen::Vector3d::UnitX())).toRotationMatrix();
+    const double unobserved = trial % 2 == 0 ? 1e-10 : 0.0;  // nearly singular, or singular
+    const Eigen::Matrix3d jtj = rotation * Eigen::Vector3d(1e3, 200.0, unobserved).asDiagonal() * rotation.transpose();
+    const Eigen::Matrix3d plain = variance * jtj.inverse();
+    plain_not_positive += !plain.allFinite() || Eigen::LLT<Eigen::Matrix3d>(0.5 * (plain + plain.transpose())).info() != Eigen::Success;
+    const Eigen::Matrix3d covariance = MatchCovariance(jtj, variance);
+    SCOPED_TRACE("trial " + std::to_string(trial));
+    ASSERT_TRUE(covariance.allFinite());
+    ASSERT_EQ(Eigen::LLT<Eigen::Matrix3d>(0.5 * (covariance + covariance.transpose())).info(), Eigen::Success) << covariance;
+    const Eigen::Vector3d well = rotation.col(0), fair = rotation.col(1), loose = rotation.col(2);
+    EXPECT_NEAR(well.dot(covariance * well), variance / 1e3, 1e-3 * variance / 1e3);
+    EXPECT_NEAR(fair.dot(covariance * fair), variance / 200.0, 1e-3 * variance / 200.0);
+    EXPECT_GT(loose.dot(covariance * loose), 1e3 * variance);
+  }
+  EXPECT_GT(plain_not_positive, 0) << "the test's matrices never broke the plain inverse";
+  EXPECT_EQ(MatchCovariance(Eigen::Matrix3d::Zero(), variance), Eigen::Matrix3d::Identity());  // nothing observed
+  const Eigen::Matrix3d regular = Eigen::Vector3d(4.0, 2.0, 1.0).asDiagonal();
+  EXPECT_TRUE(MatchCovariance(regular, variance).isApprox(variance * regular.inverse()));
 }
 
 // A scan discretized for a window keeps a point exactly when some shift of the window puts it on

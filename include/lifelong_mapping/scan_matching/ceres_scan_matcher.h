@@ -35,6 +35,14 @@ struct CeresScanMatcherOptions {
 ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eigen::Vector2d>& points,
                             const geometry::Pose2& initial, const CeresScanMatcherOptions& options);
 
+// σ² (JᵀJ)⁻¹, the covariance of a least-squares match from its normal matrix, made positive
+// definite whatever JᵀJ's condition. Up to a condition of 1e9 it is the plain inverse. A nearly
+// singular JᵀJ (a featureless corridor) has a plain inverse that need not be positive definite,
+// nor accurate across the corridor, and a singular one none: there JᵀJ's eigenvalues are floored
+// at 1e-9 of the largest (tight across, as loose along it as a double's inverse holds). A JᵀJ with
+// no positive eigenvalue (nothing observed) gives the identity.
+Eigen::Matrix3d MatchCovariance(const Eigen::Matrix3d& jtj, double variance);
+
 }  // namespace scan_matching
 }  // namespace lifelong_mapping
 

@@ -38,7 +38,8 @@ std::vector<Eigen::Vector2d> ScanToPoints(const LaserScan& scan, double max_rang
 // The scan's returns in the robot frame (sensor_pose applied).
 std::vector<Eigen::Vector2d> ScanToRobotFramePoints(const LaserScan& scan, double max_range);
 
-// A short reason if the scan is unusable (empty, inconsistent sizes, no finite ranges), else "".
+// A short reason if the scan is unusable (empty, inconsistent sizes, no finite ranges, a laser or
+// odometry pose that is not finite), else "".
 std::string ValidateScan(const LaserScan& scan);
 
 }  // namespace sensor

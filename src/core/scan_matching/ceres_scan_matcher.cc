@@ -140,13 +140,22 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
   const double sum_sq = residuals.head(n).squaredNorm() / (weight * weight);
   const double dof = std::max(1.0, static_cast<double>(points.size()) - 3.0);
   const double variance = std::max(sum_sq / dof, 1e-6);
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
-  if (Eigen::FullPivLU<Eigen::Matrix3d>(jtj).rank() == 3) covariance = variance * jtj.inverse();
+  Eigen::Matrix3d covariance = MatchCovariance(jtj, variance);
   const double min_t = options.min_translation_stddev * options.min_translation_stddev;
   const double min_r = options.min_rotation_stddev * options.min_rotation_stddev;
   covariance += Eigen::Vector3d(min_t, min_t, min_r).asDiagonal();
   result.covariance = 0.5 * (covariance + covariance.transpose());
   return result;
+}
+
+Eigen::Matrix3d MatchCovariance(const Eigen::Matrix3d& jtj, double variance) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(0.5 * (jtj + jtj.transpose()));
+  const double largest = eigen.info() == Eigen::Success ? eigen.eigenvalues().maxCoeff() : 0.0;
+  if (!(largest > 0.0 && std::isfinite(largest))) return Eigen::Matrix3d::Identity();
+  // Conditioned well enough: the plain inverse (what every match but a corridor's takes).
+  if (eigen.eigenvalues().minCoeff() >= 1e-9 * largest) return variance * jtj.inverse();
+  const Eigen::Vector3d floored = eigen.eigenvalues().cwiseMax(1e-9 * largest);
+  return variance * eigen.eigenvectors() * floored.cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
 }
 
 }  // namespace scan_matching

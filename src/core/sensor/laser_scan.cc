@@ -30,6 +30,10 @@ std::string ValidateScan(const LaserScan& scan) {
     return "invalid angles";
   }
   if (!std::isfinite(scan.range_max) || scan.range_max <= 0.0f) return "invalid range_max";
+  const auto finite_pose = [](const geometry::Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); };
+  // One NaN pose would carry into every later prediction and keyframe: the run never recovers.
+  if (!finite_pose(scan.sensor_pose)) return "laser pose in the robot frame not finite";
+  if (scan.has_odometry && !finite_pose(scan.odometry)) return "odometry pose not finite";
   size_t finite = 0;
   for (float r : scan.ranges) finite += std::isfinite(r) && r > scan.range_min && r < scan.range_max;
   if (finite == 0) return "no valid range in scan";

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -159,28 +161,36 @@ AddScanResult LaserSlam::AddScan(const sensor::LaserScan& scan) {
   }
   if (make_keyframe) {
     pose_graph::Node node;
-    node.id = next_id_++;
+    node.id = next_id_;
     node.session = session_;
     node.stamp = scan.stamp;
     node.pose = pose;
+    // The edge from the last keyframe, made before the node: a graph never holds a keyframe's node
+    // without its edge and its keyframe.
+    std::optional<Edge> edge;
+    if (last_keyframe_ >= 0) {
+      const Pose2& from_pose = graph_.node(last_keyframe_).pose;
+      const Pose2 delta = geometry::Between(from_pose, pose);
+      edge = OdometryEdge(last_keyframe_, node.id, delta);
+      if (keyframe_matched_since_last_) {
+        const Eigen::Matrix3d covariance =
+            options_.scan_match_covariance_scale * RotateCovarianceInto(local_match_covariance_, from_pose.theta);
+        const Eigen::Matrix3d information = SymmetricInverse(covariance + edge->Covariance() * 0.1);
+        // A match's covariance that does not invert to a valid information keeps the odometry edge.
+        if (pose_graph::PoseGraph::IsValidInformation(information)) {
+          edge->information = information;
+          edge->type = EdgeType::kScanMatch;
+        }
+      }
+    }
+    ++next_id_;
     graph_.AddNode(node);
     if (session_first_ < 0) {
       session_first_ = node.id;
       // Not tied to the prior yet: this session's first node holds its gauge.
       if (has_prior_) graph_.mutable_node(node.id).fixed = true;
     }
-    if (last_keyframe_ >= 0) {
-      const Pose2& from_pose = graph_.node(last_keyframe_).pose;
-      const Pose2 delta = geometry::Between(from_pose, pose);
-      Edge edge = OdometryEdge(last_keyframe_, node.id, delta);
-      if (keyframe_matched_since_last_) {
-        const Eigen::Matrix3d covariance =
-            options_.scan_match_covariance_scale * RotateCovarianceInto(local_match_covariance_, from_pose.theta);
-        edge.information = SymmetricInverse(covariance + edge.Covariance() * 0.1);
-        edge.type = EdgeType::kScanMatch;
-      }
-      graph_.AddEdge(edge);
-    }
+    if (edge) graph_.AddEdge(*edge);
     Keyframe keyframe;
     keyframe.id = node.id;
     keyframe.stamp = scan.stamp;
@@ -267,8 +277,8 @@ void LaserSlam::AddSubmap(const std::vector<NodeId>& ids, bool draw_now) {
   submap.last = ids.back();
   submap.anchor = ids[(ids.size() - 1) / 2];
   submap.ids = ids;
+  if (draw_now) submap.points = SubmapPoints(submap);  // before it is listed: a throw leaves no submap half made
   submaps_.push_back(std::move(submap));
-  if (draw_now) submaps_.back().points = SubmapPoints(submaps_.back());
 }
 
 std::vector<Eigen::Vector2d> LaserSlam::SubmapPoints(const Submap& submap) const {
@@ -546,9 +556,13 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
     const geometry::UncertainPose2 query_in_anchor = geometry::Inverse(anchor_in_query);
     const Eigen::Matrix3d& cov = query_in_anchor.covariance;
     scan_matching::SearchWindow window;
-    window.linear = std::clamp(options_.loop_sigma_multiplier * std::sqrt(std::max(cov(0, 0), cov(1, 1))),
+    // (A variance that is not a finite number ≥ 0 gives the widest window: std::clamp passes NaN.)
+    const auto sigma = [](double variance) {
+      return std::isfinite(variance) ? std::sqrt(std::max(0.0, variance)) : std::numeric_limits<double>::infinity();
+    };
+    window.linear = std::clamp(options_.loop_sigma_multiplier * sigma(std::max(cov(0, 0), cov(1, 1))),
                                options_.loop_min_window_linear, options_.loop_max_window_linear);
-    window.angular = std::clamp(options_.loop_sigma_multiplier * std::sqrt(cov(2, 2)),
+    window.angular = std::clamp(options_.loop_sigma_multiplier * sigma(cov(2, 2)),
                                 options_.loop_min_window_angular, options_.loop_max_window_angular);
     const Pose2 predicted = geometry::Between(graph_.node(submap.anchor).pose, query_pose);
     Edge edge;
