@@ -5,7 +5,7 @@
 sigma_min: 0.05            # tr(Sigma) (m^2 + rad^2) between a scan's node and an anchor below which the anchor is "nearby"
 min_coverage: 0.9          # share of the scan's returns a nearby local map must contain to take the scan
 rebuild_min_shift: 0.025   # a map this run cast into is cast again from its scans (a loaded map: on its cells as loaded) once one moved this far (m; a turn counts at max_range) relative to its anchor; 0: never
-local_map_size: 50.0       # side of each square local map, centred on its anchor node (more than 2 x max_range: a scan from near the centre fits)
+local_map_size: 50.0       # side of each square local map, centred on its anchor node (more than 2 x max_range: a scan from near the centre fits; an even number of cells of local_map_resolution)
 local_map_resolution: 0.05 # cell size of the local maps
 
 # --- ray casting into a local map (Eq. 4) and the cell states (Eq. 1) ---

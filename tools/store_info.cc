@@ -95,7 +95,7 @@ int main(int argc, char** argv) {
   try {
     if (!std::filesystem::exists(path)) throw lm::store::StoreError("no store at " + path + ": no such file");
     if (!lm::store::StoreExists(path)) {
-      throw lm::store::StoreError(path + " holds no map yet: a new store (an empty file), nothing saved in it");
+      throw lm::store::StoreError(path + " holds no map yet: a new store (an empty file, or no table in it), nothing saved in it");
     }
     const lm::store::MapSnapshot snapshot = lm::store::LoadStore(path, MapOptions(newest_evidence));
     std::printf("store %s: %.2f MB\n", path.c_str(), lm::store::StoreBytes(path) / 1e6);

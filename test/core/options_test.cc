@@ -150,6 +150,14 @@ TEST(Options, LocalMapsYamlListsEveryParameterWithItsDefault) {
   bad = defaults;
   bad.map.ray.miss_log_odds = -0.01;  // rounds to no step of a cell's byte: casting would change nothing
   EXPECT_NE(local_maps::ValidateOptions(bad).find("0.025"), std::string::npos);
+  // An odd number of cells a side would put a centred grid's cell edges half a cell off the
+  // render lattice; an even one passes.
+  bad = defaults;
+  bad.map.size = 6.05;  // 121 cells at 0.05 m
+  EXPECT_NE(local_maps::ValidateOptions(bad).find("even number of cells (it is 121"), std::string::npos)
+      << local_maps::ValidateOptions(bad);
+  bad.map.size = 6.1;  // 122
+  EXPECT_EQ(local_maps::ValidateOptions(bad), "");
 }
 
 // The offline tools' config reader: a local_maps.yaml with the node's own names passes; a

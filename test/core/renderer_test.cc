@@ -61,14 +61,14 @@ TEST(Renderer, AnAlignedMapRendersCellForCell) {
   EXPECT_EQ(g.CountCells(grid::CellState::kFree), map.CountCells(grid::CellState::kFree));
 }
 
-TEST(Renderer, AMapOfAnOddNumberOfCellsAlsoLiesOnTheRenderLattice) {
-  // 6.05 m at 0.05 m is 121 cells a side; centred on its frame to within a cell, the grid's cell
-  // edges must still lie on the lattice, or every render cell would sample a local cell's edge.
+TEST(Renderer, AMapOnTheLatticeRendersItsHitInTheLatticeCellThatHoldsIt) {
+  // 6.1 m at 0.05 m: 122 cells a side (ValidateOptions takes only even counts), centred on its
+  // frame, so its cell edges lie on the lattice.
   LocalMapOptions options;
-  options.size = 6.05;
+  options.size = 6.1;
   options.resolution = 0.05;
   LocalMap map(1, 1, 0, 0.0, options);
-  ASSERT_EQ(map.width(), 121);
+  ASSERT_EQ(map.width(), 122);
   for (const double o : {map.origin().x(), map.origin().y()}) {
     EXPECT_NEAR(o / 0.05, std::round(o / 0.05), 1e-9) << "grid origin " << o << " off the lattice";
   }
@@ -94,6 +94,9 @@ TEST(Renderer, CountsHoldAsManyMapsAsOneRenderTakesAndMoreAreRefused) {
   EXPECT_THROW(RenderGroups(copies, 0.05), std::length_error);
   IncrementalRenderer incremental(0.05);
   EXPECT_THROW(incremental.Update(copies), std::length_error);
+  // The limit is per render: as many maps in buildings apart, each rendered on its own, are taken.
+  for (size_t i = 0; i < copies.size(); ++i) copies[i].anchor_pose = geometry::Pose2(10.0 * static_cast<double>(i), 0.0, 0.0);
+  EXPECT_EQ(RenderGroups(copies, 0.05).size(), copies.size());
 }
 
 TEST(Renderer, CellsMoveWithTheirAnchor) {

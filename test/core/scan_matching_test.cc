@@ -343,6 +343,7 @@ TEST(ScanMatching, AMatchCovarianceIsPositiveDefiniteAndKeepsTheObservedDirectio
     EXPECT_NEAR(well.dot(covariance * well), variance / 1e3, 1e-3 * variance / 1e3);
     EXPECT_NEAR(fair.dot(covariance * fair), variance / 200.0, 1e-3 * variance / 200.0);
     EXPECT_GT(loose.dot(covariance * loose), 1e3 * variance);
+    EXPECT_LE(loose.dot(covariance * loose), 1.0 + 1e-9);  // no looser than the identity of nothing observed
   }
   EXPECT_GT(plain_not_positive, 0) << "the test's matrices never broke the plain inverse";
   EXPECT_EQ(MatchCovariance(Eigen::Matrix3d::Zero(), variance), Eigen::Matrix3d::Identity());  // nothing observed

@@ -41,7 +41,7 @@ namespace local_maps {
 using LocalMapId = int64_t;
 
 struct LocalMapOptions {
-  double size = 10.0;        // m, side of the square grid, centred on the anchor (to a cell, if odd)
+  double size = 10.0;        // m, side of the square grid, centred on the anchor
   double resolution = 0.05;  // m
   grid::RayCastOptions ray;  // hit/miss log-odds, clamps, thresholds, ranges
   bool cell_sessions = false;  // record each cell's last session (see LocalMap)

@@ -39,8 +39,8 @@ ScanMatchResult CeresRefine(const LikelihoodField& field, const std::vector<Eige
 // definite whatever JᵀJ's condition. Up to a condition of 1e9 it is the plain inverse. A nearly
 // singular JᵀJ (a featureless corridor) has a plain inverse that need not be positive definite,
 // nor accurate across the corridor, and a singular one none: there JᵀJ's eigenvalues are floored
-// at 1e-9 of the largest (tight across, as loose along it as a double's inverse holds). A JᵀJ with
-// no positive eigenvalue (nothing observed) gives the identity.
+// at 1e-9 of the largest and at σ² (tight across, along it at most 1 m² or 1 rad², the identity
+// that a JᵀJ with no positive eigenvalue, nothing observed, gives).
 Eigen::Matrix3d MatchCovariance(const Eigen::Matrix3d& jtj, double variance);
 
 }  // namespace scan_matching

@@ -74,6 +74,12 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     Recombine(others(nullptr), bounds, &grid_);
     return stats;
   }
+  // The maps gone first: the counts never hold more maps than the old render or the new one.
+  for (LocalMapId id : gone) {
+    const Rasterized& raster = cache_.at(id).raster;
+    Remove(raster, newest ? others(&raster) : std::vector<const Rasterized*>(), &grid_);
+    cache_.erase(id);
+  }
   for (const PlacedLocalMap* placed : updates) {
     const LocalMapId id = placed->map->id();
     Entry entry = rasterize(*placed);
@@ -83,11 +89,6 @@ IncrementalRenderer::UpdateStats IncrementalRenderer::Update(const std::vector<P
     }
     Accumulate(entry.raster, +1, &grid_);
     cache_[id] = std::move(entry);
-  }
-  for (LocalMapId id : gone) {
-    const Rasterized& raster = cache_.at(id).raster;
-    Remove(raster, newest ? others(&raster) : std::vector<const Rasterized*>(), &grid_);
-    cache_.erase(id);
   }
   return stats;
 }

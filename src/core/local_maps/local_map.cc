@@ -132,10 +132,10 @@ LocalMap::LocalMap(LocalMapId id, pose_graph::NodeId anchor, int32_t session, do
       frame_in_anchor_(frame_in_anchor),
       anchor_in_frame_(geometry::Inverse(frame_in_anchor)) {
   size_ = std::max(1, static_cast<int>(std::lround(options.size / options.resolution)));
-  // Whole cells on each side of the frame's origin (one more on the positive side for an odd
-  // count), so that the cell edges lie on the render lattice wherever the frame does.
-  const double half = static_cast<double>(size_ / 2) * options.resolution;
-  origin_ = Eigen::Vector2d(-half, -half);
+  // Centred on the frame's origin: with an even count (ValidateOptions refuses an odd one for
+  // new maps) the cell edges lie on the render lattice wherever the frame does. A map of an odd
+  // count loaded from an older store keeps the origin it was cast with.
+  origin_ = Eigen::Vector2d(-0.5 * size_ * options.resolution, -0.5 * size_ * options.resolution);
 }
 
 void LocalMap::Clear() {

@@ -1,6 +1,7 @@
 #include "lifelong_mapping/local_maps/local_maps_options.h"
 
 #include <cmath>
+#include <string>
 
 #include "lifelong_mapping/common/option_table.h"
 
@@ -48,6 +49,13 @@ std::string ValidateOptions(const AdaptiveLocalMapsOptions& o) {
   if (o.map.resolution > o.map.size) return "local_map_resolution must be smaller than local_map_size";
   // A map is (size / resolution)² cells: 40 m at 1 cm is 16 million, the most taken.
   if (o.map.size / o.map.resolution > 4000.0) return "local_map_size / local_map_resolution must be at most 4000 cells a side";
+  // A grid centred on its frame, whose origin lies on the render lattice, has its cell edges on
+  // the lattice only with an even count: with an odd one every render cell would sample a local
+  // cell's edge, half a cell off.
+  if (const long cells = std::lround(o.map.size / o.map.resolution); cells % 2 != 0) {
+    return "local_map_size / local_map_resolution must be an even number of cells (it is " + std::to_string(cells) +
+           "; the grid is centred on its anchor and its cell edges must lie on the render lattice)";
+  }
   if (!(o.map.ray.max_range > 0.0) || !std::isfinite(o.map.ray.max_range)) return "max_range must be positive and finite";
   // A beam without a return clears up to here: cells past max_range would lie outside what
   // CastBounds and the renderer reckon with.

@@ -128,7 +128,6 @@ void FittedRaster(const std::vector<PlacedLocalMap>& maps, double resolution, Ei
 
 std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, double resolution,
                                       Combination combination, std::vector<Rasterized>* rasters) {
-  CheckMapCount(maps.size());
   std::vector<GroupRender> out;
   if (rasters != nullptr) rasters->assign(maps.size(), Rasterized());
   for (auto& group : OverlappingGroups(maps, 2.0 * resolution)) {
@@ -138,7 +137,9 @@ std::vector<GroupRender> RenderGroups(const std::vector<PlacedLocalMap>& maps, d
       out.push_back({std::move(group), Render(members, resolution, combination)});
       continue;
     }
-    // The render of RenderInto, summed from rasters that are kept.
+    // The render of RenderInto, summed from rasters that are kept (each group within the limit;
+    // Render checks its own).
+    CheckMapCount(group.size());
     Eigen::Vector2d origin;
     cv::Size size;
     FittedRaster(members, resolution, &origin, &size);

@@ -154,7 +154,10 @@ Eigen::Matrix3d MatchCovariance(const Eigen::Matrix3d& jtj, double variance) {
   if (!(largest > 0.0 && std::isfinite(largest))) return Eigen::Matrix3d::Identity();
   // Conditioned well enough: the plain inverse (what every match but a corridor's takes).
   if (eigen.eigenvalues().minCoeff() >= 1e-9 * largest) return variance * jtj.inverse();
-  const Eigen::Vector3d floored = eigen.eigenvalues().cwiseMax(1e-9 * largest);
+  // Along what was not observed, no looser than the identity (1 m², 1 rad²) a singular JᵀJ gave
+  // before: a sequential edge adds odometry's covariance to the match's, and a variance without
+  // bound there would leave the edge no information along a corridor.
+  const Eigen::Vector3d floored = eigen.eigenvalues().cwiseMax(std::max(1e-9 * largest, variance));
   return variance * eigen.eigenvectors() * floored.cwiseInverse().asDiagonal() * eigen.eigenvectors().transpose();
 }
 

@@ -558,9 +558,9 @@ int LaserSlam::SearchLoopClosures(NodeId query) {
     scan_matching::SearchWindow window;
     // (A variance that is not a finite number ≥ 0 gives the widest window: std::clamp passes NaN.)
     const auto sigma = [](double variance) {
-      return std::isfinite(variance) ? std::sqrt(std::max(0.0, variance)) : std::numeric_limits<double>::infinity();
+      return std::isfinite(variance) && variance >= 0.0 ? std::sqrt(variance) : std::numeric_limits<double>::infinity();
     };
-    window.linear = std::clamp(options_.loop_sigma_multiplier * sigma(std::max(cov(0, 0), cov(1, 1))),
+    window.linear = std::clamp(options_.loop_sigma_multiplier * std::max(sigma(cov(0, 0)), sigma(cov(1, 1))),
                                options_.loop_min_window_linear, options_.loop_max_window_linear);
     window.angular = std::clamp(options_.loop_sigma_multiplier * sigma(cov(2, 2)),
                                 options_.loop_min_window_angular, options_.loop_max_window_angular);
