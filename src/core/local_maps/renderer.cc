@@ -311,7 +311,8 @@ Rasterized Rasterize(const PlacedLocalMap& placed, const Eigen::Vector2d& origin
 namespace {
 
 // Combination::kNewest (seed 000 Eq. 5, c = the newest evidence; ours): one map's evidence
-// (state 1 free or 2 occupied, of `session`) added to a cell's counts. Newer than the cell's newest resets it, as new adds to it, older counts in s only.
+// (state 1 free or 2 occupied, of `session`) added to a cell's counts. Newer than the cell's
+// newest resets it, as new adds to it, older counts in s only.
 inline void AddNewest(uint8_t state, uint16_t session, uint16_t* occupied, uint16_t* free, uint16_t* newest,
                       uint16_t* older) {
   if (*occupied + *free == 0 || session > *newest) {

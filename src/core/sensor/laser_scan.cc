@@ -30,7 +30,9 @@ std::string ValidateScan(const LaserScan& scan) {
     return "invalid angles";
   }
   if (!std::isfinite(scan.range_max) || scan.range_max <= 0.0f) return "invalid range_max";
-  const auto finite_pose = [](const geometry::Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); };
+  const auto finite_pose = [](const geometry::Pose2& p) {
+    return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta);
+  };
   // One NaN pose would carry into every later prediction and keyframe: the run never recovers.
   if (!finite_pose(scan.sensor_pose)) return "laser pose in the robot frame not finite";
   if (scan.has_odometry && !finite_pose(scan.odometry)) return "odometry pose not finite";
