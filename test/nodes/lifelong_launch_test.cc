@@ -25,17 +25,11 @@
 
 namespace {
 
+using lifelong_mapping::testing_nodes::ReadFile;
 using lifelong_mapping::testing_nodes::WaitFor;
 namespace store = lifelong_mapping::store;
 
 std::string bag_path;
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 // What local_maps_node said of its pruning at the end of the mission.
 struct EndPruning {

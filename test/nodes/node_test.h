@@ -7,11 +7,22 @@
 #include <lifelong_mapping/PruneLocalMaps.h>
 #include <ros/ros.h>
 
+#include <fstream>
 #include <functional>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace lifelong_mapping {
 namespace testing_nodes {
+
+// A whole text file (a node's log); empty if it cannot be read.
+inline std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 // Polls `done` every 50 ms until it holds or `seconds` of wall time have passed.
 template <typename F>

@@ -40,6 +40,7 @@ namespace {
 
 namespace lm = lifelong_mapping;
 namespace conv = lifelong_mapping::ros_conversions;
+using lm::testing_nodes::ReadFile;
 using lm::testing_nodes::WaitFor;
 
 constexpr uint64_t kRun1 = 1111, kRun2 = 2222;
@@ -108,13 +109,6 @@ size_t LocalMapsServed() {
   lifelong_mapping::GetLocalMaps get;
   if (!ros::service::call("local_maps_node/get_local_maps", get) || !get.response.success) return 0;
   return get.response.local_maps.size();
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 // Forks `rosrun lifelong_mapping local_maps_node` on `store` with `extra` arguments, its stderr into `log`.
